@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.16)
+project(meshsimp VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+# Determinism: no contraction of a*b+c into FMA, so every machine and build
+# computes the same collapse order and writes the same bytes.
+add_compile_options(-ffp-contract=off -Wall -Wextra)
+
+find_package(OpenMesh CONFIG REQUIRED)
+find_package(embree 3 CONFIG REQUIRED)
+find_package(TBB REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+
+# Library stages. Each folder is one stage; the library is the union so the
+# CLI, tests and benchmarks link one thing.
+file(GLOB core_sources CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/mesh/*.cpp
+  ${PROJECT_SOURCE_DIR}/distance/*.cpp
+  ${PROJECT_SOURCE_DIR}/local_simplify/*.cpp)
+add_library(meshsimp_core STATIC ${core_sources})
+target_include_directories(meshsimp_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(meshsimp_core PUBLIC _USE_MATH_DEFINES
+  MESHSIMP_VERSION="${PROJECT_VERSION}")
+target_link_libraries(meshsimp_core PUBLIC OpenMeshCore embree TBB::tbb ZLIB::ZLIB Eigen3::Eigen
+  nlohmann_json::nlohmann_json)
+
+file(GLOB app_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/*.cpp)
+add_executable(meshsimp ${app_sources})
+target_link_libraries(meshsimp PRIVATE meshsimp_core nlohmann_json::nlohmann_json CLI11::CLI11)
+
+option(MESHSIMP_BUILD_TESTS "Build the GoogleTest suite" ON)
+if(MESHSIMP_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  file(GLOB test_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/*_test.cpp)
+  add_executable(meshsimp_tests ${test_sources})
+  target_link_libraries(meshsimp_tests PRIVATE meshsimp_core GTest::gtest_main)
+  target_compile_definitions(meshsimp_tests PRIVATE
+    MESHSIMP_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
+    MESHSIMP_BINARY="$<TARGET_FILE:meshsimp>")
+  add_dependencies(meshsimp_tests meshsimp)
+  include(GoogleTest)
+  gtest_discover_tests(meshsimp_tests DISCOVERY_TIMEOUT 60)
+endif()

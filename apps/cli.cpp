@@ -1,0 +1,74 @@
+#include "apps/cli.h"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "mesh/atomic_file.h"
+#include "mesh/errors.h"
+
+namespace meshsimp::cli {
+
+Progress::Progress(std::string label, bool quiet)
+    : label_(std::move(label)), quiet_(quiet), tty_(::isatty(2) == 1),
+      start_(std::chrono::steady_clock::now()), last_draw_(start_) {}
+
+Progress::~Progress() { finish(); }
+
+void Progress::update(double fraction) {
+  if (quiet_ || finished_) return;
+  fraction = std::min(1.0, std::max(0.0, fraction));
+  const auto now = std::chrono::steady_clock::now();
+  if (tty_) {
+    if (now - last_draw_ < std::chrono::milliseconds(100) && fraction < 1.0) return;
+    last_draw_ = now;
+    const int width = 30, filled = static_cast<int>(fraction * width);
+    std::fprintf(stderr, "\r%s [%s%s] %3d%%", label_.c_str(), std::string(filled, '#').c_str(),
+                 std::string(width - filled, ' ').c_str(), static_cast<int>(fraction * 100));
+    std::fflush(stderr);
+  } else {
+    const int step = static_cast<int>(fraction * 10);
+    if (step <= last_step_) return;
+    last_step_ = step;
+    const double seconds = std::chrono::duration<double>(now - start_).count();
+    std::fprintf(stderr, "%s: %d%% (%.1f s)\n", label_.c_str(), step * 10, seconds);
+  }
+}
+
+void Progress::finish() {
+  if (quiet_ || finished_) return;
+  update(1.0);
+  finished_ = true;
+  if (tty_) std::fprintf(stderr, "\n");
+}
+
+void note(bool quiet, const std::string& message) {
+  if (!quiet) std::cerr << message << '\n';
+}
+
+void check_output_path(const std::string& path, bool overwrite, const std::vector<std::string>& inputs) {
+  struct stat out_stat {};
+  const bool exists = ::stat(path.c_str(), &out_stat) == 0;
+  if (!exists) return;
+  for (const std::string& input : inputs) {
+    struct stat in_stat {};
+    if (::stat(input.c_str(), &in_stat) == 0 && in_stat.st_dev == out_stat.st_dev &&
+        in_stat.st_ino == out_stat.st_ino)
+      throw OutputError(path + ": is also an input; refusing to overwrite it");
+  }
+  if (!overwrite) throw OutputError(path + ": already exists; pass --overwrite to replace it");
+}
+
+void write_json(const std::string& path, const nlohmann::json& report) {
+  write_file_atomically(path, [&](const std::string& tmp) {
+    std::ofstream out(tmp);
+    out << report.dump(2) << '\n';
+    out.close();
+    if (!out) throw OutputError(path + ": cannot write report");
+  });
+}
+
+}  // namespace meshsimp::cli

@@ -1,0 +1,47 @@
+// meshsimp: accurate mesh simplification (AMQE/SMQE edge collapse) and
+// Metro-style measurement. One binary, one subcommand per task.
+#include <exception>
+#include <iostream>
+#include <new>
+
+#include "apps/cli.h"
+#include "mesh/errors.h"
+
+int main(int argc, char** argv) {
+  using namespace meshsimp;
+  CLI::App app{"meshsimp " MESHSIMP_VERSION
+               ": accurate triangle-mesh simplification and two-sided distance measurement.\n"
+               "Exit codes: 0 ok, 1 internal error, 2 usage error, 3 bad input file, 4 output not written."};
+  app.set_version_flag("--version", "meshsimp " MESHSIMP_VERSION);
+  app.require_subcommand(1);
+  const cli::Runner simplify = cli::register_simplify(app);
+  const cli::Runner measure = cli::register_measure(app);
+  const cli::Runner info = cli::register_info(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? cli::kOk : cli::kUsageError;
+  }
+  try {
+    if (app.got_subcommand("simplify")) return simplify();
+    if (app.got_subcommand("measure")) return measure();
+    if (app.got_subcommand("info")) return info();
+    return cli::kUsageError;
+  } catch (const InputError& e) {
+    std::cerr << "meshsimp: error: " << e.what() << '\n';
+    return cli::kInputError;
+  } catch (const OutputError& e) {
+    std::cerr << "meshsimp: error: " << e.what() << '\n';
+    return cli::kOutputError;
+  } catch (const OptionError& e) {
+    std::cerr << "meshsimp: error: " << e.what() << '\n';
+    return cli::kUsageError;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "meshsimp: error: out of memory\n";
+    return cli::kInternalError;
+  } catch (const std::exception& e) {
+    std::cerr << "meshsimp: internal error: " << e.what() << '\n';
+    return cli::kInternalError;
+  }
+}

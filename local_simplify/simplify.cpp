@@ -1,0 +1,651 @@
+// The collapse loop. Read simplify.h first: it states what is computed; this
+// file is the how, top to bottom: setup, candidate evaluation (read-only,
+// parallel), the queue, committing a collapse (sequential), re-evaluation.
+#include "local_simplify/simplify.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <queue>
+
+#include "distance/point_triangle.h"
+#include "distance/surface_index.h"
+#include "local_simplify/face_lattice.h"
+#include "local_simplify/quadric.h"
+#include "mesh/errors.h"
+
+namespace meshsimp {
+
+Metric parse_metric(const std::string& name) {
+  if (name == "qem") return Metric::qem;
+  if (name == "amqe") return Metric::amqe;
+  if (name == "smqe") return Metric::smqe;
+  throw OptionError("unknown metric '" + name + "' (expected qem, amqe or smqe)");
+}
+
+const char* metric_name(Metric metric) {
+  switch (metric) {
+    case Metric::qem: return "qem";
+    case Metric::amqe: return "amqe";
+    case Metric::smqe: return "smqe";
+  }
+  return "?";
+}
+
+namespace {
+
+using VH = TriMesh::VertexHandle;
+using FH = TriMesh::FaceHandle;
+using EH = TriMesh::EdgeHandle;
+using HH = TriMesh::HalfedgeHandle;
+
+// A face of the post-kernel: an existing face with one corner moved to the
+// new position. `moved` is the corner (0..2) that moves.
+struct PostFace {
+  FH face;
+  std::array<VH, 3> corners;
+  int moved = -1;
+};
+
+struct Candidate {
+  bool valid = false;
+  HH halfedge;           // collapse from -> to (from is removed)
+  Vec3 position{0, 0, 0};
+  double position_d2 = 0;  // squared distance of `position` to the original
+  double cost = 0;
+  double delta_forward = 0, delta_reverse = 0, delta_area = 0;
+};
+
+struct QueueEntry {
+  double cost;
+  std::uint32_t edge, version;
+  bool operator<(const QueueEntry& o) const {  // std::priority_queue pops the largest
+    if (cost != o.cost) return cost > o.cost;
+    return edge > o.edge;
+  }
+};
+
+Vec3 triangle_normal(const Vec3& a, const Vec3& b, const Vec3& c) { return OpenMesh::cross(b - a, c - a); }
+
+class Simplifier {
+ public:
+  Simplifier(TriMesh& mesh, const SimplifyOptions& options) : mesh_(mesh), opt_(options) {}
+
+  SimplifyResult run();
+
+ private:
+  // --- setup ---
+  void check_options();
+  void init_quadrics();
+  void init_distance_terms();
+  int level_for(std::size_t faces) const;
+
+  // --- evaluation (thread-safe, reads only) ---
+  Candidate evaluate(EH e) const;
+  bool link_condition_ok(HH h) const;
+  void post_kernel(HH h, std::vector<PostFace>& post, std::vector<FH>& pre) const;
+  bool post_kernel_valid(const std::vector<PostFace>& post, const Vec3& p) const;
+  Vec3 corner_position(const PostFace& f, int k, const Vec3& p) const {
+    return k == f.moved ? p : mesh_.point(f.corners[k]);
+  }
+  double corner_d2(const PostFace& f, int k, double p_d2) const {
+    return k == f.moved ? p_d2 : vertex_d2_[f.corners[k].idx()];
+  }
+  double face_term(const std::array<Vec3, 3>& x, const std::array<double, 3>& d2) const;
+  double post_forward(const std::vector<PostFace>& post, const Vec3& p, double p_d2, double* area) const;
+  double point_d2(const Vec3& x, double hint) const { return original_->closest(x, hint).distance2; }
+  Vec3 refine_position(const std::vector<PostFace>& post, Vec3 p) const;
+  void ring_faces(const std::vector<PostFace>& post, const std::vector<FH>& pre, std::vector<FH>& ring) const;
+  // Nearest face among post (moved) + ring for each reverse sample of `pre`;
+  // calls visit(sample, face, d2).
+  template <class Visit>
+  void attribute_samples(const std::vector<PostFace>& post, const std::vector<FH>& pre, const std::vector<FH>& ring,
+                         const Vec3& p, Visit visit) const;
+
+  // --- queue and commit ---
+  void evaluate_and_queue(std::vector<EH>& edges);
+  void refresh_all();
+  void commit(const Candidate& c);
+  double running_rms(double d_forward, double d_reverse, double d_area) const;
+
+  TriMesh& mesh_;
+  const SimplifyOptions& opt_;
+  const bool distance_metric_ = opt_.metric != Metric::qem;
+  const bool reverse_ = opt_.metric == Metric::smqe;
+
+  std::vector<Quadric> quadric_;
+  std::vector<std::uint8_t> frozen_;
+
+  std::unique_ptr<SurfaceIndex> original_;
+  std::size_t original_faces_ = 0;
+  double original_area_ = 0;
+  int level_ = 0;
+  std::vector<FaceLattice> lattices_;
+  std::vector<double> vertex_d2_, face_error_, face_area_;
+  double total_forward_ = 0, total_area_ = 0, total_quadric_ = 0;
+
+  // SMQE reverse samples: the original vertices, each attributed to a face.
+  std::vector<Vec3> sample_point_;
+  std::vector<double> sample_weight_, sample_d2_;
+  std::vector<std::vector<std::uint32_t>> face_samples_;
+  double total_reverse_ = 0;
+
+  std::vector<Candidate> candidate_;
+  std::vector<std::uint32_t> version_;
+  std::priority_queue<QueueEntry> queue_;
+  std::size_t vertices_ = 0, faces_ = 0;
+  std::size_t rejected_ = 0;
+};
+
+void Simplifier::check_options() {
+  if (opt_.target_ratio < 0 || opt_.target_ratio > 1)
+    throw OptionError("ratio must be in (0, 1], got " + std::to_string(opt_.target_ratio));
+  if (opt_.target_vertices == 0 && opt_.target_faces == 0 && opt_.target_ratio == 0 && !std::isfinite(opt_.max_error))
+    throw OptionError("no stop condition: give a vertex, face or ratio target, or a maximum error");
+  if (!(opt_.max_error >= 0)) throw OptionError("max error must be >= 0");
+  if (opt_.min_subdivision < 0 || opt_.max_subdivision > 6 || opt_.min_subdivision > opt_.max_subdivision)
+    throw OptionError("subdivision levels must satisfy 0 <= min <= max <= 6");
+  if (opt_.optimize_placement < 0 || opt_.optimize_placement > 100)
+    throw OptionError("placement iterations must be in [0, 100]");
+  if (!opt_.frozen.empty() && opt_.frozen.size() != mesh_.n_vertices())
+    throw OptionError("frozen mask has " + std::to_string(opt_.frozen.size()) + " entries for " +
+                      std::to_string(mesh_.n_vertices()) + " vertices");
+}
+
+// Area-weighted face planes (a third of each face's area to each corner) plus
+// boundary constraint planes through each boundary edge, perpendicular to its
+// face, weighted by the squared edge length (Garland-Heckbert 1997, 6.2).
+void Simplifier::init_quadrics() {
+  quadric_.assign(mesh_.n_vertices(), Quadric{});
+  for (FH f : mesh_.faces()) {
+    auto h = mesh_.halfedge_handle(f);
+    const Vec3 &a = mesh_.point(mesh_.to_vertex_handle(h)), &b = mesh_.point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h))),
+               &c = mesh_.point(mesh_.from_vertex_handle(h));
+    const Vec3 n = triangle_normal(a, b, c);
+    const double len = n.norm();
+    if (!(len > 0)) continue;
+    const Quadric q = Quadric::plane(n / len, a, len / 6);  // area/3 = |n|/6
+    for (VH v : mesh_.fv_range(f)) quadric_[v.idx()] += q;
+  }
+  if (opt_.boundary_weight > 0)
+    for (HH h : mesh_.halfedges()) {
+      if (!mesh_.is_boundary(h)) continue;
+      const FH f = mesh_.face_handle(mesh_.opposite_halfedge_handle(h));
+      const VH va = mesh_.from_vertex_handle(h), vb = mesh_.to_vertex_handle(h);
+      const Vec3 e = mesh_.point(vb) - mesh_.point(va);
+      auto fh = mesh_.halfedge_handle(f);
+      Vec3 n = triangle_normal(mesh_.point(mesh_.to_vertex_handle(fh)),
+                               mesh_.point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(fh))),
+                               mesh_.point(mesh_.from_vertex_handle(fh)));
+      Vec3 m = OpenMesh::cross(e, n);
+      const double len = m.norm();
+      if (!(len > 0)) continue;
+      const Quadric q = Quadric::plane(m / len, mesh_.point(va), opt_.boundary_weight * e.sqrnorm());
+      quadric_[va.idx()] += q;
+      quadric_[vb.idx()] += q;
+    }
+}
+
+int Simplifier::level_for(std::size_t faces) const {
+  int k = 0;
+  // largest k with faces * 4^k <= original faces, i.e. floor(log4(F_o / F_s))
+  while (k < opt_.max_subdivision && faces * (std::size_t(4) << (2 * k)) <= original_faces_) ++k;
+  return std::max(k, opt_.min_subdivision);
+}
+
+void Simplifier::init_distance_terms() {
+  original_faces_ = mesh_.n_faces();
+  original_ = std::make_unique<SurfaceIndex>(mesh_);
+  for (int k = 0; k <= opt_.max_subdivision; ++k) lattices_.push_back(make_face_lattice(k));
+  vertex_d2_.assign(mesh_.n_vertices(), 0.0);  // every vertex lies on the original
+  face_error_.assign(mesh_.n_faces(), 0.0);
+  face_area_.assign(mesh_.n_faces(), 0.0);
+  for (FH f : mesh_.faces()) {
+    face_area_[f.idx()] = mesh_.calc_face_area(f);
+    original_area_ += face_area_[f.idx()];
+  }
+  total_area_ = original_area_;
+  level_ = level_for(mesh_.n_faces());
+  if (!reverse_) return;
+  const std::size_t n = mesh_.n_vertices();
+  sample_point_.resize(n);
+  sample_weight_.assign(n, 0.0);
+  sample_d2_.assign(n, 0.0);
+  face_samples_.assign(mesh_.n_faces(), {});
+  for (VH v : mesh_.vertices()) {
+    sample_point_[v.idx()] = mesh_.point(v);
+    FH first;
+    for (FH f : mesh_.vf_range(v)) {
+      sample_weight_[v.idx()] += face_area_[f.idx()] / 3;
+      if (!first.is_valid() || f.idx() < first.idx()) first = f;
+    }
+    if (first.is_valid()) face_samples_[first.idx()].push_back(static_cast<std::uint32_t>(v.idx()));
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Candidate evaluation
+
+// The link condition (Dey et al.) and the degeneracies it misses, checked
+// without touching the mesh so it can run on many threads (OpenMesh's own
+// is_collapse_ok tags vertices and is not thread-safe; commit re-checks with it).
+bool Simplifier::link_condition_ok(HH h) const {
+  const VH v0 = mesh_.from_vertex_handle(h), v1 = mesh_.to_vertex_handle(h);
+  const HH o = mesh_.opposite_halfedge_handle(h);
+  const bool edge_boundary = mesh_.is_boundary(h) || mesh_.is_boundary(o);
+  if (!edge_boundary && mesh_.is_boundary(v0) && mesh_.is_boundary(v1)) return false;
+  VH vl, vr;
+  if (!mesh_.is_boundary(h)) vl = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h));
+  if (!mesh_.is_boundary(o)) vr = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o));
+  if (vl == vr) return false;
+  // An opposite vertex must keep at least 3 edges (interior) or 2 (boundary):
+  // fewer folds two faces onto each other or leaves a dangling edge.
+  for (VH w : {vl, vr})
+    if (w.is_valid() && mesh_.valence(w) <= (mesh_.is_boundary(w) ? 2u : 3u)) return false;
+  // Common neighbours of v0 and v1 must be exactly the opposite vertices.
+  for (VH a : mesh_.vv_range(v0)) {
+    if (a == v1 || a == vl || a == vr) continue;
+    for (VH b : mesh_.vv_range(v1))
+      if (a == b) return false;
+  }
+  return true;
+}
+
+// pre: every face touching v0 or v1. post: those not containing both, with
+// the corner at v0 or v1 marked as moved.
+void Simplifier::post_kernel(HH h, std::vector<PostFace>& post, std::vector<FH>& pre) const {
+  const VH v0 = mesh_.from_vertex_handle(h), v1 = mesh_.to_vertex_handle(h);
+  post.clear();
+  pre.clear();
+  for (VH v : {v0, v1})
+    for (FH f : mesh_.vf_range(v)) {
+      PostFace pf;
+      pf.face = f;
+      pf.moved = -1;
+      bool has0 = false, has1 = false;
+      auto fh = mesh_.halfedge_handle(f);
+      for (int k = 0; k < 3; ++k, fh = mesh_.next_halfedge_handle(fh)) {
+        const VH c = mesh_.from_vertex_handle(fh);
+        pf.corners[k] = c;
+        if (c == v0) has0 = true, pf.moved = k;
+        if (c == v1) has1 = true, pf.moved = k;
+      }
+      if (has0 && has1) {
+        if (v == v0) pre.push_back(f);
+        continue;
+      }
+      pre.push_back(f);
+      post.push_back(pf);
+    }
+}
+
+bool Simplifier::post_kernel_valid(const std::vector<PostFace>& post, const Vec3& p) const {
+  const double min_cos = std::cos(opt_.max_normal_angle_deg * M_PI / 180.0);
+  for (const PostFace& f : post) {
+    const Vec3 &a = mesh_.point(f.corners[0]), &b = mesh_.point(f.corners[1]), &c = mesh_.point(f.corners[2]);
+    const Vec3 before = triangle_normal(a, b, c);
+    const Vec3 after = triangle_normal(corner_position(f, 0, p), corner_position(f, 1, p), corner_position(f, 2, p));
+    const double la = after.norm(), lb = before.norm();
+    // Degenerate: twice the area tiny against the squared edge lengths.
+    const Vec3 x0 = corner_position(f, 0, p), x1 = corner_position(f, 1, p), x2 = corner_position(f, 2, p);
+    const double edges2 = (x1 - x0).sqrnorm() + (x2 - x1).sqrnorm() + (x0 - x2).sqrnorm();
+    if (!(la > 1e-6 * edges2)) return false;
+    if (lb > 0 && OpenMesh::dot(before, after) < min_cos * la * lb) return false;
+  }
+  return true;
+}
+
+double Simplifier::face_term(const std::array<Vec3, 3>& x, const std::array<double, 3>& d2) const {
+  const double area = 0.5 * triangle_normal(x[0], x[1], x[2]).norm();
+  if (!(area > 0)) return 0;
+  const FaceLattice& lattice = lattices_[level_];
+  const std::array<double, 3> d{std::sqrt(d2[0]), std::sqrt(d2[1]), std::sqrt(d2[2])};
+  double sum = 0;
+  for (std::size_t i = 0; i < lattice.weight.size(); ++i) {
+    double value;
+    if (lattice.corner[i] >= 0) {
+      value = d2[lattice.corner[i]];
+    } else {
+      const auto& w = lattice.barycentric[i];
+      const Vec3 point = w[0] * x[0] + w[1] * x[1] + w[2] * x[2];
+      // Each corner's nearest original point bounds the sample's distance.
+      double hint = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < 3; ++k) hint = std::min(hint, (point - x[k]).norm() + d[k]);
+      value = point_d2(point, hint);
+    }
+    sum += lattice.weight[i] * value;
+  }
+  return area * sum;
+}
+
+double Simplifier::post_forward(const std::vector<PostFace>& post, const Vec3& p, double p_d2, double* area) const {
+  double sum = 0, a = 0;
+  for (const PostFace& f : post) {
+    const std::array<Vec3, 3> x{corner_position(f, 0, p), corner_position(f, 1, p), corner_position(f, 2, p)};
+    sum += face_term(x, {corner_d2(f, 0, p_d2), corner_d2(f, 1, p_d2), corner_d2(f, 2, p_d2)});
+    a += 0.5 * triangle_normal(x[0], x[1], x[2]).norm();
+  }
+  if (area) *area = a;
+  return sum;
+}
+
+// Thesis eq. 4.33-4.34: move p by the average of the vectors from the
+// post-kernel's samples to their closest original points, each weighted by
+// its area share and by its barycentric weight toward p (the shape function).
+Vec3 Simplifier::refine_position(const std::vector<PostFace>& post, Vec3 p) const {
+  const FaceLattice& lattice = lattices_[std::max(level_, 1)];
+  for (int iteration = 0; iteration < opt_.optimize_placement; ++iteration) {
+    Vec3 sum(0, 0, 0);
+    double weight_sum = 0;
+    for (const PostFace& f : post) {
+      const std::array<Vec3, 3> x{corner_position(f, 0, p), corner_position(f, 1, p), corner_position(f, 2, p)};
+      const double area = 0.5 * triangle_normal(x[0], x[1], x[2]).norm();
+      for (std::size_t i = 0; i < lattice.weight.size(); ++i) {
+        const auto& w = lattice.barycentric[i];
+        const double shape = w[f.moved];
+        if (shape == 0) continue;
+        const Vec3 point = w[0] * x[0] + w[1] * x[1] + w[2] * x[2];
+        const SurfacePoint q = original_->closest(point);
+        const double weight = area * lattice.weight[i] * shape;
+        sum += weight * (q.point - point);
+        weight_sum += weight;
+      }
+    }
+    if (!(weight_sum > 0)) break;
+    p += sum / weight_sum;
+  }
+  return p;
+}
+
+// Faces sharing a vertex with the post-kernel, outside the pre-kernel: the
+// ring the reverse samples may move to.
+void Simplifier::ring_faces(const std::vector<PostFace>& post, const std::vector<FH>& pre,
+                            std::vector<FH>& ring) const {
+  ring.clear();
+  for (const PostFace& f : post)
+    for (int k = 0; k < 3; ++k) {
+      if (k == f.moved) continue;
+      for (FH g : mesh_.vf_range(f.corners[k]))
+        if (std::find(pre.begin(), pre.end(), g) == pre.end() && std::find(ring.begin(), ring.end(), g) == ring.end())
+          ring.push_back(g);
+    }
+}
+
+template <class Visit>
+void Simplifier::attribute_samples(const std::vector<PostFace>& post, const std::vector<FH>& pre,
+                                   const std::vector<FH>& ring, const Vec3& p, Visit visit) const {
+  std::vector<std::array<Vec3, 3>> triangles;
+  std::vector<FH> faces;
+  for (const PostFace& f : post) {
+    triangles.push_back({corner_position(f, 0, p), corner_position(f, 1, p), corner_position(f, 2, p)});
+    faces.push_back(f.face);
+  }
+  for (FH g : ring) {
+    auto gh = mesh_.halfedge_handle(g);
+    triangles.push_back({mesh_.point(mesh_.from_vertex_handle(gh)), mesh_.point(mesh_.to_vertex_handle(gh)),
+                         mesh_.point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(gh)))});
+    faces.push_back(g);
+  }
+  for (FH f : pre)
+    for (std::uint32_t s : face_samples_[f.idx()]) {
+      double best = std::numeric_limits<double>::infinity();
+      std::size_t best_face = 0;
+      for (std::size_t t = 0; t < triangles.size(); ++t) {
+        const double d2 = closest_point_on_triangle(sample_point_[s], triangles[t][0], triangles[t][1], triangles[t][2]).distance2;
+        if (d2 < best) best = d2, best_face = t;
+      }
+      visit(s, faces.empty() ? FH() : faces[best_face], best);
+    }
+}
+
+Candidate Simplifier::evaluate(EH e) const {
+  Candidate c;
+  if (mesh_.status(e).deleted()) return c;
+  const HH h0 = mesh_.halfedge_handle(e, 0), h1 = mesh_.halfedge_handle(e, 1);
+  const VH a = mesh_.from_vertex_handle(h0), b = mesh_.to_vertex_handle(h0);
+  const bool frozen_a = !frozen_.empty() && frozen_[a.idx()], frozen_b = !frozen_.empty() && frozen_[b.idx()];
+  if (frozen_a && frozen_b) return c;
+  // Direction: the removed vertex is `from`. A frozen endpoint must be kept.
+  HH h;
+  if (frozen_a) h = link_condition_ok(h1) ? h1 : HH();
+  else if (frozen_b) h = link_condition_ok(h0) ? h0 : HH();
+  else h = link_condition_ok(h0) ? h0 : (link_condition_ok(h1) ? h1 : HH());
+  if (!h.is_valid()) return c;
+
+  const Quadric q = quadric_[a.idx()] + quadric_[b.idx()];
+  Vec3 p = frozen_a ? mesh_.point(a) : frozen_b ? mesh_.point(b)
+                                                : quadric_minimizer(q, 0.5 * (mesh_.point(a) + mesh_.point(b)));
+  thread_local std::vector<PostFace> post;
+  thread_local std::vector<FH> pre, ring;
+  post_kernel(h, post, pre);
+
+  auto forward_cost = [&](const Vec3& x, double* x_d2, double* area) {
+    const double hint = std::min((x - mesh_.point(a)).norm() + std::sqrt(vertex_d2_[a.idx()]),
+                                 (x - mesh_.point(b)).norm() + std::sqrt(vertex_d2_[b.idx()]));
+    *x_d2 = point_d2(x, hint);
+    return post_forward(post, x, *x_d2, area);
+  };
+
+  double pre_forward = 0, pre_area = 0;
+  if (distance_metric_) {
+    for (FH f : pre) pre_forward += face_error_[f.idx()], pre_area += face_area_[f.idx()];
+  }
+
+  if (opt_.metric == Metric::qem) {
+    if (!post_kernel_valid(post, p)) return c;
+    c.cost = q(p) - quadric_[a.idx()](mesh_.point(a)) - quadric_[b.idx()](mesh_.point(b));
+  } else {
+    double p_d2 = 0, area = 0;
+    double forward = forward_cost(p, &p_d2, &area);
+    bool valid = post_kernel_valid(post, p);
+    if (opt_.optimize_placement > 0 && !frozen_a && !frozen_b) {
+      const Vec3 refined = refine_position(post, p);
+      double r_d2 = 0, r_area = 0;
+      if (post_kernel_valid(post, refined)) {
+        const double r_forward = forward_cost(refined, &r_d2, &r_area);
+        if (!valid || r_forward < forward) p = refined, p_d2 = r_d2, area = r_area, forward = r_forward, valid = true;
+      }
+    }
+    if (!valid) return c;
+    c.position_d2 = p_d2;
+    c.delta_forward = forward - pre_forward;
+    c.delta_area = area - pre_area;
+    c.cost = c.delta_forward;
+    if (reverse_) {
+      ring_faces(post, pre, ring);
+      double delta = 0;
+      attribute_samples(post, pre, ring, p, [&](std::uint32_t s, FH, double d2) {
+        delta += sample_weight_[s] * (d2 - sample_d2_[s]);
+      });
+      c.delta_reverse = delta;
+      c.cost += delta;
+    }
+  }
+  if (!std::isfinite(c.cost)) return c;
+  c.valid = true;
+  c.halfedge = h;
+  c.position = p;
+  return c;
+}
+
+// ---------------------------------------------------------------------------
+// Queue, commit, re-evaluation
+
+void Simplifier::evaluate_and_queue(std::vector<EH>& edges) {
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, edges.size(), 4), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) candidate_[edges[i].idx()] = evaluate(edges[i]);
+  });
+  for (EH e : edges) {
+    const std::uint32_t id = static_cast<std::uint32_t>(e.idx());
+    ++version_[id];
+    if (candidate_[id].valid) queue_.push({candidate_[id].cost, id, version_[id]});
+  }
+}
+
+// A new subdivision level changes every face term: recompute them all, then
+// every candidate.
+void Simplifier::refresh_all() {
+  if (distance_metric_) {
+    std::vector<FH> faces(mesh_.faces_begin(), mesh_.faces_end());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.size(), 64), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const FH f = faces[i];
+        std::array<Vec3, 3> x;
+        std::array<double, 3> d2;
+        int k = 0;
+        for (VH v : mesh_.fv_range(f)) x[k] = mesh_.point(v), d2[k] = vertex_d2_[v.idx()], ++k;
+        face_error_[f.idx()] = face_term(x, d2);
+      }
+    });
+    total_forward_ = 0;
+    for (FH f : faces) total_forward_ += face_error_[f.idx()];
+  }
+  queue_ = {};
+  std::vector<EH> edges(mesh_.edges_begin(), mesh_.edges_end());
+  evaluate_and_queue(edges);
+}
+
+double Simplifier::running_rms(double d_forward, double d_reverse, double d_area) const {
+  switch (opt_.metric) {
+    case Metric::qem: return std::sqrt(std::max(0.0, total_quadric_ + d_forward) / original_area_);
+    case Metric::amqe: return std::sqrt(std::max(0.0, total_forward_ + d_forward) / (total_area_ + d_area));
+    case Metric::smqe:
+      return std::sqrt(std::max(0.0, total_forward_ + d_forward + total_reverse_ + d_reverse) /
+                       (total_area_ + d_area + original_area_));
+  }
+  return 0;
+}
+
+void Simplifier::commit(const Candidate& c) {
+  const HH h = c.halfedge;
+  const VH removed = mesh_.from_vertex_handle(h), kept = mesh_.to_vertex_handle(h);
+  std::vector<PostFace> post;
+  std::vector<FH> pre, ring;
+  post_kernel(h, post, pre);
+  // Reverse samples of the pre-kernel move to their nearest face of the new
+  // neighbourhood; decide before the collapse changes the handles' meaning.
+  std::vector<std::pair<std::uint32_t, FH>> moved_samples;
+  std::vector<FH> touched;
+  if (reverse_) {
+    ring_faces(post, pre, ring);
+    attribute_samples(post, pre, ring, c.position, [&](std::uint32_t s, FH f, double d2) {
+      total_reverse_ += sample_weight_[s] * (d2 - sample_d2_[s]);
+      sample_d2_[s] = d2;
+      moved_samples.push_back({s, f});
+    });
+    for (FH f : pre) face_samples_[f.idx()].clear();
+  }
+  if (opt_.metric == Metric::qem) total_quadric_ += c.cost;
+  if (distance_metric_) {
+    for (FH f : pre) total_forward_ -= face_error_[f.idx()], total_area_ -= face_area_[f.idx()];
+  }
+  const std::size_t removed_faces = mesh_.is_boundary(h) || mesh_.is_boundary(mesh_.opposite_halfedge_handle(h)) ? 1 : 2;
+
+  quadric_[kept.idx()] = quadric_[removed.idx()] + quadric_[kept.idx()];
+  mesh_.collapse(h);
+  mesh_.set_point(kept, c.position);
+  --vertices_;
+  faces_ -= removed_faces;
+  if (distance_metric_) {
+    vertex_d2_[kept.idx()] = c.position_d2;
+    for (FH f : mesh_.vf_range(kept)) {
+      std::array<Vec3, 3> x;
+      std::array<double, 3> d2;
+      int k = 0;
+      for (VH v : mesh_.fv_range(f)) x[k] = mesh_.point(v), d2[k] = vertex_d2_[v.idx()], ++k;
+      face_error_[f.idx()] = face_term(x, d2);
+      face_area_[f.idx()] = 0.5 * triangle_normal(x[0], x[1], x[2]).norm();
+      total_forward_ += face_error_[f.idx()];
+      total_area_ += face_area_[f.idx()];
+    }
+  }
+  for (auto [s, f] : moved_samples) {
+    face_samples_[f.idx()].push_back(s);
+    touched.push_back(f);
+  }
+  if (opt_.audit)
+    opt_.audit(CollapseRecord{static_cast<std::uint32_t>(removed.idx()), static_cast<std::uint32_t>(kept.idx()),
+                              c.position, c.cost});
+
+  // Re-evaluate every edge touching a face whose geometry or samples changed.
+  std::vector<VH> vertices{kept};
+  for (VH v : mesh_.vv_range(kept)) vertices.push_back(v);
+  for (FH f : touched)
+    if (!mesh_.status(f).deleted())
+      for (VH v : mesh_.fv_range(f)) vertices.push_back(v);
+  std::vector<EH> edges;
+  for (VH v : vertices)
+    for (EH e : mesh_.ve_range(v)) edges.push_back(e);
+  evaluate_and_queue(edges);
+}
+
+SimplifyResult Simplifier::run() {
+  const auto start = std::chrono::steady_clock::now();
+  check_options();
+  SimplifyResult result;
+  result.input_vertices = mesh_.n_vertices();
+  result.input_faces = mesh_.n_faces();
+  std::size_t target_v = opt_.target_vertices;
+  if (opt_.target_ratio > 0)
+    target_v = std::max(target_v, static_cast<std::size_t>(std::llround(opt_.target_ratio * mesh_.n_vertices())));
+  frozen_ = opt_.frozen;
+  vertices_ = mesh_.n_vertices();
+  faces_ = mesh_.n_faces();
+
+  init_quadrics();
+  if (distance_metric_) init_distance_terms();
+  candidate_.assign(mesh_.n_edges(), Candidate());
+  version_.assign(mesh_.n_edges(), 0);
+  refresh_all();
+
+  const std::size_t span = vertices_ > target_v ? vertices_ - target_v : 1;
+  result.stop_reason = "no valid collapse left";
+  while (true) {
+    if (target_v > 0 && vertices_ <= target_v) { result.stop_reason = "target vertices"; break; }
+    if (opt_.target_faces > 0 && faces_ <= opt_.target_faces) { result.stop_reason = "target faces"; break; }
+    if (queue_.empty()) break;
+    const QueueEntry top = queue_.top();
+    queue_.pop();
+    if (top.version != version_[top.edge] || mesh_.status(EH(top.edge)).deleted()) continue;
+    const Candidate& c = candidate_[top.edge];
+    if (!c.valid) continue;
+    if (!mesh_.is_collapse_ok(c.halfedge)) {  // OpenMesh's own check, as a second opinion
+      ++rejected_;
+      continue;
+    }
+    if (std::isfinite(opt_.max_error) && running_rms(c.delta_forward + (opt_.metric == Metric::qem ? c.cost : 0),
+                                                     c.delta_reverse, c.delta_area) > opt_.max_error) {
+      result.stop_reason = "max error";
+      break;
+    }
+    commit(Candidate(c));
+    ++result.collapses;
+    if (distance_metric_ && level_for(faces_) != level_) {
+      level_ = level_for(faces_);
+      refresh_all();
+    }
+    if (opt_.progress && (result.collapses & 255) == 0)
+      opt_.progress(static_cast<double>(result.input_vertices - vertices_) / span);
+  }
+  result.estimated_rms = running_rms(0, 0, 0);
+  mesh_.garbage_collection();
+  result.vertices = mesh_.n_vertices();
+  result.faces = mesh_.n_faces();
+  result.rejected_candidates = rejected_;
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace
+
+SimplifyResult simplify(TriMesh& mesh, const SimplifyOptions& options) {
+  Simplifier simplifier(mesh, options);
+  return simplifier.run();
+}
+
+}  // namespace meshsimp

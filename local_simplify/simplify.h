@@ -1,0 +1,111 @@
+// The collapse engine: iterative edge collapse on an OpenMesh triangle mesh,
+// ordered by one of three costs, with QEM placement.
+//
+//   qem   Garland-Heckbert quadric error (area-weighted face planes plus
+//         boundary constraint planes). Our baseline on identical machinery.
+//   amqe  Accurate Measure of Quadratic Error (thesis 4.3): every face of the
+//         simplified mesh is sampled on its 1:4-subdivision lattice of level
+//         noSub = floor(log4(F_original / F_current)) (clamped to
+//         [min_subdivision, max_subdivision]); each sample's exact squared
+//         distance to the ORIGINAL surface comes from a static Embree BVH.
+//         A face's term is its area times the lattice quadrature of d^2; a
+//         candidate collapse costs (sum over its post-kernel) - (sum over its
+//         pre-kernel), i.e. the change of D in eq. 4.2.
+//   smqe  AMQE plus the reverse term (thesis 4.4): every original vertex is a
+//         sample with weight area/3 of its original faces, attributed to its
+//         nearest current face. A candidate recomputes only the samples
+//         attributed to its pre-kernel, against the post-kernel and one ring of
+//         faces around it; a committed collapse re-attributes them the same way.
+//
+// Placement: the QEM optimum of the edge's summed quadric, Lindstrom's SVD
+// fallback (eq. 4.28) when the quadric is rank-deficient, optionally refined
+// by the thesis's volume-based iterations (eq. 4.33-4.34).
+//
+// Re-evaluation: a collapse changes the faces around the new vertex v, so the
+// cost of every edge with an endpoint in the closed one-ring of v changes (its
+// pre- and post-kernels touch those faces); exactly those edges are recomputed,
+// in parallel, and re-queued. SMQE's reverse attributions outside that region
+// are left as they are (the thesis's locality approximation).
+//
+// Validity: a collapse is refused when OpenMesh's link condition
+// (is_collapse_ok) fails, when a face of the post-kernel would flip (its normal
+// turns by more than max_normal_angle) or become degenerate, when both
+// endpoints are frozen, or when it would remove the last 3 faces of an island.
+// A frozen vertex never moves and is never removed: an edge with one frozen
+// endpoint can only collapse into it.
+//
+// Determinism: costs are computed in parallel but each in a fixed order, the
+// queue breaks ties by edge index, and the collapse loop is sequential, so the
+// result does not depend on the thread count.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "mesh/triangle_mesh.h"
+
+namespace meshsimp {
+
+enum class Metric { qem, amqe, smqe };
+
+Metric parse_metric(const std::string& name);  // throws OptionError
+const char* metric_name(Metric metric);
+
+// One committed collapse, for audit traces: `removed` merged into `kept`,
+// which moved to `position`. Vertex indices are those of the input mesh.
+struct CollapseRecord {
+  std::uint32_t removed;
+  std::uint32_t kept;
+  Vec3 position;
+  double cost;
+};
+
+struct SimplifyOptions {
+  Metric metric = Metric::amqe;
+
+  // Stop conditions; the first one reached stops the run. 0 means unset. At
+  // least one of the targets or max_error must be set.
+  std::size_t target_vertices = 0;
+  std::size_t target_faces = 0;
+  double target_ratio = 0;  // of the input vertex count, in (0, 1]
+  // Stop before a collapse would raise the metric's running RMS estimate above
+  // this (model units): sqrt(D/A) for amqe, sqrt((D+R)/(A+A_orig)) for smqe,
+  // sqrt(sum of quadric costs / A) for qem.
+  double max_error = std::numeric_limits<double>::infinity();
+
+  int optimize_placement = 0;  // volume-based refinement iterations (eq. 4.34)
+  int min_subdivision = 1;     // lower clamp of noSub (0 = corners only)
+  int max_subdivision = 4;     // upper clamp of noSub (thesis: no gain above 4)
+  double max_normal_angle_deg = 90;  // refuse collapses turning a face more than this
+  double boundary_weight = 1.0;      // weight of QEM boundary constraint planes
+
+  // Vertices that must not move or disappear, by input vertex index; empty or
+  // of size n_vertices().
+  std::vector<std::uint8_t> frozen;
+
+  // Called from the collapse loop (one thread) with the fraction done.
+  std::function<void(double)> progress;
+  // Called for every committed collapse, in order.
+  std::function<void(const CollapseRecord&)> audit;
+};
+
+struct SimplifyResult {
+  std::size_t input_vertices = 0, input_faces = 0;
+  std::size_t vertices = 0, faces = 0;
+  std::size_t collapses = 0;
+  std::size_t rejected_candidates = 0;  // popped but invalid (flip, link condition, ...)
+  double estimated_rms = 0;             // the metric's running estimate at the end
+  std::string stop_reason;              // "target vertices", "max error", "no valid collapse", ...
+  double seconds = 0;
+};
+
+// Simplifies `mesh` in place and garbage-collects it. OpenMesh vertex
+// properties the caller attached survive (they are permuted with the vertices).
+// Throws OptionError for impossible options.
+SimplifyResult simplify(TriMesh& mesh, const SimplifyOptions& options);
+
+}  // namespace meshsimp

@@ -1,0 +1,42 @@
+// Reading and writing meshes. Formats by extension: .ply (ASCII or binary,
+// also .ply.gz), .obj, .off, .stl (ASCII or binary), gzip for any of them.
+//
+// Reading is strict: every problem either is repaired in a documented way and
+// counted in ReadReport, or throws InputError naming the file and the problem.
+// Writing goes to a temporary file beside the target and is renamed into place,
+// so an existing file is never left half-written.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "mesh/triangle_mesh.h"
+
+namespace meshsimp {
+
+// What the reader repaired. All zero for a clean file.
+struct ReadReport {
+  std::size_t polygons_triangulated = 0;    // faces with more than 3 corners, fan-split
+  std::size_t degenerate_faces_dropped = 0; // repeated corner index (zero-area by index)
+  std::size_t duplicate_faces_dropped = 0;  // same corner set as an earlier face
+  std::size_t nonmanifold_faces_split = 0;  // faces OpenMesh could only add with copied vertices
+  std::size_t unreferenced_vertices_removed = 0;
+};
+
+// Throws InputError. Never returns an empty mesh (no faces is an error).
+TriMesh read_mesh(const std::string& path, ReadReport* report = nullptr);
+
+struct WriteOptions {
+  bool binary = true;  // PLY and STL; OBJ and OFF are always ASCII
+  // Optional per-vertex data, PLY only (MeshLab reads both): RGB colours and a
+  // float "quality" value, each of size n_vertices() when given.
+  const std::vector<std::array<unsigned char, 3>>* vertex_colors = nullptr;
+  const std::vector<float>* vertex_quality = nullptr;
+};
+
+// Throws OutputError. Deterministic: the same mesh gives the same bytes.
+void write_mesh(const TriMesh& mesh, const std::string& path, const WriteOptions& options = {});
+
+}  // namespace meshsimp
