@@ -1,5 +1,9 @@
 #include "local_simplify/face_lattice.h"
 
+#include "distance/surface_index.h"
+
+#include <cmath>
+#include <limits>
 #include <map>
 #include <utility>
 
@@ -27,6 +31,44 @@ FaceLattice make_face_lattice(int level) {
           lattice.weight[index[p]] += share;
     }
   return lattice;
+}
+
+double face_error(const FaceLattice& lattice, const std::array<Vec3, 3>& x, const std::array<double, 3>& d2,
+                  const SurfaceIndex& original) {
+  const double area = 0.5 * OpenMesh::cross(x[1] - x[0], x[2] - x[0]).norm();
+  if (!(area > 0)) return 0;
+  const std::array<double, 3> d{std::sqrt(d2[0]), std::sqrt(d2[1]), std::sqrt(d2[2])};
+  double sum = 0;
+  for (std::size_t i = 0; i < lattice.weight.size(); ++i) {
+    double value;
+    if (lattice.corner[i] >= 0) {
+      value = d2[lattice.corner[i]];
+    } else {
+      const auto& w = lattice.barycentric[i];
+      const Vec3 point = w[0] * x[0] + w[1] * x[1] + w[2] * x[2];
+      // Each corner's nearest original point bounds the sample's distance.
+      double hint = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < 3; ++k) hint = std::min(hint, (point - x[k]).norm() + d[k]);
+      value = original.closest(point, hint).distance2;
+    }
+    sum += lattice.weight[i] * value;
+  }
+  return area * sum;
+}
+
+ForwardError forward_error(const TriMesh& mesh, const SurfaceIndex& original, int level) {
+  const FaceLattice lattice = make_face_lattice(level);
+  ForwardError e;
+  for (auto f : mesh.faces()) {
+    std::array<Vec3, 3> x;
+    std::array<double, 3> d2;
+    int k = 0;
+    for (auto v : mesh.fv_range(f)) x[k] = mesh.point(v), d2[k] = original.closest(x[k]).distance2, ++k;
+    e.integral2 += face_error(lattice, x, d2, original);
+    e.area += 0.5 * OpenMesh::cross(x[1] - x[0], x[2] - x[0]).norm();
+  }
+  e.amqe = e.area > 0 ? e.integral2 / e.area : 0;
+  return e;
 }
 
 }  // namespace meshsimp

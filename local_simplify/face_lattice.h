@@ -10,6 +10,8 @@
 #include <array>
 #include <vector>
 
+#include "mesh/triangle_mesh.h"
+
 namespace meshsimp {
 
 struct FaceLattice {
@@ -20,5 +22,20 @@ struct FaceLattice {
 };
 
 FaceLattice make_face_lattice(int level);
+
+class SurfaceIndex;
+
+// The face term of triangle x (area * lattice quadrature of d^2 to `original`),
+// given the squared distances d2 of its corners. Lattice points inside are
+// queried with the bound |point - corner| + distance(corner) as radius hint.
+double face_error(const FaceLattice& lattice, const std::array<Vec3, 3>& x, const std::array<double, 3>& d2,
+                  const SurfaceIndex& original);
+
+// AMQE of a whole mesh against the original surface (thesis eq. 4.1):
+// sum of face terms D, total area A, and D / A, at the given subdivision level.
+struct ForwardError {
+  double integral2 = 0, area = 0, amqe = 0;
+};
+ForwardError forward_error(const TriMesh& mesh, const SurfaceIndex& original, int level);
 
 }  // namespace meshsimp

@@ -203,10 +203,7 @@ void Simplifier::init_distance_terms() {
   vertex_d2_.assign(mesh_.n_vertices(), 0.0);  // every vertex lies on the original
   face_error_.assign(mesh_.n_faces(), 0.0);
   face_area_.assign(mesh_.n_faces(), 0.0);
-  for (FH f : mesh_.faces()) {
-    face_area_[f.idx()] = mesh_.calc_face_area(f);
-    original_area_ += face_area_[f.idx()];
-  }
+  for (FH f : mesh_.faces()) face_area_[f.idx()] = mesh_.calc_face_area(f);
   total_area_ = original_area_;
   level_ = level_for(mesh_.n_faces());
   if (!reverse_) return;
@@ -299,26 +296,7 @@ bool Simplifier::post_kernel_valid(const std::vector<PostFace>& post, const Vec3
 }
 
 double Simplifier::face_term(const std::array<Vec3, 3>& x, const std::array<double, 3>& d2) const {
-  const double area = 0.5 * triangle_normal(x[0], x[1], x[2]).norm();
-  if (!(area > 0)) return 0;
-  const FaceLattice& lattice = lattices_[level_];
-  const std::array<double, 3> d{std::sqrt(d2[0]), std::sqrt(d2[1]), std::sqrt(d2[2])};
-  double sum = 0;
-  for (std::size_t i = 0; i < lattice.weight.size(); ++i) {
-    double value;
-    if (lattice.corner[i] >= 0) {
-      value = d2[lattice.corner[i]];
-    } else {
-      const auto& w = lattice.barycentric[i];
-      const Vec3 point = w[0] * x[0] + w[1] * x[1] + w[2] * x[2];
-      // Each corner's nearest original point bounds the sample's distance.
-      double hint = std::numeric_limits<double>::infinity();
-      for (int k = 0; k < 3; ++k) hint = std::min(hint, (point - x[k]).norm() + d[k]);
-      value = point_d2(point, hint);
-    }
-    sum += lattice.weight[i] * value;
-  }
-  return area * sum;
+  return face_error(lattices_[level_], x, d2, *original_);
 }
 
 double Simplifier::post_forward(const std::vector<PostFace>& post, const Vec3& p, double p_d2, double* area) const {
@@ -598,6 +576,7 @@ SimplifyResult Simplifier::run() {
   faces_ = mesh_.n_faces();
 
   init_quadrics();
+  for (FH f : mesh_.faces()) original_area_ += mesh_.calc_face_area(f);
   if (distance_metric_) init_distance_terms();
   candidate_.assign(mesh_.n_edges(), Candidate());
   version_.assign(mesh_.n_edges(), 0);
