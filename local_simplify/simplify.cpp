@@ -469,7 +469,7 @@ void Simplifier::evaluate_and_queue(std::vector<EH>& edges) {
 // every candidate.
 void Simplifier::refresh_all() {
   if (distance_metric_) {
-    std::vector<FH> faces(mesh_.faces_begin(), mesh_.faces_end());
+    std::vector<FH> faces(mesh_.faces_sbegin(), mesh_.faces_end());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.size(), 64), [&](const tbb::blocked_range<std::size_t>& r) {
       for (std::size_t i = r.begin(); i != r.end(); ++i) {
         const FH f = faces[i];
@@ -484,7 +484,7 @@ void Simplifier::refresh_all() {
     for (FH f : faces) total_forward_ += face_error_[f.idx()];
   }
   queue_ = {};
-  std::vector<EH> edges(mesh_.edges_begin(), mesh_.edges_end());
+  std::vector<EH> edges(mesh_.edges_sbegin(), mesh_.edges_end());
   evaluate_and_queue(edges);
 }
 
