@@ -1,0 +1,164 @@
+// meshsimp measure A B: Metro-style two-sided distance between two meshes,
+// printed for people (default) or as JSON, optionally with B written out
+// coloured by its per-vertex distance to A.
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "apps/cli.h"
+#include "distance/measure.h"
+#include "mesh/errors.h"
+#include "mesh/mesh_io.h"
+
+namespace meshsimp::cli {
+
+namespace {
+
+struct MeasureArgs {
+  std::string a, b, report, colored;
+  std::size_t samples = 0;
+  int threads = 0;
+  bool json = false, quiet = false, overwrite = false;
+};
+
+bool ends_with_ply(std::string path) {
+  std::transform(path.begin(), path.end(), path.begin(), [](unsigned char c) { return std::tolower(c); });
+  return path.size() >= 4 && path.compare(path.size() - 4, 4, ".ply") == 0;
+}
+
+// Blue (0) -> cyan -> green -> yellow -> red (1).
+std::array<unsigned char, 3> ramp(double t) {
+  t = std::min(1.0, std::max(0.0, t));
+  const double s = 4 * t;
+  const int segment = std::min(3, static_cast<int>(s));
+  const auto up = static_cast<unsigned char>(std::lround(255 * (s - segment)));
+  const auto down = static_cast<unsigned char>(255 - up);
+  switch (segment) {
+    case 0: return {0, up, 255};
+    case 1: return {0, 255, down};
+    case 2: return {up, 255, 0};
+    default: return {255, down, 0};
+  }
+}
+
+nlohmann::json one_sided_json(const OneSidedDistance& d) {
+  return {{"max", d.max}, {"mean", d.mean}, {"rms", d.rms}, {"samples", d.samples}, {"area", d.area}};
+}
+
+nlohmann::json distance_json(const MeasureArgs& a, const MeshDistance& d) {
+  const double diag = d.bbox_diagonal > 0 ? d.bbox_diagonal : 1.0;
+  return {{"a", a.a},
+          {"b", a.b},
+          {"forward", one_sided_json(d.forward)},
+          {"backward", one_sided_json(d.backward)},
+          {"hausdorff", d.hausdorff},
+          {"rms", d.rms},
+          {"mean", d.mean},
+          {"bbox_diagonal", d.bbox_diagonal},
+          {"quadratic_error", d.quadratic_error},
+          {"relative", {{"hausdorff", d.hausdorff / diag}, {"rms", d.rms / diag}, {"mean", d.mean / diag}}}};
+}
+
+void print_human(const MeasureArgs& a, const MeshDistance& d) {
+  const double diag = d.bbox_diagonal > 0 ? d.bbox_diagonal : 1.0;
+  auto cell = [diag](double x) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.6g (%.4g%%)", x, 100 * x / diag);
+    return std::string(buf);
+  };
+  std::printf("A: %s\nB: %s\n", a.a.c_str(), a.b.c_str());
+  std::printf("bbox diagonal of A: %.6g (percentages below are of it)\n\n", d.bbox_diagonal);
+  std::printf("%-8s %10s  %-24s %-24s %s\n", "", "samples", "max", "mean", "rms");
+  for (const auto& [name, s] : {std::make_pair("A -> B", &d.forward), std::make_pair("B -> A", &d.backward)})
+    std::printf("%-8s %10zu  %-24s %-24s %s\n", name, s->samples, cell(s->max).c_str(), cell(s->mean).c_str(),
+                cell(s->rms).c_str());
+  std::printf("\nHausdorff distance   %s\n", cell(d.hausdorff).c_str());
+  std::printf("two-sided RMS        %s\n", cell(d.rms).c_str());
+  std::printf("two-sided mean       %s\n", cell(d.mean).c_str());
+  std::printf("quadratic error      %.6g  (eq. 3.3: (int_A d^2 + int_B d^2) / (area_A + area_B); sqrt %s)\n",
+              d.quadratic_error, cell(std::sqrt(d.quadratic_error)).c_str());
+}
+
+}  // namespace
+
+Runner register_measure(CLI::App& app) {
+  auto args = std::make_shared<MeasureArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "measure",
+      "Two-sided Metro-style distance between meshes A and B (vertices, edges and faces sampled; exact closest "
+      "points). A is usually the original, B the simplified mesh.");
+  cmd->add_option("a", args->a, "Mesh A (the reference; its bbox diagonal scales the relative errors)")->required();
+  cmd->add_option("b", args->b, "Mesh B")->required();
+  cmd->add_option("--samples", args->samples,
+                  "Samples per direction: all vertices, the rest half on edges, half on faces "
+                  "(default: 10 x the larger face count)");
+  cmd->add_flag("--json", args->json, "Print the result as JSON on stdout instead of the table");
+  cmd->add_option("--report", args->report, "Also write the JSON result to this file");
+  cmd->add_option("--colored", args->colored,
+                  "Write B as PLY with per-vertex distance to A as colour (blue 0 -> red Hausdorff) and as float "
+                  "quality");
+  cmd->add_flag("--overwrite", args->overwrite, "Replace the report and coloured mesh if they exist");
+  cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
+
+  return [args]() -> int {
+    const MeasureArgs& a = *args;
+    std::unique_ptr<tbb::global_control> threads;
+    if (a.threads > 0)
+      threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, a.threads);
+    if (!a.colored.empty() && !ends_with_ply(a.colored))
+      throw OptionError("--colored: the coloured mesh must be a .ply file (got '" + a.colored + "')");
+    if (!a.report.empty() && a.report == a.colored)
+      throw OptionError("--report and --colored name the same file");
+    if (!a.report.empty()) check_output_path(a.report, a.overwrite, {a.a, a.b});
+    if (!a.colored.empty()) check_output_path(a.colored, a.overwrite, {a.a, a.b});
+
+    note(a.quiet, "reading " + a.a);
+    const TriMesh mesh_a = read_mesh(a.a);
+    note(a.quiet, "reading " + a.b);
+    const TriMesh mesh_b = read_mesh(a.b);
+
+    MeasureOptions options;
+    options.samples = a.samples;
+    Progress progress("measure", a.quiet);
+    options.progress = [&progress](double f) { progress.update(f); };
+    const MeshDistance d = measure_distance(mesh_a, mesh_b, options);
+    progress.finish();
+
+    const nlohmann::json result = distance_json(a, d);
+    if (a.json)
+      std::cout << result.dump(2) << '\n';
+    else
+      print_human(a, d);
+    std::cout.flush();
+    if (!a.report.empty()) {
+      write_json(a.report, result);
+      note(a.quiet, "wrote " + a.report);
+    }
+
+    if (!a.colored.empty()) {
+      const SurfaceIndex index_a(mesh_a);
+      const std::vector<double> distances = vertex_distances(mesh_b, index_a);
+      std::vector<std::array<unsigned char, 3>> colors(distances.size());
+      std::vector<float> quality(distances.size());
+      for (std::size_t i = 0; i < distances.size(); ++i) {
+        colors[i] = ramp(d.hausdorff > 0 ? distances[i] / d.hausdorff : 0.0);
+        quality[i] = static_cast<float>(distances[i]);
+      }
+      WriteOptions write_options;
+      write_options.vertex_colors = &colors;
+      write_options.vertex_quality = &quality;
+      write_mesh(mesh_b, a.colored, write_options);
+      note(a.quiet, "wrote " + a.colored + " (B coloured by distance to A over [0, " + std::to_string(d.hausdorff) +
+                        "], distance in vertex quality)");
+    }
+    return kOk;
+  };
+}
+
+}  // namespace meshsimp::cli
