@@ -43,8 +43,13 @@ MeshStats compute_stats(const TriMesh& mesh) {
     if (mesh.is_boundary(eh)) ++s.boundary_edges;
   }
 
-  // Boundary loops: follow next_halfedge along boundary halfedges (those
-  // without a face) until back at the start; each cycle is one loop.
+  // Boundary loops: cycles of boundary halfedges (those without a face),
+  // where the successor of boundary halfedge h (u -> v) is the outgoing
+  // boundary halfedge of v that closes the same face fan as h: found by
+  // rotating from opposite(h) through the faces around v. For a manifold
+  // boundary vertex this is next_halfedge(h); at a non-manifold vertex
+  // OpenMesh's next_halfedge links the fans in arbitrary order, which would
+  // merge the two loops of a bowtie into one figure-eight, so we do not use it.
   // Non-manifold vertices: OpenMesh cannot hold non-manifold edges (the reader
   // gives such faces their own vertex copies), so the one non-manifold
   // configuration left is a vertex whose faces form more than one fan (two
@@ -52,6 +57,14 @@ MeshStats compute_stats(const TriMesh& mesh) {
   // outgoing boundary halfedge, so we count the vertices with more than one
   // outgoing boundary halfedge. (A vertex whose several fans are all closed
   // cannot be represented by OpenMesh's halfedge structure at all.)
+  auto successor = [&mesh](TriMesh::HalfedgeHandle h) {
+    TriMesh::HalfedgeHandle g = mesh.opposite_halfedge_handle(h);  // leaves to_vertex(h), has a face
+    for (std::size_t guard = 0; guard < mesh.n_halfedges(); ++guard) {
+      g = mesh.opposite_halfedge_handle(mesh.prev_halfedge_handle(g));
+      if (mesh.is_boundary(g)) return g;
+    }
+    return mesh.next_halfedge_handle(h);  // corrupt connectivity: fall back
+  };
   std::vector<char> visited(mesh.n_halfedges(), 0);
   std::vector<int> outgoing_boundary(mesh.n_vertices(), 0);
   for (const auto heh : mesh.halfedges()) {
@@ -59,11 +72,11 @@ MeshStats compute_stats(const TriMesh& mesh) {
     ++outgoing_boundary[mesh.from_vertex_handle(heh).idx()];
     if (visited[heh.idx()]) continue;
     ++s.boundary_loops;
-    auto h = heh;
+    TriMesh::HalfedgeHandle h = heh;
     // A valid mesh always closes the loop; the bound only guards corrupt input.
     for (std::size_t steps = 0; !visited[h.idx()] && steps < mesh.n_halfedges(); ++steps) {
       visited[h.idx()] = 1;
-      h = mesh.next_halfedge_handle(h);
+      h = successor(h);
     }
   }
   for (int count : outgoing_boundary)
