@@ -130,6 +130,11 @@ TEST(MeshIo, RoundTripDoubleFormatsExactly) {
   EXPECT_NE(slurp(dir.file("t.ply")).find("property double x"), std::string::npos);
 }
 
+double as_float(double x) {
+  const float f = static_cast<float>(x);
+  return f == 0 ? 0.0 : static_cast<double>(f);  // STL cannot tell -0 from 0 after our reader
+}
+
 TEST(MeshIo, RoundTripStlAsFloat) {
   TempDir dir;
   const TriMesh m = tetrahedron();
@@ -149,7 +154,7 @@ TEST(MeshIo, RoundTripStlAsFloat) {
         std::vector<std::array<double, 3>> corners;
         for (const auto v : mesh->fv_range(f)) {
           const Vec3 p = mesh->point(v);
-          corners.push_back({static_cast<float>(p[0]) + 0.0, static_cast<float>(p[1]) + 0.0, static_cast<float>(p[2]) + 0.0});
+          corners.push_back({as_float(p[0]), as_float(p[1]), as_float(p[2])});
         }
         std::rotate(corners.begin(), std::min_element(corners.begin(), corners.end()), corners.end());
         std::vector<double> flat;

@@ -1,0 +1,97 @@
+// meshsimp info IN: what the reader repaired and the mesh's counts.
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "apps/cli.h"
+#include "mesh/errors.h"
+#include "mesh/mesh_io.h"
+#include "mesh/mesh_stats.h"
+
+namespace meshsimp::cli {
+
+namespace {
+
+struct InfoArgs {
+  std::string input, report;
+  bool json = false, quiet = false, overwrite = false;
+};
+
+nlohmann::json to_json(const std::string& input, const ReadReport& r, const MeshStats& s) {
+  nlohmann::json j;
+  j["input"] = input;
+  j["read_repairs"] = {
+      {"polygons_triangulated", r.polygons_triangulated},
+      {"degenerate_faces_dropped", r.degenerate_faces_dropped},
+      {"duplicate_faces_dropped", r.duplicate_faces_dropped},
+      {"nonmanifold_faces_split", r.nonmanifold_faces_split},
+      {"unreferenced_vertices_removed", r.unreferenced_vertices_removed},
+  };
+  j["vertices"] = s.vertices;
+  j["faces"] = s.faces;
+  j["edges"] = s.edges;
+  j["boundary_edges"] = s.boundary_edges;
+  j["boundary_loops"] = s.boundary_loops;
+  j["nonmanifold_vertices"] = s.nonmanifold_vertices;
+  j["components"] = s.components;
+  j["degenerate_faces"] = s.degenerate_faces;
+  j["isolated_vertices"] = s.isolated_vertices;
+  j["bbox_min"] = {s.bbox_min[0], s.bbox_min[1], s.bbox_min[2]};
+  j["bbox_max"] = {s.bbox_max[0], s.bbox_max[1], s.bbox_max[2]};
+  j["bbox_diagonal"] = s.bbox_diagonal;
+  j["area"] = s.area;
+  return j;
+}
+
+void print_human(const std::string& input, const ReadReport& r, const MeshStats& s) {
+  std::printf("file:                   %s\n", input.c_str());
+  std::printf("vertices:               %zu\n", s.vertices);
+  std::printf("faces:                  %zu\n", s.faces);
+  std::printf("edges:                  %zu\n", s.edges);
+  std::printf("boundary edges:         %zu\n", s.boundary_edges);
+  std::printf("boundary loops:         %zu\n", s.boundary_loops);
+  std::printf("non-manifold vertices:  %zu\n", s.nonmanifold_vertices);
+  std::printf("components:             %zu\n", s.components);
+  std::printf("degenerate faces:       %zu\n", s.degenerate_faces);
+  std::printf("isolated vertices:      %zu\n", s.isolated_vertices);
+  std::printf("bbox min:               %.9g %.9g %.9g\n", s.bbox_min[0], s.bbox_min[1], s.bbox_min[2]);
+  std::printf("bbox max:               %.9g %.9g %.9g\n", s.bbox_max[0], s.bbox_max[1], s.bbox_max[2]);
+  std::printf("bbox diagonal:          %.9g\n", s.bbox_diagonal);
+  std::printf("area:                   %.9g\n", s.area);
+  std::printf("read repairs:           %zu polygons triangulated, %zu degenerate faces dropped, "
+              "%zu duplicate faces dropped, %zu non-manifold faces split off, %zu unreferenced vertices removed\n",
+              r.polygons_triangulated, r.degenerate_faces_dropped, r.duplicate_faces_dropped,
+              r.nonmanifold_faces_split, r.unreferenced_vertices_removed);
+}
+
+}  // namespace
+
+Runner register_info(CLI::App& app) {
+  auto args = std::make_shared<InfoArgs>();
+  CLI::App* cmd = app.add_subcommand("info", "Print a mesh's counts (vertices, boundaries, components, ...) "
+                                             "and what the reader repaired");
+  cmd->add_option("input", args->input, "Input mesh (.ply .obj .off .stl, optionally .gz)")->required();
+  cmd->add_flag("--json", args->json, "Print the statistics as JSON on stdout");
+  cmd->add_option("--report", args->report, "Also write the statistics as JSON to this file");
+  cmd->add_flag("--overwrite", args->overwrite, "Replace the --report file if it exists");
+  cmd->add_flag("-q,--quiet", args->quiet, "No status lines on stderr");
+
+  return [args]() -> int {
+    const InfoArgs& a = *args;
+    if (!a.report.empty()) check_output_path(a.report, a.overwrite, {a.input});
+    ReadReport repairs;
+    const TriMesh mesh = read_mesh(a.input, &repairs);
+    const MeshStats stats = compute_stats(mesh);
+    const nlohmann::json j = to_json(a.input, repairs, stats);
+    if (a.json) std::cout << j.dump(2) << '\n';
+    else print_human(a.input, repairs, stats);
+    std::cout.flush();
+    if (!a.report.empty()) {
+      write_json(a.report, j);
+      note(a.quiet, "wrote " + a.report);
+    }
+    return kOk;
+  };
+}
+
+}  // namespace meshsimp::cli
