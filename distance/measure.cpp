@@ -26,8 +26,12 @@ namespace {
 // like against SampleNum = n.
 //
 // Edges get a count proportional to their length, faces to their area, by
-// flooring the running prefix (sum of counts is exactly the budget). Edge
-// samples are the midpoints of k equal pieces; face samples are one jittered
+// flooring the running prefix (sum of counts is exactly the budget). An edge
+// with k samples gets them at j / (k + 1), j = 1..k: with its two vertices
+// they make a uniform lattice along the edge, as in Metro and MeshLab (which
+// matters: distances often peak at vertices, so placing edge samples nearer
+// to them, e.g. at the midpoints of k pieces, raises the mean by ~1% on a
+// scan, measured on the bunny against MeshLab). Face samples are one jittered
 // point in each of k equal-area strata of the face (recursive longest-edge
 // split), drawn from an RNG seeded by (seed, face index). Nothing depends on
 // the thread count: work is cut into fixed chunks of elements, each chunk
@@ -234,7 +238,7 @@ OneSidedDistance one_sided_distance(const TriMesh& from, const SurfaceIndex& to,
     meter.advance(end - c * kVertexChunk);
   });
 
-  // Edges: midpoints of k equal pieces.
+  // Edges: k interior points of the uniform lattice j / (k + 1).
   for_chunks(edge_samples ? (edges.size() + kEdgeChunk - 1) / kEdgeChunk : 0, edge_partials,
              [&](std::size_t c, Partial& out) {
                ChunkQuery query{to, out};
@@ -245,7 +249,7 @@ OneSidedDistance one_sided_distance(const TriMesh& from, const SurfaceIndex& to,
                  const auto h = from.halfedge_handle(edges[i], 0);
                  const Vec3 a = from.point(from.from_vertex_handle(h)), b = from.point(from.to_vertex_handle(h));
                  for (std::size_t j = 0; j < k; ++j) {
-                   const double t = (static_cast<double>(j) + 0.5) / static_cast<double>(k);
+                   const double t = static_cast<double>(j + 1) / static_cast<double>(k + 1);
                    query(a + t * (b - a));
                  }
                }
