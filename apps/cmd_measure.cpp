@@ -22,6 +22,7 @@ namespace {
 struct MeasureArgs {
   std::string a, b, report, colored;
   std::size_t samples = 0;
+  std::uint64_t seed = 1;
   int threads = 0;
   bool json = false, quiet = false, overwrite = false;
 };
@@ -97,6 +98,8 @@ Runner register_measure(CLI::App& app) {
   cmd->add_option("--samples", args->samples,
                   "Samples per direction: all vertices, the rest half on edges, half on faces "
                   "(default: 10 x the larger face count)");
+  cmd->add_option("--seed", args->seed, "Seed of the face-sample jitter (results are deterministic per seed)")
+      ->capture_default_str();
   cmd->add_flag("--json", args->json, "Print the result as JSON on stdout instead of the table");
   cmd->add_option("--report", args->report, "Also write the JSON result to this file");
   cmd->add_option("--colored", args->colored,
@@ -125,6 +128,7 @@ Runner register_measure(CLI::App& app) {
 
     MeasureOptions options;
     options.samples = a.samples;
+    options.seed = a.seed;
     Progress progress("measure", a.quiet);
     options.progress = [&progress](double f) { progress.update(f); };
     const MeshDistance d = measure_distance(mesh_a, mesh_b, options);
