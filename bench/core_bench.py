@@ -171,6 +171,7 @@ class Bench:
             "os": sh(". /etc/os-release && echo \"$PRETTY_NAME\""),
             "meshsimp": self.meshsimp,
             "meshsimp_version": ms_version,
+            "measure_command": " ".join(self.a.measure_cmd),
             "git_commit": sh("git -C %s rev-parse --short HEAD 2>/dev/null" % shlex.quote(ROOT)),
             "git_dirty": sh("git -C %s status --porcelain -uno 2>/dev/null | head -1" % shlex.quote(ROOT)) != "",
             "peer_versions": versions,
@@ -198,6 +199,15 @@ class Bench:
             return None
         return {"name": name, "orig": orig, "src": src, "info": info}
 
+    def converted(self, mesh):
+        dst = os.path.join(self.inputs, mesh["name"] + ".converted.ply")
+        if not os.path.exists(dst) or os.path.getmtime(dst) < os.path.getmtime(mesh["src"]):
+            rc, _, err = run([os.path.join(self.peers_dir, "peer_convert"), mesh["src"], dst], timeout=600)
+            if rc != 0:
+                log("  peer_convert failed: %s" % err.strip())
+                return None
+        return dst
+
     # -------------------------------------------------------------------- tools
     def command(self, tool, src, out, target, report):
         if tool.startswith("meshsimp-"):
@@ -223,11 +233,11 @@ class Bench:
     def measure(self, mesh, out):
         """Two-sided distance of out to the ORIGINAL input (fallback: the
         decompressed copy, same content, if the original cannot be read)."""
-        if not os.access(self.meshsimp, os.X_OK):
-            return None, "no meshsimp binary to measure with"
+        if not os.access(self.a.measure_cmd[0], os.X_OK):
+            return None, "no binary %s to measure with" % self.a.measure_cmd[0]
         note = ""
         for ref in ([mesh["orig"], mesh["src"]] if mesh["src"] != mesh["orig"] else [mesh["orig"]]):
-            cmd = [self.meshsimp, "measure", ref, out, "--json"] + self.a.measure_args
+            cmd = self.a.measure_cmd + [ref, out, "--json"] + self.a.measure_args
             rc, so, se = run(cmd, timeout=self.a.timeout)
             m = first_json_object(so) if rc == 0 else None
             if m is not None:
@@ -261,7 +271,17 @@ class Bench:
             row["status"] = "skipped"
             row["note"] = why
             return row, raw
-        cmd = self.command(tool, mesh["src"], out, target, report)
+        src = mesh["src"]
+        if tool == "meshlab" and os.path.splitext(src)[1].lower() not in (".ply", ".off", ".stl"):
+            # MeshLab 2020.09's OBJ importer asserts on kitten.obj: hand it the
+            # same soup as binary PLY (peer_convert keeps every vertex and face)
+            src = self.converted(mesh)
+            if src is None:
+                row["status"] = "failed"
+                row["note"] = "peer_convert could not convert the input for meshlab"
+                return row, raw
+            row["note"] = "input converted to PLY"
+        cmd = self.command(tool, src, out, target, report)
         env = dict(os.environ)
         if tool == "meshlab":
             # time the kept meshlabserver run only (not calibration runs, not Xvfb)
@@ -301,6 +321,10 @@ class Bench:
                 stop = rep.get("stop_reason")
                 if stop:
                     row["note"] = "stop: %s" % stop
+                rp = rep.get("repairs") or {}
+                fixes = ["%s %s" % (k, v) for k, v in sorted(rp.items()) if isinstance(v, (int, float)) and v]
+                if fixes:
+                    row["note"] += "; read: " + ", ".join(fixes)
             except ValueError:
                 pass
         oi = peer_info(self.info, out)
@@ -389,6 +413,9 @@ def main():
     p.add_argument("--threads", type=int, default=0, help="pass --threads N to meshsimp simplify")
     p.add_argument("--simplify-args", default="", help="extra arguments for meshsimp simplify")
     p.add_argument("--measure-args", default="", help="extra arguments for meshsimp measure")
+    p.add_argument("--measure-cmd", default=os.environ.get("MESHSIMP_MEASURE", ""),
+                   help="command that measures: CMD ORIGINAL OUT --json (default: \"$MESHSIMP measure\"); "
+                        "lets one fixed build measure the outputs of another")
     p.add_argument("--timeout", type=int, default=3600, help="seconds per run")
     p.add_argument("--merge", action="store_true",
                    help="keep rows of an existing CSV/JSON, replacing only the runs done now")
@@ -400,6 +427,7 @@ def main():
     a.meshsimp = os.path.abspath(a.meshsimp)
     a.simplify_args = shlex.split(a.simplify_args)
     a.measure_args = shlex.split(a.measure_args)
+    a.measure_cmd = shlex.split(a.measure_cmd) if a.measure_cmd else [a.meshsimp, "measure"]
     tools = []
     for t in a.tools.split(","):
         t = t.strip()

@@ -19,7 +19,7 @@ if [[ ! -d "${MESHSIMP_MESHES:-$here/../../shared/meshes}" ]]; then
   exit 0
 fi
 "$here/install-peers.sh" >&2
-if [[ ! -x "$here/out/peers-build/peer_info" || ! -x "$here/out/peers-build/peer_openmesh" ]]; then
+if [[ ! -x "$here/out/peers-build/peer_info" || ! -x "$here/out/peers-build/peer_openmesh" || ! -x "$here/out/peers-build/peer_convert" ]]; then
   "$here/peers/build.sh" >&2
 fi
 export MESHSIMP="${MESHSIMP:-$here/../build/meshsimp}"

@@ -199,10 +199,11 @@ def main():
     L.append("- V, F = referenced vertices and triangles of the written file (counted by `peer_info`)."
              " † = more than %.0f%% off the target vertex count (the tool stopped early: it could not"
              " collapse further on that input)." % ON_TARGET_PCT)
-    L.append("- Distances: `meshsimp measure ORIGINAL OUTPUT --json` against the original input file:"
-             " fwd = input→output, bwd = output→input, RMS = two-sided RMS, Hausdorff = max(fwd max, bwd max);"
-             " shown as % of the input's bounding-box diagonal, absolute value in parentheses. Lower is better;"
-             " the best of each column is bold.")
+    L.append("- Distances: `%s ORIGINAL OUTPUT --json` against the original input file:"
+             " fwd = input→output, bwd = output→input; RMS and Hausdorff are the two-sided values it reports"
+             " (the larger of the two directions);"
+             " shown as %% of the input's bounding-box diagonal, absolute value in parentheses. Lower is better;"
+             " the best of each column is bold." % meta.get("measure_command", "meshsimp measure"))
     L.append("")
     L.append("Tools:")
     L.append("")

@@ -39,3 +39,7 @@ target_link_libraries(peer_openmesh PRIVATE OpenMeshCore OpenMeshTools)
 # same way, whatever the tool itself claims.
 add_executable(peer_info peer_info.cpp)
 target_link_libraries(peer_info PRIVATE CGAL::CGAL)
+
+# peer_convert IN OUT: same soup in another format (see peer_convert.cpp).
+add_executable(peer_convert peer_convert.cpp)
+target_link_libraries(peer_convert PRIVATE CGAL::CGAL)
