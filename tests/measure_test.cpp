@@ -5,8 +5,17 @@
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <tbb/global_control.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
+#include <set>
+#include <sstream>
 #include <string>
 
 #include "distance/measure.h"
@@ -188,6 +197,95 @@ TEST(Measure, ProgressReachesOne) {
   measure_distance(a, b, options);
   EXPECT_TRUE(monotone);
   EXPECT_DOUBLE_EQ(last, 1.0);
+}
+
+// ---- the `meshsimp measure` command ----
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string scratch(const std::string& name) {
+  return ::testing::TempDir() + "meshsimp_measure_" + std::to_string(::getpid()) + "_" + name;
+}
+
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+
+CliRun measure_cli(const std::string& args) {
+  const std::string out = scratch("stdout"), err = scratch("stderr");
+  const std::string command =
+      "'" MESHSIMP_BINARY "' measure " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
+  const int status = std::system(command.c_str());
+  CliRun r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+  std::remove(out.c_str());
+  std::remove(err.c_str());
+  return r;
+}
+
+const std::string kFandisk = std::string(MESHSIMP_TEST_DATA) + "/fandisk.off";
+const std::string kBunny = std::string(MESHSIMP_TEST_DATA) + "/bun_zipper_res4.ply";
+
+std::set<std::string> keys(const nlohmann::json& j) {
+  std::set<std::string> k;
+  for (auto it = j.begin(); it != j.end(); ++it) k.insert(it.key());
+  return k;
+}
+
+TEST(MeasureCli, JsonSchema) {
+  const CliRun r = measure_cli("--json -q --samples 20000 '" + kBunny + "' '" + kBunny + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(keys(j), (std::set<std::string>{"a", "b", "forward", "backward", "hausdorff", "rms", "mean",
+                                            "bbox_diagonal", "quadratic_error", "relative"}));
+  for (const char* side : {"forward", "backward"}) {
+    EXPECT_EQ(keys(j[side]), (std::set<std::string>{"max", "mean", "rms", "samples", "area"}));
+    EXPECT_NEAR(j[side]["samples"].get<double>(), 20000.0, 1.0);
+    EXPECT_LE(j[side]["max"].get<double>(), 1e-12);
+  }
+  EXPECT_EQ(keys(j["relative"]), (std::set<std::string>{"hausdorff", "rms", "mean"}));
+  EXPECT_EQ(j["a"], kBunny);
+  EXPECT_GT(j["bbox_diagonal"].get<double>(), 0.0);
+}
+
+TEST(MeasureCli, ReportAndColoredOutputs) {
+  const std::string report = scratch("report.json"), colored = scratch("colored.ply");
+  std::remove(report.c_str());
+  std::remove(colored.c_str());
+  const std::string pair = " '" + kFandisk + "' '" + kBunny + "'";  // unrelated shapes: large distances
+  const CliRun table = measure_cli("-q --samples 20000 --report '" + report + "' --colored '" + colored + "'" + pair);
+  ASSERT_EQ(table.code, 0) << table.err;
+  EXPECT_NE(table.out.find("Hausdorff distance"), std::string::npos) << table.out;
+  const nlohmann::json written = nlohmann::json::parse(slurp(report));
+  const CliRun json = measure_cli("-q --json --samples 20000" + pair);
+  ASSERT_EQ(json.code, 0) << json.err;
+  EXPECT_EQ(written, nlohmann::json::parse(json.out));  // same numbers: deterministic
+  EXPECT_DOUBLE_EQ(written["relative"]["hausdorff"].get<double>(),
+                   written["hausdorff"].get<double>() / written["bbox_diagonal"].get<double>());
+
+  const std::string ply = slurp(colored);
+  const std::string header = ply.substr(0, ply.find("end_header"));
+  for (const char* property : {"property uchar red", "property uchar green", "property uchar blue",
+                               "property float quality"})
+    EXPECT_NE(header.find(property), std::string::npos) << property << " missing in\n" << header;
+
+  // Existing outputs are refused without --overwrite, replaced with it.
+  EXPECT_EQ(measure_cli("-q --samples 20000 --report '" + report + "'" + pair).code, 4);
+  EXPECT_EQ(measure_cli("-q --samples 20000 --colored '" + colored + "'" + pair).code, 4);
+  EXPECT_EQ(measure_cli("-q --samples 20000 --overwrite --report '" + report + "'" + pair).code, 0);
+  // An input is never an output; the coloured mesh must be PLY.
+  EXPECT_EQ(measure_cli("-q --overwrite --colored '" + kBunny + "'" + pair).code, 4);
+  EXPECT_EQ(measure_cli("-q --colored '" + scratch("x.obj") + "'" + pair).code, 2);
+  EXPECT_EQ(measure_cli("-q '" + kFandisk + "' '" + scratch("missing.ply") + "'").code, 3);
+  EXPECT_EQ(measure_cli("-q '" + kFandisk + "'").code, 2);
+  std::remove(report.c_str());
+  std::remove(colored.c_str());
 }
 
 }  // namespace
