@@ -224,8 +224,7 @@ OneSidedDistance one_sided_distance(const TriMesh& from, const SurfaceIndex& to,
     face_budget = rest;
   }
   const std::vector<std::size_t> edge_offsets = distribute(edge_lengths, edge_budget);
-  const std::vector<std::size_t> face_offsets =
-      options.sample_faces ? distribute(face_areas, face_budget) : std::vector<std::size_t>(faces.size() + 1, 0);
+  const std::vector<std::size_t> face_offsets = distribute(face_areas, face_budget);
   const std::size_t edge_samples = edge_offsets.back(), face_samples = face_offsets.back();
   ProgressMeter meter(options.progress, vertices.size() + edge_samples + face_samples);
 
