@@ -16,7 +16,7 @@ TrianglePoint closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3
   if (d3 >= 0 && d4 <= d3) return result(b);
 
   const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+  if (vc <= 0 && d1 >= 0 && d3 <= 0 && d1 - d3 > 0) {  // d1 - d3 = |ab|^2
     const double v = d1 / (d1 - d3);
     return result(a + v * ab);
   }
@@ -26,19 +26,22 @@ TrianglePoint closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3
   if (d6 >= 0 && d5 <= d6) return result(c);
 
   const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+  if (vb <= 0 && d2 >= 0 && d6 <= 0 && d2 - d6 > 0) {  // d2 - d6 = |ac|^2
     const double w = d2 / (d2 - d6);
     return result(a + w * ac);
   }
 
   const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0 && (d4 - d3) + (d5 - d6) > 0) {  // = |bc|^2
     const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
     return result(b + w * (c - b));
   }
 
   const double sum = va + vb + vc;
-  if (!(sum > 0)) {
+  // sum = |ab x ac|^2, computed with cancellation: for a sliver (sin^2 of its
+  // angle below ~1e-12) v and w below would be noise; its edges are within
+  // 1e-6 of its extent from every point of it.
+  if (!(sum > 1e-12 * ab.sqrnorm() * ac.sqrnorm())) {
     // Degenerate (collinear) triangle whose tests fell through: the closest
     // point lies on one of its edges.
     auto on_segment = [&p](const Vec3& s, const Vec3& t) {

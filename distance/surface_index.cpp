@@ -11,6 +11,19 @@
 
 namespace meshsimp {
 
+namespace {
+// Per triangle, two cheap lower bounds of the distance checked before the
+// exact test: its supporting plane and its bounding sphere. The callback
+// sees every triangle whose leaf box meets the search sphere, most of them
+// far from the answer, and these reject them without the full test.
+struct TriangleBounds {
+  Vec3 normal;// unit, or zero for a degenerate triangle
+  double offset;
+  Vec3 center;
+  double radius;
+};
+}  // namespace
+
 struct SurfaceIndex::Impl {
   std::vector<Vec3> vertices;
   std::vector<std::array<std::uint32_t, 3>> triangles;
@@ -19,6 +32,7 @@ struct SurfaceIndex::Impl {
   // Absolute slack added to every search radius: Embree works on float copies
   // of the points and boxes, off by up to ~1e-7 of the coordinates' magnitude.
   double pad = 0;
+  std::vector<TriangleBounds> bounds;
 
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
@@ -39,8 +53,11 @@ void throw_on_error(RTCDevice device, const char* what) {
 struct QueryState {
   const std::vector<Vec3>* vertices;
   const std::vector<std::array<std::uint32_t, 3>>* triangles;
+  const std::vector<TriangleBounds>* bounds;
   Vec3 p;
   double pad;
+  double slack;    // absolute rounding allowance of the lower bounds
+  double reject2;  // squared distance beyond which a triangle cannot be the answer
   SurfacePoint best;
 };
 
@@ -49,7 +66,16 @@ bool query_triangle(RTCPointQueryFunctionArguments* args) {
   const std::uint32_t id = args->primID;
   const auto& t = (*state->triangles)[id];
   const auto& v = *state->vertices;
+  const TriangleBounds& bound = (*state->bounds)[id];
+  const double best = std::min(state->best.distance2, state->reject2);
+  // Both bounds are lowered by `slack` so rounding cannot lift them above
+  // the exact distance of a triangle that is the answer (or ties with it).
+  const double plane = std::abs(OpenMesh::dot(bound.normal, state->p) + bound.offset) - state->slack;
+  if (plane > 0 && plane * plane > best) return false;
+  const double sphere = (state->p - bound.center).norm() - bound.radius - state->slack;
+  if (sphere > 0 && sphere * sphere > best) return false;
   const TrianglePoint hit = closest_point_on_triangle(state->p, v[t[0]], v[t[1]], v[t[2]]);
+  if (hit.distance2 > state->reject2) return false;
   if (hit.distance2 < state->best.distance2 ||
       (hit.distance2 == state->best.distance2 && id < state->best.triangle)) {
     state->best = SurfacePoint{hit.distance2, hit.point, id};
@@ -98,6 +124,18 @@ SurfaceIndex::SurfaceIndex(std::vector<Vec3> vertices, std::vector<std::array<st
   for (const Vec3& v : m.vertices)
     for (int k = 0; k < 3; ++k) scale = std::max(scale, std::abs(v[k]));
   m.pad = 1e-6 * scale;
+  m.bounds.resize(m.triangles.size());
+  for (std::size_t i = 0; i < m.triangles.size(); ++i) {
+    const Vec3 &a = m.vertices[m.triangles[i][0]], &b = m.vertices[m.triangles[i][1]], &c = m.vertices[m.triangles[i][2]];
+    TriangleBounds& bound = m.bounds[i];
+    Vec3 n = OpenMesh::cross(b - a, c - a);
+    const double len = n.norm();
+    bound.normal = len > 0 ? n / len : Vec3(0, 0, 0);
+    bound.offset = -OpenMesh::dot(bound.normal, a);
+    bound.center = (a + b + c) / 3;
+    bound.radius = std::max({(a - bound.center).norm(), (b - bound.center).norm(), (c - bound.center).norm()}) *
+                       (1 + 1e-12) + 1e-12 * scale;
+  }
   m.device = rtcNewDevice("threads=0");  // Embree's own threads only for the build
   if (!m.device) throw std::runtime_error("Embree: cannot create device");
   m.scene = rtcNewScene(m.device);
@@ -124,7 +162,8 @@ SurfaceIndex::~SurfaceIndex() = default;
 
 SurfacePoint SurfaceIndex::closest(const Vec3& p, double radius_hint) const {
   const double pad = impl_->pad + 1e-6 * std::max({std::abs(p[0]), std::abs(p[1]), std::abs(p[2])});
-  QueryState state{&impl_->vertices, &impl_->triangles, p, pad, SurfacePoint{}};
+  QueryState state{&impl_->vertices, &impl_->triangles, &impl_->bounds, p, pad, 1e-3 * pad,
+                   std::numeric_limits<double>::infinity(), SurfacePoint{}};
   RTCPointQuery query;
   query.x = static_cast<float>(p[0]);
   query.y = static_cast<float>(p[1]);
@@ -134,6 +173,7 @@ SurfacePoint SurfaceIndex::closest(const Vec3& p, double radius_hint) const {
   // float rounding of boxes and of the query point cannot lose the answer.
   const double start = std::isfinite(radius_hint) ? radius_hint + pad : std::numeric_limits<double>::infinity();
   query.radius = static_cast<float>(start);
+  state.reject2 = start * start;
   RTCPointQueryContext context;
   rtcInitPointQueryContext(&context);
   rtcPointQuery(impl_->scene, &query, &context, query_triangle, &state);
