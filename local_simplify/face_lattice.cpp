@@ -39,6 +39,8 @@ double face_error(const FaceLattice& lattice, const std::array<Vec3, 3>& x, cons
   if (!(area > 0)) return 0;
   const std::array<double, 3> d{std::sqrt(d2[0]), std::sqrt(d2[1]), std::sqrt(d2[2])};
   double sum = 0;
+  bool have_previous = false;
+  Vec3 previous(0, 0, 0);  // closest original point of the previous lattice point
   for (std::size_t i = 0; i < lattice.weight.size(); ++i) {
     double value;
     if (lattice.corner[i] >= 0) {
@@ -46,10 +48,15 @@ double face_error(const FaceLattice& lattice, const std::array<Vec3, 3>& x, cons
     } else {
       const auto& w = lattice.barycentric[i];
       const Vec3 point = w[0] * x[0] + w[1] * x[1] + w[2] * x[2];
-      // Each corner's nearest original point bounds the sample's distance.
+      // Known points of the original surface bound the sample's distance: each
+      // corner's nearest point, and the previous (neighbouring) sample's.
       double hint = std::numeric_limits<double>::infinity();
       for (int k = 0; k < 3; ++k) hint = std::min(hint, (point - x[k]).norm() + d[k]);
-      value = original.closest(point, hint).distance2;
+      if (have_previous) hint = std::min(hint, (point - previous).norm());
+      const SurfacePoint q = original.closest(point, hint);
+      value = q.distance2;
+      previous = q.point;
+      have_previous = true;
     }
     sum += lattice.weight[i] * value;
   }

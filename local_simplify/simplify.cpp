@@ -107,6 +107,8 @@ class Simplifier {
 
   // --- queue and commit ---
   void evaluate_and_queue(std::vector<EH>& edges);
+  void mark_dirty(std::vector<EH>& edges);
+  bool pop_clean(QueueEntry& top);
   void refresh_all();
   void commit(const Candidate& c);
   double running_rms(double d_forward, double d_reverse, double d_area) const;
@@ -135,6 +137,7 @@ class Simplifier {
 
   std::vector<Candidate> candidate_;
   std::vector<std::uint32_t> version_;
+  std::vector<std::uint8_t> dirty_, queued_;
   std::priority_queue<QueueEntry> queue_;
   std::size_t vertices_ = 0, faces_ = 0;
   std::size_t rejected_ = 0;
@@ -461,7 +464,48 @@ void Simplifier::evaluate_and_queue(std::vector<EH>& edges) {
   for (EH e : edges) {
     const std::uint32_t id = static_cast<std::uint32_t>(e.idx());
     ++version_[id];
+    dirty_[id] = 0;
+    queued_[id] = candidate_[id].valid;
     if (candidate_[id].valid) queue_.push({candidate_[id].cost, id, version_[id]});
+  }
+}
+
+// Lazy re-evaluation: an edge whose neighbourhood changed keeps its queue
+// entry (its old cost as the key) and is re-evaluated when that entry reaches
+// the top. Edges without an entry (invalid before) are evaluated now, since
+// the change may have made them valid.
+void Simplifier::mark_dirty(std::vector<EH>& edges) {
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  std::vector<EH> unqueued;
+  for (EH e : edges) {
+    if (queued_[e.idx()]) dirty_[e.idx()] = 1;
+    else unqueued.push_back(e);
+  }
+  evaluate_and_queue(unqueued);
+}
+
+// Pops until the top entry is current and clean. Dirty entries met on the
+// way are re-evaluated in batches (in parallel) and pushed back with their
+// new cost. Returns false when the queue is empty.
+bool Simplifier::pop_clean(QueueEntry& top) {
+  std::vector<EH> batch;
+  while (true) {
+    batch.clear();
+    while (!queue_.empty() && batch.size() < 32) {
+      const QueueEntry entry = queue_.top();
+      const bool stale = entry.version != version_[entry.edge] || mesh_.status(EH(entry.edge)).deleted();
+      if (stale) { queue_.pop(); continue; }
+      if (!dirty_[entry.edge]) break;
+      queue_.pop();
+      batch.push_back(EH(entry.edge));
+    }
+    if (!batch.empty()) { evaluate_and_queue(batch); continue; }
+    if (queue_.empty()) return false;
+    top = queue_.top();
+    queue_.pop();
+    queued_[top.edge] = 0;
+    return true;
   }
 }
 
@@ -559,7 +603,7 @@ void Simplifier::commit(const Candidate& c) {
   std::vector<EH> edges;
   for (VH v : vertices)
     for (EH e : mesh_.ve_range(v)) edges.push_back(e);
-  evaluate_and_queue(edges);
+  mark_dirty(edges);
 }
 
 SimplifyResult Simplifier::run() {
@@ -580,6 +624,8 @@ SimplifyResult Simplifier::run() {
   if (distance_metric_) init_distance_terms();
   candidate_.assign(mesh_.n_edges(), Candidate());
   version_.assign(mesh_.n_edges(), 0);
+  dirty_.assign(mesh_.n_edges(), 0);
+  queued_.assign(mesh_.n_edges(), 0);
   refresh_all();
 
   const std::size_t span = vertices_ > target_v ? vertices_ - target_v : 1;
@@ -587,10 +633,8 @@ SimplifyResult Simplifier::run() {
   while (true) {
     if (target_v > 0 && vertices_ <= target_v) { result.stop_reason = "target vertices"; break; }
     if (opt_.target_faces > 0 && faces_ <= opt_.target_faces) { result.stop_reason = "target faces"; break; }
-    if (queue_.empty()) break;
-    const QueueEntry top = queue_.top();
-    queue_.pop();
-    if (top.version != version_[top.edge] || mesh_.status(EH(top.edge)).deleted()) continue;
+    QueueEntry top;
+    if (!pop_clean(top)) break;
     const Candidate& c = candidate_[top.edge];
     if (!c.valid) continue;
     if (!mesh_.is_collapse_ok(c.halfedge)) {  // OpenMesh's own check, as a second opinion
