@@ -23,9 +23,15 @@
 //
 // Re-evaluation: a collapse changes the faces around the new vertex v, so the
 // cost of every edge with an endpoint in the closed one-ring of v changes (its
-// pre- and post-kernels touch those faces); exactly those edges are recomputed,
-// in parallel, and re-queued. SMQE's reverse attributions outside that region
-// are left as they are (the thesis's locality approximation).
+// pre- and post-kernels touch those faces); for smqe also every edge touching
+// a face that received re-attributed samples. Exactly those edges are marked
+// dirty. Lazily: a dirty edge keeps its queue entry and is re-evaluated (in
+// parallel batches) when that entry reaches the top, then re-queued with its
+// new cost; an edge is collapsed only when it is clean at the top. Collapses
+// nearby mostly raise a cost, so the old key is mostly a lower bound and the
+// order stays the eager one; it saves ~4x of the evaluations. SMQE's reverse
+// attributions outside that region are left as they are (the thesis's
+// locality approximation).
 //
 // Validity: a collapse is refused when OpenMesh's link condition
 // (is_collapse_ok) fails, when a face of the post-kernel would flip (its normal
