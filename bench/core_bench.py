@@ -169,7 +169,12 @@ class Bench:
             "memory": sh("awk '/MemTotal/ {printf \"%.1f GiB\", $2/1048576}' /proc/meminfo"),
             "kernel": sh("uname -sr"),
             "os": sh(". /etc/os-release && echo \"$PRETTY_NAME\""),
-            "meshsimp": self.meshsimp,
+            "meshsimp": self.a.meshsimp_source,
+            "meshsimp_run_as": self.meshsimp,
+            "meshsimp_sha256": self.a.meshsimp_sha256,
+            "meshsimp_mtime": (datetime.datetime.fromtimestamp(os.path.getmtime(self.a.meshsimp_source))
+                               .astimezone().isoformat(timespec="seconds")
+                               if os.path.exists(self.a.meshsimp_source) else ""),
             "meshsimp_version": ms_version,
             "measure_command": " ".join(self.a.measure_cmd),
             "git_commit": sh("git -C %s rev-parse --short HEAD 2>/dev/null" % shlex.quote(ROOT)),
@@ -416,6 +421,8 @@ def main():
     p.add_argument("--measure-cmd", default=os.environ.get("MESHSIMP_MEASURE", ""),
                    help="command that measures: CMD ORIGINAL OUT --json (default: \"$MESHSIMP measure\"); "
                         "lets one fixed build measure the outputs of another")
+    p.add_argument("--no-snapshot", action="store_true",
+                   help="run MESHSIMP in place instead of a copy taken at start")
     p.add_argument("--timeout", type=int, default=3600, help="seconds per run")
     p.add_argument("--merge", action="store_true",
                    help="keep rows of an existing CSV/JSON, replacing only the runs done now")
@@ -425,6 +432,21 @@ def main():
     a = p.parse_args()
 
     a.meshsimp = os.path.abspath(a.meshsimp)
+    a.meshsimp_source = a.meshsimp
+    a.meshsimp_sha256 = ""
+    if os.access(a.meshsimp, os.X_OK) and not a.no_snapshot:
+        # Snapshot the binary: build/ may be rebuilt while a long run goes on,
+        # and every row must come from one binary.
+        import hashlib
+        with open(a.meshsimp, "rb") as f:
+            a.meshsimp_sha256 = hashlib.sha256(f.read()).hexdigest()
+        snap_dir = os.path.join(OUT, "core_bench", "bin")
+        os.makedirs(snap_dir, exist_ok=True)
+        snap = os.path.join(snap_dir, "meshsimp-" + a.meshsimp_sha256[:12])
+        if not os.path.exists(snap):
+            shutil.copy2(a.meshsimp, snap + ".tmp")
+            os.replace(snap + ".tmp", snap)
+        a.meshsimp = snap
     a.simplify_args = shlex.split(a.simplify_args)
     a.measure_args = shlex.split(a.measure_args)
     a.measure_cmd = shlex.split(a.measure_cmd) if a.measure_cmd else [a.meshsimp, "measure"]
@@ -454,7 +476,8 @@ def main():
     if a.targets:
         a.target_list = [float(x) for x in a.targets.split(",") if x.strip()]
     if not a.command_line:
-        a.command_line = " ".join(shlex.quote(x) for x in ["python3", "bench/core_bench.py"] + sys.argv[1:])
+        entry = os.environ.get("CORE_BENCH_ENTRY", "python3 bench/core_bench.py")
+        a.command_line = " ".join([entry] + [shlex.quote(x) for x in sys.argv[1:]])
 
     if not os.path.isdir(a.meshes_dir):
         log("core_bench: mesh folder %s absent (../shared not present); nothing to run" % a.meshes_dir)

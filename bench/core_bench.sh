@@ -23,6 +23,4 @@ if [[ ! -x "$here/out/peers-build/peer_info" || ! -x "$here/out/peers-build/peer
   "$here/peers/build.sh" >&2
 fi
 export MESHSIMP="${MESHSIMP:-$here/../build/meshsimp}"
-cmdline="bench/core_bench.sh"
-for a in "$@"; do cmdline+=" $(printf '%q' "$a")"; done
-exec python3 "$here/core_bench.py" --command-line "$cmdline" "$@"
+CORE_BENCH_ENTRY=bench/core_bench.sh exec python3 "$here/core_bench.py" "$@"

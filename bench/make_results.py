@@ -176,9 +176,10 @@ def main():
     L.append("- machine: %s cores (`nproc`), %s, %s memory; %s, %s" % (
         meta.get("nproc", "?"), meta.get("cpu", "?"), meta.get("memory", "?"),
         meta.get("os", "?"), meta.get("kernel", "?")))
-    L.append("- meshsimp: `%s` %s, commit %s%s; threads: %s" % (
-        meta.get("meshsimp", "?"), meta.get("meshsimp_version", ""), meta.get("git_commit", "?"),
-        " (uncommitted changes)" if meta.get("git_dirty") else "", meta.get("threads", "?")))
+    L.append("- meshsimp: `%s` (%s, built %s, sha256 %s); tree at commit %s%s; threads: %s" % (
+        meta.get("meshsimp", "?"), meta.get("meshsimp_version", "") or "?", meta.get("meshsimp_mtime", "?"),
+        (meta.get("meshsimp_sha256") or "?")[:12], meta.get("git_commit", "?"),
+        " (with uncommitted changes)" if meta.get("git_dirty") else "", meta.get("threads", "?")))
     if meta.get("loadavg_at_start"):
         L.append("- load average when the run started: %s (on an idle machine it is near 0; higher values inflate the times)"
                  % meta["loadavg_at_start"])
@@ -186,6 +187,8 @@ def main():
     if pv:
         L.append("- peers (Debian packages): " + ", ".join("%s %s" % (k, v or "?") for k, v in sorted(pv.items())))
     L.append("- rerun: `%s && python3 bench/make_results.py`" % meta.get("command", "bench/core_bench.sh"))
+    mc = (meta.get("measure_command") or "meshsimp measure").split()
+    measure_cmd = " ".join([os.path.basename(mc[0]).split("-")[0]] + mc[1:]) if mc else "meshsimp measure"
     L.append("")
     L.append("## How it is measured")
     L.append("")
@@ -203,7 +206,7 @@ def main():
              " fwd = input→output, bwd = output→input; RMS and Hausdorff are the two-sided values it reports"
              " (the larger of the two directions);"
              " shown as %% of the input's bounding-box diagonal, absolute value in parentheses. Lower is better;"
-             " the best of each column is bold." % meta.get("measure_command", "meshsimp measure"))
+             " the best of each column is bold." % measure_cmd)
     L.append("")
     L.append("Tools:")
     L.append("")
