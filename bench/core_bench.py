@@ -20,6 +20,7 @@ import json
 import os
 import shlex
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -56,16 +57,24 @@ def log(msg):
 
 
 def run(cmd, timeout=None, env=None, capture=True):
-    """Run cmd; return (rc, stdout, stderr). rc None on timeout."""
+    """Run cmd in its own process group; return (rc, stdout, stderr), rc None
+    on timeout (the whole group is killed: meshlab runs under xvfb-run)."""
     try:
-        p = subprocess.run(cmd, stdout=subprocess.PIPE if capture else None,
-                           stderr=subprocess.PIPE if capture else None,
-                           timeout=timeout, env=env, text=True)
-        return p.returncode, p.stdout or "", p.stderr or ""
-    except subprocess.TimeoutExpired as e:
-        return None, (e.stdout or "") if isinstance(e.stdout, str) else "", "timeout"
+        p = subprocess.Popen(cmd, stdout=subprocess.PIPE if capture else None,
+                             stderr=subprocess.PIPE if capture else None,
+                             env=env, text=True, start_new_session=True)
     except OSError as e:
         return 127, "", str(e)
+    try:
+        so, se = p.communicate(timeout=timeout)
+        return p.returncode, so or "", se or ""
+    except subprocess.TimeoutExpired:
+        try:
+            os.killpg(p.pid, signal.SIGKILL)
+        except OSError:
+            pass
+        so, se = p.communicate()
+        return None, so or "", "timeout"
 
 
 def first_json_object(text):
