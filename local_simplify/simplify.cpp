@@ -324,12 +324,21 @@ Vec3 Simplifier::refine_position(const std::vector<PostFace>& post, Vec3 p) cons
     for (const PostFace& f : post) {
       const std::array<Vec3, 3> x{corner_position(f, 0, p), corner_position(f, 1, p), corner_position(f, 2, p)};
       const double area = 0.5 * triangle_normal(x[0], x[1], x[2]).norm();
+      bool have_previous = false;
+      Vec3 previous(0, 0, 0);
       for (std::size_t i = 0; i < lattice.weight.size(); ++i) {
         const auto& w = lattice.barycentric[i];
         const double shape = w[f.moved];
         if (shape == 0) continue;
         const Vec3 point = w[0] * x[0] + w[1] * x[1] + w[2] * x[2];
-        const SurfacePoint q = original_->closest(point);
+        // Bound the search by the unmoved corners' nearest points and the
+        // previous sample's, as face_error does.
+        double hint = have_previous ? (point - previous).norm() : std::numeric_limits<double>::infinity();
+        for (int k = 0; k < 3; ++k)
+          if (k != f.moved) hint = std::min(hint, (point - x[k]).norm() + std::sqrt(vertex_d2_[f.corners[k].idx()]));
+        const SurfacePoint q = original_->closest(point, hint);
+        previous = q.point;
+        have_previous = true;
         const double weight = area * lattice.weight[i] * shape;
         sum += weight * (q.point - point);
         weight_sum += weight;
