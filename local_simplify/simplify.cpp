@@ -379,13 +379,35 @@ void Simplifier::attribute_samples(const std::vector<PostFace>& post, const std:
                          mesh_.point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(gh)))});
     faces.push_back(g);
   }
+  // Bounding spheres let most triangles be skipped: start from the triangle
+  // with the nearest centre, then test only those whose sphere can beat it.
+  std::vector<Vec3> center(triangles.size());
+  std::vector<double> radius(triangles.size());
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    center[t] = (triangles[t][0] + triangles[t][1] + triangles[t][2]) / 3;
+    radius[t] = std::sqrt(std::max({(triangles[t][0] - center[t]).sqrnorm(), (triangles[t][1] - center[t]).sqrnorm(),
+                                    (triangles[t][2] - center[t]).sqrnorm()}));
+  }
   for (FH f : pre)
     for (std::uint32_t s : face_samples_[f.idx()]) {
-      double best = std::numeric_limits<double>::infinity();
+      const Vec3& x = sample_point_[s];
       std::size_t best_face = 0;
+      double nearest_center = std::numeric_limits<double>::infinity();
       for (std::size_t t = 0; t < triangles.size(); ++t) {
-        const double d2 = closest_point_on_triangle(sample_point_[s], triangles[t][0], triangles[t][1], triangles[t][2]).distance2;
-        if (d2 < best) best = d2, best_face = t;
+        const double d = (x - center[t]).sqrnorm();
+        if (d < nearest_center) nearest_center = d, best_face = t;
+      }
+      double best = std::numeric_limits<double>::infinity();
+      if (!triangles.empty()) {
+        const auto& t0 = triangles[best_face];
+        best = closest_point_on_triangle(x, t0[0], t0[1], t0[2]).distance2;
+      }
+      for (std::size_t t = 0; t < triangles.size(); ++t) {
+        if (t == best_face) continue;
+        const double gap = (x - center[t]).norm() - radius[t];
+        if (gap > 0 && gap * gap >= best) continue;
+        const double d2 = closest_point_on_triangle(x, triangles[t][0], triangles[t][1], triangles[t][2]).distance2;
+        if (d2 < best || (d2 == best && t < best_face)) best = d2, best_face = t;
       }
       visit(s, faces.empty() ? FH() : faces[best_face], best);
     }
