@@ -17,19 +17,24 @@ find_package(ZLIB REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
 
 # Library stages. Each folder is one stage; the library is the union so the
 # CLI, tests and benchmarks link one thing.
 file(GLOB core_sources CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/mesh/*.cpp
   ${PROJECT_SOURCE_DIR}/distance/*.cpp
-  ${PROJECT_SOURCE_DIR}/local_simplify/*.cpp)
+  ${PROJECT_SOURCE_DIR}/local_simplify/*.cpp
+  ${PROJECT_SOURCE_DIR}/partition/*.cpp
+  ${PROJECT_SOURCE_DIR}/storage/*.cpp
+  ${PROJECT_SOURCE_DIR}/stitch/*.cpp)
 add_library(meshsimp_core STATIC ${core_sources})
 target_include_directories(meshsimp_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(meshsimp_core PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(meshsimp_core PUBLIC _USE_MATH_DEFINES
   MESHSIMP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(meshsimp_core PUBLIC OpenMeshCore embree TBB::tbb ZLIB::ZLIB Eigen3::Eigen
-  nlohmann_json::nlohmann_json)
+  nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
 
 file(GLOB app_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/*.cpp)
 add_executable(meshsimp ${app_sources})

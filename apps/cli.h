@@ -26,6 +26,7 @@ using Runner = std::function<int()>;
 Runner register_simplify(CLI::App& app);
 Runner register_measure(CLI::App& app);
 Runner register_info(CLI::App& app);
+Runner register_job(CLI::App& app);  // apps/cmd_job.cpp: out-of-core pipeline stages
 
 // Progress of one long step on stderr: a redrawn bar on a terminal, a plain
 // line every 10% otherwise, nothing when quiet.

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   const cli::Runner simplify = cli::register_simplify(app);
   const cli::Runner measure = cli::register_measure(app);
   const cli::Runner info = cli::register_info(app);
+  const cli::Runner job = cli::register_job(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("simplify")) return simplify();
     if (app.got_subcommand("measure")) return measure();
     if (app.got_subcommand("info")) return info();
+    if (app.got_subcommand("job")) return job();
     return cli::kUsageError;
   } catch (const InputError& e) {
     std::cerr << "meshsimp: error: " << e.what() << '\n';

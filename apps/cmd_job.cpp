@@ -1,0 +1,221 @@
+// meshsimp job partition|simplify|stitch|finish|status: the out-of-core
+// pipeline's stages as separate commands (docs/pipeline.md).
+#include <tbb/global_control.h>
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <mutex>
+
+#include "apps/cli.h"
+#include "mesh/errors.h"
+#include "stitch/pipeline.h"
+
+namespace meshsimp::cli {
+
+namespace {
+
+struct JobArgs {
+  std::string input, dir, output, report, max_error;
+  JobOptions options;
+  std::vector<std::size_t> regions;
+  bool all = false, quiet = false, overwrite = false, json = false;
+  int threads = 0;
+};
+
+ProgressFn progress_of(const std::shared_ptr<Progress>& bar) {
+  return [bar](double f) { bar->update(f); };
+}
+
+nlohmann::json partition_json(const PartitionStage& p) {
+  const PartitionSummary& s = p.summary;
+  return {{"reused", p.reused},
+          {"regions", p.manifest.region_count},
+          {"input_vertices", p.manifest.input_vertices},
+          {"input_faces", p.manifest.input_faces},
+          {"boundary_vertices", s.boundary_vertices},
+          {"halo_faces", s.halo_faces},
+          {"largest_region", s.largest_region},
+          {"smallest_region", s.smallest_region},
+          {"streamed", s.streamed},
+          {"repairs",
+           {{"polygons_triangulated", s.polygons_triangulated},
+            {"degenerate_faces_dropped", s.degenerate_faces_dropped},
+            {"duplicate_faces_dropped", s.duplicate_faces_dropped}}},
+          {"seconds", s.seconds}};
+}
+
+nlohmann::json regions_json(const RegionsStage& r) {
+  return {{"regions", r.total},        {"already_done", r.already_done}, {"computed", r.computed},
+          {"recomputed_damaged", r.recomputed_damaged}, {"errors", r.errors}, {"seconds", r.seconds}};
+}
+
+nlohmann::json stitch_json(const StitchStage& s) {
+  return {{"reused", s.reused}, {"vertices", s.vertices}, {"faces", s.faces}, {"seam_vertices", s.seam_vertices},
+          {"seconds", s.seconds}};
+}
+
+nlohmann::json finish_json(const FinishStage& f) {
+  return {{"vertices", f.vertices},         {"faces", f.faces}, {"collapses", f.seam.collapses},
+          {"stop_reason", f.seam.stop_reason}, {"estimated_rms", f.seam.estimated_rms}, {"seconds", f.seconds}};
+}
+
+void add_common(CLI::App* cmd, JobArgs& a) {
+  cmd->add_option("--report", a.report, "Write a JSON report of the run");
+  cmd->add_flag("--overwrite", a.overwrite, "Replace the report (and OUT) if they exist");
+  cmd->add_flag("-q,--quiet", a.quiet, "No progress on stderr");
+}
+
+void finish_report(const JobArgs& a, nlohmann::json report) {
+  if (a.report.empty()) return;
+  report["version"] = MESHSIMP_VERSION;
+  write_json(a.report, report);
+}
+
+}  // namespace
+
+Runner register_job(CLI::App& app) {
+  auto args = std::make_shared<JobArgs>();
+  JobArgs& a = *args;
+  CLI::App* job = app.add_subcommand("job", "Out-of-core pipeline stages over a job directory (see docs/pipeline.md)");
+  job->require_subcommand(1);
+
+  CLI::App* part = job->add_subcommand("partition", "Split IN into regions stored in the job directory DIR");
+  part->add_option("input", a.input, "Input mesh (PLY streamed in bounded memory; .obj .off .stl read in memory)")->required();
+  part->add_option("dir", a.dir, "Job directory (created; an existing one must be of the same input and options)")->required();
+  part->add_option("--region-faces", a.options.region_faces, "At most this many faces per region")
+      ->check(CLI::Range(std::size_t(1), std::size_t(1) << 31))
+      ->capture_default_str();
+  part->add_option("--halo", a.options.halo_width, "Halo width around each region, in mean edge lengths")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
+  auto* targets = part->add_option_group("target", "Global stop condition (at least one)");
+  targets->add_option("--vertices", a.options.target_vertices, "Target vertex count");
+  targets->add_option("--faces", a.options.target_faces, "Target face count");
+  targets->add_option("--ratio", a.options.ratio, "Target vertex count as a fraction of the input, in (0, 1]")
+      ->check(CLI::Range(0.0, 1.0));
+  targets->add_option("--max-error", a.options.max_error,
+                      "Stop before the running RMS estimate exceeds this (model units, or N% of the bbox diagonal)");
+  targets->require_option(1, 0);
+  part->add_option("--metric", a.options.metric, "Collapse cost: qem, amqe or smqe")
+      ->check(CLI::IsMember({"qem", "amqe", "smqe"}))
+      ->capture_default_str();
+  part->add_option("--optimize-placement", a.options.optimize_placement, "Volume-based placement refinement iterations")
+      ->check(CLI::Range(0, 100))
+      ->capture_default_str();
+  part->add_option("--min-subdivision", a.options.min_subdivision, "Lowest 1:4 sampling level of a face")
+      ->check(CLI::Range(0, 6))
+      ->capture_default_str();
+  part->add_option("--max-subdivision", a.options.max_subdivision, "Highest 1:4 sampling level of a face")
+      ->check(CLI::Range(0, 6))
+      ->capture_default_str();
+  add_common(part, a);
+
+  CLI::App* simp = job->add_subcommand("simplify", "Simplify regions of DIR (skips finished ones)");
+  simp->add_option("dir", a.dir, "Job directory")->required();
+  auto* which = simp->add_option_group("which", "Regions to simplify");
+  which->add_option("--region", a.regions, "Region index (repeatable)");
+  which->add_flag("--all", a.all, "All regions");
+  which->require_option(1);
+  simp->add_option("--threads", a.threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+  add_common(simp, a);
+
+  CLI::App* stitch = job->add_subcommand("stitch", "Merge the simplified regions of DIR");
+  stitch->add_option("dir", a.dir, "Job directory")->required();
+  add_common(stitch, a);
+
+  CLI::App* fin = job->add_subcommand("finish", "Seam pass to the global target; write OUT");
+  fin->add_option("dir", a.dir, "Job directory")->required();
+  fin->add_option("output", a.output, "Output mesh; format by extension")->required();
+  fin->add_option("--threads", a.threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+  add_common(fin, a);
+
+  CLI::App* status = job->add_subcommand("status", "Show the stage, regions done/total and errors of DIR");
+  status->add_option("dir", a.dir, "Job directory")->required();
+  status->add_flag("--json", a.json, "Print JSON instead of text");
+  status->add_option("--report", a.report, "Also write the JSON to this file");
+  status->add_flag("--overwrite", a.overwrite, "Replace the report if it exists");
+
+  return [args, part, simp, stitch, fin, status]() -> int {
+    JobArgs& a = *args;
+    std::unique_ptr<tbb::global_control> threads;
+    if (a.threads > 0)
+      threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, a.threads);
+    if (!a.report.empty()) check_output_path(a.report, a.overwrite, {a.input, a.output});
+    const bool quiet = a.quiet;
+    auto note_fn = [quiet](const std::string& s) { note(quiet, s); };
+
+    if (part->parsed()) {
+      auto bar = std::make_shared<Progress>("partition", quiet);
+      const PartitionStage p = job_partition(a.input, a.dir, a.options, progress_of(bar), note_fn);
+      bar->finish();
+      note(quiet, p.reused ? a.dir + ": already partitioned (" + std::to_string(p.manifest.region_count) + " regions)"
+                           : "partitioned into " + std::to_string(p.manifest.region_count) + " regions (" +
+                                 std::to_string(p.summary.boundary_vertices) + " boundary vertices, " +
+                                 std::to_string(p.summary.halo_faces) + " halo faces) in " +
+                                 std::to_string(p.summary.seconds) + " s");
+      finish_report(a, {{"command", "job partition"}, {"input", a.input}, {"dir", a.dir},
+                        {"options", a.options.to_json()}, {"partition", partition_json(p)}});
+      return kOk;
+    }
+    if (simp->parsed()) {
+      auto bar = std::make_shared<Progress>("regions", quiet);
+      const RegionsStage r = job_simplify_regions(a.dir, a.all ? std::vector<std::size_t>{} : a.regions,
+                                                  progress_of(bar), note_fn);
+      bar->finish();
+      note(quiet, "regions: " + std::to_string(r.computed) + " simplified, " + std::to_string(r.already_done) +
+                      " already done, " + std::to_string(r.errors.size()) + " failed, in " + std::to_string(r.seconds) + " s");
+      for (const std::string& e : r.errors) std::cerr << "meshsimp: error: " << e << '\n';
+      finish_report(a, {{"command", "job simplify"}, {"dir", a.dir}, {"regions", regions_json(r)}});
+      return r.errors.empty() ? kOk : kInputError;
+    }
+    if (stitch->parsed()) {
+      const StitchStage s = job_stitch(a.dir, note_fn);
+      note(quiet, std::string(s.reused ? "already stitched: " : "stitched: ") + std::to_string(s.vertices) +
+                      " vertices, " + std::to_string(s.faces) + " faces, " + std::to_string(s.seam_vertices) +
+                      " seam vertices");
+      finish_report(a, {{"command", "job stitch"}, {"dir", a.dir}, {"stitch", stitch_json(s)}});
+      return kOk;
+    }
+    if (fin->parsed()) {
+      check_output_path(a.output, a.overwrite);
+      auto bar = std::make_shared<Progress>("seam pass", quiet);
+      const FinishStage f = job_finish(a.dir, a.output, progress_of(bar), note_fn);
+      bar->finish();
+      note(quiet, "wrote " + a.output + ": " + std::to_string(f.vertices) + " vertices, " + std::to_string(f.faces) +
+                      " faces (seam pass stopped: " + f.seam.stop_reason + ")");
+      finish_report(a, {{"command", "job finish"}, {"dir", a.dir}, {"output", a.output}, {"finish", finish_json(f)}});
+      return kOk;
+    }
+    if (status->parsed()) {
+      const JobStatus st = job_status(a.dir);
+      nlohmann::json j = {{"dir", a.dir},
+                          {"stage", st.stage},
+                          {"input", {{"path", st.manifest.input.path}, {"size", st.manifest.input.size},
+                                     {"hash", hex64(st.manifest.input.hash)}}},
+                          {"options", st.manifest.options.to_json()},
+                          {"regions", st.regions},
+                          {"done", st.done},
+                          {"damaged", st.damaged},
+                          {"failed", st.failed},
+                          {"errors", st.errors},
+                          {"stitched", st.stitched}};
+      if (a.json) {
+        std::cout << j.dump(2) << '\n';
+      } else {
+        std::printf("job %s\n  input   %s (%llu bytes, hash %s)\n  stage   %s\n  regions %zu/%zu done", a.dir.c_str(),
+                    st.manifest.input.path.c_str(), static_cast<unsigned long long>(st.manifest.input.size),
+                    hex64(st.manifest.input.hash).c_str(), st.stage.c_str(), st.done, st.regions);
+        if (st.damaged) std::printf(", %zu damaged", st.damaged);
+        if (st.failed) std::printf(", %zu failed", st.failed);
+        std::printf("\n  stitched %s\n", st.stitched ? "yes" : "no");
+        for (const std::string& e : st.errors) std::printf("  error: %s\n", e.c_str());
+      }
+      if (!a.report.empty()) write_json(a.report, j);
+      return kOk;
+    }
+    return kUsageError;
+  };
+}
+
+}  // namespace meshsimp::cli

@@ -1,0 +1,561 @@
+#include "partition/partition.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <unordered_map>
+#include <vector>
+
+#include "mesh/errors.h"
+#include "mesh/mesh_io.h"
+#include "partition/ply_stream.h"
+#include "storage/job_store.h"
+
+namespace meshsimp {
+
+namespace {
+
+// ------------------------------------------------------------ scratch files
+
+[[noreturn]] void scratch_failed(const std::string& path, int err) {
+  throw OutputError(path + ": cannot write scratch data: " + std::strerror(err) +
+                    (err == ENOSPC ? " (free some space and re-run; the partition restarts)" : ""));
+}
+
+class Writer {
+ public:
+  explicit Writer(const std::string& path, std::size_t buffer = 1 << 20) : path_(path) {
+    file_ = std::fopen(path.c_str(), "wb");
+    if (!file_) scratch_failed(path, errno);
+    std::setvbuf(file_, nullptr, _IOFBF, buffer);
+  }
+  ~Writer() {
+    if (file_) std::fclose(file_);
+  }
+  Writer(const Writer&) = delete;
+  void put(const void* data, std::size_t n) {
+    if (std::fwrite(data, 1, n, file_) != n) scratch_failed(path_, errno);
+  }
+  void close() {
+    if (!file_) return;
+    const bool ok = std::fflush(file_) == 0;
+    const int err = errno;
+    std::fclose(file_);
+    file_ = nullptr;
+    if (!ok) scratch_failed(path_, err);
+  }
+
+ private:
+  std::string path_;
+  std::FILE* file_ = nullptr;
+};
+
+// Sequential reader of fixed-size records.
+template <class Record>
+class Reader {
+ public:
+  explicit Reader(const std::string& path) : path_(path) {
+    file_ = std::fopen(path.c_str(), "rb");
+    if (!file_) throw OutputError(path + ": cannot reopen scratch file: " + std::strerror(errno));
+    std::setvbuf(file_, nullptr, _IOFBF, 1 << 20);
+  }
+  ~Reader() {
+    if (file_) std::fclose(file_);
+  }
+  Reader(const Reader&) = delete;
+  // Reads up to buf.size() records; returns how many.
+  std::size_t next(std::vector<Record>& buf) {
+    const std::size_t n = std::fread(buf.data(), sizeof(Record), buf.size(), file_);
+    if (n < buf.size() && std::ferror(file_)) throw OutputError(path_ + ": cannot read scratch file");
+    return n;
+  }
+
+ private:
+  std::string path_;
+  std::FILE* file_ = nullptr;
+};
+
+// Random access to the scratch vertex file through an LRU block cache of
+// fixed size: input vertex order usually has locality, so a small cache
+// serves most face corners without holding every vertex in memory.
+class VertexCache {
+ public:
+  static constexpr std::size_t kBlock = 4096;  // vertices per block
+
+  VertexCache(const std::string& path, std::uint64_t count, std::size_t bytes) : path_(path), count_(count) {
+    fd_ = ::open(path.c_str(), O_RDONLY);
+    if (fd_ < 0) throw OutputError(path + ": cannot reopen scratch file: " + std::strerror(errno));
+    slots_ = std::max<std::size_t>(4, bytes / (kBlock * sizeof(Vec3)));
+    data_.resize(slots_ * kBlock);
+    block_of_.assign(slots_, UINT64_MAX);
+    used_.assign(slots_, 0);
+  }
+  ~VertexCache() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  VertexCache(const VertexCache&) = delete;
+
+  const Vec3& get(std::uint64_t v) {
+    const std::uint64_t block = v / kBlock;
+    auto it = slot_of_.find(block);
+    std::size_t slot;
+    if (it != slot_of_.end()) {
+      slot = it->second;
+    } else {
+      slot = victim();
+      if (block_of_[slot] != UINT64_MAX) slot_of_.erase(block_of_[slot]);
+      load(block, slot);
+      block_of_[slot] = block;
+      slot_of_[block] = slot;
+    }
+    used_[slot] = ++clock_;
+    return data_[slot * kBlock + v % kBlock];
+  }
+
+ private:
+  std::size_t victim() {
+    if (filled_ < slots_) return filled_++;
+    return static_cast<std::size_t>(std::min_element(used_.begin(), used_.end()) - used_.begin());
+  }
+  void load(std::uint64_t block, std::size_t slot) {
+    const std::uint64_t first = block * kBlock;
+    const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(kBlock, count_ - first));
+    const std::size_t bytes = n * sizeof(Vec3);
+    char* out = reinterpret_cast<char*>(&data_[slot * kBlock]);
+    std::size_t done = 0;
+    while (done < bytes) {
+      const ssize_t r = ::pread(fd_, out + done, bytes - done, static_cast<off_t>(first * sizeof(Vec3) + done));
+      if (r <= 0) throw OutputError(path_ + ": cannot read scratch file");
+      done += static_cast<std::size_t>(r);
+    }
+  }
+  std::string path_;
+  std::uint64_t count_;
+  int fd_ = -1;
+  std::size_t slots_ = 0, filled_ = 0;
+  std::vector<Vec3> data_;
+  std::vector<std::uint64_t> block_of_, used_;
+  std::uint64_t clock_ = 0;
+  std::unordered_map<std::uint64_t, std::size_t> slot_of_;
+};
+
+struct FaceRecord {
+  std::uint32_t v[3];
+  float c[3];  // centroid; only compared with itself, so float is exact enough
+};
+static_assert(sizeof(FaceRecord) == 24, "packed face record");
+
+struct RegionRecord {
+  std::uint32_t v[3];
+  std::uint32_t halo;  // 0 own face, 1 halo face
+};
+
+// ------------------------------------------------------------------ k-d tree
+
+struct Node {
+  double lo[3], hi[3];  // cell
+  std::uint64_t count = 0;
+  int axis = -1;  // split axis of an inner node; -1 = leaf
+  double split = 0;
+  int child[2] = {-1, -1};
+  int region = -1;
+  // Split search of a leaf with too many faces.
+  bool searching = false;
+  bool stuck = false;  // centroids cannot be separated along the chosen axis
+  int search_axis = 0;
+  double search_lo = 0, search_hi = 0;
+  std::uint64_t target = 0;
+};
+
+constexpr int kBins = 4096;
+
+class KdTree {
+ public:
+  std::vector<Node> nodes;
+
+  int leaf_of(const float* c) const {
+    int n = 0;
+    while (nodes[n].axis >= 0) n = nodes[n].child[c[nodes[n].axis] < nodes[n].split ? 0 : 1];
+    return n;
+  }
+  // Every leaf whose cell grown by h holds c.
+  template <class F>
+  void leaves_near(const float* c, double h, F&& visit, int n = 0) const {
+    const Node& node = nodes[n];
+    if (node.axis < 0) {
+      for (int a = 0; a < 3; ++a)
+        if (c[a] < node.lo[a] - h || c[a] > node.hi[a] + h) return;
+      visit(n);
+      return;
+    }
+    if (c[node.axis] - h < node.split) leaves_near(c, h, visit, node.child[0]);
+    if (c[node.axis] + h >= node.split) leaves_near(c, h, visit, node.child[1]);
+  }
+};
+
+std::uint64_t bit_count(const std::vector<std::uint64_t>& bits) {
+  std::uint64_t n = 0;
+  for (std::uint64_t w : bits) n += static_cast<std::uint64_t>(__builtin_popcountll(w));
+  return n;
+}
+
+}  // namespace
+
+PartitionSummary partition_mesh(const std::string& input, const std::string& dir, const PartitionOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  if (options.region_faces == 0) throw OptionError("--region-faces must be at least 1");
+  if (!(options.halo_width >= 0)) throw OptionError("halo width must be >= 0");
+  auto progress = [&](double f) {
+    if (options.progress) options.progress(f);
+  };
+  PartitionSummary summary;
+  const std::string scratch = dir + "/scratch";
+  if (::mkdir(scratch.c_str(), 0777) != 0 && errno != EEXIST)
+    throw OutputError(scratch + ": cannot create directory: " + std::strerror(errno));
+  const std::string vertices_path = scratch + "/vertices.bin", faces_path = scratch + "/faces.bin";
+
+  // ---- pass 1: vertices and faces into scratch files
+  std::vector<std::uint64_t> referenced;
+  double edge_sum = 0;
+  Vec3 lo(1e300, 1e300, 1e300), hi(-1e300, -1e300, -1e300);
+  float clo[3] = {1e30f, 1e30f, 1e30f}, chi[3] = {-1e30f, -1e30f, -1e30f};
+  std::uint64_t nv = 0, nf = 0;
+  {
+    Writer faces(faces_path);
+    std::unique_ptr<VertexCache> cache;
+    auto add_triangle = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c, const Vec3& pa, const Vec3& pb,
+                            const Vec3& pc) {
+      if (a == b || b == c || a == c) {
+        ++summary.degenerate_faces_dropped;
+        return;
+      }
+      FaceRecord r{{a, b, c}, {}};
+      const Vec3 centroid = (pa + pb + pc) / 3.0;
+      for (int k = 0; k < 3; ++k) {
+        r.c[k] = static_cast<float>(centroid[k]);
+        clo[k] = std::min(clo[k], r.c[k]);
+        chi[k] = std::max(chi[k], r.c[k]);
+      }
+      for (const Vec3* p : {&pa, &pb, &pc}) lo.minimize(*p), hi.maximize(*p);
+      edge_sum += ((pa - pb).norm() + (pb - pc).norm() + (pc - pa).norm()) / 3;
+      for (std::uint32_t v : {a, b, c}) referenced[v >> 6] |= 1ull << (v & 63);
+      faces.put(&r, sizeof r);
+      ++nf;
+    };
+    if (is_ply_path(input)) {
+      summary.streamed = true;
+      PlyStream ply(input);
+      nv = ply.vertex_count();
+      if (nv >= (1ull << 32) - 1) throw InputError(input + ": more than 2^32 - 2 vertices are not supported");
+      referenced.assign((nv + 63) / 64, 0);
+      const std::uint64_t total = nv + ply.face_count();
+      Writer vertices(vertices_path, 4 << 20);
+      std::vector<std::uint32_t> polygon;
+      ply.read(
+          [&](std::uint64_t i, const Vec3& p) {
+            vertices.put(&p, sizeof p);
+            if ((i & 0xfffff) == 0) progress(0.3 * static_cast<double>(i) / total);
+          },
+          [&](std::uint64_t i, const std::uint32_t* corners, std::size_t n) {
+            if (!cache) {
+              vertices.close();
+              cache = std::make_unique<VertexCache>(vertices_path, nv, options.cache_bytes);
+            }
+            if (n < 3) {
+              ++summary.degenerate_faces_dropped;
+              return;
+            }
+            if (n > 3) ++summary.polygons_triangulated;
+            const Vec3 p0 = cache->get(corners[0]);
+            for (std::size_t k = 1; k + 1 < n; ++k) {
+              const Vec3 p1 = cache->get(corners[k]);
+              const Vec3 p2 = cache->get(corners[k + 1]);
+              add_triangle(corners[0], corners[k], corners[k + 1], p0, p1, p2);
+            }
+            if ((i & 0xfffff) == 0) progress(0.3 * static_cast<double>(nv + i) / total);
+          });
+      vertices.close();
+    } else {
+      ReadReport report;
+      const TriMesh mesh = read_mesh(input, &report);
+      summary.polygons_triangulated = report.polygons_triangulated;
+      summary.degenerate_faces_dropped = report.degenerate_faces_dropped;
+      summary.duplicate_faces_dropped = report.duplicate_faces_dropped;
+      nv = mesh.n_vertices();
+      referenced.assign((nv + 63) / 64, 0);
+      {
+        Writer vertices(vertices_path, 4 << 20);
+        for (auto v : mesh.vertices()) {
+          const Vec3 p = mesh.point(v);
+          vertices.put(&p, sizeof p);
+        }
+        vertices.close();
+      }
+      for (auto f : mesh.faces()) {
+        std::array<std::uint32_t, 3> c{};
+        int k = 0;
+        for (auto v : mesh.fv_range(f)) c[k++] = static_cast<std::uint32_t>(v.idx());
+        add_triangle(c[0], c[1], c[2], mesh.point(TriMesh::VertexHandle(c[0])),
+                     mesh.point(TriMesh::VertexHandle(c[1])), mesh.point(TriMesh::VertexHandle(c[2])));
+      }
+    }
+    faces.close();
+  }
+  if (nf == 0) throw InputError(input + ": no usable faces (all faces are degenerate)");
+  summary.file_vertices = nv;
+  summary.input_vertices = bit_count(referenced);
+  referenced = {};
+  summary.bbox_diagonal = (hi - lo).norm();
+  summary.mean_edge = edge_sum / static_cast<double>(nf);
+  progress(0.3);
+
+  // ---- pass 2: the k-d tree, by repeated histogram passes over faces.bin
+  const std::size_t limit = options.region_faces;
+  const double effective = std::max(1.0, 0.99 * static_cast<double>(limit));
+  KdTree tree;
+  {
+    Node root;
+    for (int a = 0; a < 3; ++a) root.lo[a] = clo[a], root.hi[a] = chi[a];
+    root.count = nf;
+    tree.nodes.push_back(root);
+  }
+  std::vector<FaceRecord> batch(1 << 16);
+  std::vector<std::uint64_t> counts;
+  std::unordered_map<int, std::vector<std::uint64_t>> histograms;
+  std::unordered_map<int, std::uint64_t> below;
+  for (;;) {
+    // Start a search on every leaf over the limit; stop when there is none.
+    bool any = false;
+    for (std::size_t n = 0; n < tree.nodes.size(); ++n) {
+      Node& node = tree.nodes[n];
+      if (node.axis >= 0) continue;
+      if (!node.searching && !node.stuck && node.count > limit) {
+        int axis = 0;
+        for (int a = 1; a < 3; ++a)
+          if (node.hi[a] - node.lo[a] > node.hi[axis] - node.lo[axis]) axis = a;
+        const std::uint64_t k = static_cast<std::uint64_t>(std::ceil(static_cast<double>(node.count) / effective));
+        node.searching = true;
+        node.search_axis = axis;
+        node.search_lo = node.lo[axis];
+        node.search_hi = node.hi[axis];
+        node.target = static_cast<std::uint64_t>(std::llround(static_cast<double>(node.count) *
+                                                              static_cast<double>(std::max<std::uint64_t>(1, k / 2)) /
+                                                              static_cast<double>(std::max<std::uint64_t>(2, k))));
+      }
+      if (node.searching) any = true;
+    }
+    if (!any) break;
+    ++summary.tree_passes;
+    histograms.clear();
+    below.clear();
+    for (std::size_t n = 0; n < tree.nodes.size(); ++n)
+      if (tree.nodes[n].searching) histograms[static_cast<int>(n)].assign(kBins, 0), below[static_cast<int>(n)] = 0;
+    counts.assign(tree.nodes.size(), 0);
+    Reader<FaceRecord> reader(faces_path);
+    for (std::size_t got; (got = reader.next(batch)) > 0;)
+      for (std::size_t i = 0; i < got; ++i) {
+        const int leaf = tree.leaf_of(batch[i].c);
+        ++counts[leaf];
+        const Node& node = tree.nodes[leaf];
+        if (!node.searching) continue;
+        const double x = batch[i].c[node.search_axis];
+        if (x < node.search_lo) {
+          ++below[leaf];
+        } else if (x <= node.search_hi) {
+          const double width = node.search_hi - node.search_lo;
+          int bin = width > 0 ? static_cast<int>((x - node.search_lo) / width * kBins) : 0;
+          histograms[leaf][std::min(kBins - 1, std::max(0, bin))]++;
+        }
+      }
+    const std::size_t before = tree.nodes.size();
+    for (std::size_t n = 0; n < before; ++n) {
+      if (tree.nodes[n].axis < 0) tree.nodes[n].count = counts[n];
+      if (!tree.nodes[n].searching) continue;
+      Node node = tree.nodes[n];
+      const auto& h = histograms[static_cast<int>(n)];
+      const double width = node.search_hi - node.search_lo;
+      std::uint64_t cum = below[static_cast<int>(n)];
+      int b = 0;
+      while (b < kBins - 1 && cum + h[b] < node.target) cum += h[b++];
+      const std::uint64_t at_lo = cum, at_hi = cum + h[b];
+      const bool use_hi = (at_hi > node.target ? at_hi - node.target : 0) <= (node.target > at_lo ? node.target - at_lo : 0);
+      const std::uint64_t left = use_hi ? at_hi : at_lo;
+      const double error = std::fabs(static_cast<double>(left) - static_cast<double>(node.target));
+      const double tolerance = std::max(1.0, 0.002 * static_cast<double>(node.count));
+      const double bin_width = width / kBins;
+      if (error > tolerance && bin_width > 1e-9 * std::max(1.0, std::fabs(node.search_lo)) && h[b] > 0) {
+        // Refine inside the bin that holds the target.
+        node.search_lo = node.search_lo + bin_width * b;
+        node.search_hi = node.search_lo + bin_width;
+        tree.nodes[n] = node;
+        continue;
+      }
+      // Split at a bin edge. The edge is recomputed the same way faces were
+      // binned only approximately, which is fine: the next pass recounts.
+      double split = node.search_lo + bin_width * (use_hi ? b + 1 : b);
+      if (left == 0 || left >= node.count) {
+        // Cannot separate along this axis (all centroids equal there): give
+        // up on this node rather than loop; it stays over the limit.
+        node.searching = false;
+        node.stuck = true;
+        tree.nodes[n] = node;
+        continue;
+      }
+      Node l = node, r = node;
+      l.searching = r.searching = false;
+      l.hi[node.search_axis] = split;
+      r.lo[node.search_axis] = split;
+      l.count = left;
+      r.count = node.count - left;
+      node.searching = false;
+      node.axis = node.search_axis;
+      node.split = split;
+      node.child[0] = static_cast<int>(tree.nodes.size());
+      node.child[1] = static_cast<int>(tree.nodes.size() + 1);
+      tree.nodes[n] = node;
+      tree.nodes.push_back(l);
+      tree.nodes.push_back(r);
+    }
+    progress(0.3 + 0.2 * std::min(1.0, summary.tree_passes / 16.0));
+  }
+  // Regions: leaves in depth-first order.
+  std::vector<int> region_leaf;
+  {
+    std::vector<int> stack{0};
+    while (!stack.empty()) {
+      const int n = stack.back();
+      stack.pop_back();
+      if (tree.nodes[n].axis < 0) {
+        tree.nodes[n].region = static_cast<int>(region_leaf.size());
+        region_leaf.push_back(n);
+      } else {
+        stack.push_back(tree.nodes[n].child[1]);
+        stack.push_back(tree.nodes[n].child[0]);
+      }
+    }
+  }
+  const std::size_t regions = region_leaf.size();
+  if (regions > 60000) throw OptionError("--region-faces " + std::to_string(limit) + " gives too many regions");
+  progress(0.5);
+
+  // ---- pass 3: faces to regions and halos; vertex labels
+  constexpr std::uint32_t kShared = 1u << 31;
+  std::vector<std::uint32_t> label(nv, 0);  // region + 1, or kShared
+  const double halo = options.halo_width * summary.mean_edge;
+  {
+    // One scratch file per region, opened lazily and kept open.
+    std::vector<std::unique_ptr<Writer>> out(regions);
+    auto writer = [&](int region) -> Writer& {
+      if (!out[region])
+        out[region] = std::make_unique<Writer>(scratch + "/region_" + std::to_string(region) + ".bin", 64 << 10);
+      return *out[region];
+    };
+    Reader<FaceRecord> reader(faces_path);
+    std::uint64_t done = 0;
+    for (std::size_t got; (got = reader.next(batch)) > 0;) {
+      for (std::size_t i = 0; i < got; ++i) {
+        const FaceRecord& f = batch[i];
+        const int leaf = tree.leaf_of(f.c);
+        const int region = tree.nodes[leaf].region;
+        RegionRecord rec{{f.v[0], f.v[1], f.v[2]}, 0};
+        writer(region).put(&rec, sizeof rec);
+        for (std::uint32_t v : f.v) {
+          std::uint32_t& l = label[v];
+          if (l == 0) l = static_cast<std::uint32_t>(region) + 1;
+          else if (l != static_cast<std::uint32_t>(region) + 1) l = kShared;
+        }
+        if (halo > 0) {
+          rec.halo = 1;
+          tree.leaves_near(f.c, halo, [&](int other) {
+            if (other != leaf) writer(tree.nodes[other].region).put(&rec, sizeof rec);
+          });
+        }
+      }
+      done += got;
+      progress(0.5 + 0.2 * static_cast<double>(done) / static_cast<double>(nf));
+    }
+    for (auto& w : out)
+      if (w) w->close();
+  }
+  for (std::uint32_t l : label) summary.boundary_vertices += l == kShared;
+
+  // ---- pass 4: region files
+  VertexCache cache(vertices_path, nv, options.cache_bytes);
+  summary.smallest_region = SIZE_MAX;
+  for (std::size_t r = 0; r < regions; ++r) {
+    const std::string part = scratch + "/region_" + std::to_string(r) + ".bin";
+    std::vector<RegionRecord> records;
+    {
+      struct stat st {};
+      if (::stat(part.c_str(), &st) == 0) {
+        records.resize(static_cast<std::size_t>(st.st_size) / sizeof(RegionRecord));
+        Reader<RegionRecord> reader(part);
+        if (reader.next(records) != records.size()) throw OutputError(part + ": short scratch file");
+      }
+    }
+    std::remove(part.c_str());
+    // Drop exact duplicates (same corner set), keeping the first.
+    std::vector<std::array<std::uint32_t, 4>> keys;  // sorted corners + record index
+    keys.reserve(records.size());
+    for (std::size_t i = 0; i < records.size(); ++i) {
+      std::array<std::uint32_t, 3> s{records[i].v[0], records[i].v[1], records[i].v[2]};
+      std::sort(s.begin(), s.end());
+      keys.push_back({s[0], s[1], s[2], static_cast<std::uint32_t>(i)});
+    }
+    std::sort(keys.begin(), keys.end());
+    std::vector<std::uint8_t> keep(records.size(), 1);
+    for (std::size_t i = 1; i < keys.size(); ++i)
+      if (keys[i][0] == keys[i - 1][0] && keys[i][1] == keys[i - 1][1] && keys[i][2] == keys[i - 1][2]) {
+        keep[keys[i][3]] = 0;
+        if (records[keys[i][3]].halo == 0) ++summary.duplicate_faces_dropped;
+      }
+    keys = {};
+    std::vector<std::uint32_t> ids;
+    for (std::size_t i = 0; i < records.size(); ++i)
+      if (keep[i]) ids.insert(ids.end(), records[i].v, records[i].v + 3);
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    auto local = [&](std::uint32_t v) {
+      return static_cast<std::uint32_t>(std::lower_bound(ids.begin(), ids.end(), v) - ids.begin());
+    };
+    RegionData region;
+    region.ids.assign(ids.begin(), ids.end());
+    region.roles.assign(ids.size(), kHaloOnly);
+    for (std::size_t i = 0; i < records.size(); ++i) {
+      if (!keep[i]) continue;
+      auto& list = records[i].halo ? region.halo : region.triangles;
+      for (std::uint32_t v : records[i].v) {
+        const std::uint32_t l = local(v);
+        list.push_back(l);
+        if (!records[i].halo) region.roles[l] = label[v] == kShared ? kBoundary : kInterior;
+      }
+    }
+    region.positions.reserve(3 * ids.size());
+    for (std::uint32_t v : ids) {
+      const Vec3& p = cache.get(v);
+      region.positions.insert(region.positions.end(), {p[0], p[1], p[2]});
+    }
+    summary.halo_faces += region.halo.size() / 3;
+    summary.largest_region = std::max(summary.largest_region, region.triangles.size() / 3);
+    summary.smallest_region = std::min(summary.smallest_region, region.triangles.size() / 3);
+    write_region(region_path(dir, r), region);
+    progress(0.7 + 0.3 * static_cast<double>(r + 1) / static_cast<double>(regions));
+  }
+  summary.input_faces = nf - summary.duplicate_faces_dropped;
+  summary.regions = regions;
+  std::remove(vertices_path.c_str());
+  std::remove(faces_path.c_str());
+  ::rmdir(scratch.c_str());
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+}  // namespace meshsimp

@@ -1,0 +1,46 @@
+// A streaming PLY reader: parses the header, then hands out vertices and faces
+// one at a time in file order, holding only an I/O buffer. ASCII, binary
+// little- and big-endian, any scalar property types, extra elements and
+// properties skipped; gzip-compressed files are read transparently (zlib's
+// gzread passes uncompressed files through unchanged).
+//
+// The vertex element must come before the face element (every PLY writer we
+// know does this); a file the other way round is rejected, since streaming it
+// would need the faces to wait for their vertices.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "mesh/triangle_mesh.h"
+
+namespace meshsimp {
+
+class PlyStream {
+ public:
+  // Opens `path` and parses its header. Throws InputError naming the file.
+  explicit PlyStream(const std::string& path);
+  ~PlyStream();
+
+  std::uint64_t vertex_count() const;
+  std::uint64_t face_count() const;
+
+  // Reads the body once, in file order: on_vertex(index, position) for every
+  // vertex, then on_face(index, corners, corner_count) for every face (any
+  // polygon size; the corners pointer is valid during the call). Throws
+  // InputError for a truncated or malformed body, a non-finite coordinate or
+  // a corner index out of range.
+  void read(const std::function<void(std::uint64_t, const Vec3&)>& on_vertex,
+            const std::function<void(std::uint64_t, const std::uint32_t*, std::size_t)>& on_face);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// True when the path names a PLY file (.ply or .ply.gz, any case).
+bool is_ply_path(const std::string& path);
+
+}  // namespace meshsimp

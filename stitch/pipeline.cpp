@@ -1,0 +1,332 @@
+#include "stitch/pipeline.h"
+
+#include <dirent.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+
+#include "mesh/atomic_file.h"
+#include "mesh/errors.h"
+#include "mesh/mesh_io.h"
+#include "stitch/region_simplify.h"
+#include "stitch/seam_pass.h"
+#include "stitch/stitch.h"
+
+namespace meshsimp {
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+bool file_exists(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+void say(const NoteFn& note, const std::string& text) {
+  if (note) note(text);
+}
+
+Manifest read_partitioned(const std::string& dir) {
+  Manifest m = read_manifest(dir);
+  if (m.state != "partitioned")
+    throw InputError(dir + ": the partition did not finish; re-run `meshsimp job partition " + m.input.path + " " + dir + "`");
+  return m;
+}
+
+SimplifyOptions engine_options(const JobOptions& o) {
+  SimplifyOptions e;
+  e.metric = parse_metric(o.metric);
+  e.optimize_placement = o.optimize_placement;
+  e.min_subdivision = o.min_subdivision;
+  e.max_subdivision = o.max_subdivision;
+  return e;
+}
+
+// The share of free vertices a region keeps: the global target as a fraction
+// of the input, the smallest when several targets are given (the first
+// reached stops, as in core).
+double keep_fraction(const Manifest& m) {
+  const JobOptions& o = m.options;
+  double f = 0;
+  auto take = [&](double x) { f = f > 0 ? std::min(f, x) : x; };
+  if (o.ratio > 0) take(o.ratio);
+  if (o.target_vertices > 0 && m.input_vertices > 0)
+    take(static_cast<double>(o.target_vertices) / static_cast<double>(m.input_vertices));
+  if (o.target_faces > 0 && m.input_faces > 0)
+    take(static_cast<double>(o.target_faces) / static_cast<double>(m.input_faces));
+  return std::min(f, 1.0);
+}
+
+void write_text_atomically(const std::string& path, const std::string& text) {
+  write_file_atomically(path, [&](const std::string& tmp) {
+    std::ofstream out(tmp);
+    out << text << '\n';
+    out.close();
+    if (!out) throw OutputError(path + ": cannot write");
+  });
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string s = ss.str();
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
+  return s;
+}
+
+void remove_files_in(const std::string& path) {
+  DIR* d = ::opendir(path.c_str());
+  if (!d) return;
+  std::vector<std::string> names;
+  while (const dirent* e = ::readdir(d))
+    if (e->d_name[0] != '.') names.push_back(e->d_name);
+  ::closedir(d);
+  for (const std::string& n : names) std::remove((path + "/" + n).c_str());
+}
+
+}  // namespace
+
+PartitionStage job_partition(const std::string& input, const std::string& dir, const JobOptions& options,
+                             const ProgressFn& progress, const NoteFn& note) {
+  const auto start = std::chrono::steady_clock::now();
+  PartitionStage stage;
+  say(note, "identifying " + input);
+  const InputIdentity id = identify_input(input);
+  if (manifest_exists(dir)) {
+    const Manifest old = read_manifest(dir);
+    if (old.input.size != id.size || old.input.hash != id.hash)
+      throw InputError(dir + ": job directory belongs to another input (" + old.input.path + ", " +
+                       std::to_string(old.input.size) + " bytes, hash " + hex64(old.input.hash) + "; " + input +
+                       " has " + std::to_string(id.size) + " bytes, hash " + hex64(id.hash) +
+                       "); use a new directory or delete this one");
+    if (!(old.options == options))
+      throw InputError(dir + ": job directory was made with other options (" + old.options.to_json().dump() +
+                       " vs " + options.to_json().dump() + "); use a new directory or delete this one");
+    if (old.state == "partitioned") {
+      bool intact = true;
+      for (std::size_t r = 0; r < old.region_count && intact; ++r) {
+        try {
+          read_region(region_path(dir, r));
+        } catch (const StoreCorrupt& e) {
+          say(note, std::string(e.what()) + "; partitioning again");
+          intact = false;
+        }
+      }
+      if (intact) {
+        stage.manifest = old;
+        stage.reused = true;
+        return stage;
+      }
+    }
+  }
+  make_job_directory(dir);
+  Manifest m;
+  m.meshsimp_version = MESHSIMP_VERSION;
+  m.input = id;
+  m.options = options;
+  m.state = "partitioning";
+  write_manifest(dir, m);
+  PartitionOptions po;
+  po.region_faces = options.region_faces;
+  po.halo_width = options.halo_width;
+  po.progress = progress;
+  // Files of an earlier (interrupted or damaged) partition are stale now.
+  remove_files_in(dir + "/regions");
+  remove_files_in(dir + "/results");
+  std::remove(stitched_path(dir).c_str());
+  say(note, "partitioning " + input + " into regions of at most " + std::to_string(options.region_faces) + " faces");
+  stage.summary = partition_mesh(input, dir, po);
+  m.state = "partitioned";
+  m.region_count = stage.summary.regions;
+  m.input_vertices = stage.summary.input_vertices;
+  m.input_faces = stage.summary.input_faces;
+  m.bbox_diagonal = stage.summary.bbox_diagonal;
+  m.mean_edge = stage.summary.mean_edge;
+  write_manifest(dir, m);
+  stage.manifest = m;
+  stage.summary.seconds = seconds_since(start);
+  return stage;
+}
+
+RegionsStage job_simplify_regions(const std::string& dir, const std::vector<std::size_t>& regions,
+                                  const ProgressFn& progress, const NoteFn& note) {
+  const auto start = std::chrono::steady_clock::now();
+  const Manifest m = read_partitioned(dir);
+  std::vector<std::size_t> todo;
+  RegionsStage stage;
+  std::vector<std::size_t> wanted = regions;
+  if (wanted.empty())
+    for (std::size_t r = 0; r < m.region_count; ++r) wanted.push_back(r);
+  for (std::size_t r : wanted) {
+    if (r >= m.region_count)
+      throw OptionError("--region " + std::to_string(r) + ": the job has regions 0.." + std::to_string(m.region_count - 1));
+    const std::string path = result_path(dir, r);
+    if (piece_is_valid(path, m.input.hash)) {
+      ++stage.already_done;
+      continue;
+    }
+    if (file_exists(path)) {
+      ++stage.recomputed_damaged;
+      say(note, path + ": damaged (checksum or truncation); recomputing region " + std::to_string(r));
+    }
+    todo.push_back(r);
+  }
+  stage.total = wanted.size();
+  RegionSimplifyOptions ro;
+  ro.engine = engine_options(m.options);
+  ro.keep_fraction = keep_fraction(m);
+  ro.max_error = resolve_max_error(m.options.max_error, m.bbox_diagonal);
+  std::mutex mutex;  // guards stage.errors and the callbacks
+  std::atomic<std::size_t> finished{0};
+  // Largest regions first would balance better, but the order does not
+  // change any result; index order keeps the log readable.
+  tbb::parallel_for(std::size_t(0), todo.size(), [&](std::size_t i) {
+    const std::size_t r = todo[i];
+    try {
+      const RegionData region = read_region(region_path(dir, r));
+      const MeshPiece piece = simplify_region(region, ro);
+      write_piece(result_path(dir, r), piece, m.input.hash);
+      std::remove(error_path(dir, r).c_str());
+    } catch (const OutputError&) {
+      throw;  // disk full or unwritable: stop the stage, keep finished regions
+    } catch (const std::exception& e) {
+      std::string why = e.what();
+      if (dynamic_cast<const StoreCorrupt*>(&e))
+        why += " (the partition is damaged: re-run `meshsimp job partition`)";
+      try {
+        write_text_atomically(error_path(dir, r), why);
+      } catch (const std::exception&) {
+      }
+      std::lock_guard<std::mutex> lock(mutex);
+      stage.errors.push_back("region " + std::to_string(r) + ": " + why);
+    }
+    const std::size_t n = ++finished;
+    std::lock_guard<std::mutex> lock(mutex);
+    if (progress) progress(static_cast<double>(n) / static_cast<double>(todo.size()));
+  }, tbb::simple_partitioner());
+  stage.computed = todo.size() - stage.errors.size();
+  std::sort(stage.errors.begin(), stage.errors.end());
+  stage.seconds = seconds_since(start);
+  return stage;
+}
+
+StitchStage job_stitch(const std::string& dir, const NoteFn& note) {
+  const auto start = std::chrono::steady_clock::now();
+  const Manifest m = read_partitioned(dir);
+  StitchStage stage;
+  if (piece_is_valid(stitched_path(dir), m.input.hash)) {
+    const MeshPiece s = read_piece(stitched_path(dir), m.input.hash);
+    stage.reused = true;
+    stage.vertices = s.vertex_count();
+    stage.faces = s.face_count();
+    for (auto f : s.frozen) stage.seam_vertices += f;
+    return stage;
+  }
+  std::vector<std::size_t> missing;
+  for (std::size_t r = 0; r < m.region_count; ++r)
+    if (!piece_is_valid(result_path(dir, r), m.input.hash)) missing.push_back(r);
+  if (!missing.empty()) {
+    std::string list;
+    for (std::size_t i = 0; i < missing.size() && i < 10; ++i) list += (i ? ", " : "") + std::to_string(missing[i]);
+    if (missing.size() > 10) list += ", ...";
+    throw InputError(dir + ": " + std::to_string(missing.size()) + " of " + std::to_string(m.region_count) +
+                     " regions are not simplified (or damaged): " + list + "; run `meshsimp job simplify " + dir +
+                     " --all`");
+  }
+  say(note, "stitching " + std::to_string(m.region_count) + " regions");
+  const MeshPiece s =
+      stitch_pieces(m.region_count, [&](std::size_t r) { return read_piece(result_path(dir, r), m.input.hash); });
+  write_piece(stitched_path(dir), s, m.input.hash);
+  stage.vertices = s.vertex_count();
+  stage.faces = s.face_count();
+  for (auto f : s.frozen) stage.seam_vertices += f;
+  stage.seconds = seconds_since(start);
+  return stage;
+}
+
+FinishStage job_finish(const std::string& dir, const std::string& output, const ProgressFn& progress,
+                       const NoteFn& note) {
+  const auto start = std::chrono::steady_clock::now();
+  const Manifest m = read_partitioned(dir);
+  if (!piece_is_valid(stitched_path(dir), m.input.hash))
+    throw InputError(dir + ": not stitched yet (or stitched.h5 is damaged); run `meshsimp job stitch " + dir + "`");
+  const MeshPiece s = read_piece(stitched_path(dir), m.input.hash);
+  if (s.face_count() > m.options.region_faces)
+    say(note, "note: the stitched mesh has " + std::to_string(s.face_count()) + " faces, more than the region budget (" +
+                  std::to_string(m.options.region_faces) + "); the seam pass runs in core");
+  SimplifyOptions engine = engine_options(m.options);
+  const JobOptions& o = m.options;
+  engine.target_vertices = o.target_vertices;
+  if (o.ratio > 0)
+    engine.target_vertices = std::max<std::size_t>(
+        engine.target_vertices, static_cast<std::size_t>(std::llround(o.ratio * static_cast<double>(m.input_vertices))));
+  engine.target_faces = o.target_faces;
+  engine.max_error = resolve_max_error(o.max_error, m.bbox_diagonal);
+  engine.progress = progress;
+  say(note, "seam pass on " + std::to_string(s.vertex_count()) + " vertices, " + std::to_string(s.face_count()) + " faces");
+  FinishStage stage;
+  TriMesh mesh = seam_pass(s, engine, &stage.seam);
+  write_mesh(mesh, output);
+  stage.vertices = mesh.n_vertices();
+  stage.faces = mesh.n_faces();
+  stage.seconds = seconds_since(start);
+  return stage;
+}
+
+PipelineRun run_pipeline(const std::string& input, const std::string& dir, const std::string& output,
+                         const JobOptions& options, const StageProgress& stage_progress, const NoteFn& note) {
+  auto bar = [&](const std::string& name) { return stage_progress ? stage_progress(name) : ProgressFn(); };
+  PipelineRun run;
+  run.partition = job_partition(input, dir, options, bar("partition"), note);
+  if (run.partition.reused) say(note, dir + ": partition already done, resuming");
+  run.regions = job_simplify_regions(dir, {}, bar("regions"), note);
+  if (!run.regions.errors.empty()) {
+    std::string text;
+    for (const std::string& e : run.regions.errors) text += "\n  " + e;
+    throw InputError(dir + ": " + std::to_string(run.regions.errors.size()) + " regions failed:" + text);
+  }
+  run.stitch = job_stitch(dir, note);
+  run.finish = job_finish(dir, output, bar("seam pass"), note);
+  return run;
+}
+
+JobStatus job_status(const std::string& dir) {
+  JobStatus st;
+  st.manifest = read_manifest(dir);
+  st.regions = st.manifest.region_count;
+  if (st.manifest.state != "partitioned") {
+    st.stage = "partitioning";
+    return st;
+  }
+  for (std::size_t r = 0; r < st.regions; ++r) {
+    if (piece_is_valid(result_path(dir, r), st.manifest.input.hash)) {
+      ++st.done;
+      continue;
+    }
+    if (file_exists(result_path(dir, r))) ++st.damaged;
+    if (file_exists(error_path(dir, r))) {
+      ++st.failed;
+      st.errors.push_back("region " + std::to_string(r) + ": " + read_text(error_path(dir, r)));
+    }
+  }
+  st.stitched = piece_is_valid(stitched_path(dir), st.manifest.input.hash);
+  st.stage = st.stitched ? "finishing" : st.done == st.regions ? "stitching" : "simplifying";
+  return st;
+}
+
+}  // namespace meshsimp

@@ -1,0 +1,94 @@
+// The out-of-core pipeline's stages over a job directory (storage/job_store.h);
+// the `meshsimp job ...` commands and `meshsimp simplify --job` call these.
+// Every stage is resumable: it skips work whose result file exists and
+// verifies, and recomputes a result that fails its checksum. Results are
+// deterministic functions of their inputs, so a resumed job writes the same
+// bytes as an uninterrupted one. docs/pipeline.md has the whole picture.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "local_simplify/simplify.h"
+#include "partition/partition.h"
+#include "storage/job_store.h"
+
+namespace meshsimp {
+
+using ProgressFn = std::function<void(double)>;
+using NoteFn = std::function<void(const std::string&)>;
+
+struct PartitionStage {
+  Manifest manifest;
+  PartitionSummary summary;
+  bool reused = false;  // the directory already held this partition
+};
+// Partitions `input` into `dir` unless `dir` already holds a complete
+// partition of the same input (size and hash) with the same options. A
+// directory of another input, other options or another format version is
+// refused (InputError) with what to do. An interrupted or damaged partition
+// is redone from the start (it is deterministic).
+PartitionStage job_partition(const std::string& input, const std::string& dir, const JobOptions& options,
+                             const ProgressFn& progress = {}, const NoteFn& note = {});
+
+
+struct RegionsStage {
+  std::size_t total = 0;       // regions asked for
+  std::size_t already_done = 0;
+  std::size_t computed = 0;
+  std::size_t recomputed_damaged = 0;  // result existed but failed verification
+  std::vector<std::string> errors;     // regions that failed, with why
+  double seconds = 0;
+};
+// Simplifies the given regions (all when `regions` is empty), in parallel
+// over regions with TBB (the caller limits threads with tbb::global_control).
+// A region that fails gets DIR/results/result_N.error and is listed in
+// `errors`; the others go on. A write failure (disk full) stops the stage
+// and throws OutputError; finished regions are kept.
+RegionsStage job_simplify_regions(const std::string& dir, const std::vector<std::size_t>& regions = {},
+                                  const ProgressFn& progress = {}, const NoteFn& note = {});
+
+struct StitchStage {
+  bool reused = false;
+  std::size_t vertices = 0, faces = 0, seam_vertices = 0;
+  double seconds = 0;
+};
+// Merges all region results into DIR/stitched.h5. InputError when regions
+// are missing (says how many and which command computes them).
+StitchStage job_stitch(const std::string& dir, const NoteFn& note = {});
+
+struct FinishStage {
+  SimplifyResult seam;
+  std::size_t vertices = 0, faces = 0;
+  double seconds = 0;
+};
+// Seam pass on the stitched mesh to the job's global target, written to
+// `output` (format by extension, atomically).
+FinishStage job_finish(const std::string& dir, const std::string& output, const ProgressFn& progress = {},
+                       const NoteFn& note = {});
+
+// All stages in order, each resuming where an earlier run stopped: what
+// `meshsimp simplify IN OUT --job DIR` runs. `stage_progress(name)` gives
+// the progress callback of each stage ("partition", "regions", "seam pass").
+// Throws InputError when regions failed (after the others finished).
+struct PipelineRun {
+  PartitionStage partition;
+  RegionsStage regions;
+  StitchStage stitch;
+  FinishStage finish;
+};
+using StageProgress = std::function<ProgressFn(const std::string&)>;
+PipelineRun run_pipeline(const std::string& input, const std::string& dir, const std::string& output,
+                         const JobOptions& options, const StageProgress& stage_progress = {}, const NoteFn& note = {});
+
+struct JobStatus {
+  Manifest manifest;
+  std::string stage;  // "partitioning", "simplifying", "stitching", "finishing"
+  std::size_t regions = 0, done = 0, damaged = 0, failed = 0;
+  std::vector<std::string> errors;
+  bool stitched = false;
+};
+JobStatus job_status(const std::string& dir);
+
+}  // namespace meshsimp

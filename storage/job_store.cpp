@@ -1,0 +1,266 @@
+#include "storage/job_store.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "mesh/atomic_file.h"
+#include "mesh/errors.h"
+
+namespace meshsimp {
+
+namespace {
+
+std::string padded(std::size_t region) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%05zu", region);
+  return buf;
+}
+
+void make_dir(const std::string& path) {
+  if (::mkdir(path.c_str(), 0777) != 0 && errno != EEXIST)
+    throw OutputError(path + ": cannot create directory: " + std::strerror(errno));
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) throw OutputError(path + ": exists and is not a directory");
+}
+
+// Writes an HDF5 file atomically: `fill` gets the open file under a
+// temporary name.
+template <class Fill>
+void write_h5_atomically(const std::string& path, Fill fill) {
+  write_file_atomically(path, [&](const std::string& tmp) {
+    H5File file = H5File::create(tmp);
+    fill(file);
+    file.close();
+  });
+}
+
+void check_sizes(const std::string& path, bool ok, const char* what) {
+  if (!ok) throw StoreCorrupt(path + ": inconsistent " + what);
+}
+
+}  // namespace
+
+std::string hex64(std::uint64_t value) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(value));
+  return buf;
+}
+
+InputIdentity identify_input(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY);
+  if (fd < 0) throw InputError(path + ": cannot open: " + std::strerror(errno));
+  InputIdentity id;
+  id.path = path;
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  std::vector<unsigned char> buf(4 << 20);
+  std::size_t carry = 0;  // bytes of an incomplete word at the start of buf
+  for (;;) {
+    const ssize_t n = ::read(fd, buf.data() + carry, buf.size() - carry);
+    if (n < 0) {
+      const int e = errno;
+      ::close(fd);
+      throw InputError(path + ": cannot read: " + std::strerror(e));
+    }
+    id.size += static_cast<std::uint64_t>(n);
+    const std::size_t have = carry + static_cast<std::size_t>(n);
+    const std::size_t words = n == 0 ? (have + 7) / 8 : have / 8;  // at EOF the tail is zero-padded
+    if (n == 0) std::memset(buf.data() + have, 0, words * 8 - have);
+    for (std::size_t w = 0; w < words; ++w) {
+      std::uint64_t x = 0;
+      for (int b = 7; b >= 0; --b) x = (x << 8) | buf[w * 8 + b];  // little-endian on every host
+      h = (h ^ x) * 0x100000001b3ull;
+      h ^= h >> 29;
+    }
+    if (n == 0) break;
+    carry = have - words * 8;
+    std::memmove(buf.data(), buf.data() + words * 8, carry);
+  }
+  ::close(fd);
+  id.hash = (h ^ id.size) * 0x100000001b3ull;
+  return id;
+}
+
+nlohmann::json JobOptions::to_json() const {
+  nlohmann::json j = {{"region_faces", region_faces}, {"halo_width", halo_width}, {"metric", metric},
+                      {"ratio", ratio}, {"target_vertices", target_vertices}, {"target_faces", target_faces},
+                      {"optimize_placement", optimize_placement}, {"min_subdivision", min_subdivision},
+                      {"max_subdivision", max_subdivision}};
+  j["max_error"] = max_error;
+  return j;
+}
+
+JobOptions JobOptions::from_json(const nlohmann::json& j) {
+  JobOptions o;
+  o.region_faces = j.at("region_faces").get<std::size_t>();
+  o.halo_width = j.at("halo_width").get<double>();
+  o.metric = j.at("metric").get<std::string>();
+  o.ratio = j.at("ratio").get<double>();
+  o.target_vertices = j.at("target_vertices").get<std::size_t>();
+  o.target_faces = j.at("target_faces").get<std::size_t>();
+  o.max_error = j.at("max_error").get<std::string>();
+  o.optimize_placement = j.at("optimize_placement").get<int>();
+  o.min_subdivision = j.at("min_subdivision").get<int>();
+  o.max_subdivision = j.at("max_subdivision").get<int>();
+  return o;
+}
+
+double resolve_max_error(const std::string& text, double bbox_diagonal) {
+  if (text.empty()) return std::numeric_limits<double>::infinity();
+  const bool relative = text.back() == '%';
+  const std::string number = text.substr(0, text.size() - (relative ? 1 : 0));
+  double value = 0;
+  try {
+    std::size_t used = 0;
+    value = std::stod(number, &used);
+    if (used != number.size()) throw std::invalid_argument(text);
+  } catch (const std::exception&) {
+    throw OptionError("--max-error: not a number: '" + text + "'");
+  }
+  if (!(value >= 0)) throw OptionError("--max-error must be >= 0");
+  return relative ? value / 100 * bbox_diagonal : value;
+}
+
+std::string manifest_path(const std::string& dir) { return dir + "/manifest.h5"; }
+std::string region_path(const std::string& dir, std::size_t r) { return dir + "/regions/region_" + padded(r) + ".h5"; }
+std::string result_path(const std::string& dir, std::size_t r) { return dir + "/results/result_" + padded(r) + ".h5"; }
+std::string error_path(const std::string& dir, std::size_t r) { return dir + "/results/result_" + padded(r) + ".error"; }
+std::string stitched_path(const std::string& dir) { return dir + "/stitched.h5"; }
+
+void make_job_directory(const std::string& dir) {
+  make_dir(dir);
+  make_dir(dir + "/regions");
+  make_dir(dir + "/results");
+}
+
+bool manifest_exists(const std::string& dir) {
+  struct stat st {};
+  return ::stat(manifest_path(dir).c_str(), &st) == 0;
+}
+
+void write_manifest(const std::string& dir, const Manifest& m) {
+  write_h5_atomically(manifest_path(dir), [&](H5File& f) {
+    f.set_attr("format", std::string("meshsimp-job"));
+    f.set_attr("format_version", m.format_version);
+    f.set_attr("meshsimp_version", m.meshsimp_version);
+    f.set_attr("input_path", m.input.path);
+    f.set_attr("input_size", m.input.size);
+    f.set_attr("input_hash", hex64(m.input.hash));
+    f.set_attr("options", m.options.to_json().dump());
+    f.set_attr("state", m.state);
+    f.set_attr("region_count", m.region_count);
+    f.set_attr("input_vertices", m.input_vertices);
+    f.set_attr("input_faces", m.input_faces);
+    f.set_attr("bbox_diagonal", m.bbox_diagonal);
+    f.set_attr("mean_edge", m.mean_edge);
+  });
+}
+
+Manifest read_manifest(const std::string& dir) {
+  const std::string path = manifest_path(dir);
+  if (!manifest_exists(dir))
+    throw InputError(dir + ": not a meshsimp job directory (no manifest.h5); run `meshsimp job partition IN " + dir + "` first");
+  try {
+    const H5File f = H5File::open(path);
+    if (f.attr_string("format") != "meshsimp-job") throw StoreCorrupt(path + ": not a meshsimp job manifest");
+    Manifest m;
+    m.format_version = f.attr_u64("format_version");
+    if (m.format_version != kJobFormatVersion)
+      throw InputError(dir + ": job directory has format version " + std::to_string(m.format_version) +
+                       ", this meshsimp reads version " + std::to_string(kJobFormatVersion) +
+                       "; re-run the job in a new directory");
+    m.meshsimp_version = f.attr_string("meshsimp_version");
+    m.input.path = f.attr_string("input_path");
+    m.input.size = f.attr_u64("input_size");
+    m.input.hash = std::stoull(f.attr_string("input_hash"), nullptr, 16);
+    m.options = JobOptions::from_json(nlohmann::json::parse(f.attr_string("options")));
+    m.state = f.attr_string("state");
+    m.region_count = f.attr_u64("region_count");
+    m.input_vertices = f.attr_u64("input_vertices");
+    m.input_faces = f.attr_u64("input_faces");
+    m.bbox_diagonal = f.attr_double("bbox_diagonal");
+    m.mean_edge = f.attr_double("mean_edge");
+    return m;
+  } catch (const StoreCorrupt& e) {
+    throw InputError(std::string(e.what()) + "; the job manifest is damaged: re-run `meshsimp job partition` into a new directory");
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": damaged options: " + e.what());
+  }
+}
+
+void write_region(const std::string& path, const RegionData& r) {
+  write_h5_atomically(path, [&](H5File& f) {
+    f.set_attr("kind", std::string("region"));
+    f.write("positions", r.positions, 3);
+    f.write("ids", r.ids, 1);
+    f.write("roles", r.roles, 1);
+    f.write("triangles", r.triangles, 3);
+    f.write("halo", r.halo, 3);
+  });
+}
+
+RegionData read_region(const std::string& path) {
+  const H5File f = H5File::open(path);
+  if (f.attr_string("kind") != "region") throw StoreCorrupt(path + ": not a region file");
+  RegionData r;
+  r.positions = f.read<double>("positions", 3);
+  r.ids = f.read<std::uint64_t>("ids", 1);
+  r.roles = f.read<std::uint8_t>("roles", 1);
+  r.triangles = f.read<std::uint32_t>("triangles", 3);
+  r.halo = f.read<std::uint32_t>("halo", 3);
+  const std::size_t n = r.ids.size();
+  check_sizes(path, r.positions.size() == 3 * n && r.roles.size() == n, "vertex arrays");
+  for (std::uint32_t v : r.triangles) check_sizes(path, v < n, "triangle indices");
+  for (std::uint32_t v : r.halo) check_sizes(path, v < n, "halo indices");
+  return r;
+}
+
+void write_piece(const std::string& path, const MeshPiece& p, std::uint64_t input_hash) {
+  write_h5_atomically(path, [&](H5File& f) {
+    f.set_attr("kind", std::string("piece"));
+    f.set_attr("input_hash", hex64(input_hash));
+    f.set_attr("stats", p.stats.dump());
+    f.write("positions", p.positions, 3);
+    f.write("ids", p.ids, 1);
+    f.write("frozen", p.frozen, 1);
+    f.write("triangles", p.triangles, 3);
+  });
+}
+
+MeshPiece read_piece(const std::string& path, std::uint64_t input_hash) {
+  const H5File f = H5File::open(path);
+  if (f.attr_string("kind") != "piece") throw StoreCorrupt(path + ": not a result file");
+  if (f.attr_string("input_hash") != hex64(input_hash)) throw StoreCorrupt(path + ": belongs to another input");
+  MeshPiece p;
+  try {
+    p.stats = nlohmann::json::parse(f.attr_string("stats"));
+  } catch (const nlohmann::json::exception&) {
+    throw StoreCorrupt(path + ": damaged stats attribute");
+  }
+  p.positions = f.read<double>("positions", 3);
+  p.ids = f.read<std::uint64_t>("ids", 1);
+  p.frozen = f.read<std::uint8_t>("frozen", 1);
+  p.triangles = f.read<std::uint32_t>("triangles", 3);
+  const std::size_t n = p.ids.size();
+  check_sizes(path, p.positions.size() == 3 * n && p.frozen.size() == n, "vertex arrays");
+  for (std::uint32_t v : p.triangles) check_sizes(path, v < n, "triangle indices");
+  return p;
+}
+
+bool piece_is_valid(const std::string& path, std::uint64_t input_hash) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return false;
+  try {
+    read_piece(path, input_hash);
+    return true;
+  } catch (const StoreCorrupt&) {
+    return false;
+  }
+}
+
+}  // namespace meshsimp

@@ -1,0 +1,133 @@
+// The job store: everything the out-of-core pipeline keeps on disk, in one
+// directory. Layout, datasets and versions are in docs/storage.md; in short:
+//
+//   DIR/manifest.h5               input identity, options, region count, stage
+//   DIR/regions/region_NNNNN.h5   one partitioned region (input of a worker)
+//   DIR/results/result_NNNNN.h5   that region simplified ("done" = it verifies)
+//   DIR/results/result_NNNNN.error  why the last attempt failed, if it did
+//   DIR/stitched.h5               all results merged by global vertex id
+//
+// Every file is written under a temporary name and renamed into place, so a
+// kill leaves either the old state or the complete new file. Nothing but the
+// partition step writes the manifest, so processes working on different
+// regions never write the same file. Reads verify fletcher32 checksums; a
+// file that fails is reported as StoreCorrupt and recomputed by the caller.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "storage/hdf5_io.h"
+
+namespace meshsimp {
+
+// Bumped whenever a file of the store changes meaning; a job directory of
+// another version is refused, never half-read.
+constexpr std::uint64_t kJobFormatVersion = 1;
+
+// An input file by size and content hash. The hash is a 64-bit FNV-1a variant
+// over the file's raw bytes taken 8 at a time (plus an xor-shift per word):
+// one read of the file at memory speed, so every `simplify --job` call can
+// check it. Not cryptographic; it guards against mixing inputs, not attacks.
+struct InputIdentity {
+  std::string path;
+  std::uint64_t size = 0;
+  std::uint64_t hash = 0;
+};
+// Throws InputError when the file cannot be read.
+InputIdentity identify_input(const std::string& path);
+std::string hex64(std::uint64_t value);
+
+// What a job computes; fixed when it is partitioned, stored in the manifest.
+struct JobOptions {
+  std::size_t region_faces = 500000;  // at most this many own faces per region
+  double halo_width = 4;              // halo reach, in mean input edge lengths
+  std::string metric = "amqe";
+  // Global targets, as for `meshsimp simplify`; 0 / infinity = unset.
+  double ratio = 0;
+  std::size_t target_vertices = 0, target_faces = 0;
+  // As given on the command line: "" unset, "0.5" model units, "0.1%" of the
+  // bounding-box diagonal (resolved with the manifest's bbox_diagonal).
+  std::string max_error;
+  int optimize_placement = 0, min_subdivision = 1, max_subdivision = 4;
+
+  nlohmann::json to_json() const;
+  static JobOptions from_json(const nlohmann::json& j);
+  bool operator==(const JobOptions& o) const { return to_json() == o.to_json(); }
+};
+
+struct Manifest;
+// The job's max_error in model units (infinity when unset). Throws OptionError.
+double resolve_max_error(const std::string& text, double bbox_diagonal);
+
+struct Manifest {
+  std::uint64_t format_version = kJobFormatVersion;
+  std::string meshsimp_version;
+  InputIdentity input;
+  JobOptions options;
+  std::string state;  // "partitioning" or "partitioned"
+  std::uint64_t region_count = 0;
+  std::uint64_t input_vertices = 0;  // referenced vertices (what a ratio is of)
+  std::uint64_t input_faces = 0;     // triangles after fan-splitting and dropping degenerate ones
+  double bbox_diagonal = 0, mean_edge = 0;
+};
+
+// Paths inside a job directory.
+std::string manifest_path(const std::string& dir);
+std::string region_path(const std::string& dir, std::size_t region);
+std::string result_path(const std::string& dir, std::size_t region);
+std::string error_path(const std::string& dir, std::size_t region);
+std::string stitched_path(const std::string& dir);
+
+// Creates DIR, DIR/regions and DIR/results as needed. Throws OutputError.
+void make_job_directory(const std::string& dir);
+void write_manifest(const std::string& dir, const Manifest& manifest);
+bool manifest_exists(const std::string& dir);
+// Throws InputError (with what to do) for a missing manifest, a damaged one,
+// or one of another format version.
+Manifest read_manifest(const std::string& dir);
+
+// Vertex roles in a region.
+enum VertexRole : std::uint8_t {
+  kInterior = 0,  // used by faces of this region only
+  kBoundary = 1,  // shared with another region: frozen
+  kHaloOnly = 2,  // used only by halo faces: frozen, not part of the output
+};
+
+// A region as the partitioner writes it. Vertex arrays are parallel; faces
+// index them (local indices). `triangles` are the region's own faces, `halo`
+// original faces of neighbouring regions near this one (reference surface).
+struct RegionData {
+  std::vector<double> positions;      // 3 per vertex
+  std::vector<std::uint64_t> ids;     // global vertex id: index in the input
+  std::vector<std::uint8_t> roles;    // VertexRole
+  std::vector<std::uint32_t> triangles, halo;  // 3 per face
+  std::size_t vertex_count() const { return ids.size(); }
+};
+void write_region(const std::string& path, const RegionData& region);
+RegionData read_region(const std::string& path);  // throws StoreCorrupt
+
+// A simplified piece of the mesh (a region result, or the stitched mesh):
+// vertices keep their global ids, `frozen` marks the seam vertices.
+struct MeshPiece {
+  std::vector<double> positions;
+  std::vector<std::uint64_t> ids;
+  std::vector<std::uint8_t> frozen;
+  std::vector<std::uint32_t> triangles;
+  nlohmann::json stats;  // what produced it (counts, stop reason, error estimate)
+  std::size_t vertex_count() const { return ids.size(); }
+  std::size_t face_count() const { return triangles.size() / 3; }
+};
+// `input_hash` ties the file to its job: a piece of another input is refused.
+void write_piece(const std::string& path, const MeshPiece& piece, std::uint64_t input_hash);
+MeshPiece read_piece(const std::string& path, std::uint64_t input_hash);  // throws StoreCorrupt
+
+// True when `path` exists and reads back completely with valid checksums.
+bool piece_is_valid(const std::string& path, std::uint64_t input_hash);
+
+}  // namespace meshsimp
