@@ -118,13 +118,14 @@ def table(rows):
     return out
 
 
-def wins(rows, ours_pick, key, peers_filter):
-    """Does min over ours_pick beat min over the filtered peers on key?
+def wins(rows, ours_pick, key, flt):
+    """Does min over ours_pick beat min over the peers on key (both sides
+    restricted to rows passing flt)?
     Returns (True/False/None, our value, best peer value, best peer)."""
-    ours = [fnum(r.get(key)) for r in rows if r["tool"] in ours_pick and measured(r)]
+    ours = [fnum(r.get(key)) for r in rows if r["tool"] in ours_pick and measured(r) and flt(r)]
     ours = [v for v in ours if v is not None]
     peers = [(fnum(r.get(key)), r["tool"]) for r in rows
-             if not is_ours(r["tool"]) and measured(r) and peers_filter(r)]
+             if not is_ours(r["tool"]) and measured(r) and flt(r)]
     peers = [p for p in peers if p[0] is not None]
     if not ours or not peers:
         return None, None, None, None
@@ -224,7 +225,7 @@ def main():
         L.append("### %s: meshes where meshsimp beats every peer" % label)
         L.append("")
         L.append("| meshsimp | " + " | ".join(
-            "%s%% vs all peers | %s%% vs on-target peers" % (t, t) for t in sum_targets) + " |")
+            "%s%%, all runs | %s%%, on-target runs only" % (t, t) for t in sum_targets) + " |")
         L.append("|---|" + "---:|" * (2 * len(sum_targets)))
         for name, pick in picks:
             cells = []
@@ -242,11 +243,16 @@ def main():
                     any_summary = any_summary or total > 0
             L.append("| %s | %s |" % (name, " | ".join(cells)))
         L.append("")
+    L.append("\"all runs\" compares every measured run; \"on-target runs only\" leaves out, on both sides,"
+             " runs more than %.0f%% off the target vertex count (a run that stopped with more vertices has an"
+             " easier job). A mesh counts when both sides have a run." % ON_TARGET_PCT)
+    L.append("")
     if not any_summary:
         L.append("(no target of 2% or 1% with both a measured meshsimp run and a measured peer run)")
         L.append("")
     # per-mesh detail of the best-of-ours comparison
-    L.append("Per mesh (best of ours vs best peer, two-sided RMS and Hausdorff in % of the bbox diagonal):")
+    L.append("Per mesh, all runs (best of ours vs best peer, two-sided RMS and Hausdorff in %% of the bbox"
+             " diagonal; † = that run is more than %.0f%% off the target vertex count):" % ON_TARGET_PCT)
     L.append("")
     L.append("| mesh | target | ours RMS | best peer RMS | ours Hausdorff | best peer Hausdorff |")
     L.append("|---|---:|---:|---:|---:|---:|")
@@ -263,8 +269,11 @@ def main():
                     cells += ["–", "–"]
                     continue
                 sc = (100.0 / diag) if diag else 1.0
-                oc = "%.4f%%" % (o * sc)
-                pc = "%.4f%% (%s)" % (p * sc, pt)
+                ot = next((r["tool"] for r in rs if is_ours(r["tool"]) and measured(r) and fnum(r.get(key)) == o), "")
+                orow = next((r for r in rs if r["tool"] == ot), {})
+                prow = next((r for r in rs if r["tool"] == pt), {})
+                oc = "%.4f%% (%s%s)" % (o * sc, ot.replace(OURS_PREFIX, ""), "" if on_target(orow) else " †")
+                pc = "%.4f%% (%s%s)" % (p * sc, pt, "" if on_target(prow) else " †")
                 if w:
                     oc = "**%s**" % oc
                 else:
