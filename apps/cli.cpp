@@ -3,7 +3,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 
@@ -52,7 +54,14 @@ void note(bool quiet, const std::string& message) {
 void check_output_path(const std::string& path, bool overwrite, const std::vector<std::string>& inputs) {
   struct stat out_stat {};
   const bool exists = ::stat(path.c_str(), &out_stat) == 0;
-  if (!exists) return;
+  if (!exists) {
+    // Fail before the work, not after it: the folder must exist and be writable.
+    const std::size_t slash = path.find_last_of('/');
+    const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+    if (::access(dir.c_str(), W_OK) != 0)
+      throw OutputError(path + ": cannot write into " + dir + ": " + std::strerror(errno));
+    return;
+  }
   for (const std::string& input : inputs) {
     struct stat in_stat {};
     if (::stat(input.c_str(), &in_stat) == 0 && in_stat.st_dev == out_stat.st_dev &&

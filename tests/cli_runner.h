@@ -1,0 +1,50 @@
+// Runs the meshsimp binary from a test and captures its exit code and output.
+#pragma once
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace meshsimp::test {
+
+struct RunResult {
+  int code = -1;
+  std::string out, err;
+};
+
+inline std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A path in the test temp dir, unique per process and name.
+inline std::string scratch_path(const std::string& name) {
+  return ::testing::TempDir() + "meshsimp_" + std::to_string(::getpid()) + "_" + name;
+}
+
+inline bool file_exists(const std::string& path) { return std::ifstream(path).good(); }
+
+// `args` is appended to the binary path as is (quote paths yourself).
+inline RunResult run_meshsimp(const std::string& args) {
+  const std::string out = scratch_path("stdout"), err = scratch_path("stderr");
+  const std::string command = "'" + std::string(MESHSIMP_BINARY) + "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
+  const int status = std::system(command.c_str());
+  RunResult r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  std::remove(out.c_str());
+  std::remove(err.c_str());
+  return r;
+}
+
+}  // namespace meshsimp::test

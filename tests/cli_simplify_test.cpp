@@ -1,0 +1,117 @@
+// `meshsimp simplify` end to end: results, reports, and every error path the
+// command line can take.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "mesh/mesh_io.h"
+#include "tests/cli_runner.h"
+
+namespace meshsimp::test {
+namespace {
+
+const std::string kBeethoven = std::string(MESHSIMP_TEST_DATA) + "/beethoven.ply";
+
+std::string q(const std::string& path) { return "'" + path + "'"; }
+
+TEST(CliSimplify, WritesTheTargetAndAReport) {
+  const std::string out = scratch_path("beethoven-500.ply"), report = scratch_path("beethoven-500.json");
+  std::remove(out.c_str());
+  std::remove(report.c_str());
+  const RunResult r = run_meshsimp("simplify " + q(kBeethoven) + " " + q(out) + " --vertices 500 --metric smqe --quiet --report " + q(report));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << "--quiet printed: " << r.err;
+  const TriMesh mesh = read_mesh(out);
+  EXPECT_EQ(mesh.n_vertices(), 500u);
+  const auto json = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(json["output"]["vertices"], 500);
+  EXPECT_EQ(json["metric"], "smqe");
+  EXPECT_EQ(json["stop_reason"], "target vertices");
+  std::remove(out.c_str());
+  std::remove(report.c_str());
+}
+
+TEST(CliSimplify, SameBytesForOneAndTwoThreads) {
+  const std::string one = scratch_path("t1.ply"), two = scratch_path("t2.ply");
+  for (const auto& [path, threads] : {std::pair{one, 1}, std::pair{two, 2}}) {
+    const RunResult r = run_meshsimp("simplify " + q(kBeethoven) + " " + q(path) + " --ratio 0.2 --quiet --overwrite --threads " +
+                                     std::to_string(threads));
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  EXPECT_EQ(slurp(one), slurp(two));
+  std::remove(one.c_str());
+  std::remove(two.c_str());
+}
+
+TEST(CliSimplify, MeasurePrintsTheTwoSidedError) {
+  const std::string out = scratch_path("measured.off");
+  const RunResult r = run_meshsimp("simplify " + q(kBeethoven) + " " + q(out) + " --ratio 0.1 --measure --quiet --overwrite");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("hausdorff"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("rms"), std::string::npos) << r.out;
+  std::remove(out.c_str());
+}
+
+TEST(CliSimplify, RefusesToOverwriteWithoutPermission) {
+  const std::string out = scratch_path("existing.ply");
+  { std::ofstream(out) << "precious"; }
+  const RunResult r = run_meshsimp("simplify " + q(kBeethoven) + " " + q(out) + " --ratio 0.5 --quiet");
+  EXPECT_EQ(r.code, 4) << r.err;
+  EXPECT_NE(r.err.find("already exists; pass --overwrite"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(out), "precious");
+  std::remove(out.c_str());
+}
+
+TEST(CliSimplify, RefusesToWriteOverItsInputEvenWithOverwrite) {
+  const std::string copy = scratch_path("input-copy.ply");
+  { std::ofstream(copy, std::ios::binary) << slurp(kBeethoven); }
+  const RunResult r = run_meshsimp("simplify " + q(copy) + " " + q(copy) + " --ratio 0.5 --quiet --overwrite");
+  EXPECT_EQ(r.code, 4) << r.err;
+  EXPECT_NE(r.err.find("is also an input"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(copy), slurp(kBeethoven));
+  std::remove(copy.c_str());
+}
+
+TEST(CliSimplify, UsageErrorsExitWithTwo) {
+  const std::string out = scratch_path("never.ply");
+  const std::string in = q(kBeethoven), o = q(out);
+  for (const std::string args : {"simplify " + in + " " + o,                         // no stop condition
+                                 "simplify " + in + " " + o + " --ratio 1.5",        // out of range
+                                 "simplify " + in + " " + o + " --ratio 0.5 --metric foo",
+                                 "simplify " + in + " " + o + " --max-error abc",
+                                 "simplify " + in + " " + o + " --ratio 0.5 --bogus",
+                                 "simplify " + in,                                    // missing output
+                                 std::string("frobnicate")}) {
+    const RunResult r = run_meshsimp(args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
+    EXPECT_FALSE(file_exists(out)) << args;
+  }
+}
+
+TEST(CliSimplify, BadInputExitsWithThreeAndWritesNothing) {
+  const std::string out = scratch_path("from-bad.ply");
+  for (const std::string name : {"missing.ply", "defects/nan_coordinate.obj", "defects/truncated_binary.ply",
+                                 "defects/lying_face_count.ply"}) {
+    const std::string path = std::string(MESHSIMP_TEST_DATA) + "/" + name;
+    const RunResult r = run_meshsimp("simplify " + q(path) + " " + q(out) + " --ratio 0.5 --quiet");
+    EXPECT_EQ(r.code, 3) << name << ": " << r.err;
+    EXPECT_NE(r.err.find(path), std::string::npos) << "message must name the file: " << r.err;
+    EXPECT_FALSE(file_exists(out)) << name;
+  }
+}
+
+TEST(CliSimplify, UnwritableOutputExitsWithFour) {
+  const RunResult r = run_meshsimp("simplify " + q(kBeethoven) + " /nonexistent-dir/out.ply --ratio 0.5 --quiet");
+  EXPECT_EQ(r.code, 4) << r.err;
+  EXPECT_NE(r.err.find("/nonexistent-dir/out.ply"), std::string::npos) << r.err;
+}
+
+TEST(CliSimplify, HelpAndVersion) {
+  EXPECT_EQ(run_meshsimp("--version").code, 0);
+  const RunResult help = run_meshsimp("simplify --help");
+  EXPECT_EQ(help.code, 0);
+  EXPECT_NE(help.out.find("--metric"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace meshsimp::test
