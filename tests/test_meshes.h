@@ -231,11 +231,37 @@ inline int boundary_loops(const TriMesh& mesh) {
   return loops;
 }
 
-// Manifold, no degenerate face, no isolated vertex, no flipped face: every
-// face's normal points the same way (dot > 0) as the original surface's face
-// nearest to the face's centroid. Returns the number of flipped faces (they
-// are also reported as failures).
-inline int expect_valid_surface(const TriMesh& mesh, const SurfaceIndex& original, const std::string& what) {
+// Number of pairs of faces with the same corner set (back-to-back "pillows").
+inline int duplicate_faces(const TriMesh& mesh) {
+  std::set<std::array<int, 3>> seen;
+  int duplicates = 0;
+  for (auto f : mesh.faces()) {
+    std::array<int, 3> c{};
+    int k = 0;
+    for (VH v : mesh.fv_range(f)) c[k++] = v.idx();
+    std::sort(c.begin(), c.end());
+    duplicates += !seen.insert(c).second;
+  }
+  return duplicates;
+}
+
+inline Vec3 original_normal_at(const SurfaceIndex& original, const Vec3& p) {
+  const auto& ov = original.vertices();
+  const auto& t = original.triangles()[original.closest(p).triangle];
+  return OpenMesh::cross(ov[t[1]] - ov[t[0]], ov[t[2]] - ov[t[0]]);
+}
+
+// Manifold, no degenerate face, no isolated vertex, no more back-to-back face
+// pairs than `allowed_duplicates` (beethoven.ply has 2 such pillows in its
+// input), and no flipped face. A face is flipped when its normal disagrees
+// (dot <= 0) with the original's face nearest to its centroid AND with the
+// nearest original faces of at least 5 of 6 further points inside it (corners
+// and edge midpoints pulled 10% toward the centroid): on coarse outputs a big
+// face's centroid may project onto another fold of the surface, and those
+// faces agree almost everywhere else. Returns the number of flipped faces
+// (also reported as a failure).
+inline int expect_valid_surface(const TriMesh& mesh, const SurfaceIndex& original, const std::string& what,
+                                int allowed_duplicates = 0) {
   for (VH v : mesh.vertices()) {
     EXPECT_TRUE(mesh.is_manifold(v)) << what << ": non-manifold vertex " << v.idx();
     EXPECT_FALSE(mesh.is_isolated(v)) << what << ": isolated vertex " << v.idx();
@@ -245,29 +271,39 @@ inline int expect_valid_surface(const TriMesh& mesh, const SurfaceIndex& origina
     EXPECT_FALSE(mesh.is_boundary(mesh.halfedge_handle(e, 0)) && mesh.is_boundary(mesh.halfedge_handle(e, 1)))
         << what << ": edge " << e.idx() << " has no face";
   }
-  // No two faces with the same corner set (folded-over pairs).
-  std::set<std::array<int, 3>> corner_sets;
+  EXPECT_LE(duplicate_faces(mesh), allowed_duplicates) << what << ": back-to-back face pairs";
+  std::map<std::array<int, 3>, int> corner_set_count;
+  for (auto f : mesh.faces()) {
+    std::array<int, 3> c{};
+    int k = 0;
+    for (VH v : mesh.fv_range(f)) c[k++] = v.idx();
+    std::sort(c.begin(), c.end());
+    ++corner_set_count[c];
+  }
   int flipped = 0;
-  const auto& ov = original.vertices();
-  const auto& ot = original.triangles();
   for (auto f : mesh.faces()) {
     std::array<Vec3, 3> x;
     std::array<int, 3> id{};
     int k = 0;
     for (VH v : mesh.fv_range(f)) id[k] = v.idx(), x[k++] = mesh.point(v);
     EXPECT_TRUE(id[0] != id[1] && id[1] != id[2] && id[0] != id[2]) << what << ": repeated corner in face " << f.idx();
-    std::array<int, 3> sorted = id;
-    std::sort(sorted.begin(), sorted.end());
-    EXPECT_TRUE(corner_sets.insert(sorted).second) << what << ": duplicate face " << f.idx();
     const Vec3 n = OpenMesh::cross(x[1] - x[0], x[2] - x[0]);
     const double edges2 = (x[1] - x[0]).sqrnorm() + (x[2] - x[1]).sqrnorm() + (x[0] - x[2]).sqrnorm();
     EXPECT_GT(n.norm(), 1e-9 * edges2) << what << ": degenerate face " << f.idx();
-    const SurfacePoint q = original.closest((x[0] + x[1] + x[2]) / 3.0);
-    const auto& t = ot[q.triangle];
-    const Vec3 m = OpenMesh::cross(ov[t[1]] - ov[t[0]], ov[t[2]] - ov[t[0]]);
-    if (!(OpenMesh::dot(n, m) > 0)) ++flipped;
+    std::array<int, 3> sorted = id;
+    std::sort(sorted.begin(), sorted.end());
+    if (corner_set_count[sorted] > 1) continue;  // one face of a pillow always disagrees: counted above
+    const Vec3 centroid = (x[0] + x[1] + x[2]) / 3.0;
+    if (OpenMesh::dot(n, original_normal_at(original, centroid)) > 0) continue;
+    int disagree = 0;
+    for (const Vec3& p : {x[0], x[1], x[2], (x[0] + x[1]) / 2, (x[1] + x[2]) / 2, (x[2] + x[0]) / 2})
+      disagree += !(OpenMesh::dot(n, original_normal_at(original, 0.9 * p + 0.1 * centroid)) > 0);
+    if (disagree >= 5) {
+      ++flipped;
+      ADD_FAILURE() << what << ": face " << f.idx() << " (" << x[0] << "; " << x[1] << "; " << x[2]
+                    << ") is flipped against the original (" << disagree << "/6 samples disagree)";
+    }
   }
-  EXPECT_EQ(flipped, 0) << what << ": faces whose normal disagrees with the original's";
   return flipped;
 }
 
