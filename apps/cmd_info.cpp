@@ -24,6 +24,7 @@ nlohmann::json to_json(const std::string& input, const ReadReport& r, const Mesh
       {"polygons_triangulated", r.polygons_triangulated},
       {"degenerate_faces_dropped", r.degenerate_faces_dropped},
       {"duplicate_faces_dropped", r.duplicate_faces_dropped},
+      {"faces_reoriented", r.faces_reoriented},
       {"nonmanifold_faces_split", r.nonmanifold_faces_split},
       {"unreferenced_vertices_removed", r.unreferenced_vertices_removed},
   };
@@ -59,8 +60,9 @@ void print_human(const std::string& input, const ReadReport& r, const MeshStats&
   std::printf("bbox diagonal:          %.9g\n", s.bbox_diagonal);
   std::printf("area:                   %.9g\n", s.area);
   std::printf("read repairs:           %zu polygons triangulated, %zu degenerate faces dropped, "
-              "%zu duplicate faces dropped, %zu non-manifold faces split off, %zu unreferenced vertices removed\n",
-              r.polygons_triangulated, r.degenerate_faces_dropped, r.duplicate_faces_dropped,
+              "%zu duplicate faces dropped, %zu faces reoriented, %zu non-manifold faces split off, "
+              "%zu unreferenced vertices removed\n",
+              r.polygons_triangulated, r.degenerate_faces_dropped, r.duplicate_faces_dropped, r.faces_reoriented,
               r.nonmanifold_faces_split, r.unreferenced_vertices_removed);
 }
 

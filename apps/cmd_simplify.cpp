@@ -10,6 +10,7 @@
 #include "local_simplify/simplify.h"
 #include "mesh/errors.h"
 #include "mesh/mesh_io.h"
+#include "stitch/pipeline.h"
 
 namespace meshsimp::cli {
 
@@ -21,7 +22,11 @@ struct SimplifyArgs {
   double ratio = 0;
   int optimize_placement = 0, threads = 0, min_subdivision = 1, max_subdivision = 4;
   bool quiet = false, overwrite = false, measure = false;
+  std::string job;                    // --job DIR: out-of-core pipeline
+  std::size_t region_faces = 500000;  // its region size
 };
+
+int run_with_job(const SimplifyArgs& a);  // below
 
 // "0.5" is model units; "0.1%" is a percentage of the bounding-box diagonal.
 double parse_max_error(const std::string& text, const TriMesh& mesh) {
@@ -75,6 +80,9 @@ Runner register_simplify(CLI::App& app) {
   cmd->add_flag("--measure", args->measure, "Measure the two-sided distance to the input and print it");
   cmd->add_flag("--overwrite", args->overwrite, "Replace OUT (and the report) if they exist");
   cmd->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
+  cmd->add_option("--job", args->job, "Run out of core in this job directory (resumes an interrupted run; docs/pipeline.md)");
+  cmd->add_option("--region-faces", args->region_faces, "With --job: at most this many faces per region")
+      ->check(CLI::Range(std::size_t(1), std::size_t(1) << 31));
 
   return [args]() -> int {
     const SimplifyArgs& a = *args;
@@ -83,6 +91,7 @@ Runner register_simplify(CLI::App& app) {
       threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, a.threads);
     check_output_path(a.output, a.overwrite, {a.input});
     if (!a.report.empty()) check_output_path(a.report, a.overwrite, {a.input, a.output});
+    if (!a.job.empty()) return run_with_job(a);
 
     note(a.quiet, "reading " + a.input);
     ReadReport read_report;
@@ -123,6 +132,7 @@ Runner register_simplify(CLI::App& app) {
          {{"polygons_triangulated", read_report.polygons_triangulated},
           {"degenerate_faces_dropped", read_report.degenerate_faces_dropped},
           {"duplicate_faces_dropped", read_report.duplicate_faces_dropped},
+          {"faces_reoriented", read_report.faces_reoriented},
           {"nonmanifold_faces_split", read_report.nonmanifold_faces_split},
           {"unreferenced_vertices_removed", read_report.unreferenced_vertices_removed}}}};
     if (a.measure) {
@@ -141,5 +151,55 @@ Runner register_simplify(CLI::App& app) {
     return kOk;
   };
 }
+
+namespace {
+
+// simplify --job DIR: every pipeline stage, each resuming where a killed run
+// stopped (stitch/pipeline.h).
+int run_with_job(const SimplifyArgs& a) {
+  if (a.measure) throw OptionError("--measure is not available with --job (use meshsimp measure afterwards)");
+  JobOptions o;
+  o.region_faces = a.region_faces;
+  o.metric = a.metric;
+  o.ratio = a.ratio;
+  o.target_vertices = a.vertices;
+  o.target_faces = a.faces;
+  o.max_error = a.max_error;
+  o.optimize_placement = a.optimize_placement;
+  o.min_subdivision = a.min_subdivision;
+  o.max_subdivision = a.max_subdivision;
+  std::vector<std::shared_ptr<Progress>> bars;
+  auto stage_progress = [&](const std::string& name) -> ProgressFn {
+    for (auto& bar : bars) bar->finish();  // the previous stage is over
+    bars.push_back(std::make_shared<Progress>(name, a.quiet));
+    auto bar = bars.back();
+    return [bar](double f) { bar->update(f); };
+  };
+  const PipelineRun run =
+      run_pipeline(a.input, a.job, a.output, o, stage_progress, [&](const std::string& s) { note(a.quiet, s); });
+  for (auto& bar : bars) bar->finish();
+  note(a.quiet, "wrote " + a.output + ": " + std::to_string(run.finish.vertices) + " vertices, " +
+                    std::to_string(run.finish.faces) + " faces (" + std::to_string(run.partition.manifest.region_count) +
+                    " regions, seam pass stopped: " + run.finish.seam.stop_reason + ")");
+  if (!a.report.empty())
+    write_json(a.report, {{"command", "simplify"},
+                          {"version", MESHSIMP_VERSION},
+                          {"job", a.job},
+                          {"input", {{"path", a.input}, {"vertices", run.partition.manifest.input_vertices},
+                                     {"faces", run.partition.manifest.input_faces}}},
+                          {"output", {{"path", a.output}, {"vertices", run.finish.vertices}, {"faces", run.finish.faces}}},
+                          {"metric", a.metric},
+                          {"regions", run.partition.manifest.region_count},
+                          {"region_stage", {{"computed", run.regions.computed}, {"already_done", run.regions.already_done},
+                                            {"recomputed_damaged", run.regions.recomputed_damaged},
+                                            {"seconds", run.regions.seconds}}},
+                          {"stitched", {{"vertices", run.stitch.vertices}, {"faces", run.stitch.faces},
+                                        {"seam_vertices", run.stitch.seam_vertices}}},
+                          {"stop_reason", run.finish.seam.stop_reason},
+                          {"estimated_rms", run.finish.seam.estimated_rms}});
+  return kOk;
+}
+
+}  // namespace
 
 }  // namespace meshsimp::cli

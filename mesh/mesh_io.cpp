@@ -723,6 +723,73 @@ std::string first_line(const std::string& text) {
   return line;
 }
 
+// Flips faces so that every edge shared by exactly two faces is used in
+// opposite directions, walking each patch (faces joined by such edges)
+// breadth-first from its first face; a patch where more than half the faces
+// would flip is flipped the other way instead, keeping the file's majority
+// winding. Edges with three or more faces are not walked. Returns the number
+// of faces flipped. Deterministic: depends only on the face order.
+std::size_t orient_consistently(std::vector<std::array<int, 3>>& triangles) {
+  struct Use {
+    int lo, hi;
+    std::uint32_t face;
+    bool forward;  // the face walks the edge lo -> hi
+    bool operator<(const Use& o) const { return std::tie(lo, hi, face) < std::tie(o.lo, o.hi, o.face); }
+  };
+  std::vector<Use> uses;
+  uses.reserve(3 * triangles.size());
+  for (std::uint32_t f = 0; f < triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = triangles[f][k], b = triangles[f][(k + 1) % 3];
+      uses.push_back({std::min(a, b), std::max(a, b), f, a < b});
+    }
+  std::sort(uses.begin(), uses.end());
+  // Neighbour across each two-face edge, and whether the two agree.
+  std::vector<std::array<std::pair<std::uint32_t, bool>, 3>> neighbour(
+      triangles.size(), {std::pair{UINT32_MAX, false}, std::pair{UINT32_MAX, false}, std::pair{UINT32_MAX, false}});
+  std::vector<std::uint8_t> slots(triangles.size(), 0);
+  for (std::size_t i = 0; i < uses.size();) {
+    std::size_t j = i;
+    while (j < uses.size() && uses[j].lo == uses[i].lo && uses[j].hi == uses[i].hi) ++j;
+    if (j - i == 2) {
+      const Use &u = uses[i], &w = uses[i + 1];
+      const bool consistent = u.forward != w.forward;
+      if (slots[u.face] < 3) neighbour[u.face][slots[u.face]++] = {w.face, consistent};
+      if (slots[w.face] < 3) neighbour[w.face][slots[w.face]++] = {u.face, consistent};
+    }
+    i = j;
+  }
+  std::vector<std::int8_t> flip(triangles.size(), -1);  // -1 unvisited, 0 keep, 1 flip
+  std::size_t flipped = 0;
+  std::vector<std::uint32_t> patch;
+  for (std::uint32_t seed = 0; seed < triangles.size(); ++seed) {
+    if (flip[seed] >= 0) continue;
+    patch.clear();
+    patch.push_back(seed);
+    flip[seed] = 0;
+    std::size_t flips = 0;
+    for (std::size_t head = 0; head < patch.size(); ++head) {
+      const std::uint32_t f = patch[head];
+      for (int k = 0; k < slots[f]; ++k) {
+        const auto [g, consistent] = neighbour[f][k];
+        if (flip[g] >= 0) continue;
+        flip[g] = static_cast<std::int8_t>(consistent ? flip[f] : 1 - flip[f]);
+        flips += flip[g];
+        patch.push_back(g);
+      }
+    }
+    const bool invert = 2 * flips > patch.size();
+    for (std::uint32_t f : patch) {
+      if (invert) flip[f] = static_cast<std::int8_t>(1 - flip[f]);
+      if (flip[f]) {
+        std::swap(triangles[f][1], triangles[f][2]);
+        ++flipped;
+      }
+    }
+  }
+  return flipped;
+}
+
 // ---------------------------------------------------------- soup -> mesh
 
 struct TriangleKey {
@@ -788,6 +855,7 @@ TriMesh build_mesh(const std::string& path, const SoupImporter& soup, ReadReport
       throw InputError(path + ": not a mesh file (no faces read; " + std::to_string(nv) + " vertices)");
     throw InputError(path + ": no usable faces (all " + std::to_string(soup.starts.size()) + " faces are degenerate)");
   }
+  report->faces_reoriented = orient_consistently(triangles);
   // Keep referenced vertices only, in file order.
   std::vector<int> remap(nv, -1);
   for (const auto& t : triangles)

@@ -21,10 +21,14 @@ struct ReadReport {
   std::size_t polygons_triangulated = 0;    // faces with more than 3 corners, fan-split
   std::size_t degenerate_faces_dropped = 0; // repeated corner index (zero-area by index)
   std::size_t duplicate_faces_dropped = 0;  // same corner set as an earlier face
+  std::size_t faces_reoriented = 0;         // flipped to agree with their neighbours (see read_mesh)
   std::size_t nonmanifold_faces_split = 0;  // faces OpenMesh could only add with copied vertices
   std::size_t unreferenced_vertices_removed = 0;
 };
 
+// Faces whose winding disagrees with a neighbour across a two-face edge are
+// flipped, per connected patch, toward the patch's majority winding (scans
+// often mix windings; adding them as they are would cut the surface apart).
 // Throws InputError. Never returns an empty mesh (no faces is an error).
 TriMesh read_mesh(const std::string& path, ReadReport* report = nullptr);
 

@@ -445,3 +445,23 @@ TEST(MeshIo, DeletedElementsAreNotWritten) {
 
 }  // namespace
 }  // namespace meshsimp
+
+// Scans mix windings: a face wound against its neighbour is flipped (toward
+// the patch's majority), not cut off with copied vertices.
+TEST(MeshIo, ReorientsFacesAgainstTheirNeighbours) {
+  TempDir dir;
+  // Three faces of a strip; the middle one is wound the other way.
+  spit(dir.file("mixed.obj"), "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nf 1 2 3\nf 1 4 3\nf 2 5 3\n");
+  ReadReport r;
+  const TriMesh m = read_mesh(dir.file("mixed.obj"), &r);
+  EXPECT_EQ(r.faces_reoriented, 1u);
+  EXPECT_EQ(r.nonmanifold_faces_split, 0u);
+  EXPECT_EQ(m.n_vertices(), 5u);
+  for (auto f : m.faces()) EXPECT_GT(m.calc_face_normal(f)[2], 0) << "face " << f.idx() << " still flipped";
+  // The majority wins: two of three wound downwards -> the upward one flips.
+  spit(dir.file("majority.obj"), "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nf 1 3 2\nf 1 4 3\nf 2 3 5\n");
+  ReadReport r2;
+  const TriMesh m2 = read_mesh(dir.file("majority.obj"), &r2);
+  EXPECT_EQ(r2.faces_reoriented, 1u);
+  for (auto f : m2.faces()) EXPECT_LT(m2.calc_face_normal(f)[2], 0) << "face " << f.idx();
+}
