@@ -443,9 +443,6 @@ TEST(MeshIo, DeletedElementsAreNotWritten) {
   }
 }
 
-}  // namespace
-}  // namespace meshsimp
-
 // Scans mix windings: a face wound against its neighbour is flipped (toward
 // the patch's majority), not cut off with copied vertices.
 TEST(MeshIo, ReorientsFacesAgainstTheirNeighbours) {
@@ -465,3 +462,6 @@ TEST(MeshIo, ReorientsFacesAgainstTheirNeighbours) {
   EXPECT_EQ(r2.faces_reoriented, 1u);
   for (auto f : m2.faces()) EXPECT_LT(m2.calc_face_normal(f)[2], 0) << "face " << f.idx();
 }
+
+}  // namespace
+}  // namespace meshsimp
