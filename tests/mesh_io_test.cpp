@@ -456,7 +456,7 @@ TEST(MeshIo, ReorientsFacesAgainstTheirNeighbours) {
   EXPECT_EQ(m.n_vertices(), 5u);
   for (auto f : m.faces()) EXPECT_GT(m.calc_face_normal(f)[2], 0) << "face " << f.idx() << " still flipped";
   // The majority wins: two of three wound downwards -> the upward one flips.
-  spit(dir.file("majority.obj"), "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nf 1 3 2\nf 1 4 3\nf 2 3 5\n");
+  spit(dir.file("majority.obj"), "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nf 1 3 2\nf 1 4 3\nf 2 5 3\n");
   ReadReport r2;
   const TriMesh m2 = read_mesh(dir.file("majority.obj"), &r2);
   EXPECT_EQ(r2.faces_reoriented, 1u);
