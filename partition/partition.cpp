@@ -1,5 +1,6 @@
 #include "partition/partition.h"
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -221,6 +222,21 @@ PartitionSummary partition_mesh(const std::string& input, const std::string& dir
   if (::mkdir(scratch.c_str(), 0777) != 0 && errno != EEXIST)
     throw OutputError(scratch + ": cannot create directory: " + std::strerror(errno));
   const std::string vertices_path = scratch + "/vertices.bin", faces_path = scratch + "/faces.bin";
+  // Scratch files go whatever happens: after a full disk they would keep the
+  // space the next attempt needs.
+  struct ScratchCleanup {
+    std::string path;
+    ~ScratchCleanup() {
+      if (DIR* d = ::opendir(path.c_str())) {
+        std::vector<std::string> names;
+        while (const dirent* e = ::readdir(d))
+          if (e->d_name[0] != '.') names.push_back(e->d_name);
+        ::closedir(d);
+        for (const std::string& n : names) std::remove((path + "/" + n).c_str());
+      }
+      ::rmdir(path.c_str());
+    }
+  } cleanup{scratch};
 
   // ---- pass 1: vertices and faces into scratch files
   std::vector<std::uint64_t> referenced;
@@ -551,9 +567,6 @@ PartitionSummary partition_mesh(const std::string& input, const std::string& dir
   }
   summary.input_faces = nf - summary.duplicate_faces_dropped;
   summary.regions = regions;
-  std::remove(vertices_path.c_str());
-  std::remove(faces_path.c_str());
-  ::rmdir(scratch.c_str());
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
 }

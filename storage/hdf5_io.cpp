@@ -1,7 +1,9 @@
 #include "storage/hdf5_io.h"
 
 #include <hdf5.h>
+#include <fcntl.h>
 #include <sys/statvfs.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -102,11 +104,18 @@ H5File::~H5File() {
   }
 }
 
+// Files are built in memory (HDF5's core driver, no backing store) and
+// written with plain POSIX calls on close: a full disk then fails one write()
+// with ENOSPC instead of failing inside HDF5, whose half-flushed file handles
+// are not safe to close afterwards (the library crashed at exit in testing).
+// Store files are region-sized, so the image fits in memory.
 H5File H5File::create(const std::string& path) {
   quiet_hdf5();
   std::lock_guard<std::mutex> lock(h5_mutex());
-  const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (id < 0) write_failed(path, "file");
+  Closer fapl{H5Pcreate(H5P_FILE_ACCESS), H5Pclose};
+  if (fapl.id < 0 || H5Pset_fapl_core(fapl.id, 1 << 20, 0) < 0) throw OutputError(path + ": cannot set up HDF5");
+  const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id);
+  if (id < 0) throw OutputError(path + ": cannot create an HDF5 file image");
   return H5File(id, path, true);
 }
 
@@ -120,14 +129,40 @@ H5File H5File::open(const std::string& path) {
 
 void H5File::close() {
   if (id_ < 0) return;
-  std::lock_guard<std::mutex> lock(h5_mutex());
-  const herr_t flushed = writable_ ? H5Fflush(id_, H5F_SCOPE_LOCAL) : 0;
-  const herr_t closed = H5Fclose(id_);
-  id_ = -1;
-  if (flushed < 0 || closed < 0) {
-    if (writable_) write_failed(path_, "file");
-    throw StoreCorrupt(path_ + ": error closing the file");
+  std::vector<char> image;
+  {
+    std::lock_guard<std::mutex> lock(h5_mutex());
+    bool ok = true;
+    if (writable_) {
+      ok = H5Fflush(id_, H5F_SCOPE_LOCAL) >= 0;
+      const ssize_t size = ok ? H5Fget_file_image(id_, nullptr, 0) : -1;
+      ok = size > 0;
+      if (ok) {
+        image.resize(static_cast<std::size_t>(size));
+        ok = H5Fget_file_image(id_, image.data(), image.size()) == size;
+      }
+    }
+    ok = H5Fclose(id_) >= 0 && ok;
+    id_ = -1;
+    if (!ok && writable_) throw OutputError(path_ + ": cannot build the HDF5 file image");
+    if (!ok) throw StoreCorrupt(path_ + ": error closing the file");
   }
+  if (!writable_) return;
+  const int fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) throw OutputError(path_ + ": cannot create: " + std::strerror(errno));
+  std::size_t done = 0;
+  while (done < image.size()) {
+    const ssize_t n = ::write(fd, image.data() + done, image.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = n < 0 ? errno : ENOSPC;
+      ::close(fd);
+      throw OutputError(path_ + ": cannot write: " + std::strerror(err) +
+                        (err == ENOSPC ? " (free some space and re-run the command; finished work is kept)" : ""));
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::close(fd) != 0) throw OutputError(path_ + ": cannot write: " + std::strerror(errno));
 }
 
 template <class T>

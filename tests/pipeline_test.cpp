@@ -1,0 +1,224 @@
+// The out-of-core pipeline end to end through the meshsimp binary: stage
+// commands equal the one-shot --job run, 1 and 2 threads give the same bytes,
+// a SIGKILLed run resumes to the same bytes, a damaged region result is
+// recomputed, foreign job directories are refused, a full disk is a clear
+// error and resumable (tmpfs, root only).
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <fcntl.h>
+#include <sys/mount.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace {
+
+const std::string kData = MESHSIMP_TEST_DATA;
+const std::string kBinary = MESHSIMP_BINARY;
+// fandisk with 1500-face regions: 9 regions.
+const std::string kInput = kData + "/fandisk.off";
+const std::string kOptions = "--ratio 0.1 --region-faces 1500";
+
+std::string scratch(const std::string& name) {
+  return ::testing::TempDir() + "meshsimp_pipeline_" + std::to_string(::getpid()) + "_" + name;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+bool exists(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+struct RunResult {
+  int code = -1;
+  std::string out, err;
+};
+
+RunResult run(const std::string& args) {
+  const std::string out = scratch("stdout"), err = scratch("stderr");
+  const std::string command = "'" + kBinary + "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
+  const int status = std::system(command.c_str());
+  RunResult r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  std::remove(out.c_str());
+  std::remove(err.c_str());
+  return r;
+}
+
+void clean(const std::string& path) { std::system(("rm -rf '" + path + "'").c_str()); }
+
+// The reference output: one uninterrupted run, computed once.
+const std::string& reference() {
+  static const std::string bytes = [] {
+    const std::string dir = scratch("ref_job"), out = scratch("ref.ply");
+    clean(dir);
+    const RunResult r = run("simplify '" + kInput + "' '" + out + "' " + kOptions + " --job '" + dir + "' --threads 1 -q");
+    EXPECT_EQ(r.code, 0) << r.err;
+    return slurp(out);
+  }();
+  return bytes;
+}
+
+TEST(Pipeline, StageCommandsEqualTheOneShotRun) {
+  ASSERT_FALSE(reference().empty());
+  const std::string dir = scratch("stages"), out = scratch("stages.ply"), report = scratch("stages.json");
+  clean(dir);
+  std::remove(report.c_str());
+  RunResult r = run("job partition '" + kInput + "' '" + dir + "' " + kOptions + " -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run("job status '" + dir + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"stage\": \"simplifying\""), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"regions\": 9"), std::string::npos) << r.out;
+  r = run("job simplify '" + dir + "' --region 0 --region 3 -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run("job status '" + dir + "'");
+  EXPECT_NE(r.out.find("regions 2/9 done"), std::string::npos) << r.out;
+  r = run("job stitch '" + dir + "'");
+  EXPECT_EQ(r.code, 3) << "stitching with regions missing";
+  EXPECT_NE(r.err.find("7 of 9 regions are not simplified"), std::string::npos) << r.err;
+  r = run("job simplify '" + dir + "' --all --threads 2 --report '" + report + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(slurp(report).find("\"already_done\": 2"), std::string::npos) << slurp(report);
+  ASSERT_EQ(run("job stitch '" + dir + "' -q").code, 0);
+  r = run("job finish '" + dir + "' '" + out + "' -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(slurp(out) == reference()) << "stage commands differ from the one-shot run";
+  r = run("job status '" + dir + "'");
+  EXPECT_NE(r.out.find("regions 9/9 done"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stitched yes"), std::string::npos) << r.out;
+}
+
+TEST(Pipeline, OneAndTwoThreadsGiveTheSameBytes) {
+  const std::string dir = scratch("threads2"), out = scratch("threads2.ply");
+  clean(dir);
+  const RunResult r = run("simplify '" + kInput + "' '" + out + "' " + kOptions + " --job '" + dir + "' --threads 2 -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(slurp(out) == reference());
+}
+
+TEST(Pipeline, KilledRunResumesToTheSameBytes) {
+  const std::string dir = scratch("killed"), out = scratch("killed.ply");
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    clean(dir);
+    std::remove(out.c_str());
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      const int null = ::open("/dev/null", O_WRONLY);
+      ::dup2(null, 1);
+      ::dup2(null, 2);
+      ::execl(kBinary.c_str(), kBinary.c_str(), "simplify", kInput.c_str(), out.c_str(), "--ratio", "0.1",
+              "--region-faces", "1500", "--job", dir.c_str(), "--threads", "1", static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    // Kill once a few regions are done, mid-way through the region stage.
+    const auto start = std::chrono::steady_clock::now();
+    while (!exists(dir + "/results/result_00002.h5") &&
+           std::chrono::steady_clock::now() - start < std::chrono::seconds(60))
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    if (!WIFSIGNALED(status)) continue;  // finished before the kill: try again
+    EXPECT_FALSE(exists(out));
+    const RunResult s = run("job status '" + dir + "'");
+    EXPECT_EQ(s.code, 0) << s.err;
+    EXPECT_EQ(s.out.find("regions 9/9"), std::string::npos) << s.out;
+    const RunResult r =
+        run("simplify '" + kInput + "' '" + out + "' " + kOptions + " --job '" + dir + "' --threads 2");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.err.find("partition already done, resuming"), std::string::npos) << r.err;
+    EXPECT_TRUE(slurp(out) == reference()) << "resumed output differs";
+    return;
+  }
+  GTEST_SKIP() << "the run always finished before it could be killed";
+}
+
+TEST(Pipeline, DamagedResultIsRecomputed) {
+  const std::string dir = scratch("damaged"), out = scratch("damaged.ply");
+  clean(dir);
+  ASSERT_EQ(run("job partition '" + kInput + "' '" + dir + "' " + kOptions + " -q").code, 0);
+  ASSERT_EQ(run("job simplify '" + dir + "' --all -q").code, 0);
+  // Flip bytes in the middle of one result and truncate another.
+  const std::string a = dir + "/results/result_00004.h5", b = dir + "/results/result_00007.h5";
+  std::string bytes = slurp(a);
+  for (std::size_t i = bytes.size() / 3; i < bytes.size() * 2 / 3; i += 97) bytes[i] = static_cast<char>(~bytes[i]);
+  std::ofstream(a, std::ios::binary) << bytes;
+  const std::string tb = slurp(b);
+  std::ofstream(b, std::ios::binary) << tb.substr(0, tb.size() / 2);
+  RunResult r = run("job status '" + dir + "'");
+  EXPECT_NE(r.out.find("regions 7/9 done, 2 damaged"), std::string::npos) << r.out;
+  r = run("job simplify '" + dir + "' --all");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("result_00004.h5: damaged"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("2 simplified, 7 already done"), std::string::npos) << r.err;
+  ASSERT_EQ(run("job stitch '" + dir + "' -q").code, 0);
+  ASSERT_EQ(run("job finish '" + dir + "' '" + out + "' -q").code, 0);
+  EXPECT_TRUE(slurp(out) == reference());
+}
+
+TEST(Pipeline, ForeignOrIncompatibleJobDirectoryIsRefused) {
+  const std::string dir = scratch("foreign"), out = scratch("foreign.ply");
+  clean(dir);
+  ASSERT_EQ(run("job partition '" + kInput + "' '" + dir + "' " + kOptions + " -q").code, 0);
+  RunResult r = run("simplify '" + kData + "/beethoven.ply' '" + out + "' " + kOptions + " --job '" + dir + "' -q");
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("belongs to another input"), std::string::npos) << r.err;
+  r = run("job partition '" + kInput + "' '" + dir + "' --ratio 0.2 --region-faces 1500 -q");
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("other options"), std::string::npos) << r.err;
+  r = run("job status '" + scratch("nothing-here") + "'");
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("not a meshsimp job directory"), std::string::npos) << r.err;
+  r = run("job simplify '" + dir + "' --region 99 -q");
+  EXPECT_EQ(r.code, 2) << r.err;
+}
+
+TEST(Pipeline, FullDiskIsAClearErrorAndResumable) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root to mount a small tmpfs";
+  const std::string mnt = scratch("tmpfs");
+  std::system(("mkdir -p '" + mnt + "'").c_str());
+  if (::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=96k") != 0) GTEST_SKIP() << "cannot mount tmpfs here";
+  struct Unmount {
+    std::string path;
+    ~Unmount() { ::umount2(path.c_str(), MNT_DETACH); }
+  } unmount{mnt};
+  const std::string dir = mnt + "/job", out = scratch("fulldisk.ply");
+  RunResult r = run("simplify '" + kInput + "' '" + out + "' " + kOptions + " --job '" + dir + "' -q");
+  EXPECT_EQ(r.code, 4) << r.err;
+  EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
+  // Grow the file system: the partition goes through; then fill it up so
+  // the region stage hits a full disk.
+  ASSERT_EQ(::mount("tmpfs", mnt.c_str(), "tmpfs", MS_REMOUNT, "size=16m"), 0);
+  r = run("job partition '" + kInput + "' '" + dir + "' " + kOptions + " -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::system(("dd if=/dev/zero of='" + mnt + "/filler' bs=4k 2>/dev/null").c_str());
+  r = run("job simplify '" + dir + "' --all -q");
+  EXPECT_EQ(r.code, 4) << r.err;
+  EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
+  // Free the space and run again: it resumes.
+  std::remove((mnt + "/filler").c_str());
+  r = run("simplify '" + kInput + "' '" + out + "' " + kOptions + " --job '" + dir + "' -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(slurp(out) == reference());
+}
+
+}  // namespace

@@ -1,0 +1,140 @@
+// stitch/: merging by global id is watertight (hand-made regions and real
+// region results), seam positions are checked, region simplification keeps
+// frozen vertices exactly, the soup builder keeps every face.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <map>
+#include <set>
+
+#include "mesh/mesh_io.h"
+#include "partition/partition.h"
+#include "stitch/region_simplify.h"
+#include "stitch/seam_pass.h"
+#include "stitch/soup_mesh.h"
+#include "stitch/stitch.h"
+
+namespace meshsimp {
+namespace {
+
+const std::string kData = MESHSIMP_TEST_DATA;
+
+// Directed edge counts: a closed, consistently oriented manifold has every
+// directed edge once and its reverse once.
+void expect_closed(const MeshPiece& m) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> directed;
+  for (std::size_t f = 0; f < m.triangles.size(); f += 3)
+    for (int k = 0; k < 3; ++k) ++directed[{m.triangles[f + k], m.triangles[f + (k + 1) % 3]}];
+  std::size_t open = 0, doubled = 0;
+  for (const auto& [e, n] : directed) {
+    if (n > 1) ++doubled;
+    if (!directed.count({e.second, e.first})) ++open;
+  }
+  EXPECT_EQ(open, 0u) << "boundary (crack) edges";
+  EXPECT_EQ(doubled, 0u) << "edges used twice in the same direction";
+  std::set<std::uint64_t> ids(m.ids.begin(), m.ids.end());
+  EXPECT_EQ(ids.size(), m.ids.size()) << "duplicated vertices";
+}
+
+// Octahedron: 0 top, 5 bottom, 1..4 the equator. Top half in one piece,
+// bottom half in another, equator shared and frozen.
+MeshPiece half(bool top) {
+  MeshPiece p;
+  const double eq[4][3] = {{1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}};
+  p.ids = {top ? 0u : 5u, 1, 2, 3, 4};
+  p.positions = {0, 0, top ? 1.0 : -1.0};
+  for (auto& e : eq) p.positions.insert(p.positions.end(), {e[0], e[1], e[2]});
+  p.frozen = {0, 1, 1, 1, 1};
+  for (std::uint32_t i = 0; i < 4; ++i) {
+    const std::uint32_t a = 1 + i, b = 1 + (i + 1) % 4;
+    if (top) p.triangles.insert(p.triangles.end(), {0, a, b});
+    else p.triangles.insert(p.triangles.end(), {0, b, a});
+  }
+  return p;
+}
+
+TEST(Stitch, HandMadeHalvesCloseUp) {
+  const MeshPiece pieces[2] = {half(true), half(false)};
+  const MeshPiece s = stitch_pieces(2, [&](std::size_t i) { return pieces[i]; });
+  EXPECT_EQ(s.vertex_count(), 6u);
+  EXPECT_EQ(s.face_count(), 8u);
+  EXPECT_EQ(s.ids, (std::vector<std::uint64_t>{0, 1, 2, 3, 4, 5}));
+  EXPECT_EQ(s.frozen, (std::vector<std::uint8_t>{0, 1, 1, 1, 1, 0}));
+  expect_closed(s);
+  // Region order does not matter for the vertex table.
+  const MeshPiece r = stitch_pieces(2, [&](std::size_t i) { return pieces[1 - i]; });
+  EXPECT_EQ(r.ids, s.ids);
+  EXPECT_EQ(r.positions, s.positions);
+}
+
+TEST(Stitch, SeamVertexAtTwoPositionsIsALogicError) {
+  MeshPiece a = half(true), b = half(false);
+  b.positions[3] += 1e-9;  // vertex 1 moved in one region only
+  EXPECT_THROW(stitch_pieces(2, [&](std::size_t i) { return i ? b : a; }), std::logic_error);
+}
+
+TEST(Stitch, SimplifiedRegionsOfAClosedMeshCloseUp) {
+  const std::string dir = ::testing::TempDir() + "meshsimp_stitch_" + std::to_string(::getpid());
+  std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "/regions'").c_str());
+  PartitionOptions po;
+  po.region_faces = 1500;
+  const PartitionSummary s = partition_mesh(kData + "/fandisk.off", dir, po);  // closed, one component
+  ASSERT_GE(s.regions, 8u);
+  RegionSimplifyOptions ro;
+  ro.engine.metric = Metric::qem;  // fast; the metric does not matter here
+  ro.keep_fraction = 0.05;
+  std::vector<MeshPiece> pieces;
+  std::size_t frozen_total = 0;
+  for (std::size_t r = 0; r < s.regions; ++r) {
+    const RegionData region = read_region(region_path(dir, r));
+    MeshPiece p = simplify_region(region, ro);
+    // Every boundary vertex is still there, at its original position.
+    std::map<std::uint64_t, std::size_t> at;
+    for (std::size_t i = 0; i < p.ids.size(); ++i) at[p.ids[i]] = i;
+    for (std::size_t i = 0; i < region.ids.size(); ++i) {
+      if (region.roles[i] != kBoundary) continue;
+      ++frozen_total;
+      ASSERT_TRUE(at.count(region.ids[i])) << "frozen vertex removed";
+      const std::size_t j = at[region.ids[i]];
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(p.positions[3 * j + k], region.positions[3 * i + k]);
+      EXPECT_EQ(p.frozen[j], 1);
+    }
+    EXPECT_LT(p.face_count(), region.triangles.size() / 3);
+    pieces.push_back(std::move(p));
+  }
+  EXPECT_GT(frozen_total, 0u);
+  const MeshPiece stitched = stitch_pieces(pieces.size(), [&](std::size_t i) { return pieces[i]; });
+  expect_closed(stitched);
+  // Euler characteristic of fandisk (genus 0): V - E + F = 2.
+  EXPECT_EQ(static_cast<long>(stitched.vertex_count()) - static_cast<long>(stitched.face_count() * 3 / 2) +
+                static_cast<long>(stitched.face_count()),
+            2);
+  // The seam pass releases the seams and reaches the target.
+  SimplifyOptions so;
+  so.metric = Metric::qem;
+  so.target_vertices = 300;
+  const TriMesh out = seam_pass(stitched, so);
+  EXPECT_EQ(out.n_vertices(), 300u);
+  for (auto h : out.halfedges()) EXPECT_FALSE(out.is_boundary(h));
+}
+
+TEST(SoupMesh, NonManifoldFacesGetCopiesAndKeepTheirSource) {
+  // Three triangles on one edge (0,1): the third cannot link.
+  const std::vector<double> p = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1};
+  const std::vector<std::uint32_t> t = {0, 1, 2, 1, 0, 3, 0, 1, 4};
+  const SoupMesh s = build_soup_mesh(p, t, {0, 1, 2});
+  EXPECT_EQ(s.mesh.n_faces(), 3u);
+  EXPECT_EQ(s.split_faces, 1u);
+  EXPECT_GT(s.mesh.n_vertices(), 5u);
+  std::vector<int> tags;
+  for (auto f : s.mesh.faces()) tags.push_back(s.mesh.property(s.tag, f));
+  EXPECT_EQ(tags, (std::vector<int>{0, 1, 2}));
+  for (auto v : s.mesh.vertices()) {
+    const std::uint32_t src = s.mesh.property(s.source, v);
+    ASSERT_LT(src, 5u);
+    EXPECT_EQ(s.mesh.point(v), Vec3(p[3 * src], p[3 * src + 1], p[3 * src + 2]));
+  }
+}
+
+}  // namespace
+}  // namespace meshsimp
