@@ -183,6 +183,7 @@ SurfacePoint SurfaceIndex::closest(const Vec3& p, double radius_hint) const {
 }
 
 std::size_t SurfaceIndex::triangle_count() const { return impl_->triangles.size(); }
+const Vec3& SurfaceIndex::unit_normal(std::uint32_t triangle) const { return impl_->bounds.at(triangle).normal; }
 const std::vector<Vec3>& SurfaceIndex::vertices() const { return impl_->vertices; }
 const std::vector<std::array<std::uint32_t, 3>>& SurfaceIndex::triangles() const { return impl_->triangles; }
 

@@ -36,6 +36,8 @@ class SurfaceIndex {
                        double radius_hint = std::numeric_limits<double>::infinity()) const;
 
   std::size_t triangle_count() const;
+  // Unit normal of an indexed triangle (zero for a degenerate one).
+  const Vec3& unit_normal(std::uint32_t triangle) const;
   const std::vector<Vec3>& vertices() const;
   const std::vector<std::array<std::uint32_t, 3>>& triangles() const;
 

@@ -34,8 +34,9 @@ FaceLattice make_face_lattice(int level) {
 }
 
 double face_error(const FaceLattice& lattice, const std::array<Vec3, 3>& x, const std::array<double, 3>& d2,
-                  const SurfaceIndex& original) {
-  const double area = 0.5 * OpenMesh::cross(x[1] - x[0], x[2] - x[0]).norm();
+                  const SurfaceIndex& original, Facing* facing) {
+  const Vec3 normal = OpenMesh::cross(x[1] - x[0], x[2] - x[0]);
+  const double area = 0.5 * normal.norm();
   if (!(area > 0)) return 0;
   const std::array<double, 3> d{std::sqrt(d2[0]), std::sqrt(d2[1]), std::sqrt(d2[2])};
   double sum = 0;
@@ -56,6 +57,10 @@ double face_error(const FaceLattice& lattice, const std::array<Vec3, 3>& x, cons
       const SurfacePoint q = original.closest(point, hint);
       value = q.distance2;
       previous = q.point;
+      if (facing) {
+        const double side = OpenMesh::dot(normal, original.unit_normal(q.triangle));
+        (side >= 0 ? facing->agree : facing->disagree) += lattice.weight[i];
+      }
       have_previous = true;
     }
     sum += lattice.weight[i] * value;

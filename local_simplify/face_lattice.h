@@ -28,8 +28,16 @@ class SurfaceIndex;
 // The face term of triangle x (area * lattice quadrature of d^2 to `original`),
 // given the squared distances d2 of its corners. Lattice points inside are
 // queried with the bound |point - corner| + distance(corner) as radius hint.
+//
+// If `facing` is given, it receives the quadrature weight of the inner samples
+// whose closest original triangle faces the same way as x (agree) or the
+// other way (disagree): a face mostly facing against the surface it lies on
+// is folded over, even if every collapse turned it only a little.
+struct Facing {
+  double agree = 0, disagree = 0;
+};
 double face_error(const FaceLattice& lattice, const std::array<Vec3, 3>& x, const std::array<double, 3>& d2,
-                  const SurfaceIndex& original);
+                  const SurfaceIndex& original, Facing* facing = nullptr);
 
 // AMQE of a whole mesh against the original surface (thesis eq. 4.1):
 // sum of face terms D, total area A, and D / A, at the given subdivision level.

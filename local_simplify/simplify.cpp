@@ -95,7 +95,10 @@ class Simplifier {
     return k == f.moved ? p_d2 : vertex_d2_[f.corners[k].idx()];
   }
   double face_term(const std::array<Vec3, 3>& x, const std::array<double, 3>& d2) const;
+  // Sum of the post-kernel's face terms; NaN when a face would be folded
+  // over (most of its samples' closest original triangles face the other way).
   double post_forward(const std::vector<PostFace>& post, const Vec3& p, double p_d2, double* area) const;
+  bool faces_original(const std::array<Vec3, 3>& x, double hint) const;
   double point_d2(const Vec3& x, double hint) const { return original_->closest(x, hint).distance2; }
   Vec3 refine_position(const std::vector<PostFace>& post, Vec3 p) const;
   void ring_faces(const std::vector<PostFace>& post, const std::vector<FH>& pre, std::vector<FH>& ring) const;
@@ -306,11 +309,21 @@ double Simplifier::post_forward(const std::vector<PostFace>& post, const Vec3& p
   double sum = 0, a = 0;
   for (const PostFace& f : post) {
     const std::array<Vec3, 3> x{corner_position(f, 0, p), corner_position(f, 1, p), corner_position(f, 2, p)};
-    sum += face_term(x, {corner_d2(f, 0, p_d2), corner_d2(f, 1, p_d2), corner_d2(f, 2, p_d2)});
+    Facing facing;
+    sum += face_error(lattices_[level_], x, {corner_d2(f, 0, p_d2), corner_d2(f, 1, p_d2), corner_d2(f, 2, p_d2)},
+                      *original_, &facing);
+    if (facing.disagree > facing.agree) return std::numeric_limits<double>::quiet_NaN();
     a += 0.5 * triangle_normal(x[0], x[1], x[2]).norm();
   }
   if (area) *area = a;
   return sum;
+}
+
+// QEM has no samples: check the closest original triangle of the centroid.
+bool Simplifier::faces_original(const std::array<Vec3, 3>& x, double hint) const {
+  const Vec3 centroid = (x[0] + x[1] + x[2]) / 3;
+  const SurfacePoint q = original_->closest(centroid, hint);
+  return OpenMesh::dot(triangle_normal(x[0], x[1], x[2]), original_->unit_normal(q.triangle)) >= 0;
 }
 
 // Thesis eq. 4.33-4.34: move p by the average of the vectors from the
@@ -448,17 +461,21 @@ Candidate Simplifier::evaluate(EH e) const {
 
   if (opt_.metric == Metric::qem) {
     if (!post_kernel_valid(post, p)) return c;
+    for (const PostFace& f : post) {
+      const std::array<Vec3, 3> x{corner_position(f, 0, p), corner_position(f, 1, p), corner_position(f, 2, p)};
+      if (!faces_original(x, std::numeric_limits<double>::infinity())) return c;
+    }
     c.cost = q(p) - quadric_[a.idx()](mesh_.point(a)) - quadric_[b.idx()](mesh_.point(b));
   } else {
     double p_d2 = 0, area = 0;
     double forward = forward_cost(p, &p_d2, &area);
-    bool valid = post_kernel_valid(post, p);
+    bool valid = !std::isnan(forward) && post_kernel_valid(post, p);
     if (opt_.optimize_placement > 0 && !frozen_a && !frozen_b) {
       const Vec3 refined = refine_position(post, p);
       double r_d2 = 0, r_area = 0;
       if (post_kernel_valid(post, refined)) {
         const double r_forward = forward_cost(refined, &r_d2, &r_area);
-        if (!valid || r_forward < forward) p = refined, p_d2 = r_d2, area = r_area, forward = r_forward, valid = true;
+        if (!std::isnan(r_forward) && (!valid || r_forward < forward)) p = refined, p_d2 = r_d2, area = r_area, forward = r_forward, valid = true;
       }
     }
     if (!valid) return c;
@@ -653,6 +670,7 @@ SimplifyResult Simplifier::run() {
   init_quadrics();
   for (FH f : mesh_.faces()) original_area_ += mesh_.calc_face_area(f);
   if (distance_metric_) init_distance_terms();
+  else original_ = std::make_unique<SurfaceIndex>(mesh_);  // for the fold check
   candidate_.assign(mesh_.n_edges(), Candidate());
   version_.assign(mesh_.n_edges(), 0);
   dirty_.assign(mesh_.n_edges(), 0);

@@ -35,7 +35,9 @@
 //
 // Validity: a collapse is refused when OpenMesh's link condition
 // (is_collapse_ok) fails, when a face of the post-kernel would flip (its normal
-// turns by more than max_normal_angle) or become degenerate, when both
+// turns by more than max_normal_angle), become degenerate or fold over the
+// original (most of its samples' closest original triangles face the other
+// way; for qem, its centroid's), when both
 // endpoints are frozen, or when it would remove the last 3 faces of an island.
 // A frozen vertex never moves and is never removed: an edge with one frozen
 // endpoint can only collapse into it.
