@@ -158,17 +158,14 @@ void data_mesh_targets(const std::string& file, Metric m, bool chained) {
   }
 }
 
-// KNOWN FAILING (engine at 54dadc6, reported to the lead): a few output faces
-// are flipped against the original at 6/6 or 5/6 of their samples:
-// beethoven qem 10% (1 face), beethoven smqe 10% (1 face), fandisk amqe 10%
-// (1 face, 6/6). The engine's check compares each post-kernel face with its
-// current normal (max_normal_angle 90 deg), not with the original surface, so
-// turns accumulate over collapses.
+// These caught faces folded over the original (beethoven qem and smqe, fandisk
+// amqe at 10%) when the engine only compared each face with its current normal;
+// the engine now also checks each post-kernel face against the original.
 TEST(Simplify, BeethovenAt10And2PercentIsValid) {
   for (Metric m : kMetrics) data_mesh_targets("beethoven.ply", m, true);
 }
 
-// KNOWN FAILING: see BeethovenAt10And2PercentIsValid.
+// See BeethovenAt10And2PercentIsValid.
 TEST(Simplify, FandiskAt10And2PercentIsValid) {
   data_mesh_targets("fandisk.off", Metric::qem, true);
   data_mesh_targets("fandisk.off", Metric::amqe, true);
