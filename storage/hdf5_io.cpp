@@ -178,7 +178,7 @@ void H5File::write(const std::string& name, const std::vector<T>& data, std::siz
   Closer space{H5Screate_simple(2, dims, maxdims), H5Sclose};
   Closer plist{H5Pcreate(H5P_DATASET_CREATE), H5Pclose};
   if (space.id < 0 || plist.id < 0 || H5Pset_chunk(plist.id, 2, chunk) < 0 || H5Pset_shuffle(plist.id) < 0 ||
-      H5Pset_deflate(plist.id, 4) < 0 || H5Pset_fletcher32(plist.id) < 0)
+      H5Pset_deflate(plist.id, 1) < 0 || H5Pset_fletcher32(plist.id) < 0)
     throw OutputError(path_ + ": cannot set up dataset " + name);
   // Filters run in the order added on write and in reverse on read, so the
   // checksum covers the compressed bytes and is verified before inflating.
