@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# Out-of-core pipeline benchmark (results go into docs/RESULTS-pipeline.md by
+# hand from the log). Sections, run one at a time on a shared machine:
+#   partition  partition throughput of s1/s2 vs just reading the file
+#   speedup    region stage of s1 with 1 and 2 threads
+#   full       s1 and s2 to 1% amqe, stage by stage: time and peak RSS
+#   incore     in-core peak RSS on s1/s2 (setup: --ratio 0.999) for comparison
+#   quality    dragon_vrip 871k to 1%: pipeline (>= 8 regions) vs in core,
+#              two-sided distances and error near former seams vs elsewhere
+# Usage: bench/pipeline_bench.sh SECTION... (env: SCRATCH, BIN, REGION_FACES)
+set -uo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+SCRATCH="${SCRATCH:-/tmp/meshsimp-bench}"
+BIN="${BIN:-$here/../build/meshsimp}"
+RF="${REGION_FACES:-500000}"
+LOG="$SCRATCH/pipeline_bench.log"
+DRAGON="${MESHSIMP_DRAGON:-/work/shared/meshes/scans/dragon_vrip.ply.gz}"
+mkdir -p "$SCRATCH"
+
+# stage LABEL command...: runs it under /usr/bin/time, logs elapsed s, peak RSS KB, exit code, load.
+stage() {
+  local label=$1; shift
+  local t="$SCRATCH/.time.$$"
+  /usr/bin/time -f "%e %M %x" -o "$t" "$@"
+  local line="$label $(tail -1 "$t") load=$(cut -d' ' -f1-3 /proc/loadavg | tr ' ' ,)"
+  echo "$line" | tee -a "$LOG" >&2
+  rm -f "$t"
+}
+
+# The seam-error helper links the built core library.
+build_seam_error() {
+  local lib="$here/../build/libmeshsimp_core.a"
+  [ -x "$SCRATCH/seam_error" ] && [ "$SCRATCH/seam_error" -nt "$lib" ] && return 0
+  g++ -O2 -std=c++17 -I"$here/.." -I/usr/include/hdf5/serial -I/usr/include/eigen3 "$here/seam_error.cpp" "$lib" \
+    -lOpenMeshCore -lembree3 -ltbb -lhdf5_serial -lz -o "$SCRATCH/seam_error"
+}
+
+inputs() { "$here/make_large_inputs.sh" "$SCRATCH" >/dev/null; }
+
+for section in "$@"; do
+  echo "# $(date -u +%FT%TZ) section $section (region faces $RF, $(nproc) cores)" >> "$LOG"
+  case "$section" in
+    partition)
+      inputs
+      for m in s1 s2; do
+        in="$SCRATCH/dragon_$m.ply"
+        echo "size_$m $(stat -c %s "$in")" >> "$LOG"
+        stage "read_cat_$m" sh -c "cat '$in' > /dev/null"
+        stage "read_info_$m" "$BIN" info "$in"
+        rm -rf "$SCRATCH/job_part_$m"
+        stage "partition_$m" "$BIN" job partition "$in" "$SCRATCH/job_part_$m" --region-faces "$RF" --ratio 0.01 -q
+      done ;;
+    speedup)
+      inputs
+      in="$SCRATCH/dragon_s1.ply"
+      for t in 1 2; do
+        rm -rf "$SCRATCH/job_speed_$t"
+        "$BIN" job partition "$in" "$SCRATCH/job_speed_$t" --region-faces "$RF" --ratio 0.01 -q
+        stage "regions_s1_threads$t" "$BIN" job simplify "$SCRATCH/job_speed_$t" --all --threads "$t" -q
+      done
+      cmp "$SCRATCH/job_speed_1/results/result_00000.h5" "$SCRATCH/job_speed_2/results/result_00000.h5" >/dev/null \
+        && echo "speedup_results_identical yes" >> "$LOG" || echo "speedup_results_identical no (HDF5 bytes; stats hold timings)" >> "$LOG" ;;
+    full)
+      inputs
+      for m in s1 s2; do
+        in="$SCRATCH/dragon_$m.ply" job="$SCRATCH/job_full_$m" out="$SCRATCH/full_$m.ply"
+        rm -rf "$job" "$out"
+        stage "full_partition_$m" "$BIN" job partition "$in" "$job" --region-faces "$RF" --ratio 0.01 -q
+        stage "full_regions_$m" "$BIN" job simplify "$job" --all --threads 2 -q
+        stage "full_stitch_$m" "$BIN" job stitch "$job" --report "$SCRATCH/full_stitch_$m.json" --overwrite -q
+        stage "full_finish_$m" "$BIN" job finish "$job" "$out" --report "$SCRATCH/full_finish_$m.json" --overwrite -q
+      done ;;
+    incore)
+      inputs
+      for m in s1 s2; do
+        stage "incore_setup_$m" "$BIN" simplify "$SCRATCH/dragon_$m.ply" "$SCRATCH/incore_setup_$m.ply" --ratio 0.999 --overwrite -q
+      done ;;
+    quality)
+      qrf="${QUALITY_REGION_FACES:-100000}"
+      rm -rf "$SCRATCH/job_quality"
+      stage "quality_incore" "$BIN" simplify "$DRAGON" "$SCRATCH/q_incore.ply" --ratio 0.01 --overwrite -q \
+        --report "$SCRATCH/q_incore.json"
+      stage "quality_pipeline" "$BIN" simplify "$DRAGON" "$SCRATCH/q_pipeline.ply" --ratio 0.01 --overwrite -q \
+        --job "$SCRATCH/job_quality" --region-faces "$qrf" --report "$SCRATCH/q_pipeline.json"
+      for which in incore pipeline; do
+        "$BIN" measure "$DRAGON" "$SCRATCH/q_$which.ply" --json > "$SCRATCH/q_${which}_measure.json"
+        echo "measure_$which $(tr -d '\n ' < "$SCRATCH/q_${which}_measure.json" | head -c 600)" >> "$LOG"
+      done
+      build_seam_error && "$SCRATCH/seam_error" "$DRAGON" "$SCRATCH/job_quality" "$SCRATCH/q_incore.ply" \
+        "$SCRATCH/q_pipeline.ply" | tee -a "$LOG" ;;
+    *) echo "unknown section $section" >&2; exit 2 ;;
+  esac
+done
