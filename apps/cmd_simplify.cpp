@@ -17,7 +17,7 @@ namespace meshsimp::cli {
 namespace {
 
 struct SimplifyArgs {
-  std::string input, output, metric = "amqe", report, max_error;
+  std::string input, output, metric = "smqe", report, max_error;
   std::size_t vertices = 0, faces = 0;
   double ratio = 0;
   int optimize_placement = 0, threads = 0, min_subdivision = 1, max_subdivision = 4;

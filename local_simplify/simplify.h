@@ -73,7 +73,7 @@ struct CollapseRecord {
 };
 
 struct SimplifyOptions {
-  Metric metric = Metric::amqe;
+  Metric metric = Metric::smqe;
 
   // Stop conditions; the first one reached stops the run. 0 means unset. At
   // least one of the targets or max_error must be set.

@@ -47,7 +47,7 @@ std::string hex64(std::uint64_t value);
 struct JobOptions {
   std::size_t region_faces = 500000;  // at most this many own faces per region
   double halo_width = 4;              // halo reach, in mean input edge lengths
-  std::string metric = "amqe";
+  std::string metric = "smqe";  // the engine's default
   // Global targets, as for `meshsimp simplify`; 0 / infinity = unset.
   double ratio = 0;
   std::size_t target_vertices = 0, target_faces = 0;
