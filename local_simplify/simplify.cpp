@@ -81,6 +81,14 @@ class Simplifier {
   void check_options();
   void init_quadrics();
   void init_distance_terms();
+  void build_reference() {
+    if (opt_.reference) {
+      original_ = opt_.reference;
+    } else {
+      owned_original_ = std::make_unique<SurfaceIndex>(mesh_);
+      original_ = owned_original_.get();
+    }
+  }
   int level_for(std::size_t faces) const;
 
   // --- evaluation (thread-safe, reads only) ---
@@ -124,7 +132,8 @@ class Simplifier {
   std::vector<Quadric> quadric_;
   std::vector<std::uint8_t> frozen_;
 
-  std::unique_ptr<SurfaceIndex> original_;
+  std::unique_ptr<SurfaceIndex> owned_original_;
+  const SurfaceIndex* original_ = nullptr;  // options.reference or owned_original_
   std::size_t original_faces_ = 0;
   double original_area_ = 0;
   int level_ = 0;
@@ -204,9 +213,15 @@ int Simplifier::level_for(std::size_t faces) const {
 
 void Simplifier::init_distance_terms() {
   original_faces_ = mesh_.n_faces();
-  original_ = std::make_unique<SurfaceIndex>(mesh_);
+  build_reference();
   for (int k = 0; k <= opt_.max_subdivision; ++k) lattices_.push_back(make_face_lattice(k));
-  vertex_d2_.assign(mesh_.n_vertices(), 0.0);  // every vertex lies on the original
+  vertex_d2_.assign(mesh_.n_vertices(), 0.0);  // every vertex lies on its own surface
+  if (opt_.reference) {  // ... but maybe not on a given reference
+    std::vector<VH> vertices(mesh_.vertices_sbegin(), mesh_.vertices_end());
+    tbb::parallel_for(std::size_t(0), vertices.size(), [&](std::size_t i) {
+      vertex_d2_[vertices[i].idx()] = original_->closest(mesh_.point(vertices[i])).distance2;
+    });
+  }
   face_error_.assign(mesh_.n_faces(), 0.0);
   face_area_.assign(mesh_.n_faces(), 0.0);
   for (FH f : mesh_.faces()) face_area_[f.idx()] = mesh_.calc_face_area(f);
@@ -670,7 +685,7 @@ SimplifyResult Simplifier::run() {
   init_quadrics();
   for (FH f : mesh_.faces()) original_area_ += mesh_.calc_face_area(f);
   if (distance_metric_) init_distance_terms();
-  else original_ = std::make_unique<SurfaceIndex>(mesh_);  // for the fold check
+  else build_reference();  // for the fold check
   candidate_.assign(mesh_.n_edges(), Candidate());
   version_.assign(mesh_.n_edges(), 0);
   dirty_.assign(mesh_.n_edges(), 0);

@@ -95,6 +95,13 @@ struct SimplifyOptions {
   // of size n_vertices().
   std::vector<std::uint8_t> frozen;
 
+  // The surface distances are measured against (AMQE/SMQE costs, the fold
+  // check); nullptr = the input mesh itself. The partitioned pipeline passes
+  // an index over a region plus its halo, so errors near a region border are
+  // measured against the true neighbouring surface. Not owned. SMQE's reverse
+  // samples stay the input mesh's vertices.
+  const class SurfaceIndex* reference = nullptr;
+
   // Called from the collapse loop (one thread) with the fraction done.
   std::function<void(double)> progress;
   // Called for every committed collapse, in order.
