@@ -282,6 +282,13 @@ def main():
             L.append("| %s | %s%% | %s |" % (m, t, " | ".join(cells)))
     L.append("")
 
+    # ------------------------------------------- speed (bench/speed_bench.sh)
+    speed = os.path.join(BENCH, "out", "speed.md")
+    if os.path.exists(speed):
+        with open(speed) as f:
+            L.extend(f.read().rstrip().split("\n"))
+        L.append("")
+
     # ----------------------------------------------------------------- tables
     L.append("## Per mesh and target")
     L.append("")
