@@ -2,7 +2,11 @@
 # Out-of-core pipeline benchmark (results go into docs/RESULTS-pipeline.md by
 # hand from the log). Sections, run one at a time on a shared machine:
 #   partition  partition throughput of s1/s2 vs just reading the file
-#   speedup    region stage of s1 with 1 and 2 threads
+#   speedup    region stage with 1 and 2 threads (dragon_vrip, SPEEDUP_REGIONS
+#              regions of QUALITY_REGION_FACES faces)
+#   memory     peak RSS: partition of s1 and s2, and the region stage on the
+#              first MEMORY_REGIONS regions of each with 2 threads (a region
+#              stage's peak is that of its largest concurrent regions)
 #   full       s1 and s2 to 1% amqe, stage by stage: time and peak RSS
 #   incore     in-core peak RSS on s1/s2 (setup: --ratio 0.999) for comparison
 #   quality    dragon_vrip 871k to 1%: pipeline (>= 8 regions) vs in core,
@@ -51,15 +55,27 @@ for section in "$@"; do
         stage "partition_$m" "$BIN" job partition "$in" "$SCRATCH/job_part_$m" --region-faces "$RF" --ratio 0.01 -q
       done ;;
     speedup)
-      inputs
-      in="$SCRATCH/dragon_s1.ply"
+      qrf="${QUALITY_REGION_FACES:-100000}"
+      regions=""
+      for ((r = 0; r < ${SPEEDUP_REGIONS:-4}; ++r)); do regions="$regions --region $r"; done
+      rm -rf "$SCRATCH/job_speed"
+      "$BIN" job partition "$DRAGON" "$SCRATCH/job_speed" --region-faces "$qrf" --ratio 0.01 -q
       for t in 1 2; do
-        rm -rf "$SCRATCH/job_speed_$t"
-        "$BIN" job partition "$in" "$SCRATCH/job_speed_$t" --region-faces "$RF" --ratio 0.01 -q
-        stage "regions_s1_threads$t" "$BIN" job simplify "$SCRATCH/job_speed_$t" --all --threads "$t" -q
-      done
-      cmp "$SCRATCH/job_speed_1/results/result_00000.h5" "$SCRATCH/job_speed_2/results/result_00000.h5" >/dev/null \
-        && echo "speedup_results_identical yes" >> "$LOG" || echo "speedup_results_identical no (HDF5 bytes; stats hold timings)" >> "$LOG" ;;
+        rm -f "$SCRATCH/job_speed/results/"*
+        stage "regions_dragon_${SPEEDUP_REGIONS:-4}of_threads$t" "$BIN" job simplify "$SCRATCH/job_speed" $regions --threads "$t" -q
+        mkdir -p "$SCRATCH/speed_t$t" && cp "$SCRATCH/job_speed/results/"*.h5 "$SCRATCH/speed_t$t/"
+      done ;;
+    memory)
+      inputs
+      regions=""
+      for ((r = 0; r < ${MEMORY_REGIONS:-2}; ++r)); do regions="$regions --region $r"; done
+      for m in s1 s2; do
+        in="$SCRATCH/dragon_$m.ply" job="$SCRATCH/job_mem_$m"
+        rm -rf "$job"
+        stage "memory_partition_$m" "$BIN" job partition "$in" "$job" --region-faces "$RF" --ratio 0.01 -q
+        "$BIN" job status "$job" | grep regions >> "$LOG"
+        stage "memory_regions_${MEMORY_REGIONS:-2}_$m" "$BIN" job simplify "$job" $regions --threads 2 -q
+      done ;;
     full)
       inputs
       for m in s1 s2; do

@@ -176,7 +176,7 @@ RegionsStage job_simplify_regions(const std::string& dir, const std::vector<std:
     if (r >= m.region_count)
       throw OptionError("--region " + std::to_string(r) + ": the job has regions 0.." + std::to_string(m.region_count - 1));
     const std::string path = result_path(dir, r);
-    if (piece_is_valid(path, m.input.hash)) {
+    if (curve_is_valid(path, m.input.hash)) {
       ++stage.already_done;
       continue;
     }
@@ -187,6 +187,8 @@ RegionsStage job_simplify_regions(const std::string& dir, const std::vector<std:
     todo.push_back(r);
   }
   stage.total = wanted.size();
+  // New region results make a stitched mesh from older ones stale.
+  if (!todo.empty()) std::remove(stitched_path(dir).c_str());
   RegionSimplifyOptions ro;
   ro.engine = engine_options(m.options);
   ro.keep_fraction = keep_fraction(m);
@@ -199,8 +201,8 @@ RegionsStage job_simplify_regions(const std::string& dir, const std::vector<std:
     const std::size_t r = todo[i];
     try {
       const RegionData region = read_region(region_path(dir, r));
-      const MeshPiece piece = simplify_region(region, ro);
-      write_piece(result_path(dir, r), piece, m.input.hash);
+      const RegionCurve curve = region_curve(region, ro);
+      write_curve(result_path(dir, r), curve, m.input.hash);
       std::remove(error_path(dir, r).c_str());
     } catch (const OutputError&) {
       throw;  // disk full or unwritable: stop the stage, keep finished regions
@@ -239,7 +241,7 @@ StitchStage job_stitch(const std::string& dir, const NoteFn& note) {
   }
   std::vector<std::size_t> missing;
   for (std::size_t r = 0; r < m.region_count; ++r)
-    if (!piece_is_valid(result_path(dir, r), m.input.hash)) missing.push_back(r);
+    if (!curve_is_valid(result_path(dir, r), m.input.hash)) missing.push_back(r);
   if (!missing.empty()) {
     std::string list;
     for (std::size_t i = 0; i < missing.size() && i < 10; ++i) list += (i ? ", " : "") + std::to_string(missing[i]);
@@ -248,9 +250,29 @@ StitchStage job_stitch(const std::string& dir, const NoteFn& note) {
                      " regions are not simplified (or damaged): " + list + "; run `meshsimp job simplify " + dir +
                      " --all`");
   }
-  say(note, "stitching " + std::to_string(m.region_count) + " regions");
-  const MeshPiece s =
-      stitch_pieces(m.region_count, [&](std::size_t r) { return read_piece(result_path(dir, r), m.input.hash); });
+  // One cost threshold for all regions (stitch/region_simplify.h), then
+  // each region's curve replayed up to its share, in parallel.
+  std::vector<CurveSamples> samples(m.region_count);
+  std::size_t free_total = 0;
+  for (std::size_t r = 0; r < m.region_count; ++r) {
+    const RegionCurve c = read_curve(result_path(dir, r), m.input.hash);
+    samples[r] = sample_curve(c.costs);
+    free_total += c.free_vertices;
+  }
+  const double keep = keep_fraction(m);
+  std::size_t needed = SIZE_MAX;  // max_error only: keep every recorded collapse
+  if (keep > 0) needed = free_total - std::min<std::size_t>(free_total, std::llround(keep * static_cast<double>(free_total)));
+  const std::vector<std::size_t> k = split_by_threshold(samples, needed);
+  samples.clear();
+  say(note, "replaying " + std::to_string(m.region_count) + " regions to one cost threshold and stitching");
+  std::vector<MeshPiece> pieces(m.region_count);
+  tbb::parallel_for(std::size_t(0), static_cast<std::size_t>(m.region_count), [&](std::size_t r) {
+    const RegionData region = read_region(region_path(dir, r));
+    const RegionCurve curve = read_curve(result_path(dir, r), m.input.hash);
+    pieces[r] = replay_region(region, curve, std::min(k[r], curve.size()));
+  }, tbb::simple_partitioner());
+  MeshPiece s = stitch_pieces(m.region_count, [&](std::size_t r) { return std::move(pieces[r]); });
+  pieces.clear();
   write_piece(stitched_path(dir), s, m.input.hash);
   stage.vertices = s.vertex_count();
   stage.faces = s.face_count();
@@ -314,7 +336,7 @@ JobStatus job_status(const std::string& dir) {
     return st;
   }
   for (std::size_t r = 0; r < st.regions; ++r) {
-    if (piece_is_valid(result_path(dir, r), st.manifest.input.hash)) {
+    if (curve_is_valid(result_path(dir, r), st.manifest.input.hash)) {
       ++st.done;
       continue;
     }

@@ -3,47 +3,41 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <numeric>
+#include <stdexcept>
 
 #include "stitch/soup_mesh.h"
 
 namespace meshsimp {
 
-MeshPiece simplify_region(const RegionData& region, const RegionSimplifyOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+namespace {
+
+struct RegionMesh {
+  SoupMesh soup;
+  std::vector<std::uint8_t> frozen;
+  std::size_t free_vertices = 0;
+};
+
+// Own faces then halo faces, tagged 0 / 1; frozen = not interior, or copied
+// at a non-manifold spot.
+RegionMesh build_region_mesh(const RegionData& region) {
   std::vector<std::uint32_t> triangles = region.triangles;
   triangles.insert(triangles.end(), region.halo.begin(), region.halo.end());
   std::vector<std::uint8_t> tags(region.triangles.size() / 3, 0);
   tags.resize(triangles.size() / 3, 1);
-  SoupMesh soup = build_soup_mesh(region.positions, triangles, tags);
-  TriMesh& mesh = soup.mesh;
-
-  SimplifyOptions engine = options.engine;
-  engine.target_ratio = 0;
-  engine.target_faces = 0;
-  engine.target_vertices = 0;
-  engine.max_error = options.max_error;
-  engine.frozen.assign(mesh.n_vertices(), 0);
-  std::size_t free_vertices = 0;
+  RegionMesh r{build_soup_mesh(region.positions, triangles, tags), {}, 0};
+  const TriMesh& mesh = r.soup.mesh;
+  r.frozen.assign(mesh.n_vertices(), 0);
   for (auto v : mesh.vertices()) {
-    const std::uint32_t s = mesh.property(soup.source, v);
-    const bool frozen = region.roles[s] != kInterior || soup.split_source[s];
-    engine.frozen[v.idx()] = frozen;
-    free_vertices += !frozen;
+    const std::uint32_t s = mesh.property(r.soup.source, v);
+    const bool frozen = region.roles[s] != kInterior || r.soup.split_source[s];
+    r.frozen[v.idx()] = frozen;
+    r.free_vertices += !frozen;
   }
-  const std::size_t keep =
-      options.keep_fraction > 0 ? static_cast<std::size_t>(std::llround(options.keep_fraction * free_vertices)) : 0;
-  SimplifyResult result;
-  result.input_vertices = result.vertices = mesh.n_vertices();
-  result.input_faces = result.faces = mesh.n_faces();
-  result.stop_reason = "nothing to do";
-  const bool count_target = options.keep_fraction > 0 && keep < free_vertices;
-  if (free_vertices > 0 && (count_target || (options.keep_fraction == 0 && std::isfinite(options.max_error)))) {
-    if (count_target) engine.target_vertices = mesh.n_vertices() - free_vertices + keep;
-    result = simplify(mesh, engine);
-  }
+  return r;
+}
 
-  // Own faces only, vertices sorted by global id.
+MeshPiece extract(const RegionData& region, const SoupMesh& soup) {
+  const TriMesh& mesh = soup.mesh;
   std::vector<std::pair<std::uint64_t, int>> used;  // (global id, mesh vertex)
   std::vector<int> index(mesh.n_vertices(), -1);
   for (auto f : mesh.faces())
@@ -70,17 +64,120 @@ MeshPiece simplify_region(const RegionData& region, const RegionSimplifyOptions&
   for (auto f : mesh.faces())
     if (mesh.property(soup.tag, f) == 0)
       for (auto v : mesh.fv_range(f)) piece.triangles.push_back(static_cast<std::uint32_t>(index[v.idx()]));
-  piece.stats = {{"input_vertices", region.vertex_count()},
+  return piece;
+}
+
+}  // namespace
+
+RegionCurve region_curve(const RegionData& region, const RegionSimplifyOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  RegionMesh r = build_region_mesh(region);
+  TriMesh& mesh = r.soup.mesh;
+  SimplifyOptions engine = options.engine;
+  engine.target_ratio = 0;
+  engine.target_faces = 0;
+  engine.target_vertices = 0;
+  engine.max_error = options.max_error;
+  engine.frozen = r.frozen;
+  RegionCurve curve;
+  curve.free_vertices = r.free_vertices;
+  engine.audit = [&](const CollapseRecord& c) {
+    curve.removed.push_back(c.removed);
+    curve.kept.push_back(c.kept);
+    curve.positions.insert(curve.positions.end(), {c.position[0], c.position[1], c.position[2]});
+    curve.costs.push_back(c.cost);
+  };
+  const std::size_t floor =
+      options.keep_fraction > 0 ? static_cast<std::size_t>(std::llround(options.keep_fraction / 4 * r.free_vertices)) : 0;
+  SimplifyResult result;
+  result.stop_reason = "nothing to do";
+  const bool count_target = options.keep_fraction > 0 && options.keep_fraction < 1;
+  if (r.free_vertices > 0 && (count_target || std::isfinite(options.max_error))) {
+    // With no count target the engine still needs one: everything free may go.
+    engine.target_vertices = mesh.n_vertices() - r.free_vertices + std::max<std::size_t>(floor, 1);
+    result = simplify(mesh, engine);
+  }
+  curve.stats = {{"input_vertices", region.vertex_count()},
                  {"input_faces", region.triangles.size() / 3},
                  {"halo_faces", region.halo.size() / 3},
-                 {"free_vertices", free_vertices},
-                 {"vertices", piece.vertex_count()},
-                 {"faces", piece.face_count()},
+                 {"free_vertices", r.free_vertices},
                  {"collapses", result.collapses},
                  {"estimated_rms", result.estimated_rms},
                  {"stop_reason", result.stop_reason},
                  {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}};
+  return curve;
+}
+
+CurveSamples sample_curve(const std::vector<double>& costs, std::size_t stride) {
+  CurveSamples s;
+  double m = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < costs.size(); ++i) {
+    m = std::max(m, costs[i]);
+    if ((i + 1) % stride == 0 || i + 1 == costs.size()) s.counts.push_back(i + 1), s.values.push_back(m);
+  }
+  return s;
+}
+
+std::vector<std::size_t> split_by_threshold(const std::vector<CurveSamples>& curves, std::size_t needed) {
+  // Each curve's values are non-decreasing, so the kept collapses of curve r
+  // at threshold t are its largest sample count with value <= t, and their
+  // sum grows with t. Walk all samples in value order (ties by curve, then
+  // count: deterministic) until the sum reaches `needed`.
+  struct Sample {
+    double value;
+    std::size_t curve, index;
+  };
+  std::vector<Sample> all;
+  for (std::size_t r = 0; r < curves.size(); ++r)
+    for (std::size_t j = 0; j < curves[r].values.size(); ++j) all.push_back({curves[r].values[j], r, j});
+  std::sort(all.begin(), all.end(), [](const Sample& a, const Sample& b) {
+    return a.value != b.value ? a.value < b.value : a.curve != b.curve ? a.curve < b.curve : a.index < b.index;
+  });
+  std::vector<std::size_t> k(curves.size(), 0);
+  std::size_t sum = 0;
+  for (std::size_t i = 0; i < all.size() && sum < needed;) {
+    // Take every sample of this value at once: one threshold for all.
+    const double t = all[i].value;
+    for (; i < all.size() && all[i].value == t; ++i) {
+      const std::size_t r = all[i].curve, c = curves[r].counts[all[i].index];
+      sum += c - k[r];
+      k[r] = c;
+    }
+  }
+  return k;
+}
+
+MeshPiece replay_region(const RegionData& region, const RegionCurve& curve, std::size_t collapses) {
+  if (collapses > curve.size()) throw std::logic_error("replay_region: more collapses than recorded");
+  RegionMesh r = build_region_mesh(region);
+  TriMesh& mesh = r.soup.mesh;
+  for (std::size_t i = 0; i < collapses; ++i) {
+    const TriMesh::VertexHandle from(static_cast<int>(curve.removed[i])), to(static_cast<int>(curve.kept[i]));
+    if (from.idx() >= static_cast<int>(mesh.n_vertices()) || to.idx() >= static_cast<int>(mesh.n_vertices()))
+      throw std::runtime_error("region curve does not match its region (vertex out of range)");
+    const TriMesh::HalfedgeHandle h = mesh.find_halfedge(from, to);
+    if (!h.is_valid() || mesh.status(from).deleted())
+      throw std::runtime_error("region curve does not match its region (collapse " + std::to_string(i) + ")");
+    mesh.collapse(h);
+    mesh.set_point(to, Vec3(curve.positions[3 * i], curve.positions[3 * i + 1], curve.positions[3 * i + 2]));
+  }
+  mesh.garbage_collection();
+  MeshPiece piece = extract(region, r.soup);
+  piece.stats = curve.stats;
+  piece.stats["kept_collapses"] = collapses;
+  piece.stats["vertices"] = piece.vertex_count();
+  piece.stats["faces"] = piece.face_count();
   return piece;
+}
+
+MeshPiece simplify_region(const RegionData& region, const RegionSimplifyOptions& options) {
+  const RegionCurve curve = region_curve(region, options);
+  std::size_t k = curve.size();
+  if (options.keep_fraction > 0) {
+    const std::size_t keep = static_cast<std::size_t>(std::llround(options.keep_fraction * curve.free_vertices));
+    k = std::min(k, curve.free_vertices > keep ? curve.free_vertices - keep : 0);
+  }
+  return replay_region(region, curve, k);
 }
 
 }  // namespace meshsimp

@@ -14,9 +14,23 @@
 // its faces count in F_original and F_current (the sampling level
 // floor(log4(F_o/F_s)) is slightly lower) and its area in the running RMS.
 //
-// Target: `keep_fraction` of the region's free (interior) vertices, rounded
-// to nearest; frozen vertices are not counted. `max_error` as in
-// SimplifyOptions applies per region (the same threshold everywhere).
+// Target split (one cost threshold for all regions). The region stage runs
+// in two steps:
+//   1. region_curve: the engine runs on the region down to a floor of
+//      keep_fraction / 4 of its free (interior) vertices, recording every
+//      committed collapse and its cost (the engine's audit trail). The
+//      running maximum of the costs is the region's error-vs-count curve.
+//   2. split_by_threshold picks one cost threshold t for all regions such
+//      that the collapses with running-max cost <= t remove the global share
+//      (1 - keep_fraction) of all free vertices; replay_region re-applies the
+//      first k_r collapses of region r exactly as the engine did (same
+//      halfedge collapse, same position), which is the state the engine
+//      would have stopped in at k_r collapses.
+// This is the in-core engine's own global order (cheapest collapse first)
+// approximated per region: detail stays where the shape needs it. A fixed
+// per-region ratio instead put 1% of the vertices into the dragon's head
+// region as into a flat one, and that region's error was 20x the others'.
+// With only max_error, step 1 stops at max_error and step 2 keeps everything.
 //
 // The result holds the region's own faces only, vertices sorted by global id
 // (so the bytes do not depend on OpenMesh's internal order), `frozen` = 1 for
@@ -26,6 +40,8 @@
 #include "local_simplify/simplify.h"
 #include "storage/job_store.h"
 
+#include <vector>
+
 namespace meshsimp {
 
 struct RegionSimplifyOptions {
@@ -34,6 +50,27 @@ struct RegionSimplifyOptions {
   double max_error = std::numeric_limits<double>::infinity();
 };
 
+// Step 1. `options.keep_fraction` is the global share; the floor is a quarter of it.
+RegionCurve region_curve(const RegionData& region, const RegionSimplifyOptions& options);
+
+// Step 2. A curve is summarised by its running-maximum cost after every
+// `stride`-th collapse and after the last one (memory: collapses / stride),
+// so the split is exact to `stride` collapses per region; the seam pass
+// reaches the exact global target anyway.
+struct CurveSamples {
+  std::vector<std::size_t> counts;  // collapses done at each sample
+  std::vector<double> values;       // running-max cost at that point (non-decreasing)
+};
+CurveSamples sample_curve(const std::vector<double>& costs, std::size_t stride = 16);
+// How many leading collapses of each curve to keep: one threshold t on the
+// running-max cost, the smallest whose kept collapses sum to at least
+// `needed` (everything, when the curves do not reach it).
+std::vector<std::size_t> split_by_threshold(const std::vector<CurveSamples>& curves, std::size_t needed);
+
+// Replays the first `collapses` collapses of `curve` on the region.
+MeshPiece replay_region(const RegionData& region, const RegionCurve& curve, std::size_t collapses);
+
+// Both steps for a single region at its own share (tests, one-region jobs).
 MeshPiece simplify_region(const RegionData& region, const RegionSimplifyOptions& options);
 
 }  // namespace meshsimp

@@ -264,3 +264,51 @@ bool piece_is_valid(const std::string& path, std::uint64_t input_hash) {
 }
 
 }  // namespace meshsimp
+
+namespace meshsimp {
+
+void write_curve(const std::string& path, const RegionCurve& c, std::uint64_t input_hash) {
+  write_h5_atomically(path, [&](H5File& f) {
+    f.set_attr("kind", std::string("curve"));
+    f.set_attr("input_hash", hex64(input_hash));
+    f.set_attr("free_vertices", c.free_vertices);
+    f.set_attr("stats", c.stats.dump());
+    f.write("removed", c.removed, 1);
+    f.write("kept", c.kept, 1);
+    f.write("positions", c.positions, 3);
+    f.write("costs", c.costs, 1);
+  });
+}
+
+RegionCurve read_curve(const std::string& path, std::uint64_t input_hash) {
+  const H5File f = H5File::open(path);
+  if (f.attr_string("kind") != "curve") throw StoreCorrupt(path + ": not a region curve file");
+  if (f.attr_string("input_hash") != hex64(input_hash)) throw StoreCorrupt(path + ": belongs to another input");
+  RegionCurve c;
+  c.free_vertices = f.attr_u64("free_vertices");
+  try {
+    c.stats = nlohmann::json::parse(f.attr_string("stats"));
+  } catch (const nlohmann::json::exception&) {
+    throw StoreCorrupt(path + ": damaged stats attribute");
+  }
+  c.removed = f.read<std::uint32_t>("removed", 1);
+  c.kept = f.read<std::uint32_t>("kept", 1);
+  c.positions = f.read<double>("positions", 3);
+  c.costs = f.read<double>("costs", 1);
+  const std::size_t n = c.costs.size();
+  check_sizes(path, c.removed.size() == n && c.kept.size() == n && c.positions.size() == 3 * n, "collapse arrays");
+  return c;
+}
+
+bool curve_is_valid(const std::string& path, std::uint64_t input_hash) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return false;
+  try {
+    read_curve(path, input_hash);
+    return true;
+  } catch (const StoreCorrupt&) {
+    return false;
+  }
+}
+
+}  // namespace meshsimp

@@ -130,4 +130,20 @@ MeshPiece read_piece(const std::string& path, std::uint64_t input_hash);  // thr
 // True when `path` exists and reads back completely with valid checksums.
 bool piece_is_valid(const std::string& path, std::uint64_t input_hash);
 
+// A region's collapse sequence as the engine committed it (its audit trail),
+// run past the region's share of the target: the region's error-vs-count
+// curve. Vertex indices are those of the region mesh built by
+// build_soup_mesh (stitch/soup_mesh.h), so the sequence can be replayed.
+struct RegionCurve {
+  std::vector<std::uint32_t> removed, kept;  // one per collapse
+  std::vector<double> positions;             // 3 per collapse: where `kept` moved
+  std::vector<double> costs;                 // the engine's cost of each collapse
+  std::uint64_t free_vertices = 0;           // vertices the region may remove
+  nlohmann::json stats;
+  std::size_t size() const { return costs.size(); }
+};
+void write_curve(const std::string& path, const RegionCurve& curve, std::uint64_t input_hash);
+RegionCurve read_curve(const std::string& path, std::uint64_t input_hash);  // throws StoreCorrupt
+bool curve_is_valid(const std::string& path, std::uint64_t input_hash);
+
 }  // namespace meshsimp

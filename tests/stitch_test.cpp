@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <map>
 #include <set>
 
@@ -134,6 +136,84 @@ TEST(SoupMesh, NonManifoldFacesGetCopiesAndKeepTheirSource) {
     ASSERT_LT(src, 5u);
     EXPECT_EQ(s.mesh.point(v), Vec3(p[3 * src], p[3 * src + 1], p[3 * src + 2]));
   }
+}
+
+}  // namespace
+}  // namespace meshsimp
+
+namespace meshsimp {
+namespace {
+
+TEST(TargetSplit, OneCostThresholdForAllRegions) {
+  const std::vector<CurveSamples> curves = {sample_curve({1, 2, 3, 4}, 1), sample_curve({0.5, 10, 11}, 1)};
+  EXPECT_EQ(split_by_threshold(curves, 4), (std::vector<std::size_t>{3, 1}));  // t = 3
+  EXPECT_EQ(split_by_threshold(curves, 0), (std::vector<std::size_t>{0, 0}));
+  EXPECT_EQ(split_by_threshold(curves, 100), (std::vector<std::size_t>{4, 3}));  // curves end first
+  // The running maximum makes a cheaper later collapse ride along with the
+  // dearer one before it; equal values are taken together.
+  const std::vector<CurveSamples> bumpy = {sample_curve({1, 0.2, 5}, 1), sample_curve({1, 7}, 1)};
+  EXPECT_EQ(split_by_threshold(bumpy, 1), (std::vector<std::size_t>{2, 1}));
+  // Strided samples: exact to the stride, the last collapse always a sample.
+  const CurveSamples s = sample_curve({1, 2, 3, 4, 5}, 2);
+  EXPECT_EQ(s.counts, (std::vector<std::size_t>{2, 4, 5}));
+  EXPECT_EQ(s.values, (std::vector<double>{2, 4, 5}));
+}
+
+TEST(TargetSplit, ReplayEqualsTheEngineStoppedThere) {
+  // Replaying k collapses of a curve gives the mesh the engine leaves when
+  // told to stop after k collapses.
+  const std::string dir = ::testing::TempDir() + "meshsimp_replay_" + std::to_string(::getpid());
+  std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "/regions'").c_str());
+  PartitionOptions po;
+  po.region_faces = 3000;
+  partition_mesh(kData + "/bun_zipper_res4.ply", dir, po);
+  const RegionData region = read_region(region_path(dir, 0));
+  RegionSimplifyOptions ro;
+  ro.engine.metric = Metric::amqe;
+  ro.keep_fraction = 0.4;
+  const RegionCurve curve = region_curve(region, ro);
+  ASSERT_GT(curve.size(), 100u);
+  const std::size_t free = curve.free_vertices, k = free - static_cast<std::size_t>(std::llround(0.4 * free));
+  ASSERT_LE(k, curve.size());
+  const MeshPiece replayed = replay_region(region, curve, k);
+  // The engine on the same mesh, stopped at k collapses.
+  std::vector<std::uint32_t> tris = region.triangles;
+  tris.insert(tris.end(), region.halo.begin(), region.halo.end());
+  std::vector<std::uint8_t> tags(region.triangles.size() / 3, 0);
+  tags.resize(tris.size() / 3, 1);
+  SoupMesh soup = build_soup_mesh(region.positions, tris, tags);
+  SimplifyOptions so;
+  so.metric = Metric::amqe;
+  for (auto v : soup.mesh.vertices()) {
+    const std::uint32_t src = soup.mesh.property(soup.source, v);
+    so.frozen.push_back(region.roles[src] != kInterior || soup.split_source[src]);
+  }
+  so.target_vertices = soup.mesh.n_vertices() - k;
+  simplify(soup.mesh, so);
+  using P = std::array<double, 3>;
+  std::multiset<std::array<P, 3>> engine_faces, replay_faces;
+  for (auto f : soup.mesh.faces()) {
+    if (soup.mesh.property(soup.tag, f)) continue;
+    std::array<P, 3> t;
+    int c = 0;
+    for (auto v : soup.mesh.fv_range(f)) {
+      const Vec3 q = soup.mesh.point(v);
+      t[c++] = {q[0], q[1], q[2]};
+    }
+    std::sort(t.begin(), t.end());
+    engine_faces.insert(t);
+  }
+  for (std::size_t f = 0; f < replayed.triangles.size(); f += 3) {
+    std::array<P, 3> t;
+    for (int c = 0; c < 3; ++c) {
+      const std::uint32_t v = replayed.triangles[f + c];
+      t[c] = {replayed.positions[3 * v], replayed.positions[3 * v + 1], replayed.positions[3 * v + 2]};
+    }
+    std::sort(t.begin(), t.end());
+    replay_faces.insert(t);
+  }
+  EXPECT_EQ(replay_faces.size(), engine_faces.size());
+  EXPECT_TRUE(replay_faces == engine_faces);
 }
 
 }  // namespace
