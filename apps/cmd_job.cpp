@@ -89,6 +89,10 @@ Runner register_job(CLI::App& app) {
   part->add_option("--halo", a.options.halo_width, "Halo width around each region, in mean edge lengths")
       ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
+  part->add_option("--strip", a.options.strip_rings,
+                   "Frozen rings inside each region border, kept at full resolution for the seam pass")
+      ->check(CLI::Range(0, 100))
+      ->capture_default_str();
   auto* targets = part->add_option_group("target", "Global stop condition (at least one)");
   targets->add_option("--vertices", a.options.target_vertices, "Target vertex count");
   targets->add_option("--faces", a.options.target_faces, "Target face count");

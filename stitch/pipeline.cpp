@@ -192,6 +192,7 @@ RegionsStage job_simplify_regions(const std::string& dir, const std::vector<std:
   RegionSimplifyOptions ro;
   ro.engine = engine_options(m.options);
   ro.keep_fraction = keep_fraction(m);
+  ro.strip_rings = m.options.strip_rings;
   ro.max_error = resolve_max_error(m.options.max_error, m.bbox_diagonal);
   std::mutex mutex;  // guards stage.errors and the callbacks
   std::atomic<std::size_t> finished{0};

@@ -19,7 +19,7 @@ struct RegionMesh {
 
 // Own faces then halo faces, tagged 0 / 1; frozen = not interior, or copied
 // at a non-manifold spot.
-RegionMesh build_region_mesh(const RegionData& region) {
+RegionMesh build_region_mesh(const RegionData& region, int strip_rings) {
   std::vector<std::uint32_t> triangles = region.triangles;
   triangles.insert(triangles.end(), region.halo.begin(), region.halo.end());
   std::vector<std::uint8_t> tags(region.triangles.size() / 3, 0);
@@ -31,8 +31,19 @@ RegionMesh build_region_mesh(const RegionData& region) {
     const std::uint32_t s = mesh.property(r.soup.source, v);
     const bool frozen = region.roles[s] != kInterior || r.soup.split_source[s];
     r.frozen[v.idx()] = frozen;
-    r.free_vertices += !frozen;
   }
+  // The strip along the border: breadth-first from the boundary vertices.
+  std::vector<TriMesh::VertexHandle> frontier;
+  for (auto v : mesh.vertices())
+    if (region.roles[mesh.property(r.soup.source, v)] == kBoundary) frontier.push_back(v);
+  for (int k = 0; k < strip_rings && !frontier.empty(); ++k) {
+    std::vector<TriMesh::VertexHandle> next;
+    for (auto v : frontier)
+      for (auto w : mesh.vv_range(v))
+        if (!r.frozen[w.idx()]) r.frozen[w.idx()] = 1, next.push_back(w);
+    frontier.swap(next);
+  }
+  for (auto f : r.frozen) r.free_vertices += !f;
   return r;
 }
 
@@ -71,7 +82,7 @@ MeshPiece extract(const RegionData& region, const SoupMesh& soup) {
 
 RegionCurve region_curve(const RegionData& region, const RegionSimplifyOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  RegionMesh r = build_region_mesh(region);
+  RegionMesh r = build_region_mesh(region, options.strip_rings);
   TriMesh& mesh = r.soup.mesh;
   SimplifyOptions engine = options.engine;
   engine.target_ratio = 0;
@@ -149,7 +160,7 @@ std::vector<std::size_t> split_by_threshold(const std::vector<CurveSamples>& cur
 
 MeshPiece replay_region(const RegionData& region, const RegionCurve& curve, std::size_t collapses) {
   if (collapses > curve.size()) throw std::logic_error("replay_region: more collapses than recorded");
-  RegionMesh r = build_region_mesh(region);
+  RegionMesh r = build_region_mesh(region, 0);  // the frozen mask plays no part in a replay
   TriMesh& mesh = r.soup.mesh;
   for (std::size_t i = 0; i < collapses; ++i) {
     const TriMesh::VertexHandle from(static_cast<int>(curve.removed[i])), to(static_cast<int>(curve.kept[i]));

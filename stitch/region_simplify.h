@@ -48,6 +48,11 @@ struct RegionSimplifyOptions {
   SimplifyOptions engine;  // metric and engine parameters; its targets and frozen mask are ignored
   double keep_fraction = 0;  // of free vertices; 0 = no count target (max_error only)
   double max_error = std::numeric_limits<double>::infinity();
+  // Interior vertices within this many edges of the region border are frozen
+  // too: the stitched mesh then carries the original surface along every
+  // seam, and the seam pass, which measures against the stitched mesh,
+  // measures against the true original there.
+  int strip_rings = 0;
 };
 
 // Step 1. `options.keep_fraction` is the global share; the floor is a quarter of it.

@@ -87,7 +87,7 @@ InputIdentity identify_input(const std::string& path) {
 }
 
 nlohmann::json JobOptions::to_json() const {
-  nlohmann::json j = {{"region_faces", region_faces}, {"halo_width", halo_width}, {"metric", metric},
+  nlohmann::json j = {{"region_faces", region_faces}, {"halo_width", halo_width}, {"strip_rings", strip_rings}, {"metric", metric},
                       {"ratio", ratio}, {"target_vertices", target_vertices}, {"target_faces", target_faces},
                       {"optimize_placement", optimize_placement}, {"min_subdivision", min_subdivision},
                       {"max_subdivision", max_subdivision}};
@@ -99,6 +99,7 @@ JobOptions JobOptions::from_json(const nlohmann::json& j) {
   JobOptions o;
   o.region_faces = j.at("region_faces").get<std::size_t>();
   o.halo_width = j.at("halo_width").get<double>();
+  o.strip_rings = j.value("strip_rings", 0);
   o.metric = j.at("metric").get<std::string>();
   o.ratio = j.at("ratio").get<double>();
   o.target_vertices = j.at("target_vertices").get<std::size_t>();

@@ -47,6 +47,7 @@ std::string hex64(std::uint64_t value);
 struct JobOptions {
   std::size_t region_faces = 500000;  // at most this many own faces per region
   double halo_width = 4;              // halo reach, in mean input edge lengths
+  int strip_rings = 0;                // frozen rings inside each region border (stitch/region_simplify.h)
   std::string metric = "smqe";  // the engine's default
   // Global targets, as for `meshsimp simplify`; 0 / infinity = unset.
   double ratio = 0;
