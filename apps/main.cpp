@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   const cli::Runner measure = cli::register_measure(app);
   const cli::Runner info = cli::register_info(app);
   const cli::Runner job = cli::register_job(app);
+  const cli::Runner check = cli::register_check(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("measure")) return measure();
     if (app.got_subcommand("info")) return info();
     if (app.got_subcommand("job")) return job();
+    if (app.got_subcommand("check")) return check();
     return cli::kUsageError;
   } catch (const InputError& e) {
     std::cerr << "meshsimp: error: " << e.what() << '\n';

@@ -596,14 +596,18 @@ void Simplifier::refresh_all() {
 }
 
 double Simplifier::running_rms(double d_forward, double d_reverse, double d_area) const {
+  double sum = 0, area = 0;
   switch (opt_.metric) {
-    case Metric::qem: return std::sqrt(std::max(0.0, total_quadric_ + d_forward) / original_area_);
-    case Metric::amqe: return std::sqrt(std::max(0.0, total_forward_ + d_forward) / (total_area_ + d_area));
+    case Metric::qem: sum = total_quadric_ + d_forward, area = original_area_; break;
+    case Metric::amqe: sum = total_forward_ + d_forward, area = total_area_ + d_area; break;
     case Metric::smqe:
-      return std::sqrt(std::max(0.0, total_forward_ + d_forward + total_reverse_ + d_reverse) /
-                       (total_area_ + d_area + original_area_));
+      sum = total_forward_ + d_forward + total_reverse_ + d_reverse, area = total_area_ + d_area + original_area_;
+      break;
   }
-  return 0;
+  sum = std::max(0.0, sum);
+  // An all-degenerate mesh has no area: its error is 0 if nothing moved off it.
+  if (!(area > 0)) return sum > 0 ? std::numeric_limits<double>::infinity() : 0.0;
+  return std::sqrt(sum / area);
 }
 
 void Simplifier::commit(const Candidate& c) {

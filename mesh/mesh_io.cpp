@@ -200,6 +200,22 @@ std::string describe_point(const Vec3 p) {
                    describe_point(p));
 }
 
+// The coordinate range the rest of meshsimp computes in: the closest-point
+// index (Embree) holds float copies of the points and squares distances in
+// float, which overflows beyond ~1e19 and underflows below ~1e-19 (at 1e30
+// queries found no triangle; at 1e-300 no collapse was ever valid). Meshes
+// outside are refused with a message instead of being simplified wrongly.
+constexpr double kMaxCoordinate = 1e18;
+constexpr double kMinExtent = 1e-18;
+
+void check_coordinate_range(const std::string& path, const std::vector<Vec3>& points) {
+  for (std::size_t i = 0; i < points.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      if (std::abs(points[i][c]) > kMaxCoordinate)
+        throw InputError(path + ": vertex " + std::to_string(i) + " (counting from 0) has a coordinate beyond 1e18 " +
+                         describe_point(points[i]) + "; meshsimp supports |x|, |y|, |z| <= 1e18 (scale the mesh)");
+}
+
 std::uint64_t saturating_mul(std::uint64_t a, std::uint64_t b) {
   if (a != 0 && b > std::numeric_limits<std::uint64_t>::max() / a) return std::numeric_limits<std::uint64_t>::max();
   return a * b;
@@ -212,7 +228,12 @@ std::uint64_t saturating_add(std::uint64_t a, std::uint64_t b) {
 struct Precheck {
   std::vector<Vec3> positions;        // empty: keep OpenMesh's
   bool positions_are_float = false;   // declared float: compare exactly
-  std::size_t text_faces = 0;         // OBJ: number of 'f' lines, to count faces OpenMesh dropped
+  std::size_t text_faces = 0;         // OBJ: number of 'f' lines, ASCII STL: facets; to count faces OpenMesh dropped
+  // PLY: the faces too (every corner checked against the vertex count); the
+  // PLY soup is built from this pass, not by OpenMesh (see read_mesh).
+  bool have_faces = false;
+  std::vector<int> corners;
+  std::vector<std::size_t> starts;
   bool binary = false;                // STL: binary
 };
 
@@ -362,6 +383,23 @@ Precheck check_ply(const std::string& path, const std::string& bytes) {
     if (p.name == "z") iz = static_cast<int>(i);
   }
   if (ix < 0 || iy < 0 || iz < 0) throw InputError(path + ": PLY vertex element lacks x, y or z");
+  // The faces: the list property vertex_indices (or vertex_index) of the
+  // element "face"; other elements (edges, materials, ...) are skipped.
+  const PlyElement* face = nullptr;
+  int face_list = -1;
+  for (const PlyElement& e : elements)
+    if (e.name == "face") face = &e;
+  if (face) {
+    for (std::size_t i = 0; i < face->properties.size(); ++i) {
+      const PlyProperty& p = face->properties[i];
+      if (p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index")) face_list = static_cast<int>(i);
+    }
+    if (face_list < 0 && face->count > 0)
+      throw InputError(path + ": PLY face element has no 'vertex_indices' list property");
+    if (face_list >= 0 && face->properties[face_list].is_float)
+      throw InputError(path + ": PLY face vertex indices are declared as '" + face->properties[face_list].type_name +
+                       "' (not an integer type)");
+  }
 
   // Lower bound of the body size from the counts: binary records hold at
   // least their scalars and list counts; ASCII records at least one character
@@ -387,6 +425,25 @@ Precheck check_ply(const std::string& path, const std::string& bytes) {
   // the vertex coordinates are collected (and checked for being finite).
   Precheck out;
   out.positions.resize(vertex->count);
+  out.have_faces = true;
+  const std::uint64_t nv = vertex->count;
+  // One corner index of face `f`, checked against the vertex count.
+  auto add_corner = [&](std::uint64_t f, double index, const std::string& token) {
+    if (index < 0)
+      throw InputError(path + ": face " + std::to_string(f) + " (counting from 0) has a negative vertex index " + token);
+    if (index != std::floor(index))
+      throw InputError(path + ": face " + std::to_string(f) + " (counting from 0): vertex index '" + token +
+                       "' is not an integer");
+    if (index >= static_cast<double>(nv))
+      throw InputError(path + ": face " + std::to_string(f) + " (counting from 0) refers to vertex " + token +
+                       " but the file has only " + std::to_string(nv) + " vertices");
+    out.corners.push_back(static_cast<int>(index));
+  };
+  auto index_text = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+    return std::string(buf);
+  };
   bool declared_double = false;
   for (int i : {ix, iy, iz}) declared_double = declared_double || vertex->properties[i].size == 8;
   out.positions_are_float = !declared_double;
@@ -421,8 +478,16 @@ Precheck check_ply(const std::string& path, const std::string& bytes) {
             if (value < 0 || value != std::floor(value))
               throw InputError(path + ": " + e.name + " " + std::to_string(r) + ": bad list length '" + token + "'");
             if (value > static_cast<double>(end - cursor)) throw truncated(e, r);  // each item needs a byte
-            for (std::uint64_t j = 0; j < static_cast<std::uint64_t>(value); ++j)
+            const bool corners = &e == face && static_cast<int>(k) == face_list;
+            if (corners) out.starts.push_back(out.corners.size());
+            for (std::uint64_t j = 0; j < static_cast<std::uint64_t>(value); ++j) {
               if (!next_token(&token)) throw truncated(e, r);
+              if (!corners) continue;
+              double index = 0;
+              if (!token_to_double(token, &index))
+                throw InputError(path + ": face " + std::to_string(r) + ": vertex index '" + token + "' is not a number");
+              add_corner(r, index, token);
+            }
           } else if (is_vertex) {
             if (static_cast<int>(k) == ix) p[0] = value;
             if (static_cast<int>(k) == iy) p[1] = value;
@@ -438,6 +503,14 @@ Precheck check_ply(const std::string& path, const std::string& bytes) {
             if (n < 0) throw InputError(path + ": " + e.name + " " + std::to_string(r) + ": negative list length");
             const double bytes_needed = n * prop.size;
             if (bytes_needed > static_cast<double>(end - cursor)) throw truncated(e, r);
+            if (&e == face && static_cast<int>(k) == face_list) {
+              ply_type(prop.type_name, &sz, &fl, &sg);
+              out.starts.push_back(out.corners.size());
+              for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
+                const double index = read_binary_scalar(data + cursor + j * sz, prop, sz, false, sg, swap);
+                add_corner(r, index, index_text(index));
+              }
+            }
             cursor += static_cast<std::size_t>(bytes_needed);
           } else {
             ply_type(prop.type_name, &sz, &fl, &sg);
@@ -554,28 +627,56 @@ Precheck check_off(const std::string& path, const std::string& bytes) {
 
 Precheck check_obj(const std::string& path, const std::string& bytes) {
   Precheck out;
-  std::size_t pos = 0;
+  std::size_t pos = 0, line_no = 0;
+  // Largest positive vertex index of any face and its line: checked once the
+  // vertex count is known (OpenMesh accepts faces before their vertices).
+  std::uint64_t max_index = 0;
+  std::size_t max_index_line = 0;
   while (pos < bytes.size()) {
     std::size_t eol = bytes.find('\n', pos);
     if (eol == std::string::npos) eol = bytes.size();
     std::size_t b = pos;
     pos = eol + 1;
+    ++line_no;
     while (b < eol && (bytes[b] == ' ' || bytes[b] == '\t')) ++b;
     if (eol - b < 2 || !(bytes[b + 1] == ' ' || bytes[b + 1] == '\t')) continue;
     if (bytes[b] == 'f') {
       ++out.text_faces;
+      // Each corner is v, v/vt, v//vn or v/vt/vn; v counts from 1, or back
+      // from the last vertex read when negative. OpenMesh turns indices that
+      // do not parse or overflow into other vertices; refuse them here.
+      for (const std::string& corner : split_words(bytes.substr(b + 2, eol - b - 2))) {
+        const std::string v = corner.substr(0, corner.find('/'));
+        const bool negative = !v.empty() && v[0] == '-';
+        std::uint64_t index = 0;
+        const std::string at = path + ": line " + std::to_string(line_no) + ": face corner '" + corner + "'";
+        if (!token_to_u64(negative ? v.substr(1) : v, &index)) throw InputError(at + " is not a vertex index");
+        if (index == 0) throw InputError(at + ": vertex index 0 (OBJ indices count from 1)");
+        if (negative && index > out.positions.size())
+          throw InputError(at + " refers back " + std::to_string(index) + " vertices but only " +
+                           std::to_string(out.positions.size()) + " precede it");
+        if (!negative && index > max_index) {
+          max_index = index;
+          max_index_line = line_no;
+        }
+      }
     } else if (bytes[b] == 'v') {
       const std::vector<std::string> w = split_words(bytes.substr(b + 2, eol - b - 2));
       Vec3 p;
       for (int c = 0; c < 3; ++c)
         if (c >= static_cast<int>(w.size()) || !token_to_double(w[c], &p[c]))
-          throw InputError(path + ": vertex " + std::to_string(out.positions.size()) +
-                           " (counting from 0) has no three numeric coordinates");
+          throw InputError(path + ": line " + std::to_string(line_no) + ": vertex " +
+                           std::to_string(out.positions.size()) + " (counting from 0) has no three numeric coordinates");
       if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
         throw_non_finite(path, out.positions.size(), p);
       out.positions.push_back(p);
     }
   }
+  if (max_index > out.positions.size())
+    throw InputError(path + ": line " + std::to_string(max_index_line) + ": face refers to vertex " +
+                     std::to_string(max_index - 1) + " (counting from 0; " + std::to_string(max_index) +
+                     " in the file) but the file has only " +
+                     std::to_string(out.positions.size()) + " vertices");
   return out;
 }
 
@@ -593,7 +694,46 @@ Precheck check_stl(const std::string& path, const std::string& bytes) {
   }
   std::size_t b = 0;
   while (b < size && is_space(bytes[b])) ++b;
-  if (bytes.compare(b, 5, "solid") == 0 && bytes.find("facet", b) != std::string::npos) return out;  // ASCII
+  if (bytes.compare(b, 5, "solid") == 0 && bytes.find("facet", b) != std::string::npos) {
+    // ASCII. OpenMesh's reader reads a non-number ("nan", "1,5") as 0, takes
+    // the first three vertices of a longer facet and keeps a facet cut off by
+    // the end of the file; check every vertex line and facet here.
+    std::size_t pos = 0, line_no = 0, facet_line = 0, corners = 0;
+    bool in_facet = false;
+    while (pos < size) {
+      std::size_t eol = bytes.find('\n', pos);
+      if (eol == std::string::npos) eol = size;
+      const std::vector<std::string> w = split_words(bytes.substr(pos, eol - pos));
+      pos = eol + 1;
+      ++line_no;
+      if (w.empty()) continue;
+      const std::string at = path + ": line " + std::to_string(line_no) + ": ";
+      if (w[0] == "facet") {
+        if (in_facet) throw InputError(at + "'facet' before the 'endfacet' of the facet at line " + std::to_string(facet_line));
+        in_facet = true;
+        facet_line = line_no;
+        corners = 0;
+      } else if (w[0] == "vertex") {
+        Vec3 p;
+        for (int c = 0; c < 3; ++c)
+          if (c + 1 >= static_cast<int>(w.size()) || !token_to_double(w[c + 1], &p[c]))
+            throw InputError(at + "vertex has no three numeric coordinates");
+        if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+          throw InputError(at + "vertex has a non-finite coordinate " + describe_point(p));
+        ++corners;
+      } else if (w[0] == "endfacet") {
+        if (!in_facet) throw InputError(at + "'endfacet' without 'facet'");
+        if (corners > 3)
+          throw InputError(at + "the facet at line " + std::to_string(facet_line) + " has " + std::to_string(corners) +
+                           " vertices (STL facets are triangles)");
+        in_facet = false;
+        ++out.text_faces;  // OpenMesh drops facets with fewer than 3 vertices; read_mesh counts them
+      }
+    }
+    if (in_facet)
+      throw InputError(path + ": file is truncated: it ends inside the facet at line " + std::to_string(facet_line));
+    return out;
+  }
   if (size >= 84) {
     const std::uint64_t n = read_raw<std::uint32_t>(bytes.data() + 80, !host_is_little_endian());
     throw InputError(path + ": binary STL header declares " + std::to_string(n) + " triangles (" +
@@ -805,12 +945,15 @@ struct TriangleKeyHash {
   }
 };
 
-TriMesh build_mesh(const std::string& path, const SoupImporter& soup, ReadReport* report) {
+// The soup's polygons as triangles: indices and coordinates checked,
+// polygons fan-split, degenerate and duplicate triangles dropped (counted).
+std::vector<std::array<int, 3>> soup_triangles(const std::string& path, const SoupImporter& soup, ReadReport* report) {
   const std::size_t nv = soup.points.size();
   for (std::size_t i = 0; i < nv; ++i) {
     const Vec3& p = soup.points[i];
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) throw_non_finite(path, i, p);
   }
+  check_coordinate_range(path, soup.points);
   // Fan-triangulate, drop triangles with a repeated corner and exact
   // duplicates (same corner set, either orientation).
   std::vector<std::array<int, 3>> triangles;
@@ -855,6 +998,12 @@ TriMesh build_mesh(const std::string& path, const SoupImporter& soup, ReadReport
       throw InputError(path + ": not a mesh file (no faces read; " + std::to_string(nv) + " vertices)");
     throw InputError(path + ": no usable faces (all " + std::to_string(soup.starts.size()) + " faces are degenerate)");
   }
+  return triangles;
+}
+
+TriMesh build_mesh(const std::string& path, const SoupImporter& soup, ReadReport* report) {
+  const std::size_t nv = soup.points.size();
+  std::vector<std::array<int, 3>> triangles = soup_triangles(path, soup, report);
   report->faces_reoriented = orient_consistently(triangles);
   // Keep referenced vertices only, in file order.
   std::vector<int> remap(nv, -1);
@@ -868,6 +1017,25 @@ TriMesh build_mesh(const std::string& path, const SoupImporter& soup, ReadReport
   for (std::size_t i = 0; i < nv; ++i)
     if (remap[i] == 0) remap[i] = mesh.add_vertex(soup.points[i]).idx();
   report->unreferenced_vertices_removed = nv - kept;
+  {
+    Vec3 lo(0, 0, 0), hi(0, 0, 0);
+    bool first = true;
+    for (std::size_t i = 0; i < nv; ++i) {
+      if (remap[i] < 0) continue;
+      if (first) lo = hi = soup.points[i];
+      lo.minimize(soup.points[i]);
+      hi.maximize(soup.points[i]);
+      first = false;
+    }
+    // The largest extent, not the norm: squaring 1e-300 underflows to 0.
+    const double extent = (hi - lo).max();
+    if (extent > 0 && extent < kMinExtent) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%g", extent);
+      throw InputError(path + ": the mesh is too small: largest bounding-box extent " + buf +
+                       "; meshsimp supports extents from 1e-18 (scale the mesh)");
+    }
+  }
   // A face OpenMesh cannot link (an edge that already has two faces, or the
   // same directed edge twice, or a vertex whose fan has no free gap) gets
   // copies of as few of its corners as make it fit: one corner, then two,
@@ -1098,9 +1266,11 @@ void write_stl(Sink& out, const TriMesh& mesh, const LiveMesh& live, bool binary
   if (!binary) out.text("endsolid meshsimp\n");
 }
 
-}  // namespace
-
-TriMesh read_mesh(const std::string& path, ReadReport* report_out) {
+// Loads, checks and parses `path` into a soup and hands it to `finish`
+// (under the OpenMesh log capture): the shared part of read_mesh and
+// read_triangle_soup.
+template <class Finish>
+void read_soup(const std::string& path, ReadReport* report_out, Finish finish) {
   Format format;
   std::string shown;
   if (!parse_format(path, true, &format, &shown))
@@ -1114,17 +1284,26 @@ TriMesh read_mesh(const std::string& path, ReadReport* report_out) {
   else if (format.ext == ".off") check = check_off(path, bytes);
   else if (format.ext == ".obj") check = check_obj(path, bytes);
   else check = check_stl(path, bytes);
+  check_coordinate_range(path, check.positions);  // before OpenMesh: it reads OFF/OBJ as float
 
   SoupImporter soup;
   ReadReport report;
-  TriMesh mesh;
   {
     // OpenMesh's reader and TriMesh::add_face print to omerr(); keep that off
     // the console (our own messages say what matters).
     std::lock_guard<std::mutex> lock(openmesh_log_mutex());
     CaptureOpenMeshLog capture;
     bool ok = false;
-    {
+    if (check.have_faces) {
+      // PLY: our pass already decoded every record (OpenMesh 9's PLY reader
+      // mis-parses list properties in the vertex element and face properties
+      // before vertex_indices, reading the wrong bytes as indices).
+      soup.points.assign(check.positions.begin(), check.positions.end());
+      soup.corners = std::move(check.corners);
+      soup.starts = std::move(check.starts);
+      check.positions.clear();
+      ok = true;
+    } else {
       MemoryBuf buffer(bytes);
       std::istream stream(&buffer);
       OpenMesh::IO::Options options;
@@ -1143,16 +1322,29 @@ TriMesh read_mesh(const std::string& path, ReadReport* report_out) {
     }
     bytes.clear();
     bytes.shrink_to_fit();
-    if (format.ext == ".obj" && check.text_faces > soup.starts.size())
+    if ((format.ext == ".obj" || (format.ext == ".stl" && !check.binary)) && check.text_faces > soup.starts.size())
       report.degenerate_faces_dropped += check.text_faces - soup.starts.size();  // OpenMesh drops faces with < 3 distinct corners
-    if (format.ext == ".ply" && check.positions.size() != soup.points.size())
-      throw InputError(path + ": OpenMesh read " + std::to_string(soup.points.size()) +
-                       " vertices but the header declares " + std::to_string(check.positions.size()));
     refine_positions(&soup, check);
-    mesh = build_mesh(path, soup, &report);
+    finish(soup, &report);
   }
   if (report_out) *report_out = report;
+}
+
+}  // namespace
+
+TriMesh read_mesh(const std::string& path, ReadReport* report) {
+  TriMesh mesh;
+  read_soup(path, report, [&](const SoupImporter& soup, ReadReport* r) { mesh = build_mesh(path, soup, r); });
   return mesh;
+}
+
+TriangleSoup read_triangle_soup(const std::string& path, ReadReport* report) {
+  TriangleSoup out;
+  read_soup(path, report, [&](const SoupImporter& soup, ReadReport* r) {
+    out.triangles = soup_triangles(path, soup, r);
+    out.points = soup.points;
+  });
+  return out;
 }
 
 void write_mesh(const TriMesh& mesh, const std::string& path, const WriteOptions& options) {

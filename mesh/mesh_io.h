@@ -32,6 +32,17 @@ struct ReadReport {
 // Throws InputError. Never returns an empty mesh (no faces is an error).
 TriMesh read_mesh(const std::string& path, ReadReport* report = nullptr);
 
+// The file's triangles as written: the same checks and repairs as read_mesh
+// up to, not including, reorientation and linking (so the windings and
+// the non-manifold edges are the file's; polygons are fan-split, degenerate
+// and duplicate faces dropped and counted). For auditing outputs
+// (`meshsimp check`). Throws InputError.
+struct TriangleSoup {
+  std::vector<Vec3> points;
+  std::vector<std::array<int, 3>> triangles;
+};
+TriangleSoup read_triangle_soup(const std::string& path, ReadReport* report = nullptr);
+
 struct WriteOptions {
   bool binary = true;  // PLY and STL; OBJ and OFF are always ASCII
   // Optional per-vertex data, PLY only (MeshLab reads both): RGB colours and a

@@ -1,0 +1,508 @@
+// Hostile input: every file in tests/data/hostile/ (made by make_corpus.py)
+// either reads to the right mesh or fails with an InputError naming the file,
+// in process and through the CLI (`meshsimp info`, `meshsimp simplify`:
+// exit 3 and the message), within a time limit and a memory bound that does
+// not depend on what the header claims. Also: every prefix of small files in
+// every format, seeded byte flips, many islands, and the engine on degenerate
+// and extreme-scale meshes (no crash, no hang, no NaN).
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "local_simplify/simplify.h"
+#include "mesh/errors.h"
+#include "mesh/mesh_io.h"
+#include "mesh/mesh_stats.h"
+
+namespace meshsimp {
+namespace {
+
+const std::string kHostile = std::string(MESHSIMP_TEST_DATA) + "/hostile/";
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void spit(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out << bytes;
+}
+
+std::string scratch(const std::string& name) {
+  return ::testing::TempDir() + "meshsimp_hostile_" + std::to_string(::getpid()) + "_" + name;
+}
+
+// The binary run in its own process group with a wall-clock limit; reports
+// the exit code (-1 when killed by a signal, -2 on timeout), output and peak
+// resident memory.
+struct BinaryRun {
+  int code = -1;
+  int signal = 0;
+  std::string out, err;
+  double seconds = 0;
+  long max_rss_kb = 0;
+};
+
+BinaryRun run_binary(const std::vector<std::string>& args, double timeout_seconds = 60) {
+  const std::string out_path = scratch("out"), err_path = scratch("err");
+  const auto start = std::chrono::steady_clock::now();
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setpgid(0, 0);
+    const int o = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int e = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int n = ::open("/dev/null", O_RDONLY);
+    ::dup2(o, 1);
+    ::dup2(e, 2);
+    ::dup2(n, 0);
+    std::vector<char*> argv;
+    static std::string binary = MESHSIMP_BINARY;
+    argv.push_back(binary.data());
+    std::vector<std::string> copy = args;
+    for (std::string& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(binary.c_str(), argv.data());
+    ::_exit(127);
+  }
+  BinaryRun r;
+  int status = 0;
+  struct rusage usage {};
+  for (;;) {
+    const pid_t done = ::wait4(pid, &status, WNOHANG, &usage);
+    if (done == pid) break;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (elapsed > timeout_seconds) {
+      ::kill(-pid, SIGKILL);
+      ::wait4(pid, &status, 0, &usage);
+      r.code = -2;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (r.code != -2) {
+    if (WIFEXITED(status)) r.code = WEXITSTATUS(status);
+    else if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
+  }
+  r.max_rss_kb = usage.ru_maxrss;
+  r.out = slurp(out_path);
+  r.err = slurp(err_path);
+  std::remove(out_path.c_str());
+  std::remove(err_path.c_str());
+  return r;
+}
+
+// Expected outcome of one corpus file: an error message part, or counts.
+struct Case {
+  const char* file;
+  const char* error;  // nullptr: reads; else a part of the InputError message
+  long vertices = -1, faces = -1;
+};
+
+// What each file gives. Keep in step with make_corpus.py and docs/robustness.md.
+const std::vector<Case>& corpus() {
+  static const std::vector<Case> cases = {
+      // truncated, every format
+      {"trunc_ascii.ply", "file is truncated: it ends inside face 3 of 4"},
+      {"trunc_binary.ply", "header declares 4 vertices but the file has only 30 bytes"},
+      {"trunc_header.ply", "no 'end_header' line"},
+      {"trunc.off", "file is truncated: header declares 4 faces, found 3"},
+      {"trunc_vertex.obj", "line 3: vertex 2 (counting from 0) has no three numeric coordinates"},
+      {"trunc_face.obj", nullptr, 3, 1},  // the cut face has 2 corners: dropped and counted
+      {"trunc_binary.stl", "binary STL header declares 4 triangles (284 bytes) but the file has 264 bytes"},
+      {"trunc_ascii.stl", "file is truncated: it ends inside the facet at line 9"},
+      {"trunc.ply.gz", "gzip data is truncated"},
+      {"trunc_binary_off.off", "header declares 4 vertices and 4 faces but the file has only 10 bytes"},
+      // lying headers
+      {"lying_vertices_2e40.ply", "header declares 1099511627776 vertices but the file has only 100 bytes"},
+      {"lying_faces_2e40.ply", "header declares 1099511627776 faces but the file has only 100 bytes"},
+      {"lying_faces_2e40_ascii.ply", "header declares 1099511627776 faces but the file has only 56 bytes"},
+      {"lying_faces_u64max.ply", "'element face 18446744073709551615' has no valid element count"},
+      {"lying_faces_20digits.ply", "has no valid element count"},
+      {"lying_negative_count.ply", "'element face -1' has no valid element count"},
+      {"lying_faces_2e40.off", "header declares 4 vertices and 1099511627776 faces but the file has only 56 bytes"},
+      {"lying_negative_count.off", "OFF header has no valid vertex and face counts"},
+      {"lying_count.stl", "binary STL header declares 4294967295 triangles"},
+      {"lying_binary_off.off", "header declares 4294967295 vertices and 4294967295 faces"},
+      {"huge_list_ascii.ply", "file is truncated: it ends inside face 0 of 1"},
+      {"huge_list_binary.ply", "file is truncated: it ends inside face 0 of 1"},
+      {"negative_list_binary.ply", "face 0: negative list length"},
+      {"negative_char_list_binary.ply", "face 0: negative list length"},
+      {"huge_corner_count.off", "face 0 declares 4000000000 corners but lists 3"},
+      // NaN / Inf
+      {"nan_ascii.ply", "vertex 1 (counting from 0) has a non-finite coordinate (1, nan, 0)"},
+      {"inf_binary.ply", "vertex 1 (counting from 0) has a non-finite coordinate (1, inf, 0)"},
+      {"nan_binary_be.ply", "vertex 1 (counting from 0) has a non-finite coordinate (1, 0, nan)"},
+      {"float_overflow.ply", "vertex 1 (counting from 0) has a non-finite coordinate (inf, 0, 0)"},
+      {"inf.obj", "vertex 1 (counting from 0) has a non-finite coordinate (-inf, 0, 0)"},
+      {"nan.off", "vertex 2 (counting from 0) has a non-finite coordinate (nan, 1, 0)"},
+      {"nan_binary.stl", "vertex 1 (counting from 0) has a non-finite coordinate (1, 0, nan)"},
+      {"nan_ascii.stl", "line 5: vertex has a non-finite coordinate (1, 0, nan)"},
+      // indices
+      {"index_out_of_range.ply", "face 0 (counting from 0) refers to vertex 4 but the file has only 4 vertices"},
+      {"index_out_of_range_binary.ply", "face 1 (counting from 0) refers to vertex 2147483647 but the file has only 4"},
+      {"index_uint_max_binary.ply", "face 0 (counting from 0) refers to vertex 4294967295 but the file has only 4"},
+      {"index_negative_binary.ply", "face 0 (counting from 0) has a negative vertex index -7"},
+      {"index_overflow_ascii.ply", "face 0 (counting from 0) refers to vertex 99999999999 but the file has only 4"},
+      {"index_out_of_range.off", "face 0 (counting from 0) refers to vertex 4 but the file has only 4 vertices"},
+      {"index_negative.off", "face 0 has a negative vertex index -1"},
+      {"index_zero.obj", "line 5: face corner '0': vertex index 0 (OBJ indices count from 1)"},
+      {"index_out_of_range.obj", "line 5: face refers to vertex 4 (counting from 0; 5 in the file) but the file has only 4"},
+      {"index_relative_out_of_range.obj", "line 5: face corner '-9' refers back 9 vertices but only 4 precede it"},
+      {"index_relative.obj", nullptr, 4, 4},
+      {"index_overflow.obj", "line 5: face corner '99999999999999999999' is not a vertex index"},
+      {"index_texcoord_missing.obj", nullptr, 4, 2},
+      // repeated indices, polygons, zero faces
+      {"repeated_indices.ply", nullptr, 4, 4},
+      {"all_repeated.off", "no usable faces (all 3 faces are degenerate)"},
+      {"polygons.off", nullptr, 6, 5},
+      {"polygon_repeated_corner.obj", nullptr, 3, 1},
+      {"ngon100.ply", nullptr, 100, 98},
+      {"two_corner_faces.off", "no usable faces (all 2 faces are degenerate)"},
+      {"zero_faces.off", "no faces read; 4 vertices"},
+      {"zero_faces.obj", "no faces read; 4 vertices"},
+      {"zero_faces_binary.stl", "no faces read; 0 vertices"},
+      {"zero_vertices.ply", "no faces read; 0 vertices"},
+      {"empty.obj", "empty file"},
+      {"comments_only.obj", "no faces read; 0 vertices"},
+      // unreferenced / duplicate vertices, non-manifold, islands
+      {"unreferenced_vertices.ply", nullptr, 4, 4},
+      {"duplicate_vertices.off", nullptr, 6, 2},  // not welded: positions repeat, topology as in the file
+      {"nonmanifold_edge.obj", nullptr, 6, 3},     // third face on the edge gets a copied vertex
+      {"nonmanifold_vertex.off", nullptr, 5, 2},
+      {"two_tets_one_vertex.ply", nullptr, 10, 8},
+      {"islands.stl", nullptr, 120, 40},
+      {"moebius.off", nullptr, 25, 24},
+      {"double_sided.obj", nullptr, 4, 4},  // the reversed copies are duplicates
+      // scale and degeneracy
+      {"huge_1e30.off", "vertex 1 (counting from 0) has a coordinate beyond 1e18 (1e+30, 0, 0)"},
+      {"huge_1e300.off", "vertex 1 (counting from 0) has a coordinate beyond 1e18 (1e+300, 0, 0)"},
+      {"huge_1e300_binary.ply", "has a coordinate beyond 1e18"},
+      {"mixed_scale.off", "vertex 3 (counting from 0) has a coordinate beyond 1e18"},
+      {"max_double.ply", "has a coordinate beyond 1e18"},
+      {"tiny_1e-300.off", "the mesh is too small: largest bounding-box extent"},
+      {"subnormal.ply", "the mesh is too small: largest bounding-box extent"},
+      {"collinear_faces.obj", nullptr, 6, 4},
+      {"coincident_vertices.off", nullptr, 4, 4},
+      {"flat_grid_collapsed.ply", nullptr, 16, 18},
+      // garbage with a valid extension
+      {"garbage.ply", "not a PLY file"},
+      {"garbage.obj", "not a mesh file (no faces read; 0 vertices)"},
+      {"garbage.off", "not an OFF file"},
+      {"garbage.stl", "binary STL header declares"},
+      {"garbage.ply.gz", "not a gzip file"},
+      {"garbage_gzip.ply.gz", "not a PLY file"},
+      {"garbage_after_magic.ply", "PLY header has unknown line"},
+      {"garbage_after_magic.off", "OFF header has no valid vertex and face counts"},
+      {"nul_bytes.obj", "line 2: vertex 1 (counting from 0) has no three numeric coordinates"},
+      {"binary_stl_named_ascii.stl", nullptr, 4, 4},
+      {"gzip_bomb_ratio.ply.gz", "no 'end_header' line"},
+      // PLY layouts OpenMesh 9 mis-parses (now read by our own pass)
+      {"face_before_vertex.ply", nullptr, 3, 1},
+      {"crlf.ply", nullptr, 4, 4},
+      {"list_coordinates.ply", "PLY vertex element lacks x, y or z"},
+      {"float_list_count.ply", "has an unknown or unusable type"},
+      {"unknown_format.ply", "PLY header names unknown format 'utf16'"},
+      {"extra_vertex_props.ply", nullptr, 3, 1},
+  };
+  return cases;
+}
+
+TEST(HostileInput, CorpusIsComplete) {
+  // Every generated file has an expectation and vice versa.
+  std::vector<std::string> listed;
+  for (const Case& c : corpus()) listed.push_back(c.file);
+  std::sort(listed.begin(), listed.end());
+  EXPECT_TRUE(std::adjacent_find(listed.begin(), listed.end()) == listed.end()) << "a file is listed twice";
+  std::vector<std::string> present;
+  const std::string listing = scratch("ls");
+  ASSERT_EQ(std::system(("ls '" + kHostile + "' > '" + listing + "'").c_str()), 0);
+  std::istringstream names(slurp(listing));
+  std::remove(listing.c_str());
+  for (std::string name; std::getline(names, name);)
+    if (name != "make_corpus.py" && name != "README.md") present.push_back(name);
+  std::sort(present.begin(), present.end());
+  EXPECT_EQ(listed, present);
+}
+
+void expect_finite(const TriMesh& mesh, const std::string& what) {
+  for (const auto v : mesh.vertices()) {
+    const Vec3& p = mesh.point(v);
+    ASSERT_TRUE(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])) << what << ": vertex " << v.idx();
+  }
+}
+
+TEST(HostileInput, ReaderGivesTheMeshOrANamedInputError) {
+  for (const Case& c : corpus()) {
+    const std::string path = kHostile + c.file;
+    SCOPED_TRACE(c.file);
+    try {
+      ReadReport report;
+      const TriMesh mesh = read_mesh(path, &report);
+      EXPECT_EQ(c.error, nullptr) << "read without error";
+      if (c.vertices >= 0) EXPECT_EQ(static_cast<long>(mesh.n_vertices()), c.vertices);
+      if (c.faces >= 0) EXPECT_EQ(static_cast<long>(mesh.n_faces()), c.faces);
+      expect_finite(mesh, c.file);
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      ASSERT_NE(c.error, nullptr) << "unexpected InputError: " << what;
+      EXPECT_EQ(what.rfind(path + ": ", 0), 0u) << what;
+      EXPECT_NE(what.find(c.error), std::string::npos) << what;
+    }
+  }
+}
+
+TEST(HostileInput, RepairsAreCountedOnTheCorpus) {
+  auto read = [](const char* name) {
+    ReadReport r;
+    read_mesh(kHostile + name, &r);
+    return r;
+  };
+  EXPECT_EQ(read("trunc_face.obj").degenerate_faces_dropped, 1u);
+  EXPECT_EQ(read("repeated_indices.ply").degenerate_faces_dropped, 2u);
+  EXPECT_EQ(read("polygons.off").polygons_triangulated, 1u);
+  EXPECT_EQ(read("ngon100.ply").polygons_triangulated, 1u);
+  EXPECT_EQ(read("unreferenced_vertices.ply").unreferenced_vertices_removed, 2u);
+  EXPECT_EQ(read("nonmanifold_edge.obj").nonmanifold_faces_split, 1u);
+  EXPECT_EQ(read("double_sided.obj").duplicate_faces_dropped, 4u);
+  EXPECT_EQ(read("moebius.off").nonmanifold_faces_split, 1u);  // a Möbius strip cannot be oriented
+  // The PLY layouts OpenMesh mis-read give the right triangle now.
+  for (const char* name : {"extra_vertex_props.ply", "face_before_vertex.ply"}) {
+    const TriMesh m = read_mesh(kHostile + name);
+    ASSERT_EQ(m.n_faces(), 1u) << name;
+    EXPECT_EQ(m.point(OpenMesh::VertexHandle(1)), Vec3(1, 0, 0)) << name;
+    EXPECT_EQ(m.point(OpenMesh::VertexHandle(2)), Vec3(0, 1, 0)) << name;
+  }
+}
+
+// Peak resident memory of one CLI run on a file of a few hundred bytes. The
+// base process (TBB, Embree, OpenMesh; more under ASan) stays well below.
+constexpr long kMaxRssKb = 400 * 1024;
+
+TEST(HostileInput, CliInfoExitsThreeWithTheMessage) {
+  for (const Case& c : corpus()) {
+    const std::string path = kHostile + c.file;
+    SCOPED_TRACE(c.file);
+    const BinaryRun r = run_binary({"info", path}, 60);
+    ASSERT_NE(r.code, -2) << "timed out";
+    ASSERT_EQ(r.signal, 0) << "killed by signal " << r.signal << "\n" << r.err;
+    EXPECT_LT(r.max_rss_kb, kMaxRssKb);
+    if (c.error) {
+      EXPECT_EQ(r.code, 3) << r.err;
+      EXPECT_NE(r.err.find("meshsimp: error: " + path + ": "), std::string::npos) << r.err;
+      EXPECT_NE(r.err.find(c.error), std::string::npos) << r.err;
+      EXPECT_TRUE(r.out.empty()) << r.out;
+    } else {
+      EXPECT_EQ(r.code, 0) << r.err;
+      if (c.faces >= 0) EXPECT_NE(r.out.find("faces:                  " + std::to_string(c.faces) + "\n"),
+                                  std::string::npos) << r.out;
+    }
+  }
+}
+
+TEST(HostileInput, CliSimplifyExitsThreeOrWritesAFiniteMesh) {
+  const std::string out = scratch("simplified.ply");
+  for (const Case& c : corpus()) {
+    const std::string path = kHostile + c.file;
+    SCOPED_TRACE(c.file);
+    std::remove(out.c_str());
+    const BinaryRun r = run_binary({"simplify", path, out, "--ratio", "0.5", "--quiet"}, 120);
+    ASSERT_NE(r.code, -2) << "timed out";
+    ASSERT_EQ(r.signal, 0) << "killed by signal " << r.signal << "\n" << r.err;
+    EXPECT_LT(r.max_rss_kb, kMaxRssKb);
+    if (c.error) {
+      EXPECT_EQ(r.code, 3) << r.err;
+      EXPECT_NE(r.err.find("meshsimp: error: " + path + ": "), std::string::npos) << r.err;
+      EXPECT_FALSE(std::ifstream(out).good()) << "an output was written";
+    } else {
+      ASSERT_EQ(r.code, 0) << r.err;
+      const TriMesh back = read_mesh(out);
+      expect_finite(back, c.file);
+      EXPECT_GT(back.n_faces(), 0u);
+    }
+  }
+  std::remove(out.c_str());
+}
+
+TEST(HostileInput, LyingHeadersFailFastWithoutAllocatingTheClaim) {
+  // A 2^40-face claim would need terabytes; the reader must refuse it from
+  // the file size, quickly and in little memory.
+  for (const char* name : {"lying_vertices_2e40.ply", "lying_faces_2e40.ply", "lying_faces_2e40_ascii.ply",
+                           "lying_faces_2e40.off", "lying_count.stl", "lying_binary_off.off", "huge_list_binary.ply",
+                           "huge_list_ascii.ply", "huge_corner_count.off"}) {
+    SCOPED_TRACE(name);
+    const auto start = std::chrono::steady_clock::now();
+    EXPECT_THROW(read_mesh(kHostile + name), InputError);
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
+    const BinaryRun r = run_binary({"info", kHostile + name}, 30);
+    EXPECT_EQ(r.code, 3);
+    EXPECT_LT(r.max_rss_kb, kMaxRssKb);
+  }
+}
+
+// Small valid files in every format, written by our writer or by hand.
+std::vector<std::pair<std::string, std::string>> small_files() {
+  TriMesh tet;
+  const auto a = tet.add_vertex(Vec3(0, 0, 0)), b = tet.add_vertex(Vec3(1, 0, 0)), c = tet.add_vertex(Vec3(0, 1, 0)),
+             d = tet.add_vertex(Vec3(0, 0, 1));
+  tet.add_face(a, c, b);
+  tet.add_face(a, b, d);
+  tet.add_face(a, d, c);
+  tet.add_face(b, c, d);
+  std::vector<std::pair<std::string, std::string>> files;
+  for (const std::string name : {"t.ply", "t_ascii.ply", "t.obj", "t.off", "t.stl", "t_ascii.stl"}) {
+    const std::string path = scratch(name);
+    WriteOptions options;
+    options.binary = name.find("ascii") == std::string::npos;
+    write_mesh(tet, path, options);
+    files.emplace_back(name, slurp(path));
+    std::remove(path.c_str());
+  }
+  return files;
+}
+
+TEST(HostileInput, EveryPrefixOfEveryFormat) {
+  for (const auto& [name, bytes] : small_files()) {
+    const std::string path = scratch("prefix_" + name);
+    std::size_t read_ok = 0;
+    for (std::size_t n = 0; n < bytes.size(); ++n) {
+      // A text file without its final newline is complete, not truncated.
+      if (n + 1 == bytes.size() && bytes.back() == '\n') continue;
+      spit(path, bytes.substr(0, n));
+      try {
+        const TriMesh m = read_mesh(path);
+        ++read_ok;
+        expect_finite(m, name);
+        EXPECT_LE(m.n_faces(), 4u);
+      } catch (const InputError& e) {
+        EXPECT_EQ(std::string(e.what()).rfind(path + ": ", 0), 0u) << e.what();
+      }
+    }
+    // Text formats without a count (OBJ) may read a prefix that ends between
+    // faces; binary and counted formats never do.
+    if (name != "t.obj" && name != "t_ascii.stl") EXPECT_EQ(read_ok, 0u) << name;
+    std::remove(path.c_str());
+  }
+}
+
+TEST(HostileInput, SeededByteFlipsNeverEscapeInputError) {
+  std::mt19937 rng(20240505);
+  for (const auto& [name, bytes] : small_files()) {
+    const std::string path = scratch("flip_" + name);
+    for (int trial = 0; trial < 300; ++trial) {
+      std::string b = bytes;
+      const int flips = 1 + static_cast<int>(rng() % 4);
+      for (int k = 0; k < flips; ++k) b[rng() % b.size()] = static_cast<char>(rng() & 0xff);
+      spit(path, b);
+      try {
+        const TriMesh m = read_mesh(path);
+        expect_finite(m, name);
+      } catch (const InputError&) {
+      }
+    }
+    std::remove(path.c_str());
+  }
+}
+
+TEST(HostileInput, ManyTinyIslands) {
+  // 5000 separate triangles (binary STL, 250 KB): read, counted, simplified.
+  std::string stl(80, ' ');
+  const std::uint32_t n = 5000;
+  stl.append(reinterpret_cast<const char*>(&n), 4);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const float x = static_cast<float>(i % 100) * 3, y = static_cast<float>(i / 100) * 3;
+    const float tri[12] = {0, 0, 1, x, y, 0, x + 1, y, 0, x, y + 1, 0};
+    stl.append(reinterpret_cast<const char*>(tri), sizeof tri);
+    stl.append(2, '\0');
+  }
+  const std::string path = scratch("islands.stl");
+  spit(path, stl);
+  TriMesh mesh = read_mesh(path);
+  EXPECT_EQ(mesh.n_faces(), 5000u);
+  EXPECT_EQ(compute_stats(mesh).components, 5000u);
+  SimplifyOptions options;
+  options.metric = Metric::qem;
+  options.target_ratio = 0.5;
+  const SimplifyResult result = simplify(mesh, options);
+  EXPECT_EQ(result.faces, 5000u);  // an island's last face is never removed
+  const BinaryRun r = run_binary({"simplify", path, scratch("islands_out.ply"), "--ratio", "0.5", "--quiet", "--overwrite"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  std::remove(path.c_str());
+  std::remove(scratch("islands_out.ply").c_str());
+}
+
+// The engine on degenerate and extreme-scale input: it must finish, write
+// finite positions and keep the mesh manifold.
+void expect_engine_survives(const TriMesh& input, const std::string& what) {
+  for (const Metric metric : {Metric::qem, Metric::amqe, Metric::smqe}) {
+    SCOPED_TRACE(what + " / " + metric_name(metric));
+    TriMesh mesh = input;
+    SimplifyOptions options;
+    options.metric = metric;
+    options.target_ratio = 0.5;
+    SimplifyResult result;
+    ASSERT_NO_THROW(result = simplify(mesh, options));
+    EXPECT_TRUE(std::isfinite(result.estimated_rms)) << result.estimated_rms;
+    expect_finite(mesh, what);
+    EXPECT_GT(mesh.n_faces(), 0u);
+    EXPECT_LE(compute_stats(mesh).nonmanifold_vertices, compute_stats(input).nonmanifold_vertices);  // never more (a collapse may remove one)
+  }
+}
+
+TEST(HostileInput, EngineOnDegenerateMeshes) {
+  for (const char* name : {"collinear_faces.obj", "coincident_vertices.off", "flat_grid_collapsed.ply",
+                           "nonmanifold_vertex.off", "two_tets_one_vertex.ply", "moebius.off", "ngon100.ply",
+                           "polygons.off", "duplicate_vertices.off"})
+    expect_engine_survives(read_mesh(kHostile + name), name);
+}
+
+TEST(HostileInput, EngineAcrossTheSupportedScale) {
+  // The bunny (res4) scaled to the ends of the supported range: the same
+  // number of collapses as at scale 1 (power-of-two factors scale exactly).
+  const TriMesh unit = read_mesh(std::string(MESHSIMP_TEST_DATA) + "/bun_zipper_res4.ply");
+  SimplifyOptions options;
+  options.metric = Metric::qem;
+  options.target_ratio = 0.5;
+  TriMesh reference = unit;
+  const SimplifyResult expected = simplify(reference, options);
+  for (const double scale : {std::ldexp(1.0, 56), std::ldexp(1.0, -56)}) {  // ~7e16, ~1.4e-17
+    TriMesh mesh = unit;
+    for (const auto v : mesh.vertices()) mesh.set_point(v, mesh.point(v) * scale);
+    const std::string what = "scale " + std::to_string(scale);
+    expect_engine_survives(mesh, what);
+    TriMesh qem = mesh;
+    const SimplifyResult result = simplify(qem, options);
+    EXPECT_EQ(result.faces, expected.faces) << what;
+    // Written and read back through the CLI as well.
+    const std::string in = scratch("scaled.ply"), out = scratch("scaled_out.ply");
+    write_mesh(mesh, in);
+    const BinaryRun r = run_binary({"simplify", in, out, "--ratio", "0.5", "--quiet", "--overwrite", "--measure"}, 120);
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(r.out.find("nan"), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find("inf"), std::string::npos) << r.out;
+    expect_finite(read_mesh(out), what);
+    std::remove(in.c_str());
+    std::remove(out.c_str());
+  }
+}
+
+}  // namespace
+}  // namespace meshsimp
