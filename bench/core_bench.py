@@ -48,8 +48,22 @@ CSV_FIELDS = [
     "mesh", "input", "input_vertices", "input_faces", "target_pct", "target_vertices", "tool",
     "status", "seconds", "rss_kb", "tool_seconds", "out_vertices", "out_faces", "vertex_error_pct",
     "fwd_max", "fwd_mean", "fwd_rms", "bwd_max", "bwd_mean", "bwd_rms",
-    "rms", "mean", "hausdorff", "bbox_diagonal", "quadratic_error", "note", "output", "date",
+    "rms", "mean", "hausdorff", "bbox_diagonal", "quadratic_error", "note", "output", "date", "load1",
 ]
+
+
+def target_count(t, file_vertices):
+    """A target is a % of the input's vertex count ("2") or an absolute
+    vertex count ("411v", the thesis experiments)."""
+    t = str(t)
+    if t.endswith("v"):
+        return int(t[:-1])
+    return max(4, int(round(file_vertices * float(t) / 100.0)))
+
+
+def target_sort_key(t):
+    t = str(t)
+    return (1, -float(t[:-1])) if t.endswith("v") else (0, -float(t))
 
 
 def log(msg):
@@ -142,7 +156,7 @@ class Bench:
         self.meshsimp = a.meshsimp
         self.peers_dir = a.peers_build
         self.info = os.path.join(self.peers_dir, "peer_info")
-        self.work = os.path.join(OUT, "core_bench")
+        self.work = a.work
         self.inputs = os.path.join(self.work, "inputs")
         self.runs = os.path.join(self.work, "runs")
         os.makedirs(self.inputs, exist_ok=True)
@@ -264,8 +278,8 @@ class Bench:
 
     def one(self, mesh, pct, tool):
         info = mesh["info"]
-        target = max(4, int(round(info["file_vertices"] * pct / 100.0)))
-        tag = "%s_%g_%s" % (mesh["name"], pct, tool)
+        target = target_count(pct, info["file_vertices"])
+        tag = "%s_%s_%s" % (mesh["name"], pct, tool)
         out = os.path.join(self.runs, tag + ".ply")
         report = os.path.join(self.runs, tag + ".report.json")
         tfile = os.path.join(self.runs, tag + ".time")
@@ -276,10 +290,15 @@ class Bench:
         row = {k: "" for k in CSV_FIELDS}
         row.update({"mesh": mesh["name"], "input": os.path.relpath(mesh["orig"], self.a.meshes_dir),
                     "input_vertices": info["file_vertices"], "input_faces": info["faces"],
-                    "target_pct": "%g" % pct, "target_vertices": target, "tool": tool,
+                    "target_pct": pct, "target_vertices": target, "tool": tool,
                     "output": os.path.relpath(out, BENCH),
-                    "date": datetime.datetime.now().astimezone().isoformat(timespec="seconds")})
-        raw = {"key": [mesh["name"], "%g" % pct, tool]}
+                    "date": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
+                    "load1": "%.2f" % os.getloadavg()[0]})
+        raw = {"key": [mesh["name"], pct, tool]}
+        if target < self.a.min_target:
+            row["status"] = "skipped"
+            row["note"] = "target below %d vertices" % self.a.min_target
+            return row, raw
         ok, why = self.available(tool)
         if not ok:
             row["status"] = "skipped"
@@ -370,7 +389,7 @@ class Bench:
         self.raw.append(raw)
         tool_order = {t: i for i, t in enumerate(TOOLS)}
         mesh_order = {m: i for i, (m, _) in enumerate(MESHES)}
-        self.rows.sort(key=lambda r: (mesh_order.get(r["mesh"], 99), -float(r["target_pct"]),
+        self.rows.sort(key=lambda r: (mesh_order.get(r["mesh"], 99), target_sort_key(r["target_pct"]),
                                       tool_order.get(r["tool"], 99)))
         tmp = self.a.csv + ".tmp"
         with open(tmp, "w", newline="") as f:
@@ -405,21 +424,27 @@ class Bench:
                     diag = row.get("bbox_diagonal") or 0
                     rel_rms = (100.0 * row["rms"] / diag) if diag and row.get("rms") != "" else ""
                     rel_h = (100.0 * row["hausdorff"] / diag) if diag and row.get("hausdorff") != "" else ""
-                    log("  %-12s %4s%% -> %6s V (target %d)  %7s s  %7s KB  rms %s%%  H %s%%  [%s] %s" % (
-                        tool, row["target_pct"], row.get("out_vertices") or "-", row["target_vertices"],
+                    log("  %-12s %5s -> %6s V (target %d)  %7s s  %7s KB  rms %s%%  H %s%%  [%s] %s" % (
+                        tool, row["target_pct"] + ("" if row["target_pct"].endswith("v") else "%"), row.get("out_vertices") or "-", row["target_vertices"],
                         f("seconds", "%.2f"), f("rss_kb", "%d"),
                         "%.4f" % rel_rms if rel_rms != "" else "-",
                         "%.4f" % rel_h if rel_h != "" else "-", row["status"], row.get("note", "")))
         log("%d runs; wrote %s and %s" % (n, self.a.csv, self.a.json))
 
 
-def main():
+def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--quick", action="store_true", help="only bunny and fandisk at 2%%")
     p.add_argument("--tools", default="all",
                    help="comma list of %s or aliases meshsimp/ours, peers, all" % ",".join(TOOLS))
     p.add_argument("--meshes", default="", help="comma list of %s" % ",".join(m for m, _ in MESHES))
-    p.add_argument("--targets", default="", help="comma list of %% of input vertices (default 10,2,1)")
+    p.add_argument("--targets", default="",
+                   help="comma list of %%%% of input vertices (default %s), or vertex counts as NNNv"
+                        % ",".join("%g" % t for t in TARGETS))
+    p.add_argument("--min-target", type=int, default=4,
+                   help="skip (status skipped) targets below this many vertices")
+    p.add_argument("--work", default=os.path.join(OUT, "core_bench"),
+                   help="folder for decompressed inputs and the runs' outputs and logs")
     p.add_argument("--meshsimp", default=os.environ.get("MESHSIMP", os.path.join(ROOT, "build", "meshsimp")))
     p.add_argument("--meshes-dir", dest="meshes_dir",
                    default=os.environ.get("MESHSIMP_MESHES", os.path.join(os.path.dirname(ROOT), "shared", "meshes")))
@@ -438,7 +463,7 @@ def main():
     p.add_argument("--csv", default=os.path.join(OUT, "core_bench.csv"))
     p.add_argument("--json", default=os.path.join(OUT, "core_bench.json"))
     p.add_argument("--command-line", default="", help=argparse.SUPPRESS)
-    a = p.parse_args()
+    a = p.parse_args(argv)
 
     a.meshsimp = os.path.abspath(a.meshsimp)
     a.meshsimp_source = a.meshsimp
@@ -449,7 +474,7 @@ def main():
         import hashlib
         with open(a.meshsimp, "rb") as f:
             a.meshsimp_sha256 = hashlib.sha256(f.read()).hexdigest()
-        snap_dir = os.path.join(OUT, "core_bench", "bin")
+        snap_dir = os.path.join(a.work, "bin")
         os.makedirs(snap_dir, exist_ok=True)
         snap = os.path.join(snap_dir, "meshsimp-" + a.meshsimp_sha256[:12])
         if not os.path.exists(snap):
@@ -473,20 +498,28 @@ def main():
     a.tool_list = tools
     if a.quick:
         a.mesh_list = ["bunny", "fandisk"]
-        a.target_list = [2.0]
+        a.target_list = ["2"]
     else:
         a.mesh_list = [m for m, _ in MESHES]
-        a.target_list = list(TARGETS)
+        a.target_list = ["%g" % t for t in TARGETS]
     if a.meshes:
         a.mesh_list = [m.strip() for m in a.meshes.split(",") if m.strip()]
         bad = [m for m in a.mesh_list if m not in dict(MESHES)]
         if bad:
             p.error("unknown mesh(es) %s" % ",".join(bad))
     if a.targets:
-        a.target_list = [float(x) for x in a.targets.split(",") if x.strip()]
+        a.target_list = []
+        for x in a.targets.split(","):
+            x = x.strip()
+            if x:
+                try:
+                    target_count(x, 100)
+                except ValueError:
+                    p.error("bad target %r (a %% like 2 or 0.5, or a vertex count like 411v)" % x)
+                a.target_list.append(x if x.endswith("v") else "%g" % float(x))
     if not a.command_line:
         entry = os.environ.get("CORE_BENCH_ENTRY", "python3 bench/core_bench.py")
-        a.command_line = " ".join([entry] + [shlex.quote(x) for x in sys.argv[1:]])
+        a.command_line = " ".join([entry] + [shlex.quote(x) for x in (sys.argv[1:] if argv is None else argv)])
 
     if not os.path.isdir(a.meshes_dir):
         log("core_bench: mesh folder %s absent (../shared not present); nothing to run" % a.meshes_dir)

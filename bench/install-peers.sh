@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
-# Install what bench/peers and bench/core_bench.sh need (Debian 12). Idempotent:
-# installs only the packages that are missing.
+# Install what bench/peers, bench/core_bench.sh and bench/compare need (Debian 12).
+# Idempotent: installs only the packages that are missing. The python3-* packages
+# are for bench/compare's plots (matplotlib) and renders (VTK under Xvfb); they
+# go with Debian's /usr/bin/python3.
 set -euo pipefail
 pkgs=(build-essential cmake libmeshoptimizer-dev libcgal-dev libgmp-dev libmpfr-dev
-      libboost-dev libeigen3-dev libopenmesh-dev meshlab xvfb xauth time python3)
+      libboost-dev libeigen3-dev libopenmesh-dev meshlab xvfb xauth time python3
+      python3-matplotlib python3-numpy python3-vtk9)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
