@@ -10,6 +10,24 @@ endif()
 # computes the same collapse order and writes the same bytes.
 add_compile_options(-ffp-contract=off -Wall -Wextra)
 
+# Sanitizer configuration (CI's second build): ASan + UBSan on everything we
+# compile; UBSan findings abort so the test fails. Embree/TBB/OpenMesh stay
+# uninstrumented system libraries (ASan still checks our side of each call).
+option(MESHSIMP_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+# libFuzzer targets in fuzz/ (clang only): the library is built with coverage
+# instrumentation and ASan/UBSan, the targets link -fsanitize=fuzzer.
+option(MESHSIMP_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+if(MESHSIMP_SANITIZE OR MESHSIMP_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(MESHSIMP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "MESHSIMP_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 find_package(OpenMesh CONFIG REQUIRED)
 find_package(embree 3 CONFIG REQUIRED)
 find_package(TBB REQUIRED)
@@ -53,4 +71,14 @@ if(MESHSIMP_BUILD_TESTS)
   add_dependencies(meshsimp_tests meshsimp)
   include(GoogleTest)
   gtest_discover_tests(meshsimp_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+if(MESHSIMP_FUZZ)
+  file(GLOB fuzz_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/fuzz/*_fuzzer.cpp)
+  foreach(src ${fuzz_sources})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE meshsimp_core)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  endforeach()
 endif()

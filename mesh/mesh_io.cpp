@@ -39,6 +39,7 @@
 #include <cstring>
 #include <limits>
 #include <mutex>
+#include <new>
 #include <sstream>
 #include <streambuf>
 #include <unordered_set>
@@ -825,33 +826,74 @@ std::mutex& openmesh_log_mutex() {
   return m;
 }
 
-class CaptureOpenMeshLog {
+// OpenMesh's log streams (omerr, omlog, omout) are rerouted once per process
+// to this buffer, which passes text on to where it went before (stderr,
+// stdout) except while a CaptureOpenMeshLog is alive, when it keeps it.
+// Connecting and disconnecting per read would leak: OpenMesh 9's
+// multiplex_streambuf::disconnect drops its target without deleting it.
+class OpenMeshLogRouter : public std::streambuf {
  public:
-  CaptureOpenMeshLog() {
-    for (OpenMesh::mostream* s : {&::omerr(), &::omlog(), &::omout()}) {
-      had_cerr_.push_back(s->disconnect(std::cerr));
-      had_cout_.push_back(s->disconnect(std::cout));
-      s->connect(captured_);
-    }
+  explicit OpenMeshLogRouter(std::ostream* pass_to) : pass_to_(pass_to) {}
+  std::string* capture = nullptr;  // set under openmesh_log_mutex()
+
+ protected:
+  int overflow(int c) override {
+    if (c == traits_type::eof()) return 0;
+    const char ch = static_cast<char>(c);
+    xsputn(&ch, 1);
+    return c;
   }
-  ~CaptureOpenMeshLog() {
-    int i = 0;
-    for (OpenMesh::mostream* s : {&::omerr(), &::omlog(), &::omout()}) {
-      s->flush();
-      s->disconnect(captured_);
-      if (had_cerr_[i]) s->connect(std::cerr);
-      if (had_cout_[i]) s->connect(std::cout);
-      ++i;
-    }
-  }
-  std::string text() {
-    for (OpenMesh::mostream* s : {&::omerr(), &::omlog(), &::omout()}) s->flush();
-    return captured_.str();
+  std::streamsize xsputn(const char* text, std::streamsize n) override {
+    if (capture) capture->append(text, static_cast<std::size_t>(n));
+    else if (pass_to_) pass_to_->write(text, n);
+    return n;
   }
 
  private:
-  std::ostringstream captured_;
-  std::vector<bool> had_cerr_, had_cout_;
+  std::ostream* pass_to_;
+};
+
+std::vector<OpenMeshLogRouter*>& openmesh_log_routers() {
+  static std::vector<OpenMeshLogRouter*> routers = [] {
+    std::vector<OpenMeshLogRouter*> out;
+    for (OpenMesh::mostream* s : {&::omerr(), &::omlog(), &::omout()}) {
+      std::ostream* pass_to = nullptr;
+      if (s->disconnect(std::cerr)) pass_to = &std::cerr;
+      if (s->disconnect(std::cout)) pass_to = &std::cout;
+      // Built in static storage and never destroyed: OpenMesh may still log
+      // while statics are torn down at exit.
+      struct Routed {
+        OpenMeshLogRouter router;
+        std::ostream stream;
+        explicit Routed(std::ostream* p) : router(p), stream(&router) {}
+      };
+      alignas(Routed) static unsigned char storage[3][sizeof(Routed)];
+      Routed* routed = new (storage[out.size()]) Routed(pass_to);
+      s->connect(routed->stream);
+      out.push_back(&routed->router);
+    }
+    return out;
+  }();
+  return routers;
+}
+
+// Keeps OpenMesh's log text while alive. Hold openmesh_log_mutex().
+class CaptureOpenMeshLog {
+ public:
+  CaptureOpenMeshLog() {
+    for (OpenMeshLogRouter* r : openmesh_log_routers()) r->capture = &captured_;
+  }
+  ~CaptureOpenMeshLog() {
+    for (OpenMesh::mostream* s : {&::omerr(), &::omlog(), &::omout()}) s->flush();
+    for (OpenMeshLogRouter* r : openmesh_log_routers()) r->capture = nullptr;
+  }
+  std::string text() {
+    for (OpenMesh::mostream* s : {&::omerr(), &::omlog(), &::omout()}) s->flush();
+    return captured_;
+  }
+
+ private:
+  std::string captured_;
 };
 
 std::string first_line(const std::string& text) {

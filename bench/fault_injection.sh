@@ -1,0 +1,152 @@
+#!/usr/bin/env bash
+# Fault injection on partitioned jobs (issue 5): kills, byte flips, full disk.
+#
+#   bash bench/fault_injection.sh                 # 24 kills, 12 flips, disk-full if root
+#   KILLS=5 FLIPS=3 bash bench/fault_injection.sh # the quick version ctest runs
+#
+# 1. Kills: one uninterrupted run gives the reference bytes and its duration T.
+#    Each trial starts the same `meshsimp simplify --job` command, SIGKILLs it
+#    after a random delay in [0, T] (so every stage gets hit), sometimes kills
+#    the resumed run once more, then reruns to completion; the output must be
+#    byte-identical to the reference and no output file may exist after a kill.
+# 2. Flips: after a complete job, random bytes of a random region or result
+#    file are overwritten; `job status` must report damage (or the file must
+#    still verify, when the flip hit unused bytes), and rerunning the stages
+#    must give the reference bytes again.
+# 3. Disk full: the job directory on a tmpfs of half a job's size (root only): the run must
+#    fail with exit 4 and "No space left on device", then resume to the
+#    reference bytes once the directory is moved to a roomy disk.
+# Prints one line per trial and a summary; exits 1 on any failure.
+# Environment: BIN (default build/meshsimp), INPUT (default
+# tests/data/fandisk.off), OPTIONS, SEED, WORK (default a mktemp dir).
+set -uo pipefail
+cd "$(dirname "$0")/.."
+BIN=${BIN:-$PWD/build/meshsimp}
+INPUT=${INPUT:-$PWD/tests/data/fandisk.off}
+OPTIONS=${OPTIONS:---ratio 0.1 --region-faces 1500 --threads 2}
+KILLS=${KILLS:-24}
+FLIPS=${FLIPS:-12}
+SEED=${SEED:-20261215}
+WORK=${WORK:-$(mktemp -d /tmp/meshsimp-faults.XXXXXX)}
+RANDOM=$SEED
+failures=0
+fail() { echo "FAIL: $*" >&2; failures=$((failures + 1)); }
+now_ms() { date +%s%3N; }
+
+run_job() {  # run_job DIR OUT [--quiet]: the command every trial uses
+  # shellcheck disable=SC2086
+  "$BIN" simplify "$INPUT" "$2" $OPTIONS --job "$1" --overwrite ${3:-}
+}
+
+mkdir -p "$WORK"
+ref="$WORK/reference.ply"
+t0=$(now_ms)
+run_job "$WORK/ref_job" "$ref" --quiet || { echo "reference run failed" >&2; exit 1; }
+T=$(( $(now_ms) - t0 ))
+echo "reference: $(stat -c %s "$ref") bytes in $T ms ($INPUT, $OPTIONS)" >&2
+
+# 1. Kills.
+killed=0
+for ((i = 1; i <= KILLS; i++)); do
+  dir="$WORK/kill_$i" out="$WORK/kill_$i.ply"
+  rm -rf "$dir" "$out"
+  delay=$(( RANDOM * 32768 + RANDOM ))
+  delay=$(( delay % (T + 1) ))
+  kills=0
+  for round in 1 2; do
+    run_job "$dir" "$out" --quiet 2>/dev/null &
+    pid=$!
+    sleep "$(printf '%d.%03d' $((delay / 1000)) $((delay % 1000)))"
+    if kill -KILL "$pid" 2>/dev/null; then
+      wait "$pid" 2>/dev/null
+      kills=$((kills + 1))
+      [ -e "$out" ] && fail "trial $i: output exists after a kill at $delay ms"
+    else
+      wait "$pid"
+      break
+    fi
+    # A second kill in half the trials, early in the resumed run.
+    [ $((RANDOM % 2)) -eq 0 ] || break
+    delay=$(( delay / 3 ))
+  done
+  stage=$("$BIN" job status "$dir" 2>/dev/null | grep -E "^  (stage|regions)" | tr -s " " | paste -sd, -)
+  cp -r "$dir" "$WORK/kill_$i.before_resume" 2>/dev/null
+  run_job "$dir" "$out" --quiet 2>"$WORK/kill_$i.err"
+  rc=$?
+  killed=$((killed + kills))
+  if [ $rc -ne 0 ]; then
+    fail "trial $i: resume exit $rc: $(tail -1 "$WORK/kill_$i.err")"
+  elif ! cmp -s "$out" "$ref"; then
+    fail "trial $i: resumed output differs from the reference"
+  else
+    echo "kill trial $i: $kills kill(s), last at $delay ms of $T; ${stage:-no job yet}; resumed output identical" >&2
+    rm -rf "$WORK/kill_$i.before_resume"
+  fi
+  rm -rf "$dir"
+done
+
+# 2. Byte flips in region and result files.
+detected=0 harmless=0
+for ((i = 1; i <= FLIPS; i++)); do
+  dir="$WORK/flip_$i" out="$WORK/flip_$i.ply"
+  rm -rf "$dir"
+  cp -r "$WORK/ref_job" "$dir"
+  mapfile -t files < <(find "$dir/regions" "$dir/results" -name '*.h5' | sort)
+  f=${files[$((RANDOM % ${#files[@]}))]}
+  size=$(stat -c %s "$f")
+  for k in 1 2 3 4; do
+    off=$(( (RANDOM * 32768 + RANDOM) % size ))
+    printf "\\x$(printf %02x $((RANDOM % 256)))" | dd of="$f" bs=1 seek="$off" conv=notrunc status=none
+  done
+  status=$("$BIN" job status "$dir" 2>&1)
+  run_job "$dir" "$out" 2>"$WORK/flip_$i.err"
+  rc=$?
+  if echo "$status" | grep -q damaged || grep -Eq "damaged|partitioning again" "$WORK/flip_$i.err"; then
+    detected=$((detected + 1)) verdict="damage detected"
+  else
+    harmless=$((harmless + 1)) verdict="still verifies (flip in unused bytes)"
+  fi
+  if [ $rc -ne 0 ]; then
+    fail "flip $i ($f): rerun exit $rc: $(tail -1 "$WORK/flip_$i.err")"
+  elif ! cmp -s "$out" "$ref"; then
+    fail "flip $i ($f): output differs from the reference ($verdict)"
+  else
+    echo "flip trial $i: ${f#"$dir"/}: $verdict; rerun output identical" >&2
+  fi
+  rm -rf "$dir"
+done
+
+# 3. Disk full (root only: needs mount).
+disk="not run (needs root)"
+if [ "$(id -u)" -eq 0 ] && command -v mount >/dev/null; then
+  mnt="$WORK/tmpfs"
+  mkdir -p "$mnt"
+  half_kb=$(( $(du -sk "$WORK/ref_job" | cut -f1) / 2 ))  # room for half of a complete job
+  if mount -t tmpfs -o size=${half_kb}k tmpfs "$mnt" 2>/dev/null; then
+    run_job "$mnt/job" "$WORK/full.ply" 2>"$WORK/full.err"
+    rc=$?
+    if [ $rc -eq 4 ] && grep -q "No space left on device" "$WORK/full.err" && [ ! -e "$WORK/full.ply" ]; then
+      cp -r "$mnt/job" "$WORK/full_job"
+      umount "$mnt"
+      if run_job "$WORK/full_job" "$WORK/full.ply" 2>/dev/null && cmp -s "$WORK/full.ply" "$ref"; then
+        disk="exit 4 with 'No space left on device', resumed to identical output"
+      else
+        fail "disk full: resume after freeing space did not give the reference"
+        disk="resume failed"
+      fi
+    elif [ $rc -eq 0 ]; then
+      umount "$mnt"
+      disk="not triggered (the job fit in ${half_kb} KiB)"
+    else
+      umount "$mnt"
+      fail "disk full: exit $rc: $(tail -1 "$WORK/full.err")"
+      disk="wrong error"
+    fi
+  else
+    disk="not run (mount failed)"
+  fi
+fi
+
+echo "fault injection: $KILLS kill trials ($killed kills), $FLIPS flip trials ($detected detected, $harmless harmless), disk full: $disk; $failures failure(s); work dir $WORK" >&2
+[ $failures -eq 0 ] && rm -rf "$WORK"
+[ $failures -eq 0 ]
