@@ -58,6 +58,15 @@ file(GLOB app_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/*.cpp)
 add_executable(meshsimp ${app_sources})
 target_link_libraries(meshsimp PRIVATE meshsimp_core nlohmann_json::nlohmann_json CLI11::CLI11)
 
+# Cluster runner (docs/cluster.md), built when MPI is found; only this target sees MPI.
+find_package(MPI COMPONENTS C)
+if(MPI_C_FOUND)
+  add_executable(meshsimp-mpi mpi/meshsimp_mpi.cpp apps/cli.cpp)
+  target_link_libraries(meshsimp-mpi PRIVATE meshsimp_core MPI::MPI_C nlohmann_json::nlohmann_json CLI11::CLI11)
+  # The C API only: no deprecated C++ bindings from mpi.h (OpenMPI would need libmpi_cxx).
+  target_compile_definitions(meshsimp-mpi PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+endif()
+
 option(MESHSIMP_BUILD_TESTS "Build the GoogleTest suite" ON)
 if(MESHSIMP_BUILD_TESTS)
   enable_testing()
@@ -71,6 +80,18 @@ if(MESHSIMP_BUILD_TESTS)
   add_dependencies(meshsimp_tests meshsimp)
   include(GoogleTest)
   gtest_discover_tests(meshsimp_tests DISCOVERY_TIMEOUT 60)
+  # Cluster execution (docs/cluster.md): mpirun runs, and the Slurm array script's tasks.
+  # Exit code 77 = skipped (no MPI at configure time, or no mpirun).
+  set(mpi_binary "")
+  if(TARGET meshsimp-mpi)
+    set(mpi_binary $<TARGET_FILE:meshsimp-mpi>)
+  endif()
+  add_test(NAME cluster.mpi_runner COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mpi/run_mpi_test.sh
+           $<TARGET_FILE:meshsimp> "${mpi_binary}"
+           "${MPIEXEC_EXECUTABLE}" ${PROJECT_SOURCE_DIR}/tests/data)
+  add_test(NAME cluster.slurm_script_emulated COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/run_slurm_test.sh
+           --emulate $<TARGET_FILE:meshsimp> ${PROJECT_SOURCE_DIR}/tests/data)
+  set_tests_properties(cluster.mpi_runner cluster.slurm_script_emulated PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 
 if(MESHSIMP_FUZZ)

@@ -1,8 +1,12 @@
-// meshsimp job partition|simplify|stitch|finish|status: the out-of-core
-// pipeline's stages as separate commands (docs/pipeline.md).
+// meshsimp job partition|simplify|stitch|finish|status|script: the out-of-core
+// pipeline's stages as separate commands (docs/pipeline.md), and a Slurm
+// array script driving them (docs/cluster.md).
 #include <tbb/global_control.h>
+#include <unistd.h>
 
+#include <climits>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <mutex>
@@ -21,7 +25,94 @@ struct JobArgs {
   std::vector<std::size_t> regions;
   bool all = false, quiet = false, overwrite = false, json = false;
   int threads = 0;
+  // job script slurm
+  std::size_t array_size = 0;
+  int cpus_per_task = 0;
+  std::string time, mem, partition;
 };
+
+// `text` as one word for sh: single-quoted, inner quotes spliced in.
+std::string sh_quote(const std::string& text) {
+  std::string q = "'";
+  for (char c : text) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// `text` inside double quotes for sh (so the single quotes of sh_quote nest).
+std::string dq_quote(const std::string& text) {
+  std::string q = "\"";
+  for (char c : text) {
+    if (c == '"' || c == '\\' || c == '$' || c == '`') q += '\\';
+    q += c;
+  }
+  return q + "\"";
+}
+
+std::string absolute(const std::string& path) {
+  if (!path.empty() && path[0] == '/') return path;
+  char cwd[PATH_MAX];
+  if (!::getcwd(cwd, sizeof cwd)) throw OutputError("cannot read the current directory");
+  return std::string(cwd) + "/" + path;
+}
+
+std::string this_binary() {
+  char buf[PATH_MAX];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  return n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string("meshsimp");
+}
+
+// An sbatch array script: task t simplifies regions [t*n/K, (t+1)*n/K) with
+// `job simplify`; the first task to start submits the stitch+finish job with
+// an afterany dependency on the array (afterany, so a failed region gives the
+// stitch command's clear "regions are not simplified" error instead of a job
+// pending forever). `bash SCRIPT finish` runs the same stitch+finish commands.
+std::string slurm_script(const JobArgs& a, std::size_t regions) {
+  const std::string dir = absolute(a.dir), out = absolute(a.output.empty() ? a.dir + "/result.ply" : a.output);
+  const std::size_t tasks = std::min(a.array_size == 0 ? regions : a.array_size, regions);
+  const std::string bin = this_binary();
+  for (const std::string& p : {dir, out, bin})
+    if (p.find_first_of(" \t\n'\"") != std::string::npos)
+      throw OptionError(p + ": #SBATCH lines cannot hold paths with spaces or quotes; use another path");
+  std::string resources;  // shared by the array and the finish job
+  if (!a.time.empty()) resources += "#SBATCH --time=" + a.time + "\n";
+  if (!a.mem.empty()) resources += "#SBATCH --mem=" + a.mem + "\n";
+  if (!a.partition.empty()) resources += "#SBATCH --partition=" + a.partition + "\n";
+  if (a.cpus_per_task > 0) resources += "#SBATCH --cpus-per-task=" + std::to_string(a.cpus_per_task) + "\n";
+  std::string finish_flags;
+  if (!a.time.empty()) finish_flags += " --time=" + sh_quote(a.time);
+  if (!a.mem.empty()) finish_flags += " --mem=" + sh_quote(a.mem);
+  if (!a.partition.empty()) finish_flags += " --partition=" + sh_quote(a.partition);
+  if (a.cpus_per_task > 0) finish_flags += " --cpus-per-task=" + std::to_string(a.cpus_per_task);
+  const std::string finish = sh_quote(bin) + " job stitch " + sh_quote(dir) + " && " + sh_quote(bin) + " job finish " +
+                             sh_quote(dir) + " " + sh_quote(out);
+  std::string s;
+  s += "#!/bin/bash\n";
+  s += "# meshsimp job " + dir + ": " + std::to_string(regions) + " regions in " + std::to_string(tasks) +
+       " array tasks, then a dependent stitch+finish job writing " + out + ".\n";
+  s += "# Submit: sbatch THIS_FILE   (logs: " + dir + "/slurm-*.log)\n";
+  s += "# Without Slurm: SLURM_ARRAY_TASK_ID=t bash THIS_FILE for t in 0.." + std::to_string(tasks - 1) +
+       " (any order, in parallel), then bash THIS_FILE finish\n";
+  s += "#SBATCH --job-name=meshsimp-regions\n";
+  s += "#SBATCH --array=0-" + std::to_string(tasks - 1) + "\n";
+  s += "#SBATCH --output=" + dir + "/slurm-%A_%a.log\n";
+  s += resources;
+  s += "set -euo pipefail\n";
+  s += "meshsimp=" + sh_quote(bin) + "\n";
+  s += "dir=" + sh_quote(dir) + "\n";
+  s += "regions=" + std::to_string(regions) + " tasks=" + std::to_string(tasks) + "\n";
+  s += "finish=" + dq_quote(finish) + "\n";
+  s += "if [ \"${1:-}\" = finish ]; then exec bash -c \"$finish\"; fi\n";
+  s += "task=${SLURM_ARRAY_TASK_ID:?not a Slurm array task; see the header of this script}\n";
+  s += "if [ -n \"${SLURM_ARRAY_JOB_ID:-}\" ] && [ \"$task\" = \"${SLURM_ARRAY_TASK_MIN:-0}\" ] &&\n";
+  s += "   mkdir \"$dir/slurm-finish-$SLURM_ARRAY_JOB_ID\" 2>/dev/null; then\n";
+  s += "  sbatch --job-name=meshsimp-finish --dependency=afterany:$SLURM_ARRAY_JOB_ID" + finish_flags +
+       " \\\n         --output=\"$dir/slurm-%j-finish.log\" --wrap \"$finish\"\n";
+  s += "fi\n";
+  s += "args=()\n";
+  s += "for ((r = task * regions / tasks; r < (task + 1) * regions / tasks; ++r)); do args+=(--region \"$r\"); done\n";
+  s += "exec \"$meshsimp\" job simplify \"$dir\" \"${args[@]}\" ${SLURM_CPUS_PER_TASK:+--threads \"$SLURM_CPUS_PER_TASK\"}\n";
+  return s;
+}
 
 ProgressFn progress_of(const std::shared_ptr<Progress>& bar) {
   return [bar](double f) { bar->update(f); };
@@ -140,7 +231,20 @@ Runner register_job(CLI::App& app) {
   status->add_option("--report", a.report, "Also write the JSON to this file");
   status->add_flag("--overwrite", a.overwrite, "Replace the report if it exists");
 
-  return [args, part, simp, stitch, fin, status]() -> int {
+  CLI::App* script = job->add_subcommand("script", "Print a batch-scheduler script running the stages of DIR");
+  script->require_subcommand(1);
+  CLI::App* slurm = script->add_subcommand("slurm", "sbatch array job: regions in K tasks, then stitch+finish");
+  slurm->add_option("dir", a.dir, "Partitioned job directory, on a filesystem all nodes share")->required();
+  slurm->add_option("--output", a.output, "Output mesh the finish job writes (default DIR/result.ply)");
+  slurm->add_option("--array-size", a.array_size, "Array tasks, each a batch of regions (default: one per region)")
+      ->check(CLI::Range(std::size_t(1), std::size_t(1) << 20));
+  slurm->add_option("--time", a.time, "sbatch --time of each task, e.g. 01:00:00");
+  slurm->add_option("--mem", a.mem, "sbatch --mem of each task, e.g. 8G");
+  slurm->add_option("--partition", a.partition, "sbatch --partition");
+  slurm->add_option("--cpus-per-task", a.cpus_per_task, "sbatch --cpus-per-task (also the tasks' --threads)")
+      ->check(CLI::Range(1, 1024));
+
+  return [args, part, simp, stitch, fin, status, slurm]() -> int {
     JobArgs& a = *args;
     std::unique_ptr<tbb::global_control> threads;
     if (a.threads > 0)
@@ -189,6 +293,13 @@ Runner register_job(CLI::App& app) {
       note(quiet, "wrote " + a.output + ": " + std::to_string(f.vertices) + " vertices, " + std::to_string(f.faces) +
                       " faces (seam pass stopped: " + f.seam.stop_reason + ")");
       finish_report(a, {{"command", "job finish"}, {"dir", a.dir}, {"output", a.output}, {"finish", finish_json(f)}});
+      return kOk;
+    }
+    if (slurm->parsed()) {
+      const Manifest m = read_manifest(a.dir);
+      if (m.state != "partitioned")
+        throw InputError(a.dir + ": the partition did not finish; run `meshsimp job partition` first");
+      std::cout << slurm_script(a, m.region_count);
       return kOk;
     }
     if (status->parsed()) {

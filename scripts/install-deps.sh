@@ -4,7 +4,8 @@
 set -euo pipefail
 packages=(build-essential cmake pkg-config zlib1g-dev libeigen3-dev
           libopenmesh-dev libembree-dev libtbb-dev libhdf5-dev libgtest-dev
-          nlohmann-json3-dev libcli11-dev)
+          nlohmann-json3-dev libcli11-dev
+          libopenmpi-dev openmpi-bin munge slurmctld slurmd slurm-client)  # cluster runner and its tests (docs/cluster.md)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

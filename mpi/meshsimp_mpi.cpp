@@ -1,0 +1,316 @@
+// meshsimp-mpi DIR [OUT]: the region stage of a partitioned job (made by
+// `meshsimp job partition`) over MPI ranks; with OUT, rank 0 then stitches
+// and runs the seam pass. docs/cluster.md shows how to run it.
+//
+// Rank 0 hands out regions one at a time on request (dynamic: a rank asks
+// for the next region when it finished one, so big and small regions even
+// out), and works on regions itself in a second thread. Every region is
+// computed by job_simplify_regions(dir, {r}), the function behind
+// `meshsimp job simplify DIR --region r`, and written by the rank that
+// computed it (one writer per file; HDF5 stays serial). Stitch and finish are
+// the stage commands' functions too, so the output bytes equal the
+// single-process run's. A rank that dies loses only its region in flight:
+// results appear by rename, and a rerun skips every result that verifies.
+//
+// Kept out of the core library: only this file includes mpi.h.
+#include <mpi.h>
+#include <tbb/global_control.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "apps/cli.h"
+#include "mesh/errors.h"
+#include "stitch/pipeline.h"
+
+namespace {
+
+using namespace meshsimp;
+using Clock = std::chrono::steady_clock;
+
+constexpr int kTagRequest = 1;  // worker -> 0: JSON {"region", "seconds", "error", "fatal", "code"}
+constexpr int kTagAssign = 2;   // 0 -> worker: int64 region, or -1 = no more work
+
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// Waits for a request without OpenMPI's busy polling, which would take a core
+// from the ranks (and threads) doing the work on a small machine.
+void wait_quietly(MPI_Request* request) {
+  int done = 0;
+  for (;;) {
+    MPI_Test(request, &done, MPI_STATUS_IGNORE);
+    if (done) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+}
+
+// The exit code an exception stands for (apps/cli.h).
+int code_of(const std::exception& e) {
+  if (dynamic_cast<const InputError*>(&e)) return cli::kInputError;
+  if (dynamic_cast<const OutputError*>(&e)) return cli::kOutputError;
+  if (dynamic_cast<const OptionError*>(&e)) return cli::kUsageError;
+  return cli::kInternalError;
+}
+
+// What one attempt at one region gave, as sent to rank 0.
+struct RegionOutcome {
+  std::int64_t region = -1;
+  double seconds = 0;
+  std::vector<std::string> errors;  // the region failed (a .error file was written)
+  int fatal_code = 0;               // the rank cannot go on (disk full, bad job directory)
+  std::string fatal;
+
+  nlohmann::json to_json() const {
+    return {{"region", region}, {"seconds", seconds}, {"errors", errors}, {"code", fatal_code}, {"fatal", fatal}};
+  }
+  static RegionOutcome from_json(const nlohmann::json& j) {
+    RegionOutcome o;
+    o.region = j.at("region").get<std::int64_t>();
+    o.seconds = j.at("seconds").get<double>();
+    o.errors = j.at("errors").get<std::vector<std::string>>();
+    o.fatal_code = j.at("code").get<int>();
+    o.fatal = j.at("fatal").get<std::string>();
+    return o;
+  }
+};
+
+RegionOutcome simplify_one(const std::string& dir, std::int64_t region) {
+  RegionOutcome o;
+  o.region = region;
+  const auto start = Clock::now();
+  try {
+    const RegionsStage r = job_simplify_regions(dir, {static_cast<std::size_t>(region)});
+    o.errors = r.errors;
+  } catch (const std::exception& e) {
+    o.fatal_code = code_of(e);
+    o.fatal = e.what();
+  }
+  o.seconds = seconds_since(start);
+  return o;
+}
+
+// Rank 0's bookkeeping, shared by its dispatch loop and its own worker thread.
+struct Dispatcher {
+  std::mutex mutex;
+  std::deque<std::int64_t> queue;
+  std::size_t total = 0, finished = 0;
+  std::vector<std::string> errors;
+  int fatal_code = 0;
+  std::string fatal;
+  struct PerRank {
+    std::size_t regions = 0;
+    double busy = 0;
+  };
+  std::vector<PerRank> ranks;
+  bool quiet = false;
+
+  std::int64_t next() {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (fatal_code != 0 || queue.empty()) return -1;
+    const std::int64_t r = queue.front();
+    queue.pop_front();
+    return r;
+  }
+  void record(int rank, const RegionOutcome& o) {
+    if (o.region < 0) return;
+    std::lock_guard<std::mutex> lock(mutex);
+    ranks[rank].busy += o.seconds;
+    ++ranks[rank].regions;
+    ++finished;
+    errors.insert(errors.end(), o.errors.begin(), o.errors.end());
+    if (o.fatal_code != 0 && fatal_code == 0) {
+      fatal_code = o.fatal_code;
+      fatal = "rank " + std::to_string(rank) + ", region " + std::to_string(o.region) + ": " + o.fatal;
+    }
+    std::ostringstream line;
+    line << "regions: " << finished << "/" << total << " (region " << o.region << " on rank " << rank << ", "
+         << o.seconds << " s" << (o.errors.empty() && o.fatal_code == 0 ? "" : ", FAILED") << ")";
+    cli::note(quiet, line.str());
+  }
+};
+
+struct Args {
+  std::string dir, output, report;
+  int threads = 0;
+  bool quiet = false, overwrite = false;
+};
+
+nlohmann::json stage_json(const Dispatcher& d, std::size_t already_done, double seconds, int size) {
+  nlohmann::json ranks = nlohmann::json::array();
+  for (int r = 0; r < size; ++r)
+    ranks.push_back({{"rank", r}, {"regions", d.ranks[r].regions}, {"busy_seconds", d.ranks[r].busy}});
+  return {{"regions", d.total + already_done}, {"already_done", already_done}, {"computed", d.finished - d.errors.size()},
+          {"errors", d.errors}, {"seconds", seconds}, {"per_rank", ranks}};
+}
+
+int run_rank0(const Args& a, int size) {
+  const auto start = Clock::now();
+  Dispatcher d;
+  d.quiet = a.quiet;
+  d.ranks.resize(size);
+  std::size_t already_done = 0;
+  try {
+    if (!a.report.empty()) cli::check_output_path(a.report, a.overwrite, {a.output});
+    if (!a.output.empty()) cli::check_output_path(a.output, a.overwrite);
+    const Manifest m = read_manifest(a.dir);
+    if (m.state != "partitioned")
+      throw InputError(a.dir + ": the partition did not finish; run `meshsimp job partition` first");
+    for (std::size_t r = 0; r < m.region_count; ++r)
+      if (!curve_is_valid(result_path(a.dir, r), m.input.hash)) d.queue.push_back(static_cast<std::int64_t>(r));
+    already_done = m.region_count - d.queue.size();
+    d.total = d.queue.size();
+    cli::note(a.quiet, a.dir + ": " + std::to_string(d.total) + " of " + std::to_string(m.region_count) +
+                           " regions to simplify over " + std::to_string(size) + " ranks");
+  } catch (const std::exception& e) {
+    d.fatal_code = code_of(e);
+    d.fatal = e.what();
+  }
+
+  std::thread local([&] {
+    for (std::int64_t r; (r = d.next()) >= 0;) d.record(0, simplify_one(a.dir, r));
+  });
+  // Serve the other ranks until each has been told there is no more work.
+  int active = size - 1;
+  std::vector<char> buffer;
+  while (active > 0) {
+    int flag = 0;
+    MPI_Status status;
+    MPI_Iprobe(MPI_ANY_SOURCE, kTagRequest, MPI_COMM_WORLD, &flag, &status);
+    if (!flag) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      continue;
+    }
+    int count = 0;
+    MPI_Get_count(&status, MPI_CHAR, &count);
+    buffer.resize(static_cast<std::size_t>(count));
+    MPI_Recv(buffer.data(), count, MPI_CHAR, status.MPI_SOURCE, kTagRequest, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    d.record(status.MPI_SOURCE, RegionOutcome::from_json(nlohmann::json::parse(buffer.begin(), buffer.end())));
+    std::int64_t r = d.next();
+    MPI_Send(&r, 1, MPI_INT64_T, status.MPI_SOURCE, kTagAssign, MPI_COMM_WORLD);
+    if (r < 0) --active;
+  }
+  local.join();
+  const double region_seconds = seconds_since(start);
+
+  nlohmann::json report = {{"command", "meshsimp-mpi"}, {"version", MESHSIMP_VERSION}, {"dir", a.dir},
+                           {"ranks", size}, {"threads_per_rank", a.threads}};
+  report["regions"] = stage_json(d, already_done, region_seconds, size);
+  int code = cli::kOk;
+  if (d.fatal_code != 0) {
+    std::cerr << "meshsimp-mpi: error: " << d.fatal << '\n';
+    code = d.fatal_code;
+  } else if (!d.errors.empty()) {
+    for (const std::string& e : d.errors) std::cerr << "meshsimp-mpi: error: " << e << '\n';
+    std::cerr << "meshsimp-mpi: error: " << d.errors.size()
+              << " regions failed; see `meshsimp job status " << a.dir << "`\n";
+    code = cli::kInputError;
+  } else {
+    cli::note(a.quiet, "region stage: " + std::to_string(region_seconds) + " s");
+    if (!a.output.empty()) {
+      try {
+        auto note_fn = [&a](const std::string& s) { cli::note(a.quiet, s); };
+        const StitchStage s = job_stitch(a.dir, note_fn);
+        report["stitch"] = {{"reused", s.reused}, {"vertices", s.vertices}, {"faces", s.faces},
+                            {"seam_vertices", s.seam_vertices}, {"seconds", s.seconds}};
+        cli::Progress bar("seam pass", a.quiet);
+        const FinishStage f = job_finish(a.dir, a.output, [&bar](double x) { bar.update(x); }, note_fn);
+        bar.finish();
+        report["finish"] = {{"vertices", f.vertices}, {"faces", f.faces}, {"collapses", f.seam.collapses},
+                            {"stop_reason", f.seam.stop_reason}, {"seconds", f.seconds}};
+        cli::note(a.quiet, "wrote " + a.output + ": " + std::to_string(f.vertices) + " vertices, " +
+                               std::to_string(f.faces) + " faces");
+      } catch (const std::exception& e) {
+        std::cerr << "meshsimp-mpi: error: " << e.what() << '\n';
+        code = code_of(e);
+      }
+    }
+  }
+  report["seconds"] = seconds_since(start);
+  report["exit_code"] = code;
+  if (!a.report.empty() && code != cli::kOutputError) {
+    try {
+      cli::write_json(a.report, report);
+    } catch (const std::exception& e) {
+      std::cerr << "meshsimp-mpi: error: " << e.what() << '\n';
+      code = cli::kOutputError;
+    }
+  }
+  return code;
+}
+
+int run_worker(const Args& a) {
+  RegionOutcome last;  // region -1: the first request carries no result
+  int code = cli::kOk;
+  for (;;) {
+    const std::string message = last.to_json().dump();
+    MPI_Send(message.data(), static_cast<int>(message.size()), MPI_CHAR, 0, kTagRequest, MPI_COMM_WORLD);
+    std::int64_t r = -1;
+    MPI_Request request;
+    MPI_Irecv(&r, 1, MPI_INT64_T, 0, kTagAssign, MPI_COMM_WORLD, &request);
+    wait_quietly(&request);
+    if (r < 0) break;
+    last = simplify_one(a.dir, r);
+    if (last.fatal_code != 0) code = last.fatal_code;  // rank 0 stops handing out work
+  }
+  return code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int provided = 0;
+  // Only the main thread calls MPI; rank 0's worker thread does not.
+  MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+  int rank = 0, size = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+
+  Args a;
+  CLI::App app{"meshsimp-mpi " MESHSIMP_VERSION
+               ": simplify the regions of a partitioned job directory DIR over MPI ranks (mpirun -np N); "
+               "with OUT, rank 0 then stitches and runs the seam pass. Same bytes as `meshsimp simplify --job`.\n"
+               "Exit codes: 0 ok, 1 internal error, 2 usage error, 3 bad input (or regions failed), 4 output not written."};
+  app.set_version_flag("--version", "meshsimp-mpi " MESHSIMP_VERSION);
+  app.add_option("dir", a.dir, "Job directory made by `meshsimp job partition`, on a filesystem all ranks share")
+      ->required();
+  app.add_option("output", a.output, "Output mesh (format by extension); without it only the region stage runs");
+  app.add_option("--threads", a.threads, "TBB threads per rank (default: all cores of the node)")
+      ->check(CLI::Range(1, 1024));
+  app.add_option("--report", a.report, "Write a JSON report (per-rank regions and busy time) from rank 0");
+  app.add_flag("--overwrite", a.overwrite, "Replace OUT and the report if they exist");
+  app.add_flag("-q,--quiet", a.quiet, "No progress on stderr");
+  int code = cli::kOk;
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    std::ostringstream sink;  // only rank 0 prints help and usage errors
+    code = rank == 0 ? app.exit(e) : app.exit(e, sink, sink);
+    code = code == 0 ? cli::kOk : cli::kUsageError;
+    MPI_Finalize();
+    return code;
+  }
+  std::unique_ptr<tbb::global_control> threads;
+  if (a.threads > 0)
+    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, a.threads);
+  try {
+    code = rank == 0 ? run_rank0(a, size) : run_worker(a);
+  } catch (const std::exception& e) {
+    std::cerr << "meshsimp-mpi: internal error on rank " << rank << ": " << e.what() << '\n';
+    MPI_Abort(MPI_COMM_WORLD, cli::kInternalError);
+  }
+  // Workers wait here while rank 0 stitches; a quiet wait leaves the cores to it.
+  MPI_Request barrier;
+  MPI_Ibarrier(MPI_COMM_WORLD, &barrier);
+  wait_quietly(&barrier);
+  MPI_Finalize();
+  return code;
+}
