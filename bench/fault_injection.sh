@@ -8,7 +8,8 @@
 #    Each trial starts the same `meshsimp simplify --job` command, SIGKILLs it
 #    after a random delay in [0, T] (so every stage gets hit), sometimes kills
 #    the resumed run once more, then reruns to completion; the output must be
-#    byte-identical to the reference and no output file may exist after a kill.
+#    byte-identical to the reference, and after a kill there is either no
+#    output or the complete one (killed after its rename).
 # 2. Flips: after a complete job, random bytes of a random region or result
 #    file are overwritten; `job status` must report damage (or the file must
 #    still verify, when the flip hit unused bytes), and rerunning the stages
@@ -37,6 +38,13 @@ run_job() {  # run_job DIR OUT [--quiet]: the command every trial uses
   # shellcheck disable=SC2086
   "$BIN" simplify "$INPUT" "$2" $OPTIONS --job "$1" --overwrite ${3:-}
 }
+# The same, replacing the calling (sub)shell: `start_job ... &` makes $! the
+# meshsimp process itself, so the SIGKILL reaches it (killing a subshell that
+# runs it would leave meshsimp running on).
+start_job() {
+  # shellcheck disable=SC2086
+  exec "$BIN" simplify "$INPUT" "$2" $OPTIONS --job "$1" --overwrite --quiet 2>/dev/null
+}
 
 mkdir -p "$WORK"
 ref="$WORK/reference.ply"
@@ -54,13 +62,14 @@ for ((i = 1; i <= KILLS; i++)); do
   delay=$(( delay % (T + 1) ))
   kills=0
   for round in 1 2; do
-    run_job "$dir" "$out" --quiet 2>/dev/null &
+    start_job "$dir" "$out" &
     pid=$!
     sleep "$(printf '%d.%03d' $((delay / 1000)) $((delay % 1000)))"
     if kill -KILL "$pid" 2>/dev/null; then
       wait "$pid" 2>/dev/null
       kills=$((kills + 1))
-      [ -e "$out" ] && fail "trial $i: output exists after a kill at $delay ms"
+      # Killed after the rename (while exiting), the output is complete.
+      [ -e "$out" ] && ! cmp -s "$out" "$ref" && fail "trial $i: a partial output exists after a kill at $delay ms"
     else
       wait "$pid"
       break

@@ -289,6 +289,13 @@ def main():
             L.extend(f.read().rstrip().split("\n"))
         L.append("")
 
+    # ------------------------- robustness counts (docs/robustness-summary.md)
+    summary = os.path.join(ROOT, "docs", "robustness-summary.md")
+    if os.path.exists(summary):
+        with open(summary) as f:
+            L.extend(f.read().rstrip().split("\n"))
+        L.append("")
+
     # ----------------------------------------------------------------- tables
     L.append("## Per mesh and target")
     L.append("")

@@ -22,6 +22,7 @@
 #include "stitch/region_simplify.h"
 #include "stitch/seam_pass.h"
 #include "stitch/stitch.h"
+#include "storage/job_lock.h"
 
 namespace meshsimp {
 
@@ -105,6 +106,8 @@ PartitionStage job_partition(const std::string& input, const std::string& dir, c
                              const ProgressFn& progress, const NoteFn& note) {
   const auto start = std::chrono::steady_clock::now();
   PartitionStage stage;
+  make_job_directory(dir);  // the lock file lives in it
+  const JobLock lock(dir, JobLock::Mode::exclusive);
   say(note, "identifying " + input);
   const InputIdentity id = identify_input(input);
   if (manifest_exists(dir)) {
@@ -166,6 +169,7 @@ PartitionStage job_partition(const std::string& input, const std::string& dir, c
 RegionsStage job_simplify_regions(const std::string& dir, const std::vector<std::size_t>& regions,
                                   const ProgressFn& progress, const NoteFn& note) {
   const auto start = std::chrono::steady_clock::now();
+  const JobLock lock(dir, JobLock::Mode::shared);
   const Manifest m = read_partitioned(dir);
   std::vector<std::size_t> todo;
   RegionsStage stage;
@@ -230,6 +234,7 @@ RegionsStage job_simplify_regions(const std::string& dir, const std::vector<std:
 
 StitchStage job_stitch(const std::string& dir, const NoteFn& note) {
   const auto start = std::chrono::steady_clock::now();
+  const JobLock lock(dir, JobLock::Mode::shared);
   const Manifest m = read_partitioned(dir);
   StitchStage stage;
   if (piece_is_valid(stitched_path(dir), m.input.hash)) {
@@ -285,6 +290,7 @@ StitchStage job_stitch(const std::string& dir, const NoteFn& note) {
 FinishStage job_finish(const std::string& dir, const std::string& output, const ProgressFn& progress,
                        const NoteFn& note) {
   const auto start = std::chrono::steady_clock::now();
+  const JobLock lock(dir, JobLock::Mode::shared);
   const Manifest m = read_partitioned(dir);
   if (!piece_is_valid(stitched_path(dir), m.input.hash))
     throw InputError(dir + ": not stitched yet (or stitched.h5 is damaged); run `meshsimp job stitch " + dir + "`");
