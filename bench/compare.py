@@ -42,7 +42,8 @@ THESIS = [
     ("bunny", "scans/bun_zipper.ply", ["1000v", "500v"]),
     ("bones", "islands/bones.off", ["444v"]),
     ("fandisk", "cad/fandisk.off", ["1000v", "500v", "250v"]),
-    ("beethoven", "scans/beethoven.ply", ["1505v", "1005v", "505v"]),
+    # 1405 and 405: the counts the thesis's text quotes Hausdorff values at
+    ("beethoven", "scans/beethoven.ply", ["1505v", "1405v", "1005v", "505v", "405v"]),
 ]
 # Renders: (mesh, target %, camera azimuth, elevation, view-up axis)
 RENDERS = [
@@ -102,7 +103,7 @@ def step_thesis(a, dirs):
     cb.MESHES = [(n, rel) for n, rel, _ in THESIS]
     rc = 0
     for name, rel, targets in THESIS:
-        if a.quick and name != "bones":
+        if (a.quick and name != "bones") or (a.meshes and name not in a.meshes.split(",")):
             continue
         args = ["--work", dirs["work"], "--csv", dirs["thesis_csv"], "--json", dirs["thesis_json"],
                 "--meshes", name, "--targets", ",".join(targets), "--merge",
@@ -181,7 +182,8 @@ def main():
                    help="%s at %s%%, bones to 444, fandisk render at 1%%; output under bench/out/compare-quick"
                         % ("+".join(QUICK_MESHES), "%, ".join(QUICK_TARGETS)))
     p.add_argument("--steps", default="sweep,thesis,render,report")
-    p.add_argument("--meshes", default="", help="sweep only these (names: file names without extension)")
+    p.add_argument("--meshes", default="", help="sweep only these (names: file names without extension); "
+                                                "for the thesis step: horse, bunny, bones, fandisk, beethoven")
     p.add_argument("--tools", default="", help="as core_bench.py --tools")
     p.add_argument("--merge", action="store_true", help="keep earlier rows, replace only the runs done now")
     p.add_argument("--timeout", type=int, default=1200, help="seconds per run")

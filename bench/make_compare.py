@@ -35,9 +35,9 @@ THESIS_NUMBERS = [
      "text after Fig. 5.11 (the 411-vertex horse)"),
     ("horse", "411v", "quadratic_error",
      {"meshsimp-amqe": 2.2907e-7, "meshsimp-smqe": 2.3243e-7, "meshsimp-qem": 2.7302e-7}, "same paragraph"),
-    ("beethoven", "405 (thesis) / 505v (here)", "Hausdorff", {"meshsimp-smqe": 0.24415, "meshsimp-amqe": 1.510782},
-     "text of Fig. 5.25, thesis model has 2,655 vertices"),
-    ("beethoven", "1405 (thesis) / 1505v (here)", "Hausdorff",
+    ("beethoven", "405v", "Hausdorff", {"meshsimp-smqe": 0.24415, "meshsimp-amqe": 1.510782},
+     "text by Fig. 5.25; the thesis's Beethoven has 2,655 vertices, ours 2,521"),
+    ("beethoven", "1405v", "Hausdorff",
      {"meshsimp-smqe": 0.200734, "meshsimp-amqe": 0.432407}, "same paragraph"),
 ]
 
@@ -68,7 +68,7 @@ def order(items, ref):
 
 
 def plot_mesh(mesh, rows, tools, path):
-    fig, axes = plt.subplots(1, 2, figsize=(9, 3.4), dpi=100)
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6), dpi=100)
     for ax, key, label in ((axes[0], "rms", "two-sided RMS"), (axes[1], "hausdorff", "Hausdorff")):
         for t in tools:
             pts = sorted((int(r["out_vertices"]), pct(r, key)) for r in rows
@@ -84,14 +84,24 @@ def plot_mesh(mesh, rows, tools, path):
         ax.set_ylabel("%s, %% of bbox diagonal" % label)
         ax.grid(True, which="both", lw=0.3, alpha=0.5)
         ax.set_title("%s: %s" % (mesh, label), fontsize=10)
-    axes[1].legend(fontsize=7, ncol=2)
-    fig.tight_layout()
+    h, lab = axes[0].get_legend_handles_labels()
+    fig.legend(h, lab, loc="lower center", ncol=len(lab), fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
     fig.savefig(path + ".tmp.png")
     plt.close(fig)
     from PIL import Image  # a palette PNG is a third of the size
     Image.open(path + ".tmp.png").convert("RGB").quantize(colors=128).save(path + ".tmp2.png", optimize=True)
     os.remove(path + ".tmp.png")
     os.replace(path + ".tmp2.png", path)
+
+
+def complete(rows, m, p):
+    """The runs of mesh m at target p when every tool that ran was measured on target, else []."""
+    rs = [r for r in rows if r["mesh"] == m and r["target_pct"] == p and r["status"] != "skipped"]
+    if len(rs) < 2 or not all(measured(r) and on_target(r) and fnum(r.get("rms")) is not None
+                              and fnum(r.get("hausdorff")) is not None for r in rs):
+        return []
+    return rs
 
 
 def machine_lines(meta, rows, what):
@@ -140,6 +150,11 @@ def main():
     L.append("")
     if a.quick:
         L += ["**Quick run (`bench/compare --quick`): a subset only.**", ""]
+    findings = os.path.join(BENCH, "compare_findings.md")
+    if os.path.exists(findings) and not a.quick:
+        # hand-written reading of a full run (bench/compare_findings.md); it names the run it reads
+        with open(findings) as f:
+            L += f.read().rstrip().split("\n") + [""]
     L += ["## Machine and run", ""]
     if meta:
         L += machine_lines(meta, rows, "sweep")
@@ -177,9 +192,11 @@ def main():
     if rows:
         L += ["## Summary", ""]
         L.append("How far each tool is from the best tool on the same mesh and target: the median over the"
-                 " meshes of (tool's value / best value of all tools), so 1.00 = always the best."
-                 " Only measured runs within %.0f%% of the target vertex count count (a tool that stopped"
-                 " early has an easier job); n = meshes." % ON_TARGET_PCT)
+                 " meshes of (tool's value / best value of all tools), so 1.00 = always the best; n = meshes."
+                 " A mesh and target count only when *every* tool was measured within %.0f%% of the target"
+                 " vertex count: a tool that stopped early has an easier job, and a comparison among the few"
+                 " tools that did not stop says little. The cases left out are listed below the tables."
+                 % ON_TARGET_PCT)
         L.append("")
         for key, label in (("rms", "two-sided RMS"), ("hausdorff", "Hausdorff")):
             L.append("### %s, median ratio to the best" % label)
@@ -189,9 +206,8 @@ def main():
             ratios = {t: {p: [] for p in targets} for t in tools}
             for m in meshes:
                 for p in targets:
-                    rs = [r for r in rows if r["mesh"] == m and r["target_pct"] == p and measured(r)
-                          and on_target(r) and fnum(r.get(key))]
-                    if len(rs) < 2:
+                    rs = complete(rows, m, p)
+                    if not rs:
                         continue
                     best = min(fnum(r[key]) for r in rs)
                     for r in rs:
@@ -204,7 +220,7 @@ def main():
                 best_row = min((statistics.median(ratios[x][p]) for x in tools if ratios[x][p]), default=None)
                 L.append("| %s | %s |" % (t, " | ".join(cells)))
             L.append("")
-        L.append("### wins: meshes where the tool has the lowest value (on-target runs)")
+        L.append("### wins: mesh × target cases where the tool has the lowest value (same cases)")
         L.append("")
         L.append("| tool | RMS wins | Hausdorff wins | of |")
         L.append("|---|---:|---:|---:|")
@@ -212,8 +228,8 @@ def main():
         cases = 0
         for m in meshes:
             for p in targets:
-                rs = [r for r in rows if r["mesh"] == m and r["target_pct"] == p and measured(r) and on_target(r)]
-                if len(rs) < 2:
+                rs = complete(rows, m, p)
+                if not rs:
                     continue
                 cases += 1
                 for i, key in enumerate(("rms", "hausdorff")):
@@ -223,6 +239,9 @@ def main():
             L.append("| %s | %d | %d | %d |" % (t, cnt[t][0], cnt[t][1], cases))
         L.append("")
         L.append("### time and peak memory, median over meshes")
+        L.append("")
+        L.append("Wall seconds of the tool's process over every measured run at that target (all meshes, also"
+                 " the ones where a tool stopped early), under the load given above.")
         L.append("")
         L.append("| tool | " + " | ".join("%s%% s" % t for t in targets) + " | median peak RSS MB |")
         L.append("|---|" + "---:|" * (len(targets) + 1))
@@ -239,10 +258,23 @@ def main():
         off = [r for r in rows if measured(r) and not on_target(r)]
         L.append("Runs that failed or could not be measured: %d%s." % (len(bad), "" if not bad else ": " + "; ".join(
             "%s %s%% %s (%s: %s)" % (r["mesh"], r["target_pct"], r["tool"], r["status"], r["note"][:80]) for r in bad)))
-        L.append("Measured runs more than %.0f%% off the target vertex count (left out above, shown in the"
-                 " plots and marked † in the tables): %d%s." % (ON_TARGET_PCT, len(off), "" if not off else ": " + ", ".join(
-                     "%s %s%% %s (%s V for %s)" % (r["mesh"], r["target_pct"], r["tool"], r["out_vertices"],
-                                                    r["target_vertices"]) for r in off)))
+        L.append("Measured runs more than %.0f%% off the target vertex count (their mesh × target is left out"
+                 " above; shown in the plots and marked † in the tables): %d. They are runs where the tool stopped early (no valid"
+                 " collapse left: boundaries, non-manifold input, or its own safeguards). Fewest vertices each"
+                 " tool reached on the meshes where some tool stopped early:" % (ON_TARGET_PCT, len(off)))
+        L.append("")
+        stuck = list(dict.fromkeys(r["mesh"] for r in off))
+        if stuck:
+            L.append("| mesh | smallest target | " + " | ".join(tools) + " |")
+            L.append("|---|---:|" + "---:|" * len(tools))
+            for m in stuck:
+                mr = [r for r in rows if r["mesh"] == m and measured(r)]
+                cells = []
+                for t in tools:
+                    vs = [int(r["out_vertices"]) for r in mr if r["tool"] == t]
+                    cells.append("%d" % min(vs) if vs else "–")
+                tmin = min(int(r["target_vertices"]) for r in mr)
+                L.append("| %s | %d | %s |" % (m, tmin, " | ".join(cells)))
         L.append("")
 
     # ------------------------------------------------------------ renders
@@ -312,7 +344,7 @@ def main():
                         cells.append(r["status"] if r else "–")
                         continue
                     parts = []
-                    for key, f in (("rms", "%.3f"), ("hausdorff", "%.2f")):
+                    for key, f in (("rms", "%.3g"), ("hausdorff", "%.3g")):
                         s = f % pct(r, key)
                         if best.get((t, key)) is not None and fnum(r[key]) == best[(t, key)] and on_target(r):
                             s = "**%s**" % s
@@ -379,14 +411,14 @@ def thesis_section(a, trows):
     L.append("| model | vertices | quantity | tool | thesis | here |")
     L.append("|---|---|---|---|---:|---:|")
     for mesh, t, qty, vals, where in THESIS_NUMBERS:
-        tgt = t.split()[-1] if "here" not in t else t.split("/ ")[1].split()[0]
+        tgt = t
         for tool, v in vals.items():
             r = next((x for x in trows if x["mesh"] == mesh and x["target_pct"] == tgt and x["tool"] == tool), None)
             key = "hausdorff" if qty == "Hausdorff" else "quadratic_error"
             here = "%.4g" % fnum(r[key]) if r is not None and measured(r) and fnum(r.get(key)) is not None else "–"
-            L.append("| %s | %s | %s | %s | %.4g | %s |" % (mesh, t, qty, tool, v, here))
+            L.append("| %s | %s | %s | %s | %.4g | %s |" % (mesh, t[:-1], qty, tool, v, here))
     L.append("")
-    L.append("Sources: " + "; ".join("%s %s: %s" % (m, t, w) for m, t, _, _, w in THESIS_NUMBERS) + ".")
+    L.append("Sources: " + "; ".join("%s %s: %s" % (m, t[:-1], w) for m, t, _, _, w in THESIS_NUMBERS) + ".")
     L.append("")
     return L
 

@@ -262,7 +262,7 @@ def main():
         fig.subplots_adjust(left=0.005, right=0.995, top=0.9, bottom=0.01, wspace=0.02, hspace=0.2)
         out = os.path.join(out_dir, "render_%s.png" % item["mesh"])
         tmp = out + ".tmp.png"
-        fig.savefig(tmp, dpi=200)
+        fig.savefig(tmp, dpi=160)
         plt.close(fig)
         from PIL import Image
         Image.open(tmp).convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT).save(
