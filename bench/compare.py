@@ -45,11 +45,13 @@ THESIS = [
     # 1405 and 405: the counts the thesis's text quotes Hausdorff values at
     ("beethoven", "scans/beethoven.ply", ["1505v", "1405v", "1005v", "505v", "405v"]),
 ]
-# Renders: (mesh, target %, camera azimuth, elevation, view-up axis)
+# Renders: (mesh, target, camera azimuth, elevation, view-up axis); targets ending in v are
+# thesis runs (the bunny's base from below, with its holes: thesis Fig. 5.21)
 RENDERS = [
     ("bun_zipper", "1", 0, 10, "y"),
     ("horse", "1", 90, 10, "y"),
     ("fandisk", "2", 40, 30, "y"),
+    ("bunny", "500v", 20, -75, "y"),
 ]
 QUICK_MESHES = ["fandisk", "beethoven"]
 QUICK_TARGETS = ["10", "1"]
@@ -134,13 +136,18 @@ def step_render(a, dirs):
     """Colour the ORIGINAL by its distance to each result (`meshsimp measure
     RESULT ORIGINAL --colored`: per-vertex quality = distance to the result),
     then bench/render.py draws the panels (VTK under xvfb-run)."""
-    with open(dirs["csv"], newline="") as f:
-        rows = list(csv.DictReader(f))
+    rows = []
+    for path in (dirs["csv"], dirs["thesis_csv"]):
+        if os.path.exists(path):
+            with open(path, newline="") as f:
+                rows += list(csv.DictReader(f))
     spec = []
     os.makedirs(os.path.join(dirs["work"], "render"), exist_ok=True)
     renders = RENDERS
     if a.quick:
         renders = [(m, QUICK_TARGETS[-1], az, el, up) for m, _, az, el, up in RENDERS if m in QUICK_MESHES]
+    if a.meshes:
+        renders = [x for x in renders if x[0] in a.meshes.split(",")]
     for mesh, pct, azim, elev, up in renders:
         rs = [r for r in rows if r["mesh"] == mesh and r["target_pct"] == pct and r["status"] == "ok"]
         if not rs:
@@ -161,8 +168,9 @@ def step_render(a, dirs):
         for r in rs:
             out = os.path.join(BENCH, r["output"])
             col = os.path.join(dirs["work"], "render", "%s_%s_%s.dist.ply" % (mesh, pct, r["tool"]))
-            if sh([a.meshsimp, "measure", out, orig, "--colored", col, "--overwrite", "--quiet"],
-                  stdout=subprocess.DEVNULL) != 0:
+            fresh = os.path.exists(col) and os.path.getmtime(col) >= os.path.getmtime(out)
+            if not fresh and sh([a.meshsimp, "measure", out, orig, "--colored", col, "--overwrite", "--quiet"],
+                                stdout=subprocess.DEVNULL) != 0:
                 continue
             item["tools"].append({"tool": r["tool"], "result": out, "colored": col,
                                   "vertices": int(r["out_vertices"]), "faces": int(r["out_faces"]),

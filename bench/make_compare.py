@@ -286,7 +286,7 @@ def main():
     if scales:
         L += ["## Renders", ""]
         L.append("Top row: the original and each tool's result, flat-shaded (facets show the triangles the tool"
-                 " kept). Bottom row: the *original* surface coloured by each original vertex's distance to that"
+                 " kept), boundary edges (edges of one triangle) in red. Bottom row: the *original* surface coloured by each original vertex's distance to that"
                  " result (`meshsimp measure RESULT ORIGINAL --colored`), on one colour scale per mesh (0 to the"
                  " largest 99th percentile of the tools; redder is worse); the caption gives the two-sided RMS"
                  " and Hausdorff in % of the bbox diagonal. Colouring the original rather than the result shows"
@@ -294,9 +294,12 @@ def main():
                  " Rendered with VTK 9.1 (Debian `python3-vtk9`, Mesa under Xvfb) by `bench/render.py`.")
         L.append("")
         for mesh, s in scales.items():
-            L.append("### %s at %s%%" % (mesh, s["pct"]))
+            what = ("%s vertices" % s["pct"][:-1]) if s["pct"].endswith("v") else ("%s%%" % s["pct"])
+            below = s.get("elev", 0) < 0
+            L.append("### %s at %s%s" % (mesh, what, ", seen from below (the base and its holes, thesis Fig. 5.21;"
+                                          " thesis run)" if below else ""))
             L.append("")
-            L.append("![%s at %s%%: original and each tool](%s/render_%s.png)" % (mesh, s["pct"], rel_img, mesh))
+            L.append("![%s at %s: original and each tool](%s/render_%s.png)" % (mesh, what, rel_img, mesh))
             L.append("")
 
     # ------------------------------------------------------------ thesis

@@ -5,7 +5,7 @@
 
 For each mesh of SPEC (written by compare.py's render step) one PNG,
 OUT_DIR/render_<mesh>.png: top row the original and each tool's result,
-flat-shaded grey (facets show what the tool kept); bottom row the ORIGINAL
+flat-shaded grey (facets show what the tool kept), boundary edges red; bottom row the ORIGINAL
 surface coloured by each original vertex's distance to that tool's result
 (the `quality` that `meshsimp measure RESULT ORIGINAL --colored` writes), on
 one colour scale per mesh so the tools can be compared. Rendering is VTK
@@ -153,7 +153,25 @@ def window():
     return _WIN[0]
 
 
-def render(pd, cam, flat, colored):
+def boundary_lines(pts, tris):
+    """Edges used by one triangle only, as a line polydata (drawn red, as in the thesis's figures)."""
+    e = np.sort(np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]]), axis=1)
+    uniq, count = np.unique(e, axis=0, return_counts=True)
+    b = uniq[count == 1]
+    if len(b) == 0:
+        return None
+    pd = vtk.vtkPolyData()
+    p = vtk.vtkPoints()
+    p.SetData(ns.numpy_to_vtk(np.ascontiguousarray(pts, dtype=np.float64), deep=True))
+    pd.SetPoints(p)
+    cells = vtk.vtkCellArray()
+    cells.SetData(ns.numpy_to_vtkIdTypeArray(np.arange(0, 2 * len(b) + 1, 2, dtype=np.int64), deep=True),
+                  ns.numpy_to_vtkIdTypeArray(np.ascontiguousarray(b.ravel(), dtype=np.int64), deep=True))
+    pd.SetLines(cells)
+    return pd
+
+
+def render(pd, cam, flat, colored, lines=None):
     mapper = vtk.vtkPolyDataMapper()
     mapper.SetInputData(pd)
     if colored:
@@ -176,6 +194,15 @@ def render(pd, cam, flat, colored):
     ren = vtk.vtkRenderer()
     ren.SetBackground(1, 1, 1)
     ren.AddActor(actor)
+    if lines is not None:
+        lm = vtk.vtkPolyDataMapper()
+        lm.SetInputData(lines)
+        la = vtk.vtkActor()
+        la.SetMapper(lm)
+        la.GetProperty().SetColor(0.85, 0.05, 0.05)
+        la.GetProperty().SetLineWidth(2.0)
+        la.GetProperty().LightingOff()
+        ren.AddActor(la)
     ren.SetActiveCamera(cam)
     # one key light above-left of the camera and a weak fill: facets and creases show
     for pos, inten in (((-0.6, 0.8, 1.0), 0.9), ((0.7, -0.3, 1.0), 0.3)):
@@ -212,7 +239,7 @@ def camera(pts, azim, elev, up):
         d = np.array([np.cos(a) * np.cos(e), np.sin(a) * np.cos(e), np.sin(e)])
     cam = vtk.vtkCamera()
     cam.SetViewAngle(25)
-    dist = radius / np.sin(np.radians(25) / 2) * 0.92
+    dist = radius / np.sin(np.radians(25) / 2) * 0.75  # the bounding sphere is loose: fill the panel
     cam.SetFocalPoint(*center)
     cam.SetPosition(*(center + d * dist))
     cam.SetViewUp(*upv)
@@ -241,12 +268,12 @@ def main():
         fig, axes = plt.subplots(2, ncol, figsize=(ncol * 1.45, 3.25), dpi=100)
         for ax in axes.ravel():
             ax.axis("off")
-        axes[0, 0].imshow(render(polydata(opts, otris), cam, True, False))
+        axes[0, 0].imshow(render(polydata(opts, otris), cam, True, False, boundary_lines(opts, otris)))
         axes[0, 0].set_title("original\n%d V" % len(opts), fontsize=6.5)
         for i, t in enumerate(tools):
             pts, tris, _ = read_ply(t["result"])
             used = np.unique(tris)
-            axes[0, i + 1].imshow(render(polydata(pts, tris), cam, True, False))
+            axes[0, i + 1].imshow(render(polydata(pts, tris), cam, True, False, boundary_lines(pts, tris)))
             axes[0, i + 1].set_title("%s\n%d V" % (t["tool"].replace("meshsimp-", "ours "), len(used)),
                                      fontsize=6.5)
             rgb = (np.array(cmap(np.clip(dists[i] / scale, 0, 1)))[:, :3] * 255).astype(np.uint8)
@@ -262,7 +289,7 @@ def main():
         fig.subplots_adjust(left=0.005, right=0.995, top=0.9, bottom=0.01, wspace=0.02, hspace=0.2)
         out = os.path.join(out_dir, "render_%s.png" % item["mesh"])
         tmp = out + ".tmp.png"
-        fig.savefig(tmp, dpi=160)
+        fig.savefig(tmp, dpi=140)
         plt.close(fig)
         from PIL import Image
         Image.open(tmp).convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT).save(
@@ -272,9 +299,17 @@ def main():
         print("render: %s (scale 0..%.4g = %.3f%% of the bbox diagonal)" % (out, scale, 100 * scale / diag),
               file=sys.stderr)
         item["scale"] = scale
-    with open(os.path.join(out_dir, "render_scales.json"), "w") as f:
-        json.dump({it["mesh"]: {"scale": it.get("scale"), "pct": it["pct"],
-                                "bbox_diagonal": it["bbox_diagonal"]} for it in spec}, f, indent=1)
+    # merged: a run that renders only some meshes keeps the others' entries
+    sp = os.path.join(out_dir, "render_scales.json")
+    scales = {}
+    if os.path.exists(sp):
+        with open(sp) as f:
+            scales = json.load(f)
+    scales.update({it["mesh"]: {"scale": it.get("scale"), "pct": it["pct"], "elev": it["elev"],
+                                "bbox_diagonal": it["bbox_diagonal"]} for it in spec if "scale" in it})
+    with open(sp + ".tmp", "w") as f:
+        json.dump(scales, f, indent=1)
+    os.replace(sp + ".tmp", sp)
     return 0
 
 
