@@ -7,7 +7,7 @@
 #   mpi4     mpirun -np 4 --oversubscribe meshsimp-mpi DIR --threads 1
 # each from empty results (the partition is reused), logging wall, user+sys
 # CPU, per-rank regions and busy seconds (meshsimp-mpi --report), the load
-# before and after, and whether the result files equal the tbb run's bytes.
+# before and after, and whether the results' collapse records equal the tbb run's.
 # Usage: bench/mpi_bench.sh [s1|s2] (env: SCRATCH, BIN, REGION_FACES, METRIC, RUNS)
 #   s1 = dragon_s1.ply 3.5M triangles (default), s2 = dragon_s2.ply 14M,
 #   both made by bench/make_large_inputs.sh from dragon_vrip.
@@ -28,6 +28,17 @@ regions=$("$BIN/meshsimp" job status "$dir" --json | python3 -c 'import json,sys
 echo "# $(date -u +%FT%TZ) $input ($in), $regions regions of <= $RF faces, $METRIC to 1%, $(nproc) cores," \
      "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), commit $(git -C "$here" rev-parse --short HEAD)" | tee -a "$LOG"
 load() { cut -d' ' -f1-3 /proc/loadavg | tr ' ' ,; }
+# The results' collapse records (not the files: their stats attribute holds the
+# region's seconds). Needs h5dump (apt install hdf5-tools).
+digest() {
+  command -v h5dump >/dev/null || { echo "no-h5dump"; return; }
+  for f in "$dir"/results/result_*.h5; do
+    h5dump -a free_vertices "$f" | grep -A1 DATA
+    for d in removed kept positions costs; do
+      h5dump -d "/$d" -b LE -o "$SCRATCH/.digest.bin" "$f" >/dev/null && cat "$SCRATCH/.digest.bin"
+    done
+  done | md5sum | cut -c1-12
+}
 for run in $RUNS; do
   rm -f "$dir"/results/* "$dir/stitched.h5"
   report="$SCRATCH/mpi_bench_$run.json"; rm -f "$report"
@@ -41,7 +52,7 @@ for run in $RUNS; do
   before=$(load)
   /usr/bin/time -f "%e %U %S %M" -o "$SCRATCH/.time" "${cmd[@]}"; code=$?
   read -r wall user sys rss < <(tail -1 "$SCRATCH/.time")
-  sums=$(cd "$dir/results" && md5sum result_*.h5 | md5sum | cut -c1-12)
+  sums=$(digest)
   [ "$run" = tbb ] && echo "$sums" > "$SCRATCH/.mpi_bench_ref"
   same=$([ "$sums" = "$(cat "$SCRATCH/.mpi_bench_ref" 2>/dev/null)" ] && echo yes || echo no)
   ranks=$(python3 -c 'import json,sys; r=json.load(open(sys.argv[1]))["regions"]; print(" ".join("r%d:%d/%.0fs" % (x["rank"], x["regions"], x["busy_seconds"]) for x in r.get("per_rank", [])) or "-")' "$report")
