@@ -92,6 +92,12 @@ if(MESHSIMP_BUILD_TESTS)
   add_test(NAME cluster.slurm_script_emulated COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/run_slurm_test.sh
            --emulate $<TARGET_FILE:meshsimp> ${PROJECT_SOURCE_DIR}/tests/data)
   set_tests_properties(cluster.mpi_runner cluster.slurm_script_emulated PROPERTIES SKIP_RETURN_CODE 77)
+  if(MESHSIMP_SANITIZE)
+    # OpenMPI's own start-up allocations (libmpi, its dlopen'ed components)
+    # are never freed; LeakSanitizer would fail every mpirun. ASan and UBSan
+    # stay on for this test.
+    set_tests_properties(cluster.mpi_runner PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  endif()
   # A short fault-injection run (docs/robustness.md): random SIGKILLs over the
   # stages, byte flips in job files, disk full when root; bench runs 24 kills.
   add_test(NAME FaultInjection.Quick COMMAND bash ${PROJECT_SOURCE_DIR}/bench/fault_injection.sh)

@@ -63,6 +63,11 @@ bool is_ply_path(const std::string& path) {
 }
 
 struct PlyStream::Impl {
+  // Closed here, not in ~PlyStream: when the constructor throws (a bad
+  // header) only the members are destroyed.
+  ~Impl() {
+    if (file) gzclose(file);
+  }
   std::string path;
   gzFile file = nullptr;
   enum { kAscii, kLittle, kBig } format = kAscii;
@@ -243,9 +248,7 @@ PlyStream::PlyStream(const std::string& path) : impl_(std::make_unique<Impl>()) 
   impl_->parse_header();
 }
 
-PlyStream::~PlyStream() {
-  if (impl_->file) gzclose(impl_->file);
-}
+PlyStream::~PlyStream() = default;
 
 std::uint64_t PlyStream::vertex_count() const { return impl_->elements[impl_->vertex_element].count; }
 std::uint64_t PlyStream::face_count() const { return impl_->elements[impl_->face_element].count; }
