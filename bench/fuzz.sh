@@ -45,7 +45,10 @@ for t in $targets; do
   # (allocation driven by a header's claim); -timeout: no input may take 10 s.
   start=$(date +%s)
   set +e
-  "$build/$t" "$dir/corpus" "${seeds[@]}" -max_total_time="$seconds" -max_len=4096 -timeout=10 \
+  # CI uses a fixed seed, so a finding there reproduces with the same command.
+  seed_flag=()
+  [ "$ci" = 1 ] && seed_flag=(-seed=1)
+  "$build/$t" "$dir/corpus" "${seeds[@]}" "${seed_flag[@]}" -max_total_time="$seconds" -max_len=4096 -timeout=10 \
     -rss_limit_mb=2048 -malloc_limit_mb=256 -print_final_stats=1 -artifact_prefix="$dir/artifacts/" \
     >"$log" 2>&1
   rc=$?

@@ -616,11 +616,23 @@ Precheck check_off(const std::string& path, const std::string& bytes) {
     if (n + 1 > w.size())
       throw InputError(path + ": face " + std::to_string(i) + " declares " + std::to_string(n) + " corners but lists " +
                        std::to_string(w.size() - 1));
+    out.starts.push_back(out.corners.size());
     for (std::uint64_t j = 1; j <= n; ++j) {
       if (w[j][0] == '-')
         throw InputError(path + ": face " + std::to_string(i) + " has a negative vertex index " + w[j]);
+      std::uint64_t index = 0;
+      if (!token_to_u64(w[j], &index))
+        throw InputError(path + ": face " + std::to_string(i) + ": vertex index '" + w[j] + "' is not an integer");
+      if (index >= nv)
+        throw InputError(path + ": face " + std::to_string(i) + " (counting from 0) refers to vertex " + w[j] +
+                         " but the file has only " + std::to_string(nv) + " vertices");
+      out.corners.push_back(static_cast<int>(index));
     }
   }
+  // ASCII OFF: the soup is built from this pass, not by OpenMesh, whose
+  // reader reads tokens across lines and can take a colour or a stray number
+  // for a corner count (a fuzzed COFF made it allocate 256 MB).
+  out.have_faces = true;
   return out;
 }
 
