@@ -29,6 +29,7 @@ struct JobArgs {
   std::size_t array_size = 0;
   int cpus_per_task = 0;
   std::string time, mem, partition;
+  int reference_rings = -1;
 };
 
 // `text` as one word for sh: single-quoted, inner quotes spliced in.
@@ -148,7 +149,9 @@ nlohmann::json stitch_json(const StitchStage& s) {
 
 nlohmann::json finish_json(const FinishStage& f) {
   return {{"vertices", f.vertices},         {"faces", f.faces}, {"collapses", f.seam.collapses},
-          {"stop_reason", f.seam.stop_reason}, {"estimated_rms", f.seam.estimated_rms}, {"seconds", f.seconds}};
+          {"stop_reason", f.seam.stop_reason}, {"estimated_rms", f.seam.estimated_rms}, {"seconds", f.seconds},
+          {"reference", {{"rings", f.reference_rings}, {"original_faces", f.reference_original},
+                         {"stitched_faces", f.reference_stitched}}}};
 }
 
 void add_common(CLI::App* cmd, JobArgs& a) {
@@ -223,6 +226,11 @@ Runner register_job(CLI::App& app) {
   fin->add_option("dir", a.dir, "Job directory")->required();
   fin->add_option("output", a.output, "Output mesh; format by extension")->required();
   fin->add_option("--threads", a.threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+  fin->add_option("--reference-rings", a.reference_rings,
+                  "amqe/smqe: measure against the original faces within this many rings of the seams "
+                  "(-1 = from the stitched density, 0 = against the stitched mesh only)")
+      ->check(CLI::Range(-1, 1000))
+      ->capture_default_str();
   add_common(fin, a);
 
   CLI::App* status = job->add_subcommand("status", "Show the stage, regions done/total and errors of DIR");
@@ -288,7 +296,7 @@ Runner register_job(CLI::App& app) {
     if (fin->parsed()) {
       check_output_path(a.output, a.overwrite);
       auto bar = std::make_shared<Progress>("seam pass", quiet);
-      const FinishStage f = job_finish(a.dir, a.output, progress_of(bar), note_fn);
+      const FinishStage f = job_finish(a.dir, a.output, progress_of(bar), note_fn, a.reference_rings);
       bar->finish();
       note(quiet, "wrote " + a.output + ": " + std::to_string(f.vertices) + " vertices, " + std::to_string(f.faces) +
                       " faces (seam pass stopped: " + f.seam.stop_reason + ")");

@@ -11,7 +11,7 @@
 #   incore     in-core peak RSS on s1/s2 (setup: --ratio 0.999) for comparison
 #   quality    dragon_vrip 871k to 1%: pipeline (>= 8 regions) vs in core,
 #              two-sided distances and error near former seams vs elsewhere
-# Usage: bench/pipeline_bench.sh SECTION... (env: SCRATCH, BIN, REGION_FACES)
+# Usage: bench/pipeline_bench.sh SECTION... (env: SCRATCH, BIN, REGION_FACES, MESHES="s1 s2")
 set -uo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 SCRATCH="${SCRATCH:-/tmp/meshsimp-bench}"
@@ -21,12 +21,14 @@ LOG="$SCRATCH/pipeline_bench.log"
 DRAGON="${MESHSIMP_DRAGON:-/work/shared/meshes/scans/dragon_vrip.ply.gz}"
 mkdir -p "$SCRATCH"
 
-# stage LABEL command...: runs it under /usr/bin/time, logs elapsed s, peak RSS KB, exit code, load.
+# stage LABEL command...: runs it under /usr/bin/time, logs elapsed s, peak RSS KB, exit code, user and
+# system CPU s (the machine is shared: CPU time is the less polluted number), load before and after.
 stage() {
   local label=$1; shift
-  local t="$SCRATCH/.time.$$"
-  /usr/bin/time -f "%e %M %x" -o "$t" "$@"
-  local line="$label $(tail -1 "$t") load=$(cut -d' ' -f1-3 /proc/loadavg | tr ' ' ,)"
+  local t="$SCRATCH/.time.$$" before
+  before=$(cut -d' ' -f1-3 /proc/loadavg | tr ' ' ,)
+  /usr/bin/time -f "%e %M %x user=%U sys=%S" -o "$t" "$@"
+  local line="$label $(tail -1 "$t") load_before=$before load_after=$(cut -d' ' -f1-3 /proc/loadavg | tr ' ' ,)"
   echo "$line" | tee -a "$LOG" >&2
   rm -f "$t"
 }
@@ -46,7 +48,7 @@ for section in "$@"; do
   case "$section" in
     partition)
       inputs
-      for m in s1 s2; do
+      for m in ${MESHES:-s1 s2}; do
         in="$SCRATCH/dragon_$m.ply"
         echo "size_$m $(stat -c %s "$in")" >> "$LOG"
         stage "read_cat_$m" sh -c "cat '$in' > /dev/null"
@@ -69,26 +71,26 @@ for section in "$@"; do
       inputs
       regions=""
       for ((r = 0; r < ${MEMORY_REGIONS:-2}; ++r)); do regions="$regions --region $r"; done
-      for m in s1 s2; do
+      for m in ${MESHES:-s1 s2}; do
         in="$SCRATCH/dragon_$m.ply" job="$SCRATCH/job_mem_$m"
         rm -rf "$job"
-        stage "memory_partition_$m" "$BIN" job partition "$in" "$job" --region-faces "$RF" --ratio 0.01 -q
+        stage "memory_partition_$m" "$BIN" job partition "$in" "$job" --region-faces "$RF" --ratio 0.01 --metric amqe -q
         "$BIN" job status "$job" | grep regions >> "$LOG"
         stage "memory_regions_${MEMORY_REGIONS:-2}_$m" "$BIN" job simplify "$job" $regions --threads 2 -q
       done ;;
     full)
       inputs
-      for m in s1 s2; do
+      for m in ${MESHES:-s1 s2}; do
         in="$SCRATCH/dragon_$m.ply" job="$SCRATCH/job_full_$m" out="$SCRATCH/full_$m.ply"
         rm -rf "$job" "$out"
-        stage "full_partition_$m" "$BIN" job partition "$in" "$job" --region-faces "$RF" --ratio 0.01 -q
+        stage "full_partition_$m" "$BIN" job partition "$in" "$job" --region-faces "$RF" --ratio 0.01 --metric amqe -q
         stage "full_regions_$m" "$BIN" job simplify "$job" --all --threads 2 -q
         stage "full_stitch_$m" "$BIN" job stitch "$job" --report "$SCRATCH/full_stitch_$m.json" --overwrite -q
         stage "full_finish_$m" "$BIN" job finish "$job" "$out" --report "$SCRATCH/full_finish_$m.json" --overwrite -q
       done ;;
     incore)
       inputs
-      for m in s1 s2; do
+      for m in ${MESHES:-s1 s2}; do
         stage "incore_setup_$m" "$BIN" simplify "$SCRATCH/dragon_$m.ply" "$SCRATCH/incore_setup_$m.ply" --ratio 0.999 --overwrite -q
       done ;;
     quality)

@@ -13,14 +13,17 @@
 #include <cstdio>
 #include <exception>
 #include <fstream>
+#include <memory>
 #include <mutex>
 #include <sstream>
 
+#include "distance/surface_index.h"
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
 #include "mesh/mesh_io.h"
 #include "stitch/region_simplify.h"
 #include "stitch/seam_pass.h"
+#include "stitch/seam_reference.h"
 #include "stitch/stitch.h"
 #include "storage/job_lock.h"
 
@@ -288,7 +291,7 @@ StitchStage job_stitch(const std::string& dir, const NoteFn& note) {
 }
 
 FinishStage job_finish(const std::string& dir, const std::string& output, const ProgressFn& progress,
-                       const NoteFn& note) {
+                       const NoteFn& note, int reference_rings) {
   const auto start = std::chrono::steady_clock::now();
   const JobLock lock(dir, JobLock::Mode::shared);
   const Manifest m = read_partitioned(dir);
@@ -307,8 +310,23 @@ FinishStage job_finish(const std::string& dir, const std::string& output, const 
   engine.target_faces = o.target_faces;
   engine.max_error = resolve_max_error(o.max_error, m.bbox_diagonal);
   engine.progress = progress;
-  say(note, "seam pass on " + std::to_string(s.vertex_count()) + " vertices, " + std::to_string(s.face_count()) + " faces");
   FinishStage stage;
+  std::unique_ptr<SurfaceIndex> reference;
+  if (engine.metric != Metric::qem && reference_rings != 0) {
+    // The excluded stitched faces reach about 2 interior edges from a seam;
+    // the original band 3, so the two overlap instead of leaving a gap.
+    if (reference_rings < 0)
+      reference_rings = static_cast<int>(std::clamp(std::ceil(3 * interior_edge_length(s) / m.mean_edge), 2.0, 256.0));
+    say(note, "gathering the original faces within " + std::to_string(reference_rings) + " rings of the seams");
+    SeamReference ref = seam_reference(
+        m.region_count, [&](std::size_t r) { return read_region(region_path(dir, r)); }, s, reference_rings, 2);
+    stage.reference_rings = reference_rings;
+    stage.reference_original = ref.original_faces;
+    stage.reference_stitched = ref.stitched_faces;
+    reference = std::make_unique<SurfaceIndex>(std::move(ref.vertices), std::move(ref.triangles));
+    engine.reference = reference.get();
+  }
+  say(note, "seam pass on " + std::to_string(s.vertex_count()) + " vertices, " + std::to_string(s.face_count()) + " faces");
   TriMesh mesh = seam_pass(s, engine, &stage.seam);
   write_mesh(mesh, output);
   stage.vertices = mesh.n_vertices();

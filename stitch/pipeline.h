@@ -61,12 +61,18 @@ StitchStage job_stitch(const std::string& dir, const NoteFn& note = {});
 struct FinishStage {
   SimplifyResult seam;
   std::size_t vertices = 0, faces = 0;
+  int reference_rings = 0;                                // original rings measured against (0 = none)
+  std::size_t reference_original = 0, reference_stitched = 0;  // faces of the reference
   double seconds = 0;
 };
 // Seam pass on the stitched mesh to the job's global target, written to
-// `output` (format by extension, atomically).
+// `output` (format by extension, atomically). For amqe/smqe the seam pass
+// measures against the original faces within `reference_rings` rings of the
+// region borders plus the stitched mesh elsewhere (stitch/seam_reference.h);
+// -1 = sized from the stitched density (3 of its interior edge lengths),
+// 0 = against the stitched mesh alone.
 FinishStage job_finish(const std::string& dir, const std::string& output, const ProgressFn& progress = {},
-                       const NoteFn& note = {});
+                       const NoteFn& note = {}, int reference_rings = -1);
 
 // All stages in order, each resuming where an earlier run stopped: what
 // `meshsimp simplify IN OUT --job DIR` runs. `stage_progress(name)` gives
