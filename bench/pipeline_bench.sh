@@ -8,7 +8,7 @@
 #              first MEMORY_REGIONS regions of each with 2 threads (a region
 #              stage's peak is that of its largest concurrent regions)
 #   full       s1 and s2 to 1% amqe, stage by stage: time and peak RSS
-#   incore     in-core peak RSS on s1/s2 (setup: --ratio 0.999) for comparison
+#   incore     in-core peak RSS on s1/s2 (setup: --ratio 0.999, amqe as full/memory) for comparison
 #   quality    dragon_vrip 871k to 1%: pipeline (>= 8 regions) vs in core,
 #              two-sided distances and error near former seams vs elsewhere
 # Usage: bench/pipeline_bench.sh SECTION... (env: SCRATCH, BIN, REGION_FACES, MESHES="s1 s2")
@@ -91,7 +91,8 @@ for section in "$@"; do
     incore)
       inputs
       for m in ${MESHES:-s1 s2}; do
-        stage "incore_setup_$m" "$BIN" simplify "$SCRATCH/dragon_$m.ply" "$SCRATCH/incore_setup_$m.ply" --ratio 0.999 --overwrite -q
+        stage "incore_setup_$m" "$BIN" simplify "$SCRATCH/dragon_$m.ply" "$SCRATCH/incore_setup_$m.ply" --ratio 0.999 \
+          --metric amqe --overwrite -q
       done ;;
     quality)
       qrf="${QUALITY_REGION_FACES:-100000}"

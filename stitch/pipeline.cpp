@@ -313,18 +313,29 @@ FinishStage job_finish(const std::string& dir, const std::string& output, const 
   FinishStage stage;
   std::unique_ptr<SurfaceIndex> reference;
   if (engine.metric != Metric::qem && reference_rings != 0) {
-    // The excluded stitched faces reach about 2 interior edges from a seam;
-    // the original band 3, so the two overlap instead of leaving a gap.
-    if (reference_rings < 0)
-      reference_rings = static_cast<int>(std::clamp(std::ceil(3 * interior_edge_length(s) / m.mean_edge), 2.0, 256.0));
-    say(note, "gathering the original faces within " + std::to_string(reference_rings) + " rings of the seams");
-    SeamReference ref = seam_reference(
-        m.region_count, [&](std::size_t r) { return read_region(region_path(dir, r)); }, s, reference_rings, 2);
+    // The original band reaches 3 interior (stitched) edge lengths from a
+    // seam, the excluded stitched faces 2 rings, so the two overlap instead
+    // of leaving a gap. The band is capped at twice the region budget (the
+    // region stage holds two regions at once with 2 threads; memory should
+    // follow the region size, not the input); a narrower band excludes fewer
+    // stitched rings.
+    const double q = std::max(1.0, interior_edge_length(s) / m.mean_edge);  // stitched edge in original rings
+    if (reference_rings < 0) reference_rings = static_cast<int>(std::clamp(std::ceil(3 * q), 2.0, 256.0));
+    const auto load = [&](std::size_t r) { return read_region(region_path(dir, r)); };
+    reference_rings = seam_band_rings(m.region_count, load, reference_rings, 2 * m.options.region_faces);
+    const int stitched_rings = std::clamp(static_cast<int>(reference_rings / (1.5 * q)), 0, 2);
+    say(note, "measuring the seam pass against the original faces within " + std::to_string(reference_rings) +
+                  " rings of the seams");
+    // reference_rings == 0: not even one ring fits; against the stitched mesh alone.
+    SeamReference ref = reference_rings > 0 ? seam_reference(m.region_count, load, s, reference_rings, stitched_rings)
+                                            : SeamReference{};
     stage.reference_rings = reference_rings;
     stage.reference_original = ref.original_faces;
     stage.reference_stitched = ref.stitched_faces;
-    reference = std::make_unique<SurfaceIndex>(std::move(ref.vertices), std::move(ref.triangles));
-    engine.reference = reference.get();
+    if (reference_rings > 0) {
+      reference = std::make_unique<SurfaceIndex>(std::move(ref.vertices), std::move(ref.triangles));
+      engine.reference = reference.get();
+    }
   }
   say(note, "seam pass on " + std::to_string(s.vertex_count()) + " vertices, " + std::to_string(s.face_count()) + " faces");
   TriMesh mesh = seam_pass(s, engine, &stage.seam);

@@ -1,5 +1,6 @@
 #include "stitch/seam_reference.h"
 
+#include <algorithm>
 #include <climits>
 #include <cmath>
 #include <unordered_map>
@@ -35,6 +36,27 @@ std::vector<int> rings_from(std::size_t vertices, const std::vector<std::uint32_
 }
 
 }  // namespace
+
+int seam_band_rings(std::size_t regions, const std::function<RegionData(std::size_t)>& load, int wanted_rings,
+                    std::size_t max_faces) {
+  if (wanted_rings <= 0) return 0;
+  // faces[k] = original faces whose nearest corner is k rings from a border.
+  std::vector<std::size_t> faces(wanted_rings, 0);
+  for (std::size_t r = 0; r < regions; ++r) {
+    const RegionData region = load(r);
+    std::vector<std::uint8_t> seed(region.vertex_count());
+    for (std::size_t i = 0; i < seed.size(); ++i) seed[i] = region.roles[i] == kBoundary;
+    const std::vector<int> ring = rings_from(region.vertex_count(), region.triangles, seed, wanted_rings);
+    for (std::size_t f = 0; f < region.triangles.size(); f += 3) {
+      const int k = std::min({ring[region.triangles[f]], ring[region.triangles[f + 1]], ring[region.triangles[f + 2]]});
+      if (k < wanted_rings) ++faces[k];
+    }
+  }
+  std::size_t sum = 0;
+  for (int k = 0; k < wanted_rings; ++k)
+    if ((sum += faces[k]) > max_faces) return k;
+  return wanted_rings;
+}
 
 SeamReference seam_reference(std::size_t regions, const std::function<RegionData(std::size_t)>& load,
                              const MeshPiece& stitched, int original_rings, int stitched_rings) {

@@ -15,8 +15,8 @@
 // stitched rings (the caller sizes it so: no gap, see job_finish); where both
 // exist the closest point is the nearer one, which is fine since both lie on
 // or near the original there.
-// Memory: the band of original faces (seam length x 2 x original_rings) plus
-// one region at a time. Deterministic: regions in index order, faces in file
+// Memory: the band of original faces (seam length x 2 x original_rings,
+// capped with seam_band_rings) plus one region at a time. Deterministic: regions in index order, faces in file
 // order.
 #pragma once
 
@@ -36,7 +36,13 @@ struct SeamReference {
   std::size_t original_faces = 0, stitched_faces = 0;
 };
 
-// `load(r)` returns region r of `regions`.
+// The largest ring count <= `wanted_rings` whose band holds at most
+// `max_faces` original faces (0 when even one ring does not fit): the band
+// grows with the seam length, so it is capped like a region (one pass over
+// the region files, counting). `load(r)` returns region r of `regions`.
+int seam_band_rings(std::size_t regions, const std::function<RegionData(std::size_t)>& load, int wanted_rings,
+                    std::size_t max_faces);
+
 SeamReference seam_reference(std::size_t regions, const std::function<RegionData(std::size_t)>& load,
                              const MeshPiece& stitched, int original_rings, int stitched_rings);
 

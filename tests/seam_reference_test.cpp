@@ -81,6 +81,18 @@ TEST(SeamReference, WideBandTakesEveryOriginalFaceOnce) {
   EXPECT_EQ(ref.vertices.size(), std::size_t(2 * kN * kN));  // kN^2 original + kN^2 stitched
 }
 
+TEST(SeamReference, BandIsCappedByFaceCount) {
+  const RegionData regions[2] = {half(false), half(true)};
+  const auto load = [&](std::size_t r) { return regions[r]; };
+  // Each ring of cells on each side of the border holds 2 (kN - 1) faces.
+  const std::size_t ring = 2 * 2 * (kN - 1);
+  EXPECT_EQ(seam_band_rings(2, load, 3, 2 * ring), 2);
+  EXPECT_EQ(seam_band_rings(2, load, 3, 2 * ring - 1), 1);
+  EXPECT_EQ(seam_band_rings(2, load, 3, ring - 1), 0);
+  EXPECT_EQ(seam_band_rings(2, load, 3, 1000), 3);
+  EXPECT_EQ(build(2, 0).original_faces, 2 * ring);
+}
+
 TEST(SeamReference, ZeroRingsIsTheStitchedMeshAlone) {
   const SeamReference ref = build(0, 0);
   EXPECT_EQ(ref.original_faces, 0u);
