@@ -19,12 +19,11 @@
 // vertices)), `target_faces` and `max_error` as given to the job: the same
 // numbers the in-core command would use on the whole input.
 //
-// Limitation: the engine measures AMQE/SMQE against the mesh it is given, so
-// this pass measures against the stitched mesh, not the original; see
-// docs/pipeline.md for the reference-surface API that would fix that, and
-// for the bounded-memory re-partitioning this pass does not do yet (it runs
-// in core whatever the stitched size; the caller warns when it exceeds the
-// region budget).
+// Reference: `options.reference` as the caller sets it; job_finish passes the
+// original faces near the seams plus the stitched mesh elsewhere
+// (stitch/seam_reference.h). Limitation: the bounded-memory re-partitioning
+// (docs/pipeline.md) is not done: this pass runs in core whatever the
+// stitched size; the caller warns when it exceeds the region budget.
 #pragma once
 
 #include "local_simplify/simplify.h"
