@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
+
+#include "distance/surface_index.h"
 
 #include "stitch/soup_mesh.h"
 
@@ -17,14 +20,10 @@ struct RegionMesh {
   std::size_t free_vertices = 0;
 };
 
-// Own faces then halo faces, tagged 0 / 1; frozen = not interior, or copied
-// at a non-manifold spot.
+// The region's own faces (the halo is only the reference, see
+// region_reference); frozen = not interior, or copied at a non-manifold spot.
 RegionMesh build_region_mesh(const RegionData& region, int strip_rings) {
-  std::vector<std::uint32_t> triangles = region.triangles;
-  triangles.insert(triangles.end(), region.halo.begin(), region.halo.end());
-  std::vector<std::uint8_t> tags(region.triangles.size() / 3, 0);
-  tags.resize(triangles.size() / 3, 1);
-  RegionMesh r{build_soup_mesh(region.positions, triangles, tags), {}, 0};
+  RegionMesh r{build_soup_mesh(region.positions, region.triangles), {}, 0};
   const TriMesh& mesh = r.soup.mesh;
   r.frozen.assign(mesh.n_vertices(), 0);
   for (auto v : mesh.vertices()) {
@@ -45,6 +44,20 @@ RegionMesh build_region_mesh(const RegionData& region, int strip_rings) {
   }
   for (auto f : r.frozen) r.free_vertices += !f;
   return r;
+}
+
+// What the engine measures against: own faces plus halo, the original
+// surface on both sides of the region border.
+std::unique_ptr<SurfaceIndex> region_reference(const RegionData& region) {
+  std::vector<Vec3> vertices;
+  vertices.reserve(region.vertex_count());
+  for (std::size_t i = 0; i < region.vertex_count(); ++i)
+    vertices.emplace_back(region.positions[3 * i], region.positions[3 * i + 1], region.positions[3 * i + 2]);
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+  triangles.reserve((region.triangles.size() + region.halo.size()) / 3);
+  for (const auto* list : {&region.triangles, &region.halo})
+    for (std::size_t f = 0; f < list->size(); f += 3) triangles.push_back({(*list)[f], (*list)[f + 1], (*list)[f + 2]});
+  return std::make_unique<SurfaceIndex>(std::move(vertices), std::move(triangles));
 }
 
 MeshPiece extract(const RegionData& region, const SoupMesh& soup) {
@@ -90,6 +103,8 @@ RegionCurve region_curve(const RegionData& region, const RegionSimplifyOptions& 
   engine.target_vertices = 0;
   engine.max_error = options.max_error;
   engine.frozen = r.frozen;
+  const std::unique_ptr<SurfaceIndex> reference = region_reference(region);
+  engine.reference = reference.get();
   RegionCurve curve;
   curve.free_vertices = r.free_vertices;
   engine.audit = [&](const CollapseRecord& c) {

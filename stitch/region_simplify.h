@@ -1,18 +1,19 @@
 // Simplifies one partitioned region with its boundary frozen.
 //
-// The region's own faces and its halo go into one mesh; every boundary
-// vertex (shared with another region), every halo vertex and every vertex
-// the soup builder had to copy (non-manifold spots) is frozen. The engine
-// never moves or removes a frozen vertex and never collapses an edge between
-// two frozen vertices, so halo faces stay exactly as they were and the
+// The region's own faces are the mesh; every boundary vertex (shared with
+// another region) and every vertex the soup builder had to copy
+// (non-manifold spots) is frozen. The engine never moves or removes a frozen
+// vertex and never collapses an edge between two frozen vertices, so the
 // region's border polyline survives vertex for vertex: neighbouring results
-// meet without cracks. The halo is there because the engine measures AMQE and
-// SMQE against the mesh it is given: with the halo, samples near the border
-// find the true original surface on the far side instead of an artificial
-// mesh boundary (until the engine takes a separate reference surface, see
-// docs/pipeline.md). Side effects of the halo in the engine's bookkeeping:
-// its faces count in F_original and F_current (the sampling level
-// floor(log4(F_o/F_s)) is slightly lower) and its area in the running RMS.
+// meet without cracks. AMQE/SMQE measure against own faces + halo
+// (SimplifyOptions::reference), so samples near the border find the true
+// original surface on the far side instead of the artificial mesh boundary.
+// (Version 1 of the job format put the halo into the mesh as frozen faces,
+// which also put it into the engine's bookkeeping: sampling level, area of
+// the running RMS, SMQE reverse samples at distance 0. On dragon_vrip to 1%
+// with 9 regions, measuring against the halo instead took the Hausdorff
+// distance from +17.5% to +0.1% of the in-core one and the error near former
+// seams from +9% to +2.5%; docs/RESULTS-pipeline.md.)
 //
 // Target split (one cost threshold for all regions). The region stage runs
 // in two steps:

@@ -28,7 +28,8 @@ namespace meshsimp {
 
 // Bumped whenever a file of the store changes meaning; a job directory of
 // another version is refused, never half-read.
-constexpr std::uint64_t kJobFormatVersion = 1;
+// 2: region curves index a mesh of the region's own faces (1: own + halo).
+constexpr std::uint64_t kJobFormatVersion = 2;
 
 // An input file by size and content hash. The hash is a 64-bit FNV-1a variant
 // over the file's raw bytes taken 8 at a time (plus an xor-shift per word):
