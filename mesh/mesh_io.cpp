@@ -581,7 +581,11 @@ Precheck check_off(const std::string& path, const std::string& bytes) {
     if (saturating_add(saturating_mul(nv, 12), saturating_mul(nf, 4)) > body)
       throw InputError(path + ": header declares " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
                        " faces but the file has only " + std::to_string(body) + " bytes after the header");
-    return {};
+    // Refused rather than handed to OpenMesh: its binary reader trusts each
+    // face's corner count (a fuzzed file made it allocate 256 MB), and
+    // writers disagree on the per-face colour fields, so the layout cannot
+    // be checked either. Rare in practice.
+    throw InputError(path + ": binary OFF is not supported (convert it to PLY or ASCII OFF)");
   }
   if (counts.empty() && !next_line(&counts)) throw InputError(path + ": OFF header has no vertex/face counts");
   std::uint64_t nv = 0, nf = 0;

@@ -147,6 +147,7 @@ const std::vector<Case>& corpus() {
       {"negative_list_binary.ply", "face 0: negative list length"},
       {"negative_char_list_binary.ply", "face 0: negative list length"},
       {"huge_corner_count.off", "face 0 declares 4000000000 corners but lists 3"},
+      {"fuzz_binary_off_corner_count.off", "binary OFF is not supported"},
       {"fuzz_coff_misaligned.off", "face 1 (counting from 0) refers to vertex 255 but the file has only 8 vertices"},
       // NaN / Inf
       {"nan_ascii.ply", "vertex 1 (counting from 0) has a non-finite coordinate (1, nan, 0)"},
