@@ -87,11 +87,11 @@ void check_invariants(const std::string& input, const std::string& dir, const Pa
     std::sort(t.begin(), t.end());
     return t;
   };
-  std::set<Tri> input_faces, region_faces;
+  std::set<Tri> input_faces, kept_faces;
   for (const Tri& t : in.faces)
     if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2]) input_faces.insert(sorted(t));
-  for (const auto& [t, r] : owner) EXPECT_TRUE(region_faces.insert(sorted(t)).second) << "duplicate face kept";
-  EXPECT_EQ(region_faces, input_faces);
+  for (const auto& [t, r] : owner) EXPECT_TRUE(kept_faces.insert(sorted(t)).second) << "duplicate face kept";
+  EXPECT_EQ(kept_faces, input_faces);
   // Frozen set = shared vertices; halo faces are other regions' faces.
   std::size_t shared = 0;
   for (const auto& [v, rs] : used_by) shared += rs.size() > 1;
