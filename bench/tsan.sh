@@ -12,6 +12,8 @@
 # see the synchronisation inside TBB's scheduler (task spawn/wait) and may
 # report races between a task body and the code that waited for it; each
 # report's stack says whether it is in our code. See docs/robustness.md.
+# exitcode=0: the CLI children the tests start must not exit 66 on a report,
+# so the byte-comparison tests still judge their outputs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${TSAN_BUILD:-build-tsan}
@@ -27,7 +29,7 @@ cmake --build "$build" -j"$jobs" >/dev/null
 built=$(date +%s)
 log="$work/tsan.log"
 set +e
-TSAN_OPTIONS="halt_on_error=0:second_deadlock_stack=1:history_size=4:log_path=$work/report" \
+TSAN_OPTIONS="exitcode=0:halt_on_error=0:second_deadlock_stack=1:history_size=4:log_path=$work/report" \
   "$build/meshsimp_tests" --gtest_filter="$filter" >"$log" 2>&1
 rc=$?
 set -e
