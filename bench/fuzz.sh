@@ -4,7 +4,7 @@
 # findings to docs/fuzzing.md.
 #
 #   FUZZ_SECONDS=600 bash bench/fuzz.sh          # the bench run (>= 10 min per target)
-#   FUZZ_SECONDS=30 bash bench/fuzz.sh --ci      # CI: stored corpus, fails on a finding, no docs
+#   bash bench/fuzz.sh --ci                      # CI: stored corpus, seed 1, 20000/6000 runs, fails on a finding
 #
 # Environment: FUZZ_SECONDS (default 600), FUZZ_BUILD (default build-fuzz),
 # FUZZ_WORK (default /tmp/meshsimp-fuzz: working corpora, logs, artifacts),
@@ -45,9 +45,16 @@ for t in $targets; do
   # (allocation driven by a header's claim); -timeout: no input may take 10 s.
   start=$(date +%s)
   set +e
-  # CI uses a fixed seed, so a finding there reproduces with the same command.
+  # CI uses a fixed seed and a fixed number of runs (about 30 s each on the
+  # 2-core machine) instead of a time limit: the same binary then explores the
+  # same inputs on any machine, so a CI failure is a change in our code, not
+  # a faster machine reaching further, and it reproduces with this command.
   seed_flag=()
-  [ "$ci" = 1 ] && seed_flag=(-seed=1)
+  if [ "$ci" = 1 ]; then
+    runs=20000
+    [ "$t" = simplify_fuzzer ] && runs=6000
+    seed_flag=(-seed=1 -runs="${FUZZ_CI_RUNS:-$runs}")
+  fi
   "$build/$t" "$dir/corpus" "${seeds[@]}" "${seed_flag[@]}" -max_total_time="$seconds" -max_len=4096 -timeout=10 \
     -rss_limit_mb=2048 -malloc_limit_mb=256 -print_final_stats=1 -artifact_prefix="$dir/artifacts/" \
     >"$log" 2>&1
