@@ -94,6 +94,7 @@ class Simplifier {
   // --- evaluation (thread-safe, reads only) ---
   Candidate evaluate(EH e) const;
   bool link_condition_ok(HH h) const;
+  bool joins_frozen(HH h) const;
   void post_kernel(HH h, std::vector<PostFace>& post, std::vector<FH>& pre) const;
   bool post_kernel_valid(const std::vector<PostFace>& post, const Vec3& p) const;
   Vec3 corner_position(const PostFace& f, int k, const Vec3& p) const {
@@ -270,6 +271,22 @@ bool Simplifier::link_condition_ok(HH h) const {
       if (a == b) return false;
   }
   return true;
+}
+
+// Collapsing v0 into a frozen v1 must not create an edge between v1 and
+// another frozen vertex: frozen vertices are the borders the pieces are
+// stitched along, and a piece on the far side may hold that edge already
+// (the border zigzags through faces), which would give the stitched mesh an
+// edge with four faces. The link condition leaves vl and vr as the only
+// common neighbours, already joined to v1.
+bool Simplifier::joins_frozen(HH h) const {
+  const VH v0 = mesh_.from_vertex_handle(h), v1 = mesh_.to_vertex_handle(h);
+  const HH o = mesh_.opposite_halfedge_handle(h);
+  const VH vl = mesh_.is_boundary(h) ? VH() : mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h));
+  const VH vr = mesh_.is_boundary(o) ? VH() : mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o));
+  for (VH w : mesh_.vv_range(v0))
+    if (w != v1 && w != vl && w != vr && frozen_[w.idx()]) return true;
+  return false;
 }
 
 // pre: every face touching v0 or v1. post: those not containing both, with
@@ -454,6 +471,7 @@ Candidate Simplifier::evaluate(EH e) const {
   else if (frozen_b) h = link_condition_ok(h0) ? h0 : HH();
   else h = link_condition_ok(h0) ? h0 : (link_condition_ok(h1) ? h1 : HH());
   if (!h.is_valid()) return c;
+  if ((frozen_a || frozen_b) && joins_frozen(h)) return c;
 
   const Quadric q = quadric_[a.idx()] + quadric_[b.idx()];
   Vec3 p = frozen_a ? mesh_.point(a) : frozen_b ? mesh_.point(b)
