@@ -30,6 +30,7 @@ struct JobArgs {
   int cpus_per_task = 0;
   std::string time, mem, partition;
   int reference_rings = -1;
+  int seam_rounds = -1;
 };
 
 // `text` as one word for sh: single-quoted, inner quotes spliced in.
@@ -148,7 +149,14 @@ nlohmann::json stitch_json(const StitchStage& s) {
 }
 
 nlohmann::json finish_json(const FinishStage& f) {
-  return {{"vertices", f.vertices},         {"faces", f.faces}, {"collapses", f.seam.collapses},
+  nlohmann::json rounds = nlohmann::json::array();
+  for (const SeamRoundReport& r : f.rounds)
+    rounds.push_back({{"cells", r.cells}, {"seam_vertices", r.seam_vertices},
+                      {"seam_vertices_kept", r.seam_vertices_kept}, {"input_vertices", r.input_vertices},
+                      {"input_faces", r.input_faces}, {"vertices", r.vertices}, {"faces", r.faces},
+                      {"seconds", r.seconds}});
+  return {{"seam_rounds", rounds},
+          {"vertices", f.vertices},         {"faces", f.faces}, {"collapses", f.seam.collapses},
           {"stop_reason", f.seam.stop_reason}, {"estimated_rms", f.seam.estimated_rms}, {"seconds", f.seconds},
           {"reference", {{"rings", f.reference_rings}, {"original_faces", f.reference_original},
                          {"stitched_faces", f.reference_stitched}}}};
@@ -231,6 +239,11 @@ Runner register_job(CLI::App& app) {
                   "(-1 = from the stitched density, 0 = against the stitched mesh only)")
       ->check(CLI::Range(-1, 1000))
       ->capture_default_str();
+  fin->add_option("--seam-rounds", a.seam_rounds,
+                  "At most this many bounded seam rounds while the stitched mesh exceeds the region budget "
+                  "(-1 = 8, 0 = seam pass in core whatever its size)")
+      ->check(CLI::Range(-1, 100))
+      ->capture_default_str();
   add_common(fin, a);
 
   CLI::App* status = job->add_subcommand("status", "Show the stage, regions done/total and errors of DIR");
@@ -296,7 +309,7 @@ Runner register_job(CLI::App& app) {
     if (fin->parsed()) {
       check_output_path(a.output, a.overwrite);
       auto bar = std::make_shared<Progress>("seam pass", quiet);
-      const FinishStage f = job_finish(a.dir, a.output, progress_of(bar), note_fn, a.reference_rings);
+      const FinishStage f = job_finish(a.dir, a.output, progress_of(bar), note_fn, a.reference_rings, a.seam_rounds);
       bar->finish();
       note(quiet, "wrote " + a.output + ": " + std::to_string(f.vertices) + " vertices, " + std::to_string(f.faces) +
                       " faces (seam pass stopped: " + f.seam.stop_reason + ")");

@@ -24,12 +24,17 @@
 #include "stitch/region_simplify.h"
 #include "stitch/seam_pass.h"
 #include "stitch/seam_reference.h"
+#include "stitch/seam_rounds.h"
+#include "stitch/soup_mesh.h"
 #include "stitch/stitch.h"
 #include "storage/job_lock.h"
 
 namespace meshsimp {
 
 namespace {
+
+// Rounds are a safety net, not a search: each releases almost every seam.
+constexpr int kMaxSeamRounds = 8;
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -291,16 +296,13 @@ StitchStage job_stitch(const std::string& dir, const NoteFn& note) {
 }
 
 FinishStage job_finish(const std::string& dir, const std::string& output, const ProgressFn& progress,
-                       const NoteFn& note, int reference_rings) {
+                       const NoteFn& note, int reference_rings, int max_seam_rounds) {
   const auto start = std::chrono::steady_clock::now();
   const JobLock lock(dir, JobLock::Mode::shared);
   const Manifest m = read_partitioned(dir);
   if (!piece_is_valid(stitched_path(dir), m.input.hash))
     throw InputError(dir + ": not stitched yet (or stitched.h5 is damaged); run `meshsimp job stitch " + dir + "`");
-  const MeshPiece s = read_piece(stitched_path(dir), m.input.hash);
-  if (s.face_count() > m.options.region_faces)
-    say(note, "note: the stitched mesh has " + std::to_string(s.face_count()) + " faces, more than the region budget (" +
-                  std::to_string(m.options.region_faces) + "); the seam pass runs in core");
+  MeshPiece s = read_piece(stitched_path(dir), m.input.hash);
   SimplifyOptions engine = engine_options(m.options);
   const JobOptions& o = m.options;
   engine.target_vertices = o.target_vertices;
@@ -311,7 +313,9 @@ FinishStage job_finish(const std::string& dir, const std::string& output, const 
   engine.max_error = resolve_max_error(o.max_error, m.bbox_diagonal);
   engine.progress = progress;
   FinishStage stage;
-  std::unique_ptr<SurfaceIndex> reference;
+  // The original faces near the seams: what amqe/smqe measure against there.
+  SeamReference band;
+  int stitched_rings = 0;
   if (engine.metric != Metric::qem && reference_rings != 0) {
     // The original band reaches 3 interior (stitched) edge lengths from a
     // seam, the excluded stitched faces 2 rings, so the two overlap instead
@@ -323,22 +327,72 @@ FinishStage job_finish(const std::string& dir, const std::string& output, const 
     if (reference_rings < 0) reference_rings = static_cast<int>(std::clamp(std::ceil(3 * q), 2.0, 256.0));
     const auto load = [&](std::size_t r) { return read_region(region_path(dir, r)); };
     reference_rings = seam_band_rings(m.region_count, load, reference_rings, 2 * m.options.region_faces);
-    const int stitched_rings = std::clamp(static_cast<int>(reference_rings / (1.5 * q)), 0, 2);
+    stitched_rings = std::clamp(static_cast<int>(reference_rings / (1.5 * q)), 0, 2);
     say(note, "measuring the seam pass against the original faces within " + std::to_string(reference_rings) +
                   " rings of the seams");
     // reference_rings == 0: not even one ring fits; against the stitched mesh alone.
-    SeamReference ref = reference_rings > 0 ? seam_reference(m.region_count, load, s, reference_rings, stitched_rings)
-                                            : SeamReference{};
+    if (reference_rings > 0) band = seam_band(m.region_count, load, reference_rings);
     stage.reference_rings = reference_rings;
-    stage.reference_original = ref.original_faces;
-    stage.reference_stitched = ref.stitched_faces;
-    if (reference_rings > 0) {
+  }
+  // Bounded memory: while the stitched mesh is larger than a region, seam
+  // rounds (stitch/seam_rounds.h) re-cut it with the seams inside the cells.
+  const std::size_t budget = m.options.region_faces;
+  if (max_seam_rounds < 0) max_seam_rounds = kMaxSeamRounds;
+  for (int round = 0; round < max_seam_rounds && s.face_count() > budget; ++round) {
+    const std::size_t needed = collapses_needed(s.vertex_count(), s.face_count(), engine.target_vertices,
+                                                engine.target_faces, std::isfinite(engine.max_error));
+    if (needed == 0) break;
+    SeamRoundOptions so;
+    so.region.engine = engine_options(m.options);
+    so.region.max_error = engine.max_error;
+    so.budget = budget;
+    // A round only needs to bring the mesh within the budget; what is left
+    // goes to the in-core pass, which sees every vertex free and the global
+    // order (on fandisk, 9 regions, 10%: a round run to the target itself
+    // gave +31% two-sided RMS over the in-core seam pass).
+    so.target_vertices = engine.target_vertices;
+    so.target_faces = std::max(engine.target_faces, budget * 9 / 10);
+    say(note, "seam round " + std::to_string(round + 1) + ": " + std::to_string(s.face_count()) +
+                  " faces, more than the region budget (" + std::to_string(budget) + ")");
+    SeamRoundReport report;
+    MeshPiece next = seam_round(s, band, so, &report);
+    stage.rounds.push_back(report);
+    say(note, "seam round " + std::to_string(round + 1) + ": " + std::to_string(report.cells) + " cells, " +
+                  std::to_string(report.seam_vertices - report.seam_vertices_kept) + " of " +
+                  std::to_string(report.seam_vertices) + " seam vertices released, " +
+                  std::to_string(report.vertices) + " vertices, " + std::to_string(report.faces) + " faces left");
+    const bool progressed = next.vertex_count() < s.vertex_count();
+    s = std::move(next);
+    stitched_rings = 0;  // the frozen vertices are now cut borders, not seams along the band
+    if (!progressed) break;
+  }
+  TriMesh mesh;
+  if (s.face_count() > budget && max_seam_rounds > 0) {
+    // The output itself is larger than a region: the rounds reached the
+    // target (or stopped making progress); no in-core pass.
+    say(note, "the simplified mesh has " + std::to_string(s.face_count()) +
+                  " faces, more than the region budget; keeping the seam rounds' result");
+    SoupMesh soup = build_soup_mesh(s.positions, s.triangles);
+    mesh = std::move(soup.mesh);
+    mesh.remove_property(soup.source);
+    mesh.remove_property(soup.tag);
+    stage.seam.input_vertices = stage.seam.vertices = s.vertex_count();
+    stage.seam.input_faces = stage.seam.faces = s.face_count();
+    stage.seam.stop_reason = "seam rounds";
+  } else {
+    std::unique_ptr<SurfaceIndex> reference;
+    if (stage.reference_rings > 0) {
+      SeamReference ref = std::move(band);
+      add_stitched_faces(ref, s, stitched_rings);
+      stage.reference_original = ref.original_faces;
+      stage.reference_stitched = ref.stitched_faces;
       reference = std::make_unique<SurfaceIndex>(std::move(ref.vertices), std::move(ref.triangles));
       engine.reference = reference.get();
     }
+    say(note, "seam pass on " + std::to_string(s.vertex_count()) + " vertices, " + std::to_string(s.face_count()) +
+                  " faces");
+    mesh = seam_pass(s, engine, &stage.seam);
   }
-  say(note, "seam pass on " + std::to_string(s.vertex_count()) + " vertices, " + std::to_string(s.face_count()) + " faces");
-  TriMesh mesh = seam_pass(s, engine, &stage.seam);
   write_mesh(mesh, output);
   stage.vertices = mesh.n_vertices();
   stage.faces = mesh.n_faces();

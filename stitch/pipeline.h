@@ -12,6 +12,7 @@
 
 #include "local_simplify/simplify.h"
 #include "partition/partition.h"
+#include "stitch/seam_rounds.h"
 #include "storage/job_store.h"
 
 namespace meshsimp {
@@ -63,6 +64,7 @@ struct FinishStage {
   std::size_t vertices = 0, faces = 0;
   int reference_rings = 0;                                // original rings measured against (0 = none)
   std::size_t reference_original = 0, reference_stitched = 0;  // faces of the reference
+  std::vector<SeamRoundReport> rounds;  // bounded seam rounds run before the in-core pass
   double seconds = 0;
 };
 // Seam pass on the stitched mesh to the job's global target, written to
@@ -70,9 +72,12 @@ struct FinishStage {
 // measures against the original faces within `reference_rings` rings of the
 // region borders plus the stitched mesh elsewhere (stitch/seam_reference.h);
 // -1 = sized from the stitched density (3 of its interior edge lengths),
-// 0 = against the stitched mesh alone.
+// 0 = against the stitched mesh alone. While the stitched mesh has more faces
+// than the region budget, seam rounds (stitch/seam_rounds.h) shrink it first;
+// the in-core pass runs only on a mesh within the budget. `max_seam_rounds`:
+// -1 = the default (8), 0 = none (in core whatever the size).
 FinishStage job_finish(const std::string& dir, const std::string& output, const ProgressFn& progress = {},
-                       const NoteFn& note = {}, int reference_rings = -1);
+                       const NoteFn& note = {}, int reference_rings = -1, int max_seam_rounds = -1);
 
 // All stages in order, each resuming where an earlier run stopped: what
 // `meshsimp simplify IN OUT --job DIR` runs. `stage_progress(name)` gives

@@ -21,9 +21,9 @@
 //
 // Reference: `options.reference` as the caller sets it; job_finish passes the
 // original faces near the seams plus the stitched mesh elsewhere
-// (stitch/seam_reference.h). Limitation: the bounded-memory re-partitioning
-// (docs/pipeline.md) is not done: this pass runs in core whatever the
-// stitched size; the caller warns when it exceeds the region budget.
+// (stitch/seam_reference.h). job_finish calls this only on a mesh within the
+// region budget; larger stitched meshes go through seam rounds first
+// (stitch/seam_rounds.h).
 #pragma once
 
 #include "local_simplify/simplify.h"

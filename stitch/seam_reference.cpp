@@ -58,8 +58,7 @@ int seam_band_rings(std::size_t regions, const std::function<RegionData(std::siz
   return wanted_rings;
 }
 
-SeamReference seam_reference(std::size_t regions, const std::function<RegionData(std::size_t)>& load,
-                             const MeshPiece& stitched, int original_rings, int stitched_rings) {
+SeamReference seam_band(std::size_t regions, const std::function<RegionData(std::size_t)>& load, int original_rings) {
   SeamReference ref;
   std::unordered_map<std::uint64_t, std::uint32_t> index;  // global id -> reference vertex
   for (std::size_t r = 0; r < regions && original_rings > 0; ++r) {
@@ -83,6 +82,10 @@ SeamReference seam_reference(std::size_t regions, const std::function<RegionData
     }
   }
   ref.original_faces = ref.triangles.size();
+  return ref;
+}
+
+void add_stitched_faces(SeamReference& ref, const MeshPiece& stitched, int stitched_rings) {
   const std::vector<int> ring = rings_from(stitched.vertex_count(), stitched.triangles, stitched.frozen, stitched_rings);
   const std::uint32_t base = static_cast<std::uint32_t>(ref.vertices.size());
   for (std::size_t i = 0; i < stitched.vertex_count(); ++i)
@@ -93,6 +96,12 @@ SeamReference seam_reference(std::size_t regions, const std::function<RegionData
     ref.triangles.push_back({base + t[0], base + t[1], base + t[2]});
   }
   ref.stitched_faces = ref.triangles.size() - ref.original_faces;
+}
+
+SeamReference seam_reference(std::size_t regions, const std::function<RegionData(std::size_t)>& load,
+                             const MeshPiece& stitched, int original_rings, int stitched_rings) {
+  SeamReference ref = seam_band(regions, load, original_rings);
+  add_stitched_faces(ref, stitched, stitched_rings);
   return ref;
 }
 

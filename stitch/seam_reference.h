@@ -43,6 +43,12 @@ struct SeamReference {
 int seam_band_rings(std::size_t regions, const std::function<RegionData(std::size_t)>& load, int wanted_rings,
                     std::size_t max_faces);
 
+// The two halves of seam_reference: the original band alone (what the
+// bounded seam rounds keep while the stitched mesh changes), and the
+// stitched faces farther than `stitched_rings` from a frozen vertex appended.
+SeamReference seam_band(std::size_t regions, const std::function<RegionData(std::size_t)>& load, int original_rings);
+void add_stitched_faces(SeamReference& ref, const MeshPiece& stitched, int stitched_rings);
+
 SeamReference seam_reference(std::size_t regions, const std::function<RegionData(std::size_t)>& load,
                              const MeshPiece& stitched, int original_rings, int stitched_rings);
 
