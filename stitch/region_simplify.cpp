@@ -114,7 +114,7 @@ RegionCurve region_curve(const RegionData& region, const RegionSimplifyOptions& 
     curve.costs.push_back(c.cost);
   };
   const std::size_t floor =
-      options.keep_fraction > 0 ? static_cast<std::size_t>(std::llround(options.keep_fraction / 4 * r.free_vertices)) : 0;
+      options.keep_fraction > 0 ? static_cast<std::size_t>(std::llround(options.keep_fraction / 2 * r.free_vertices)) : 0;
   SimplifyResult result;
   result.stop_reason = "nothing to do";
   const bool count_target = options.keep_fraction > 0 && options.keep_fraction < 1;

@@ -18,7 +18,7 @@
 // Target split (one cost threshold for all regions). The region stage runs
 // in two steps:
 //   1. region_curve: the engine runs on the region down to a floor of
-//      keep_fraction / 4 of its free (interior) vertices, recording every
+//      keep_fraction / 2 of its free (interior) vertices, recording every
 //      committed collapse and its cost (the engine's audit trail). The
 //      running maximum of the costs is the region's error-vs-count curve.
 //   2. split_by_threshold picks one cost threshold t for all regions such
@@ -27,6 +27,12 @@
 //      first k_r collapses of region r exactly as the engine did (same
 //      halfedge collapse, same position), which is the state the engine
 //      would have stopped in at k_r collapses.
+// The floor bounds how much denser than average a region can be left and
+// how much work the region stage does past the target (the last collapses
+// are the dearest: the sampling level grows as faces get fewer). On
+// dragon_vrip to 1% with 9 regions (smqe) a quarter took 113 s wall / 218
+// CPU s, a half 90 s / 172 CPU s, with the same two-sided RMS and
+// Hausdorff distance to 4 digits.
 // This is the in-core engine's own global order (cheapest collapse first)
 // approximated per region: detail stays where the shape needs it. A fixed
 // per-region ratio instead put 1% of the vertices into the dragon's head
@@ -56,7 +62,7 @@ struct RegionSimplifyOptions {
   int strip_rings = 0;
 };
 
-// Step 1. `options.keep_fraction` is the global share; the floor is a quarter of it.
+// Step 1. `options.keep_fraction` is the global share; the floor is half of it.
 RegionCurve region_curve(const RegionData& region, const RegionSimplifyOptions& options);
 
 // Step 2. A curve is summarised by its running-maximum cost after every

@@ -29,7 +29,9 @@ namespace meshsimp {
 // Bumped whenever a file of the store changes meaning; a job directory of
 // another version is refused, never half-read.
 // 2: region curves index a mesh of the region's own faces (1: own + halo).
-constexpr std::uint64_t kJobFormatVersion = 2;
+// 3: curves run to half the region's share (2: a quarter) and never join two
+//    frozen vertices; a version-2 result would stitch to other bytes.
+constexpr std::uint64_t kJobFormatVersion = 3;
 
 // An input file by size and content hash. The hash is a 64-bit FNV-1a variant
 // over the file's raw bytes taken 8 at a time (plus an xor-shift per word):
