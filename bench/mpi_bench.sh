@@ -8,7 +8,12 @@
 # each from empty results (the partition is reused), logging wall, user+sys
 # CPU, per-rank regions and busy seconds (meshsimp-mpi --report), the load
 # before and after, and whether the results' collapse records equal the tbb run's.
-# Usage: bench/mpi_bench.sh [s1|s2] (env: SCRATCH, BIN, REGION_FACES, METRIC, RUNS)
+# Usage: bench/mpi_bench.sh [s1|s2] (env: SCRATCH, BIN, REGION_FACES, METRIC, RUNS, JOB)
+#   JOB: job directory (default SCRATCH/job_mpi_INPUT); pointing it at the
+#   finished job of `bench/pipeline_bench.sh full` (same options) reuses its
+#   partition, and when RUNS leaves out tbb, its region results (that
+#   script's `job simplify --all --threads 2`) are the reference the MPI
+#   runs' results are compared with.
 #   s1 = dragon_s1.ply 3.5M triangles (default), s2 = dragon_s2.ply 14M,
 #   both made by bench/make_large_inputs.sh from dragon_vrip.
 set -uo pipefail
@@ -22,7 +27,7 @@ input="${1:-s1}"
 LOG="$SCRATCH/mpi_bench.log"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 "$here/make_large_inputs.sh" "$SCRATCH" >/dev/null
-in="$SCRATCH/dragon_$input.ply" dir="$SCRATCH/job_mpi_$input"
+in="$SCRATCH/dragon_$input.ply" dir="${JOB:-$SCRATCH/job_mpi_$input}"
 "$BIN/meshsimp" job partition "$in" "$dir" --region-faces "$RF" --ratio 0.01 --metric "$METRIC" -q || exit 1
 regions=$("$BIN/meshsimp" job status "$dir" --json | python3 -c 'import json,sys; print(json.load(sys.stdin)["regions"])')
 echo "# $(date -u +%FT%TZ) $input ($in), $regions regions of <= $RF faces, $METRIC to 1%, $(nproc) cores," \
@@ -39,6 +44,11 @@ digest() {
     done
   done | md5sum | cut -c1-12
 }
+case " $RUNS " in
+  *" tbb "*) ;;
+  *) [ "$(ls "$dir"/results/result_*.h5 2>/dev/null | wc -l)" = "$regions" ] &&
+       digest > "$SCRATCH/.mpi_bench_ref" && echo "reference: the existing results in $dir ($(cat "$SCRATCH/.mpi_bench_ref"))" | tee -a "$LOG" ;;
+esac
 for run in $RUNS; do
   rm -f "$dir"/results/* "$dir/stitched.h5"
   report="$SCRATCH/mpi_bench_$run.json"; rm -f "$report"
