@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include "cli_runner.h"
 
 namespace {
 
@@ -21,12 +22,7 @@ struct RunResult {
   std::string out, err;
 };
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using meshsimp::test::slurp;
 
 std::string scratch(const std::string& name) {
   return ::testing::TempDir() + "meshsimp_cli_info_" + std::to_string(::getpid()) + "_" + name;

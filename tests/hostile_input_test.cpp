@@ -28,18 +28,14 @@
 #include "mesh/errors.h"
 #include "mesh/mesh_io.h"
 #include "mesh/mesh_stats.h"
+#include "cli_runner.h"
 
 namespace meshsimp {
 namespace {
 
 const std::string kHostile = std::string(MESHSIMP_TEST_DATA) + "/hostile/";
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using meshsimp::test::slurp;
 
 void spit(const std::string& path, const std::string& bytes) {
   std::ofstream out(path, std::ios::binary);

@@ -19,6 +19,7 @@
 #include <string>
 
 #include "distance/measure.h"
+#include "cli_runner.h"
 
 namespace meshsimp {
 namespace {
@@ -201,12 +202,7 @@ TEST(Measure, ProgressReachesOne) {
 
 // ---- the `meshsimp measure` command ----
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using meshsimp::test::slurp;
 
 std::string scratch(const std::string& name) {
   return ::testing::TempDir() + "meshsimp_measure_" + std::to_string(::getpid()) + "_" + name;

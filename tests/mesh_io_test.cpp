@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "mesh/errors.h"
+#include "cli_runner.h"
 
 namespace meshsimp {
 namespace {
@@ -47,12 +48,7 @@ class TempDir {
   std::string path_;
 };
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using meshsimp::test::slurp;
 
 void spit(const std::string& path, const std::string& bytes) {
   std::ofstream out(path, std::ios::binary);

@@ -20,6 +20,8 @@
 #include <thread>
 #include <vector>
 
+#include "cli_runner.h"
+
 namespace {
 
 const std::string kData = MESHSIMP_TEST_DATA;
@@ -32,35 +34,11 @@ std::string scratch(const std::string& name) {
   return ::testing::TempDir() + "meshsimp_pipeline_" + std::to_string(::getpid()) + "_" + name;
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using meshsimp::test::file_exists;
+using meshsimp::test::RunResult;
+using meshsimp::test::slurp;
 
-bool exists(const std::string& path) {
-  struct stat st {};
-  return ::stat(path.c_str(), &st) == 0;
-}
-
-struct RunResult {
-  int code = -1;
-  std::string out, err;
-};
-
-RunResult run(const std::string& args) {
-  const std::string out = scratch("stdout"), err = scratch("stderr");
-  const std::string command = "'" + kBinary + "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
-  const int status = std::system(command.c_str());
-  RunResult r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  std::remove(out.c_str());
-  std::remove(err.c_str());
-  return r;
-}
+RunResult run(const std::string& args) { return meshsimp::test::run_meshsimp(args); }
 
 void clean(const std::string& path) { std::system(("rm -rf '" + path + "'").c_str()); }
 
@@ -131,14 +109,14 @@ TEST(Pipeline, KilledRunResumesToTheSameBytes) {
     }
     // Kill once a few regions are done, mid-way through the region stage.
     const auto start = std::chrono::steady_clock::now();
-    while (!exists(dir + "/results/result_00002.h5") &&
+    while (!file_exists(dir + "/results/result_00002.h5") &&
            std::chrono::steady_clock::now() - start < std::chrono::seconds(60))
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     ::kill(pid, SIGKILL);
     int status = 0;
     ::waitpid(pid, &status, 0);
     if (!WIFSIGNALED(status)) continue;  // finished before the kill: try again
-    EXPECT_FALSE(exists(out));
+    EXPECT_FALSE(file_exists(out));
     const RunResult s = run("job status '" + dir + "'");
     EXPECT_EQ(s.code, 0) << s.err;
     EXPECT_EQ(s.out.find("regions 9/9"), std::string::npos) << s.out;

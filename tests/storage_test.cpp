@@ -10,6 +10,7 @@
 #include "mesh/errors.h"
 #include "storage/hdf5_io.h"
 #include "storage/job_store.h"
+#include "cli_runner.h"
 
 namespace meshsimp {
 namespace {
@@ -21,12 +22,7 @@ std::string temp_dir(const std::string& name) {
   return dir;
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using meshsimp::test::slurp;
 void spit(const std::string& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
 
 RegionData sample_region(std::size_t n) {
