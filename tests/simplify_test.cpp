@@ -263,6 +263,33 @@ void expect_frozen_kept(const TriMesh& input, Metric m, std::size_t target, bool
   }
 }
 
+// A planar hexagon fan: centre 0, rim 1..6. With the rim frozen the only
+// collapses are centre -> rim vertex, and each would join that rim vertex to
+// three rim vertices it does not touch (in a region, another region may hold
+// those edges already: the stitched mesh would get four faces on an edge).
+TriMesh hexagon_fan() {
+  TriMesh mesh;
+  std::vector<VH> v{mesh.add_vertex(Vec3(0, 0, 0))};
+  for (int i = 0; i < 6; ++i) v.push_back(mesh.add_vertex(Vec3(std::cos(i * M_PI / 3), std::sin(i * M_PI / 3), 0)));
+  for (int i = 0; i < 6; ++i) mesh.add_face(v[0], v[1 + i], v[1 + (i + 1) % 6]);
+  return mesh;
+}
+
+TEST(Simplify, ACollapseNeverJoinsTwoFrozenVertices) {
+  for (Metric m : kMetrics) {
+    TriMesh mesh = hexagon_fan();
+    SimplifyOptions o = options(m, 6);
+    o.frozen = {0, 1, 1, 1, 1, 1, 1};
+    const SimplifyResult r = simplify(mesh, o);
+    EXPECT_EQ(r.collapses, 0u) << metric_name(m);
+    EXPECT_EQ(mesh.n_vertices(), 7u) << metric_name(m);
+    // Control: with one rim vertex free, the centre and that vertex may merge.
+    TriMesh free_one = hexagon_fan();
+    o.frozen = {0, 1, 1, 0, 1, 1, 1};
+    EXPECT_EQ(simplify(free_one, o).collapses, 1u) << metric_name(m);
+  }
+}
+
 TEST(Simplify, FrozenVerticesNeverMoveNorDisappear) {
   for (Metric m : kMetrics) {
     expect_frozen_kept(test::grid(12), m, 50, false, 1);
