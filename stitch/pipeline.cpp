@@ -372,10 +372,7 @@ FinishStage job_finish(const std::string& dir, const std::string& output, const 
     // target (or stopped making progress); no in-core pass.
     say(note, "the simplified mesh has " + std::to_string(s.face_count()) +
                   " faces, more than the region budget; keeping the seam rounds' result");
-    SoupMesh soup = build_soup_mesh(s.positions, s.triangles);
-    mesh = std::move(soup.mesh);
-    mesh.remove_property(soup.source);
-    mesh.remove_property(soup.tag);
+    mesh = plain_mesh(build_soup_mesh(s.positions, s.triangles));
     stage.seam.input_vertices = stage.seam.vertices = s.vertex_count();
     stage.seam.input_faces = stage.seam.faces = s.face_count();
     stage.seam.stop_reason = "seam rounds";

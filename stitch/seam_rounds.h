@@ -23,8 +23,9 @@
 // move off them. job_finish repeats rounds until the mesh fits the budget,
 // then runs the in-core seam pass (stitch/seam_pass.h) to the exact target.
 //
-// Memory: the compact stitched mesh and band (positions, ids, indices: about
-// 60 bytes per face) plus the engine on one cell per thread. Deterministic:
+// Memory: the compact stitched mesh with its centroids and cell labels
+// (about 60 bytes per stitched face, from the array sizes), the band, and
+// the engine on one cell per thread. Deterministic:
 // cells in k-d order, ties broken by index; thread count does not matter.
 #pragma once
 

@@ -56,4 +56,10 @@ SoupMesh build_soup_mesh(const std::vector<double>& positions, const std::vector
   return out;
 }
 
+TriMesh plain_mesh(SoupMesh soup) {
+  soup.mesh.remove_property(soup.source);
+  soup.mesh.remove_property(soup.tag);
+  return std::move(soup.mesh);
+}
+
 }  // namespace meshsimp

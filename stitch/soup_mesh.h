@@ -25,4 +25,7 @@ struct SoupMesh {
 SoupMesh build_soup_mesh(const std::vector<double>& positions, const std::vector<std::uint32_t>& triangles,
                          const std::vector<std::uint8_t>& tags = {});
 
+// The same mesh without the builder's bookkeeping properties (for output).
+TriMesh plain_mesh(SoupMesh soup);
+
 }  // namespace meshsimp
