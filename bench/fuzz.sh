@@ -20,6 +20,10 @@ ci=0
 seconds=${FUZZ_SECONDS:-600}
 build=${FUZZ_BUILD:-build-fuzz}
 work=${FUZZ_WORK:-/tmp/meshsimp-fuzz}
+# CI starts from the stored seeds only: a working corpus left by earlier runs
+# on the same machine would make the run explore other inputs than this
+# command does elsewhere (a CI failure must reproduce from the clone alone).
+[ "$ci" = 1 ] && [ -z "${FUZZ_WORK:-}" ] && rm -rf "$work"
 doc=${FUZZ_DOC:-docs/fuzzing.md}
 targets=${FUZZ_TARGETS:-$(cd fuzz && ls *_fuzzer.cpp | sed 's/\.cpp$//')}
 
