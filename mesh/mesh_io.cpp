@@ -276,6 +276,24 @@ bool ply_type(const std::string& t, int* size, bool* is_float, bool* is_signed) 
   return false;
 }
 
+// A token from the file as a message shows it: bytes outside printable
+// ASCII as \xNN, at most 40 of them.
+std::string shown_token(const std::string& token) {
+  std::string out;
+  for (std::size_t i = 0; i < token.size() && i < 40; ++i) {
+    const unsigned char c = static_cast<unsigned char>(token[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", c);
+      out += hex;
+    }
+  }
+  if (token.size() > 40) out += "...";
+  return out;
+}
+
 std::vector<std::string> split_words(const std::string& line) {
   std::vector<std::string> words;
   std::istringstream in(line);
@@ -655,18 +673,22 @@ Precheck check_obj(const std::string& path, const std::string& bytes) {
     std::size_t b = pos;
     pos = eol + 1;
     ++line_no;
-    while (b < eol && (bytes[b] == ' ' || bytes[b] == '\t')) ++b;
-    if (eol - b < 2 || !(bytes[b + 1] == ' ' || bytes[b + 1] == '\t')) continue;
+    // The keyword ends at any white space, as OpenMesh's `stream >> keyword`
+    // sees it: "f\r1 2 3" is a face to OpenMesh, and one it asserts on when
+    // its corners do not parse, so every such line must be checked here.
+    const auto space = [](char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; };
+    while (b < eol && space(bytes[b])) ++b;
+    if (eol - b < 1 || (eol - b > 1 && !space(bytes[b + 1]))) continue;
     if (bytes[b] == 'f') {
       ++out.text_faces;
       // Each corner is v, v/vt, v//vn or v/vt/vn; v counts from 1, or back
       // from the last vertex read when negative. OpenMesh turns indices that
       // do not parse or overflow into other vertices; refuse them here.
-      for (const std::string& corner : split_words(bytes.substr(b + 2, eol - b - 2))) {
+      for (const std::string& corner : split_words(bytes.substr(b + 1, eol - b - 1))) {
         const std::string v = corner.substr(0, corner.find('/'));
         const bool negative = !v.empty() && v[0] == '-';
         std::uint64_t index = 0;
-        const std::string at = path + ": line " + std::to_string(line_no) + ": face corner '" + corner + "'";
+        const std::string at = path + ": line " + std::to_string(line_no) + ": face corner '" + shown_token(corner) + "'";
         if (!token_to_u64(negative ? v.substr(1) : v, &index)) throw InputError(at + " is not a vertex index");
         if (index == 0) throw InputError(at + ": vertex index 0 (OBJ indices count from 1)");
         if (negative && index > out.positions.size())
@@ -678,7 +700,7 @@ Precheck check_obj(const std::string& path, const std::string& bytes) {
         }
       }
     } else if (bytes[b] == 'v') {
-      const std::vector<std::string> w = split_words(bytes.substr(b + 2, eol - b - 2));
+      const std::vector<std::string> w = split_words(bytes.substr(b + 1, eol - b - 1));
       Vec3 p;
       for (int c = 0; c < 3; ++c)
         if (c >= static_cast<int>(w.size()) || !token_to_double(w[c], &p[c]))

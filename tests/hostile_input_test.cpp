@@ -211,6 +211,8 @@ const std::vector<Case>& corpus() {
       {"garbage_after_magic.ply", "PLY header has unknown line"},
       {"garbage_after_magic.off", "OFF header has no valid vertex and face counts"},
       {"nul_bytes.obj", "line 2: vertex 1 (counting from 0) has no three numeric coordinates"},
+      {"face_keyword_cr_garbage.obj", "line 4: face corner '/\\x00\\xdf' is not a vertex index"},
+      {"face_keyword_cr.obj", nullptr, 4, 2},
       {"binary_stl_named_ascii.stl", nullptr, 4, 4},
       {"gzip_bomb_ratio.ply.gz", "no 'end_header' line"},
       // PLY layouts OpenMesh 9 mis-parses (now read by our own pass)

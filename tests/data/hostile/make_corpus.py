@@ -237,6 +237,10 @@ def main():
     write("garbage_after_magic.ply", b"ply\n" + junk)
     write("garbage_after_magic.off", b"OFF\n" + junk)
     write("nul_bytes.obj", b"v 0 0 0\nv 1 0 0\x00\x00\nv 0 1 0\nf 1 2 3\n")
+    # OpenMesh's keyword ends at any white space: "f\r..." is a face to it, and
+    # one whose corners give no vertex trips its assert (found by read_mesh_fuzzer).
+    write("face_keyword_cr_garbage.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf\r/\x00\xdf \r/0,\x00\n")
+    write("face_keyword_cr.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv\x0b0 0 1\nf\r1 2 3\nf\x0c1 2 4\n")  # valid
     write("binary_stl_named_ascii.stl", b"solid " + stl_binary(tet_tris())[6:])  # 'solid' header, binary body
     write("gzip_bomb_ratio.ply.gz", gzip.compress(b"ply\nformat ascii 1.0\ncomment " + b"x" * 2000000 + b"\n", 9, mtime=0))
     # PLY oddities
