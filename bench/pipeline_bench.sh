@@ -9,6 +9,8 @@
 #              stage's peak is that of its largest concurrent regions)
 #   full       s1 and s2 to 1% amqe, stage by stage: time and peak RSS
 #   incore     in-core peak RSS on s1/s2 (setup: --ratio 0.999, amqe as full/memory) for comparison
+#   regionsize the default --region-faces: s1 (SWEEP_MESH) to 1% amqe, whole job at each
+#              of SWEEP_SIZES region sizes: stage times, peak RSS, two-sided error
 #   quality    dragon_vrip 871k to 1%: pipeline (>= 8 regions) vs in core,
 #              two-sided distances and error near former seams vs elsewhere
 # Usage: bench/pipeline_bench.sh SECTION... (env: SCRATCH, BIN, REGION_FACES, MESHES="s1 s2")
@@ -93,6 +95,22 @@ for section in "$@"; do
       for m in ${MESHES:-s1 s2}; do
         stage "incore_setup_$m" "$BIN" simplify "$SCRATCH/dragon_$m.ply" "$SCRATCH/incore_setup_$m.ply" --ratio 0.999 \
           --metric amqe --overwrite -q
+      done ;;
+    regionsize)
+      inputs
+      m=${SWEEP_MESH:-s1}
+      in="$SCRATCH/dragon_$m.ply"
+      for rf in ${SWEEP_SIZES:-62500 125000 250000 500000 1000000}; do
+        job="$SCRATCH/job_rf_${m}_$rf" out="$SCRATCH/rf_${m}_$rf.ply"
+        rm -rf "$job" "$out"
+        stage "rf_partition_${m}_$rf" "$BIN" job partition "$in" "$job" --region-faces "$rf" --ratio 0.01 --metric amqe -q
+        "$BIN" job status "$job" | grep regions >> "$LOG"
+        stage "rf_regions_${m}_$rf" "$BIN" job simplify "$job" --all --threads 2 -q
+        stage "rf_stitch_${m}_$rf" "$BIN" job stitch "$job" --report "$SCRATCH/rf_stitch_${m}_$rf.json" --overwrite -q
+        stage "rf_finish_${m}_$rf" "$BIN" job finish "$job" "$out" --report "$SCRATCH/rf_finish_${m}_$rf.json" --overwrite -q
+        # 4M samples a side: every vertex of the input (1.75M for s1) plus edges and faces.
+        "$BIN" measure "$in" "$out" --samples 4000000 --json -q > "$SCRATCH/rf_${m}_${rf}_measure.json"
+        echo "rf_measure_${m}_$rf $(tr -d '\n ' < "$SCRATCH/rf_${m}_${rf}_measure.json" | head -c 600)" >> "$LOG"
       done ;;
     quality)
       qrf="${QUALITY_REGION_FACES:-100000}"
