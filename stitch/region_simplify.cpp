@@ -65,12 +65,11 @@ MeshPiece extract(const RegionData& region, const SoupMesh& soup) {
   std::vector<std::pair<std::uint64_t, int>> used;  // (global id, mesh vertex)
   std::vector<int> index(mesh.n_vertices(), -1);
   for (auto f : mesh.faces())
-    if (mesh.property(soup.tag, f) == 0)
-      for (auto v : mesh.fv_range(f))
-        if (index[v.idx()] < 0) {
-          index[v.idx()] = 0;
-          used.emplace_back(region.ids[mesh.property(soup.source, v)], v.idx());
-        }
+    for (auto v : mesh.fv_range(f))
+      if (index[v.idx()] < 0) {
+        index[v.idx()] = 0;
+        used.emplace_back(region.ids[mesh.property(soup.source, v)], v.idx());
+      }
   // A vertex copied by the soup builder shares its id with the original; both
   // are frozen, so they sit at the same position and merge here.
   std::sort(used.begin(), used.end());
@@ -86,8 +85,7 @@ MeshPiece extract(const RegionData& region, const SoupMesh& soup) {
     index[v] = static_cast<int>(piece.ids.size() - 1);
   }
   for (auto f : mesh.faces())
-    if (mesh.property(soup.tag, f) == 0)
-      for (auto v : mesh.fv_range(f)) piece.triangles.push_back(static_cast<std::uint32_t>(index[v.idx()]));
+    for (auto v : mesh.fv_range(f)) piece.triangles.push_back(static_cast<std::uint32_t>(index[v.idx()]));
   return piece;
 }
 

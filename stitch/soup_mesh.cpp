@@ -2,12 +2,10 @@
 
 namespace meshsimp {
 
-SoupMesh build_soup_mesh(const std::vector<double>& positions, const std::vector<std::uint32_t>& triangles,
-                         const std::vector<std::uint8_t>& tags) {
+SoupMesh build_soup_mesh(const std::vector<double>& positions, const std::vector<std::uint32_t>& triangles) {
   SoupMesh out;
   TriMesh& mesh = out.mesh;
   mesh.add_property(out.source);
-  mesh.add_property(out.tag);
   const std::size_t nv = positions.size() / 3, nf = triangles.size() / 3;
   out.split_source.assign(nv, 0);
   mesh.reserve(nv, nf * 3 / 2 + 3, nf);
@@ -46,7 +44,6 @@ SoupMesh build_soup_mesh(const std::vector<double>& positions, const std::vector
         }
       }
     }
-    mesh.property(out.tag, fh) = tags.empty() ? 0 : tags[f];
   }
   // Drop isolated vertices (unreferenced soup vertices, unused copies).
   bool any = false;
@@ -58,7 +55,6 @@ SoupMesh build_soup_mesh(const std::vector<double>& positions, const std::vector
 
 TriMesh plain_mesh(SoupMesh soup) {
   soup.mesh.remove_property(soup.source);
-  soup.mesh.remove_property(soup.tag);
   return std::move(soup.mesh);
 }
 

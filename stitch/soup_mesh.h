@@ -15,15 +15,14 @@ namespace meshsimp {
 struct SoupMesh {
   TriMesh mesh;
   OpenMesh::VPropHandleT<std::uint32_t> source;  // soup vertex of each mesh vertex
-  OpenMesh::FPropHandleT<std::uint8_t> tag;      // the face's tag from the input
   std::size_t split_faces = 0;                   // faces that needed vertex copies
   std::vector<std::uint8_t> split_source;        // per soup vertex: 1 if it was copied
 };
 
-// positions: 3 doubles per soup vertex; triangles: 3 indices per face;
-// tags: one byte per face (or empty). Isolated soup vertices are left out.
-SoupMesh build_soup_mesh(const std::vector<double>& positions, const std::vector<std::uint32_t>& triangles,
-                         const std::vector<std::uint8_t>& tags = {});
+// positions: 3 doubles per soup vertex; triangles: 3 indices per face, kept
+// in order (face f of the mesh is soup face f). Isolated soup vertices are
+// left out.
+SoupMesh build_soup_mesh(const std::vector<double>& positions, const std::vector<std::uint32_t>& triangles);
 
 // The same mesh without the builder's bookkeeping properties (for output).
 TriMesh plain_mesh(SoupMesh soup);

@@ -9,6 +9,7 @@
 #include <map>
 #include <set>
 
+#include "distance/surface_index.h"
 #include "mesh/mesh_io.h"
 #include "partition/partition.h"
 #include "stitch/region_simplify.h"
@@ -124,13 +125,15 @@ TEST(SoupMesh, NonManifoldFacesGetCopiesAndKeepTheirSource) {
   // Three triangles on one edge (0,1): the third cannot link.
   const std::vector<double> p = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1};
   const std::vector<std::uint32_t> t = {0, 1, 2, 1, 0, 3, 0, 1, 4};
-  const SoupMesh s = build_soup_mesh(p, t, {0, 1, 2});
+  const SoupMesh s = build_soup_mesh(p, t);
   EXPECT_EQ(s.mesh.n_faces(), 3u);
   EXPECT_EQ(s.split_faces, 1u);
   EXPECT_GT(s.mesh.n_vertices(), 5u);
-  std::vector<int> tags;
-  for (auto f : s.mesh.faces()) tags.push_back(s.mesh.property(s.tag, f));
-  EXPECT_EQ(tags, (std::vector<int>{0, 1, 2}));
+  // Faces keep their soup order: the third face is the copied one.
+  std::vector<std::uint32_t> third;
+  for (auto v : s.mesh.fv_range(TriMesh::FaceHandle(2))) third.push_back(s.mesh.property(s.source, v));
+  std::sort(third.begin(), third.end());
+  EXPECT_EQ(third, (std::vector<std::uint32_t>{0, 1, 4}));
   for (auto v : s.mesh.vertices()) {
     const std::uint32_t src = s.mesh.property(s.source, v);
     ASSERT_LT(src, 5u);
@@ -176,14 +179,19 @@ TEST(TargetSplit, ReplayEqualsTheEngineStoppedThere) {
   const std::size_t free = curve.free_vertices, k = free - static_cast<std::size_t>(std::llround(0.4 * free));
   ASSERT_LE(k, curve.size());
   const MeshPiece replayed = replay_region(region, curve, k);
-  // The engine on the same mesh, stopped at k collapses.
-  std::vector<std::uint32_t> tris = region.triangles;
-  tris.insert(tris.end(), region.halo.begin(), region.halo.end());
-  std::vector<std::uint8_t> tags(region.triangles.size() / 3, 0);
-  tags.resize(tris.size() / 3, 1);
-  SoupMesh soup = build_soup_mesh(region.positions, tris, tags);
+  // The engine on the region's own faces, measured against own + halo faces,
+  // stopped at k collapses.
+  SoupMesh soup = build_soup_mesh(region.positions, region.triangles);
+  std::vector<Vec3> points;
+  for (std::size_t i = 0; i < region.vertex_count(); ++i)
+    points.emplace_back(region.positions[3 * i], region.positions[3 * i + 1], region.positions[3 * i + 2]);
+  std::vector<std::array<std::uint32_t, 3>> reference_faces;
+  for (const auto* list : {&region.triangles, &region.halo})
+    for (std::size_t f = 0; f < list->size(); f += 3) reference_faces.push_back({(*list)[f], (*list)[f + 1], (*list)[f + 2]});
+  const SurfaceIndex reference(std::move(points), std::move(reference_faces));
   SimplifyOptions so;
   so.metric = Metric::amqe;
+  so.reference = &reference;
   for (auto v : soup.mesh.vertices()) {
     const std::uint32_t src = soup.mesh.property(soup.source, v);
     so.frozen.push_back(region.roles[src] != kInterior || soup.split_source[src]);
@@ -193,7 +201,6 @@ TEST(TargetSplit, ReplayEqualsTheEngineStoppedThere) {
   using P = std::array<double, 3>;
   std::multiset<std::array<P, 3>> engine_faces, replay_faces;
   for (auto f : soup.mesh.faces()) {
-    if (soup.mesh.property(soup.tag, f)) continue;
     std::array<P, 3> t;
     int c = 0;
     for (auto v : soup.mesh.fv_range(f)) {
