@@ -719,6 +719,24 @@ Precheck check_obj(const std::string& path, const std::string& bytes) {
   return out;
 }
 
+// OpenMesh's OBJ reader opens the file an `mtllib` line names (absolute, or
+// relative to the working directory when reading from memory) and reads it to
+// the end: `mtllib /dev/zero` never returns. We use no materials, so the
+// keyword is turned into a comment before OpenMesh sees the bytes.
+void drop_material_libraries(std::string& bytes) {
+  const auto space = [](char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; };
+  std::size_t pos = 0;
+  while (pos < bytes.size()) {
+    std::size_t eol = bytes.find('\n', pos);
+    if (eol == std::string::npos) eol = bytes.size();
+    std::size_t b = pos;
+    pos = eol + 1;
+    while (b < eol && space(bytes[b])) ++b;
+    if (eol - b >= 6 && lowercase(bytes.substr(b, 6)) == "mtllib" && (eol - b == 6 || space(bytes[b + 6])))
+      bytes[b] = '#';
+  }
+}
+
 // ---- STL
 
 Precheck check_stl(const std::string& path, const std::string& bytes) {
@@ -1384,6 +1402,7 @@ void read_soup(const std::string& path, ReadReport* report_out, Finish finish) {
       check.positions.clear();
       ok = true;
     } else {
+      if (format.ext == ".obj") drop_material_libraries(bytes);
       MemoryBuf buffer(bytes);
       std::istream stream(&buffer);
       OpenMesh::IO::Options options;

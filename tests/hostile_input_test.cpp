@@ -358,6 +358,18 @@ TEST(HostileInput, LyingHeadersFailFastWithoutAllocatingTheClaim) {
   }
 }
 
+TEST(HostileInput, ObjMaterialLibraryIsNeverOpened) {
+  // OpenMesh's OBJ reader would read the named file to its end: /dev/zero
+  // hung it. Run as a child so a regression fails here instead of hanging.
+  const std::string path = scratch("mtllib.obj");
+  std::ofstream(path) << "mtllib /dev/zero\n  MtlLib\t/dev/zero\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
+                         "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+  const BinaryRun r = run_binary({"info", path}, 30);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("faces:                  4"), std::string::npos) << r.out;
+  std::remove(path.c_str());
+}
+
 // Small valid files in every format, written by our writer or by hand.
 std::vector<std::pair<std::string, std::string>> small_files() {
   TriMesh tet;
