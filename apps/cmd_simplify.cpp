@@ -2,6 +2,7 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -10,6 +11,7 @@
 #include "local_simplify/simplify.h"
 #include "mesh/errors.h"
 #include "mesh/mesh_io.h"
+#include "partition/ply_stream.h"
 #include "stitch/pipeline.h"
 
 namespace meshsimp::cli {
@@ -24,9 +26,12 @@ struct SimplifyArgs {
   bool quiet = false, overwrite = false, measure = false;
   std::string job;                    // --job DIR: out-of-core pipeline
   std::size_t region_faces = 500000;  // its region size
+  // PLY inputs with more faces go through the pipeline without --job (in
+  // core the engine needs ~500 bytes per input face: 2.5 GB at this limit).
+  std::size_t in_core_limit = 5000000;
 };
 
-int run_with_job(const SimplifyArgs& a);  // below
+int run_with_job(const SimplifyArgs& a, const std::string& job);  // below
 
 // "0.5" is model units; "0.1%" is a percentage of the bounding-box diagonal.
 double parse_max_error(const std::string& text, const TriMesh& mesh) {
@@ -83,6 +88,10 @@ Runner register_simplify(CLI::App& app) {
   cmd->add_option("--job", args->job, "Run out of core in this job directory (resumes an interrupted run; docs/pipeline.md)");
   cmd->add_option("--region-faces", args->region_faces, "With --job: at most this many faces per region")
       ->check(CLI::Range(std::size_t(1), std::size_t(1) << 31));
+  cmd->add_option("--in-core-limit", args->in_core_limit,
+                  "PLY inputs with more faces run out of core without --job, in the job directory OUT.job "
+                  "(resumed if a run was killed, removed after success); 0 = always in core")
+      ->capture_default_str();
 
   return [args]() -> int {
     const SimplifyArgs& a = *args;
@@ -91,7 +100,22 @@ Runner register_simplify(CLI::App& app) {
       threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, a.threads);
     check_output_path(a.output, a.overwrite, {a.input});
     if (!a.report.empty()) check_output_path(a.report, a.overwrite, {a.input, a.output});
-    if (!a.job.empty()) return run_with_job(a);
+    if (!a.job.empty()) return run_with_job(a, a.job);
+    if (a.in_core_limit > 0 && is_ply_path(a.input)) {
+      const std::uint64_t faces = PlyStream(a.input).face_count();  // the header only
+      if (faces > a.in_core_limit) {
+        if (a.measure)
+          throw OptionError("--measure reads the input into memory, but " + a.input + " has " +
+                            std::to_string(faces) + " faces, above --in-core-limit " +
+                            std::to_string(a.in_core_limit) + ": measure with meshsimp measure afterwards");
+        const std::string job = a.output + ".job";
+        note(a.quiet, a.input + ": " + std::to_string(faces) + " faces > --in-core-limit " +
+                          std::to_string(a.in_core_limit) + ": out of core, job directory " + job);
+        const int rc = run_with_job(a, job);
+        std::filesystem::remove_all(job);
+        return rc;
+      }
+    }
 
     note(a.quiet, "reading " + a.input);
     ReadReport read_report;
@@ -156,7 +180,7 @@ namespace {
 
 // simplify --job DIR: every pipeline stage, each resuming where a killed run
 // stopped (stitch/pipeline.h).
-int run_with_job(const SimplifyArgs& a) {
+int run_with_job(const SimplifyArgs& a, const std::string& job) {
   if (a.measure) throw OptionError("--measure is not available with --job (use meshsimp measure afterwards)");
   JobOptions o;
   o.region_faces = a.region_faces;
@@ -176,7 +200,7 @@ int run_with_job(const SimplifyArgs& a) {
     return [bar](double f) { bar->update(f); };
   };
   const PipelineRun run =
-      run_pipeline(a.input, a.job, a.output, o, stage_progress, [&](const std::string& s) { note(a.quiet, s); });
+      run_pipeline(a.input, job, a.output, o, stage_progress, [&](const std::string& s) { note(a.quiet, s); });
   for (auto& bar : bars) bar->finish();
   note(a.quiet, "wrote " + a.output + ": " + std::to_string(run.finish.vertices) + " vertices, " +
                     std::to_string(run.finish.faces) + " faces (" + std::to_string(run.partition.manifest.region_count) +
@@ -184,7 +208,8 @@ int run_with_job(const SimplifyArgs& a) {
   if (!a.report.empty())
     write_json(a.report, {{"command", "simplify"},
                           {"version", MESHSIMP_VERSION},
-                          {"job", a.job},
+                          {"job", job},
+                          {"job_kept", job == a.job},
                           {"input", {{"path", a.input}, {"vertices", run.partition.manifest.input_vertices},
                                      {"faces", run.partition.manifest.input_faces}}},
                           {"output", {{"path", a.output}, {"vertices", run.finish.vertices}, {"faces", run.finish.faces}}},

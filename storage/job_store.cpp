@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
@@ -133,7 +134,25 @@ std::string result_path(const std::string& dir, std::size_t r) { return dir + "/
 std::string error_path(const std::string& dir, std::size_t r) { return dir + "/results/result_" + padded(r) + ".error"; }
 std::string stitched_path(const std::string& dir) { return dir + "/stitched.h5"; }
 
+// A directory without a manifest may hold only what a run killed before its
+// first manifest write leaves: the lock and the empty regions/ and results/.
+// Anything else is someone's data, which a job must not write among (the
+// partition clears regions/).
+void refuse_foreign_directory(const std::string& dir) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec) || manifest_exists(dir)) return;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    const bool ours = name == "lock" || ((name == "regions" || name == "results") && entry.is_directory() &&
+                                         std::filesystem::is_empty(entry.path(), ec));
+    if (!ours)
+      throw InputError(dir + ": not a meshsimp job directory (no manifest.h5, and it holds '" + name +
+                       "'); give a new or empty directory");
+  }
+}
+
 void make_job_directory(const std::string& dir) {
+  refuse_foreign_directory(dir);
   make_dir(dir);
   make_dir(dir + "/regions");
   make_dir(dir + "/results");

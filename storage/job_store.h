@@ -88,7 +88,8 @@ std::string result_path(const std::string& dir, std::size_t region);
 std::string error_path(const std::string& dir, std::size_t region);
 std::string stitched_path(const std::string& dir);
 
-// Creates DIR, DIR/regions and DIR/results as needed. Throws OutputError.
+// Creates DIR, DIR/regions and DIR/results as needed. Throws OutputError, or
+// InputError when DIR exists with other files and no manifest (not a job).
 void make_job_directory(const std::string& dir);
 void write_manifest(const std::string& dir, const Manifest& manifest);
 bool manifest_exists(const std::string& dir);

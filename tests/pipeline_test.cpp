@@ -170,6 +170,46 @@ TEST(Pipeline, ForeignOrIncompatibleJobDirectoryIsRefused) {
   EXPECT_EQ(r.code, 2) << r.err;
 }
 
+TEST(Pipeline, LargePlyInputsRunOutOfCoreWithoutJob) {
+  // bun_zipper_res4 has 948 faces: above a limit of 500 the plain simplify
+  // command runs the pipeline in OUT.job, equal to the explicit --job run,
+  // and removes the directory afterwards.
+  const std::string input = kData + "/bun_zipper_res4.ply", options = " --ratio 0.3 --region-faces 300 -q";
+  const std::string dir = scratch("auto_explicit"), explicit_out = scratch("auto_explicit.ply");
+  const std::string out = scratch("auto.ply"), report = scratch("auto.json");
+  clean(dir);
+  clean(out + ".job");
+  std::remove(report.c_str());
+  ASSERT_EQ(run("simplify '" + input + "' '" + explicit_out + "'" + options + " --job '" + dir + "'").code, 0);
+  RunResult r = run("simplify '" + input + "' '" + out + "'" + options + " --in-core-limit 500 --report '" + report + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(slurp(out) == slurp(explicit_out));
+  EXPECT_FALSE(file_exists(out + ".job")) << "the automatic job directory is removed after success";
+  EXPECT_NE(slurp(report).find("\"job_kept\": false"), std::string::npos) << slurp(report);
+  EXPECT_NE(slurp(report).find("\"regions\": "), std::string::npos) << slurp(report);
+  // At or below the limit, and with --in-core-limit 0, the engine runs in core.
+  const std::string in_core = scratch("in_core.ply"), unlimited = scratch("unlimited.ply");
+  ASSERT_EQ(run("simplify '" + input + "' '" + in_core + "' --ratio 0.3 -q --in-core-limit 948").code, 0);
+  ASSERT_EQ(run("simplify '" + input + "' '" + unlimited + "' --ratio 0.3 -q --in-core-limit 0").code, 0);
+  EXPECT_TRUE(slurp(in_core) == slurp(unlimited));
+  EXPECT_FALSE(slurp(in_core) == slurp(out));
+  // --measure needs the input in memory: refused above the limit.
+  r = run("simplify '" + input + "' '" + scratch("m.ply") + "'" + options + " --in-core-limit 500 --measure");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("above --in-core-limit 500"), std::string::npos) << r.err;
+  // A directory of the user's at OUT.job is not a job: refused, left as it was.
+  const std::string other = scratch("other.ply");
+  clean(other + ".job");
+  ASSERT_EQ(std::system(("mkdir -p '" + other + ".job' && echo keep > '" + other + ".job/notes.txt'").c_str()), 0);
+  r = run("simplify '" + input + "' '" + other + "'" + options + " --in-core-limit 500");
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("not a meshsimp job directory (no manifest.h5, and it holds 'notes.txt')"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(slurp(other + ".job/notes.txt"), "keep\n");
+  EXPECT_FALSE(file_exists(other));
+  clean(other + ".job");
+}
+
 TEST(Pipeline, FullDiskIsAClearErrorAndResumable) {
   if (::geteuid() != 0) GTEST_SKIP() << "needs root to mount a small tmpfs";
   const std::string mnt = scratch("tmpfs");
