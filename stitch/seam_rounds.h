@@ -40,7 +40,7 @@ namespace meshsimp {
 
 struct SeamRoundOptions {
   RegionSimplifyOptions region;  // engine and max_error; keep_fraction is set from the targets
-  std::size_t budget = 500000;   // most faces in one cell
+  std::size_t budget = 125000;   // most faces in one cell
   // Global targets (0 = not given); the first one reached stops, as in core.
   std::size_t target_vertices = 0, target_faces = 0;
   double margin = 0;  // reference margin around a cell's box; 0 = 4 interior edge lengths

@@ -48,7 +48,7 @@ std::string hex64(std::uint64_t value);
 
 // What a job computes; fixed when it is partitioned, stored in the manifest.
 struct JobOptions {
-  std::size_t region_faces = 500000;  // at most this many own faces per region
+  std::size_t region_faces = 125000;  // at most this many own faces per region (default: bench/pipeline_bench.sh regionsize)
   double halo_width = 4;              // halo reach, in mean input edge lengths
   int strip_rings = 0;                // frozen rings inside each region border (stitch/region_simplify.h)
   std::string metric = "smqe";  // the engine's default
