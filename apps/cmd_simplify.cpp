@@ -25,13 +25,34 @@ struct SimplifyArgs {
   int optimize_placement = 0, threads = 0, min_subdivision = 1, max_subdivision = 4;
   bool quiet = false, overwrite = false, measure = false;
   std::string job;                    // --job DIR: out-of-core pipeline
-  std::size_t region_faces = 500000;  // its region size
+  std::size_t region_faces = 125000;  // its region size (chosen by bench: docs/RESULTS-pipeline.md)
   // PLY inputs with more faces go through the pipeline without --job (in
   // core the engine needs ~500 bytes per input face: 2.5 GB at this limit).
   std::size_t in_core_limit = 5000000;
 };
 
 int run_with_job(const SimplifyArgs& a, const std::string& job);  // below
+
+// The face count a PLY header declares, or 0 when the header is one the
+// streaming reader refuses or the count cannot be true (under 4 bytes a
+// face in an uncompressed file): the in-core reader then reads it and
+// gives its own message, or the mesh.
+std::uint64_t declared_ply_faces(const std::string& path) {
+  std::uint64_t faces = 0;
+  try {
+    faces = PlyStream(path).face_count();
+  } catch (const InputError&) {
+    return 0;
+  }
+  const bool gz = path.size() > 3 && (path.compare(path.size() - 3, 3, ".gz") == 0 ||
+                                      path.compare(path.size() - 3, 3, ".GZ") == 0 ||
+                                      path.compare(path.size() - 3, 3, ".Gz") == 0 ||
+                                      path.compare(path.size() - 3, 3, ".gZ") == 0);
+  std::error_code ec;
+  const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+  if (!gz && (ec || faces > bytes / 4)) return 0;
+  return faces;
+}
 
 // "0.5" is model units; "0.1%" is a percentage of the bounding-box diagonal.
 double parse_max_error(const std::string& text, const TriMesh& mesh) {
@@ -86,8 +107,9 @@ Runner register_simplify(CLI::App& app) {
   cmd->add_flag("--overwrite", args->overwrite, "Replace OUT (and the report) if they exist");
   cmd->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
   cmd->add_option("--job", args->job, "Run out of core in this job directory (resumes an interrupted run; docs/pipeline.md)");
-  cmd->add_option("--region-faces", args->region_faces, "With --job: at most this many faces per region")
-      ->check(CLI::Range(std::size_t(1), std::size_t(1) << 31));
+  cmd->add_option("--region-faces", args->region_faces, "Out of core: at most this many faces per region")
+      ->check(CLI::Range(std::size_t(1), std::size_t(1) << 31))
+      ->capture_default_str();
   cmd->add_option("--in-core-limit", args->in_core_limit,
                   "PLY inputs with more faces run out of core without --job, in the job directory OUT.job "
                   "(resumed if a run was killed, removed after success); 0 = always in core")
@@ -102,7 +124,7 @@ Runner register_simplify(CLI::App& app) {
     if (!a.report.empty()) check_output_path(a.report, a.overwrite, {a.input, a.output});
     if (!a.job.empty()) return run_with_job(a, a.job);
     if (a.in_core_limit > 0 && is_ply_path(a.input)) {
-      const std::uint64_t faces = PlyStream(a.input).face_count();  // the header only
+      const std::uint64_t faces = declared_ply_faces(a.input);
       if (faces > a.in_core_limit) {
         if (a.measure)
           throw OptionError("--measure reads the input into memory, but " + a.input + " has " +
@@ -111,9 +133,17 @@ Runner register_simplify(CLI::App& app) {
         const std::string job = a.output + ".job";
         note(a.quiet, a.input + ": " + std::to_string(faces) + " faces > --in-core-limit " +
                           std::to_string(a.in_core_limit) + ": out of core, job directory " + job);
-        const int rc = run_with_job(a, job);
-        std::filesystem::remove_all(job);
-        return rc;
+        // A kill or a full disk keeps the directory for the rerun to resume;
+        // bad input (nothing to resume) removes it if this run made it.
+        const bool existed = std::filesystem::exists(job);
+        try {
+          const int rc = run_with_job(a, job);
+          std::filesystem::remove_all(job);
+          return rc;
+        } catch (const InputError&) {
+          if (!existed) std::filesystem::remove_all(job);
+          throw;
+        }
       }
     }
 

@@ -208,6 +208,18 @@ TEST(Pipeline, LargePlyInputsRunOutOfCoreWithoutJob) {
   EXPECT_EQ(slurp(other + ".job/notes.txt"), "keep\n");
   EXPECT_FALSE(file_exists(other));
   clean(other + ".job");
+  // Bad input found by the pipeline: exit 3, no output, and the job
+  // directory this run made is gone (there is nothing to resume).
+  const std::string cut = scratch("cut.ply"), cut_out = scratch("cut_out.ply");
+  const std::string bytes = slurp(input);
+  std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  clean(cut_out + ".job");
+  r = run("simplify '" + cut + "' '" + cut_out + "'" + options + " --in-core-limit 500");
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find(cut), std::string::npos) << r.err;
+  EXPECT_FALSE(file_exists(cut_out));
+  EXPECT_FALSE(file_exists(cut_out + ".job"));
+  std::remove(cut.c_str());
 }
 
 TEST(Pipeline, FullDiskIsAClearErrorAndResumable) {
