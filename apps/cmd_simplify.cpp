@@ -1,6 +1,7 @@
 // meshsimp simplify IN OUT: read, simplify in core, write, optionally measure.
 #include <tbb/global_control.h>
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -44,10 +45,9 @@ std::uint64_t declared_ply_faces(const std::string& path) {
   } catch (const InputError&) {
     return 0;
   }
-  const bool gz = path.size() > 3 && (path.compare(path.size() - 3, 3, ".gz") == 0 ||
-                                      path.compare(path.size() - 3, 3, ".GZ") == 0 ||
-                                      path.compare(path.size() - 3, 3, ".Gz") == 0 ||
-                                      path.compare(path.size() - 3, 3, ".gZ") == 0);
+  std::string suffix = path.size() >= 3 ? path.substr(path.size() - 3) : path;
+  for (char& c : suffix) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const bool gz = suffix == ".gz";
   std::error_code ec;
   const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
   if (!gz && (ec || faces > bytes / 4)) return 0;
