@@ -236,6 +236,7 @@ struct Precheck {
   std::vector<int> corners;
   std::vector<std::size_t> starts;
   bool binary = false;                // STL: binary
+  std::vector<std::size_t> material_libraries;  // OBJ: offsets of `mtllib` keywords (see read_soup)
 };
 
 // ---- PLY
@@ -678,7 +679,10 @@ Precheck check_obj(const std::string& path, const std::string& bytes) {
     // its corners do not parse, so every such line must be checked here.
     const auto space = [](char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; };
     while (b < eol && space(bytes[b])) ++b;
-    if (eol - b < 1 || (eol - b > 1 && !space(bytes[b + 1]))) continue;
+    std::size_t k = b;
+    while (k < eol && !space(bytes[k])) ++k;
+    if (k - b == 6 && lowercase(bytes.substr(b, 6)) == "mtllib") out.material_libraries.push_back(b);
+    if (k - b != 1) continue;
     if (bytes[b] == 'f') {
       ++out.text_faces;
       // Each corner is v, v/vt, v//vn or v/vt/vn; v counts from 1, or back
@@ -717,24 +721,6 @@ Precheck check_obj(const std::string& path, const std::string& bytes) {
                      " in the file) but the file has only " +
                      std::to_string(out.positions.size()) + " vertices");
   return out;
-}
-
-// OpenMesh's OBJ reader opens the file an `mtllib` line names (absolute, or
-// relative to the working directory when reading from memory) and reads it to
-// the end: `mtllib /dev/zero` never returns. We use no materials, so the
-// keyword is turned into a comment before OpenMesh sees the bytes.
-void drop_material_libraries(std::string& bytes) {
-  const auto space = [](char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; };
-  std::size_t pos = 0;
-  while (pos < bytes.size()) {
-    std::size_t eol = bytes.find('\n', pos);
-    if (eol == std::string::npos) eol = bytes.size();
-    std::size_t b = pos;
-    pos = eol + 1;
-    while (b < eol && space(bytes[b])) ++b;
-    if (eol - b >= 6 && lowercase(bytes.substr(b, 6)) == "mtllib" && (eol - b == 6 || space(bytes[b + 6])))
-      bytes[b] = '#';
-  }
 }
 
 // ---- STL
@@ -1402,7 +1388,11 @@ void read_soup(const std::string& path, ReadReport* report_out, Finish finish) {
       check.positions.clear();
       ok = true;
     } else {
-      if (format.ext == ".obj") drop_material_libraries(bytes);
+      // OpenMesh's OBJ reader opens the file an `mtllib` line names (absolute,
+      // or relative to the working directory when reading from memory) and
+      // reads it to the end: `mtllib /dev/zero` never returned. We use no
+      // materials: the keyword becomes a comment before OpenMesh sees it.
+      for (const std::size_t at : check.material_libraries) bytes[at] = '#';
       MemoryBuf buffer(bytes);
       std::istream stream(&buffer);
       OpenMesh::IO::Options options;
