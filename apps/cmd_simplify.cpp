@@ -23,7 +23,8 @@ struct SimplifyArgs {
   std::string input, output, metric = "smqe", report, max_error;
   std::size_t vertices = 0, faces = 0;
   double ratio = 0;
-  int optimize_placement = 0, threads = 0, min_subdivision = 1, max_subdivision = 4;
+  int optimize_placement = 0, threads = 0, min_subdivision = 1, max_subdivision = 4, fit = 0;
+  double qem_until = 0;
   bool quiet = false, overwrite = false, measure = false;
   std::string job;                    // --job DIR: out-of-core pipeline
   std::size_t region_faces = 125000;  // its region size (chosen by bench: docs/RESULTS-pipeline.md)
@@ -95,6 +96,15 @@ Runner register_simplify(CLI::App& app) {
                   "Volume-based placement refinement iterations (thesis 4.6)")
       ->check(CLI::Range(0, 100))
       ->capture_default_str();
+  cmd->add_option("--fit", args->fit,
+                  "Final fitting pass: closest-point refreshes moving the vertices toward the input, both directions")
+      ->check(CLI::Range(0, 20))
+      ->capture_default_str();
+  cmd->add_option("--qem-until", args->qem_until,
+                  "Order collapses by qem until this multiple of the target vertex count, then by --metric "
+                  "(the thesis's schedule; 0 = --metric throughout)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
   cmd->add_option("--min-subdivision", args->min_subdivision, "Lowest 1:4 sampling level of a face")
       ->check(CLI::Range(0, 6))
       ->capture_default_str();
@@ -161,6 +171,8 @@ Runner register_simplify(CLI::App& app) {
     options.optimize_placement = a.optimize_placement;
     options.min_subdivision = a.min_subdivision;
     options.max_subdivision = a.max_subdivision;
+    options.fit_iterations = a.fit;
+    options.qem_until = a.qem_until;
     Progress progress("simplify (" + a.metric + ")", a.quiet);
     options.progress = [&progress](double f) { progress.update(f); };
     const SimplifyResult result = simplify(mesh, options);

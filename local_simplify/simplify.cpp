@@ -14,6 +14,7 @@
 #include "distance/point_triangle.h"
 #include "distance/surface_index.h"
 #include "local_simplify/face_lattice.h"
+#include "local_simplify/fit_to_surface.h"
 #include "local_simplify/quadric.h"
 #include "mesh/errors.h"
 
@@ -81,6 +82,7 @@ class Simplifier {
   void check_options();
   void init_quadrics();
   void init_distance_terms();
+  void attribute_to_current_faces();
   void build_reference() {
     if (opt_.reference) {
       original_ = opt_.reference;
@@ -123,19 +125,33 @@ class Simplifier {
   bool pop_clean(QueueEntry& top);
   void refresh_all();
   void commit(const Candidate& c);
+  double fit(OpenMesh::VPropHandleT<std::uint8_t> frozen_prop);
   double running_rms(double d_forward, double d_reverse, double d_area) const;
 
   TriMesh& mesh_;
   const SimplifyOptions& opt_;
-  const bool distance_metric_ = opt_.metric != Metric::qem;
-  const bool reverse_ = opt_.metric == Metric::smqe;
+  // The metric ordering the collapses now: qem while the schedule's cheap
+  // phase runs (SimplifyOptions::accurate_from_vertices), then opt_.metric.
+  Metric metric_ = opt_.metric;
+  bool distance_metric_ = false, reverse_ = false;
+  void set_metric(Metric m) {
+    metric_ = m;
+    distance_metric_ = m != Metric::qem;
+    reverse_ = m == Metric::smqe;
+  }
+  void switch_to_accurate();
+  bool folds_original(const Candidate& c) const;
 
   std::vector<Quadric> quadric_;
+  // The input's vertices and their area weights, the fitting pass's reverse samples.
+  std::vector<Vec3> input_points_;
+  std::vector<double> input_weights_;
   std::vector<std::uint8_t> frozen_;
 
   std::unique_ptr<SurfaceIndex> owned_original_;
   const SurfaceIndex* original_ = nullptr;  // options.reference or owned_original_
   std::size_t original_faces_ = 0;
+  std::size_t original_faces_count_ = 0;  // set for every metric (original_faces_ only for distance metrics)
   double original_area_ = 0;
   int level_ = 0;
   std::vector<FaceLattice> lattices_;
@@ -205,6 +221,66 @@ void Simplifier::init_quadrics() {
     }
 }
 
+// SMQE's reverse samples when the accurate phase starts on an already
+// simplified mesh: every input vertex goes to its nearest current face.
+void Simplifier::attribute_to_current_faces() {
+  std::vector<Vec3> points(mesh_.n_vertices());
+  std::vector<VH> corner_of(mesh_.n_vertices());
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+  std::vector<FH> face_of;
+  for (VH v : mesh_.vertices()) points[v.idx()] = mesh_.point(v);
+  for (FH f : mesh_.faces()) {
+    std::array<std::uint32_t, 3> t{};
+    int k = 0;
+    for (VH v : mesh_.fv_range(f)) t[k++] = static_cast<std::uint32_t>(v.idx());
+    triangles.push_back(t);
+    face_of.push_back(f);
+  }
+  const SurfaceIndex current(points, triangles);
+  const std::size_t n = input_points_.size();
+  sample_point_ = input_points_;
+  sample_weight_ = input_weights_;
+  sample_d2_.assign(n, 0.0);
+  std::vector<FH> nearest(n);
+  tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
+    const SurfacePoint q = current.closest(input_points_[i]);
+    sample_d2_[i] = q.distance2;
+    nearest[i] = q.triangle < face_of.size() ? face_of[q.triangle] : FH();
+  });
+  face_samples_.assign(mesh_.n_faces(), {});
+  total_reverse_ = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!nearest[i].is_valid() || !(sample_weight_[i] > 0)) continue;
+    face_samples_[nearest[i].idx()].push_back(static_cast<std::uint32_t>(i));
+    total_reverse_ += sample_weight_[i] * sample_d2_[i];
+  }
+}
+
+// The thesis's schedule: the cheap phase is over, the accurate metric takes
+// the remaining collapses from the mesh as it is now.
+void Simplifier::switch_to_accurate() {
+  set_metric(opt_.metric);
+  init_distance_terms();
+  refresh_all();
+}
+
+// QEM has no samples of its own: a collapse whose post-kernel face centroid
+// lies over an original triangle facing the other way folds the surface.
+// Checked when the candidate reaches the top of the queue (once per
+// collapse, not once per evaluation); a refused edge waits for its
+// neighbourhood to change, as an invalid one does.
+bool Simplifier::folds_original(const Candidate& c) const {
+  thread_local std::vector<PostFace> post;
+  thread_local std::vector<FH> pre;
+  post_kernel(c.halfedge, post, pre);
+  for (const PostFace& f : post) {
+    const std::array<Vec3, 3> x{corner_position(f, 0, c.position), corner_position(f, 1, c.position),
+                                corner_position(f, 2, c.position)};
+    if (!faces_original(x, std::numeric_limits<double>::infinity())) return true;
+  }
+  return false;
+}
+
 int Simplifier::level_for(std::size_t faces) const {
   int k = 0;
   // largest k with faces * 4^k <= original faces, i.e. floor(log4(F_o / F_s))
@@ -213,11 +289,11 @@ int Simplifier::level_for(std::size_t faces) const {
 }
 
 void Simplifier::init_distance_terms() {
-  original_faces_ = mesh_.n_faces();
+  original_faces_ = original_faces_count_;
   build_reference();
   for (int k = 0; k <= opt_.max_subdivision; ++k) lattices_.push_back(make_face_lattice(k));
   vertex_d2_.assign(mesh_.n_vertices(), 0.0);  // every vertex lies on its own surface
-  if (opt_.reference) {  // ... but maybe not on a given reference
+  if (opt_.reference || vertices_ < mesh_.n_vertices()) {  // ... but maybe not on a given reference, or after collapses
     std::vector<VH> vertices(mesh_.vertices_sbegin(), mesh_.vertices_end());
     tbb::parallel_for(std::size_t(0), vertices.size(), [&](std::size_t i) {
       vertex_d2_[vertices[i].idx()] = original_->closest(mesh_.point(vertices[i])).distance2;
@@ -225,10 +301,12 @@ void Simplifier::init_distance_terms() {
   }
   face_error_.assign(mesh_.n_faces(), 0.0);
   face_area_.assign(mesh_.n_faces(), 0.0);
-  for (FH f : mesh_.faces()) face_area_[f.idx()] = mesh_.calc_face_area(f);
-  total_area_ = original_area_;
-  level_ = level_for(mesh_.n_faces());
+  total_area_ = 0;
+  for (FH f : mesh_.faces()) face_area_[f.idx()] = mesh_.calc_face_area(f), total_area_ += face_area_[f.idx()];
+  if (vertices_ == mesh_.n_vertices()) total_area_ = original_area_;  // the same sum, in the same order
+  level_ = level_for(faces_);
   if (!reverse_) return;
+  if (vertices_ < mesh_.n_vertices()) return attribute_to_current_faces();
   const std::size_t n = mesh_.n_vertices();
   sample_point_.resize(n);
   sample_weight_.assign(n, 0.0);
@@ -492,12 +570,8 @@ Candidate Simplifier::evaluate(EH e) const {
     for (FH f : pre) pre_forward += face_error_[f.idx()], pre_area += face_area_[f.idx()];
   }
 
-  if (opt_.metric == Metric::qem) {
+  if (metric_ == Metric::qem) {
     if (!post_kernel_valid(post, p)) return c;
-    for (const PostFace& f : post) {
-      const std::array<Vec3, 3> x{corner_position(f, 0, p), corner_position(f, 1, p), corner_position(f, 2, p)};
-      if (!faces_original(x, std::numeric_limits<double>::infinity())) return c;
-    }
     c.cost = q(p) - quadric_[a.idx()](mesh_.point(a)) - quadric_[b.idx()](mesh_.point(b));
   } else {
     double p_d2 = 0, area = 0;
@@ -615,7 +689,7 @@ void Simplifier::refresh_all() {
 
 double Simplifier::running_rms(double d_forward, double d_reverse, double d_area) const {
   double sum = 0, area = 0;
-  switch (opt_.metric) {
+  switch (metric_) {
     case Metric::qem: sum = total_quadric_ + d_forward, area = original_area_; break;
     case Metric::amqe: sum = total_forward_ + d_forward, area = total_area_ + d_area; break;
     case Metric::smqe:
@@ -647,7 +721,7 @@ void Simplifier::commit(const Candidate& c) {
     });
     for (FH f : pre) face_samples_[f.idx()].clear();
   }
-  if (opt_.metric == Metric::qem) total_quadric_ += c.cost;
+  if (metric_ == Metric::qem) total_quadric_ += c.cost;
   if (distance_metric_) {
     for (FH f : pre) total_forward_ -= face_error_[f.idx()], total_area_ -= face_area_[f.idx()];
   }
@@ -691,6 +765,25 @@ void Simplifier::commit(const Candidate& c) {
   mark_dirty(edges);
 }
 
+// After the collapses: the fitting pass over the garbage-collected mesh, its
+// lattice level from the face ratio like AMQE's (clamped to [1, 3]: level 3
+// already puts about one sample per original face at 1/64 of the faces).
+double Simplifier::fit(OpenMesh::VPropHandleT<std::uint8_t> frozen_prop) {
+  const auto start = std::chrono::steady_clock::now();
+  FitOptions fo;
+  fo.iterations = opt_.fit_iterations;
+  int level = 0;
+  while (level < 3 && mesh_.n_faces() * (std::size_t(4) << (2 * level)) <= original_faces_count_) ++level;
+  fo.level = std::max(level, 1);
+  if (frozen_prop.is_valid()) {
+    fo.frozen.resize(mesh_.n_vertices());
+    for (VH v : mesh_.vertices()) fo.frozen[v.idx()] = mesh_.property(frozen_prop, v);
+    mesh_.remove_property(frozen_prop);
+  }
+  fit_to_surface(mesh_, *original_, input_points_, input_weights_, fo);
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 SimplifyResult Simplifier::run() {
   const auto start = std::chrono::steady_clock::now();
   check_options();
@@ -703,9 +796,26 @@ SimplifyResult Simplifier::run() {
   frozen_ = opt_.frozen;
   vertices_ = mesh_.n_vertices();
   faces_ = mesh_.n_faces();
+  original_faces_count_ = mesh_.n_faces();
 
   init_quadrics();
   for (FH f : mesh_.faces()) original_area_ += mesh_.calc_face_area(f);
+  // The schedule: qem first, down to accurate_from_vertices (never below the target).
+  std::size_t accurate_from = 0;
+  if (opt_.metric != Metric::qem && opt_.qem_until > 1 && !std::isfinite(opt_.max_error)) {
+    const std::size_t target = std::max(target_v, opt_.target_faces / 2);
+    if (target > 0) accurate_from = static_cast<std::size_t>(std::llround(opt_.qem_until * static_cast<double>(target)));
+    if (accurate_from >= vertices_) accurate_from = 0;
+  }
+  set_metric(accurate_from > 0 ? Metric::qem : opt_.metric);
+  if (opt_.fit_iterations > 0 || opt_.metric == Metric::smqe) {
+    input_points_.resize(mesh_.n_vertices());
+    input_weights_.assign(mesh_.n_vertices(), 0.0);
+    for (VH v : mesh_.vertices()) {
+      input_points_[v.idx()] = mesh_.point(v);
+      for (FH f : mesh_.vf_range(v)) input_weights_[v.idx()] += mesh_.calc_face_area(f) / 3;
+    }
+  }
   if (distance_metric_) init_distance_terms();
   else build_reference();  // for the fold check
   candidate_.assign(mesh_.n_edges(), Candidate());
@@ -727,14 +837,20 @@ SimplifyResult Simplifier::run() {
       ++rejected_;
       continue;
     }
-    if (std::isfinite(opt_.max_error) && running_rms(c.delta_forward + (opt_.metric == Metric::qem ? c.cost : 0),
+    if (metric_ == Metric::qem && folds_original(c)) {
+      ++rejected_;
+      continue;
+    }
+    if (std::isfinite(opt_.max_error) && running_rms(c.delta_forward + (metric_ == Metric::qem ? c.cost : 0),
                                                      c.delta_reverse, c.delta_area) > opt_.max_error) {
       result.stop_reason = "max error";
       break;
     }
     commit(Candidate(c));
     ++result.collapses;
-    if (distance_metric_ && level_for(faces_) != level_) {
+    if (metric_ != opt_.metric && vertices_ <= accurate_from) {
+      switch_to_accurate();
+    } else if (distance_metric_ && level_for(faces_) != level_) {
       level_ = level_for(faces_);
       refresh_all();
     }
@@ -742,7 +858,13 @@ SimplifyResult Simplifier::run() {
       opt_.progress(static_cast<double>(result.input_vertices - vertices_) / span);
   }
   result.estimated_rms = running_rms(0, 0, 0);
+  OpenMesh::VPropHandleT<std::uint8_t> frozen_prop;
+  if (opt_.fit_iterations > 0 && !frozen_.empty()) {
+    mesh_.add_property(frozen_prop);
+    for (VH v : mesh_.vertices()) mesh_.property(frozen_prop, v) = frozen_[v.idx()];
+  }
   mesh_.garbage_collection();
+  if (opt_.fit_iterations > 0) result.fit_seconds = fit(frozen_prop);
   result.vertices = mesh_.n_vertices();
   result.faces = mesh_.n_faces();
   result.rejected_candidates = rejected_;

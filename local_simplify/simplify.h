@@ -90,6 +90,17 @@ struct SimplifyOptions {
   int max_subdivision = 4;     // upper clamp of noSub (thesis: no gain above 4)
   double max_normal_angle_deg = 90;  // refuse collapses turning a face more than this
   double boundary_weight = 1.0;      // weight of QEM boundary constraint planes
+  // Final fitting pass (local_simplify/fit_to_surface.h): this many
+  // closest-point refreshes and least-squares solves moving the remaining
+  // vertices toward the original surface, both directions; 0 = off.
+  int fit_iterations = 0;
+  // The thesis's schedule (it took Horse to 2000 vertices with a cheap metric
+  // before the accurate one): collapses are ordered by qem until the vertex
+  // count falls to this multiple of the target (a face target counts as half
+  // as many vertices), then by `metric`. 0 = `metric` from the start. Only
+  // with a vertex or face target and no max_error (the running estimates of
+  // the two metrics are not comparable).
+  double qem_until = 0;
 
   // Vertices that must not move or disappear, by input vertex index; empty or
   // of size n_vertices().
@@ -116,6 +127,7 @@ struct SimplifyResult {
   double estimated_rms = 0;             // the metric's running estimate at the end
   std::string stop_reason;              // "target vertices", "max error", "no valid collapse", ...
   double seconds = 0;
+  double fit_seconds = 0;  // part of `seconds` spent in the fitting pass
 };
 
 // Simplifies `mesh` in place and garbage-collects it. OpenMesh vertex

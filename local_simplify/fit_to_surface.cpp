@@ -1,0 +1,258 @@
+// The fitting pass of fit_to_surface.h, top to bottom: gather samples with
+// their closest points (parallel, read-only), assemble the normal equations
+// (sequential, fixed order), solve, keep only valid moves.
+#include "local_simplify/fit_to_surface.h"
+
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "distance/surface_index.h"
+#include "local_simplify/face_lattice.h"
+#include "mesh/errors.h"
+
+namespace meshsimp {
+
+namespace {
+
+using VH = TriMesh::VertexHandle;
+using FH = TriMesh::FaceHandle;
+
+// One sample tied to a face of the simplified mesh: the point sum_i b_i v_i
+// should coincide with `target`.
+struct Sample {
+  std::array<std::uint32_t, 3> vertex;
+  std::array<double, 3> bary;
+  Vec3 target;
+  double weight;
+};
+
+std::array<std::uint32_t, 3> face_vertices(const TriMesh& mesh, FH f) {
+  std::array<std::uint32_t, 3> v{};
+  int k = 0;
+  for (VH h : mesh.fv_range(f)) v[k++] = static_cast<std::uint32_t>(h.idx());
+  return v;
+}
+
+// Barycentric coordinates of q, a point of triangle (a, b, c), clamped to the
+// triangle so rounding cannot push a weight below zero.
+std::array<double, 3> barycentric(const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 e0 = b - a, e1 = c - a, d = q - a;
+  const double d00 = OpenMesh::dot(e0, e0), d01 = OpenMesh::dot(e0, e1), d11 = OpenMesh::dot(e1, e1);
+  const double d20 = OpenMesh::dot(d, e0), d21 = OpenMesh::dot(d, e1);
+  const double den = d00 * d11 - d01 * d01;
+  if (!(den > 0)) return {1.0 / 3, 1.0 / 3, 1.0 / 3};
+  double v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den;
+  v = std::clamp(v, 0.0, 1.0);
+  w = std::clamp(w, 0.0, 1.0 - v);
+  return {1 - v - w, v, w};
+}
+
+std::vector<Vec3> positions(const TriMesh& mesh) {
+  std::vector<Vec3> x(mesh.n_vertices());
+  for (VH v : mesh.vertices()) x[v.idx()] = mesh.point(v);
+  return x;
+}
+
+// Forward samples: the lattice points of every face, each with its closest
+// original point; weight = face area x quadrature weight.
+void forward_samples(const TriMesh& mesh, const SurfaceIndex& original, const FaceLattice& lattice,
+                     std::vector<Sample>& out) {
+  const std::size_t per_face = lattice.weight.size();
+  out.resize(mesh.n_faces() * per_face);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.n_faces(), 64), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t fi = r.begin(); fi != r.end(); ++fi) {
+      const FH f(static_cast<int>(fi));
+      const auto v = face_vertices(mesh, f);
+      const Vec3 &a = mesh.point(VH(v[0])), &b = mesh.point(VH(v[1])), &c = mesh.point(VH(v[2]));
+      const double area = 0.5 * OpenMesh::cross(b - a, c - a).norm();
+      Vec3 previous(0, 0, 0);
+      bool have_previous = false;
+      for (std::size_t i = 0; i < per_face; ++i) {
+        const auto& w = lattice.barycentric[i];
+        const Vec3 p = w[0] * a + w[1] * b + w[2] * c;
+        // The previous sample's closest point bounds this one's distance.
+        const double hint = have_previous ? (p - previous).norm() : std::numeric_limits<double>::infinity();
+        const SurfacePoint q = original.closest(p, hint);
+        previous = q.point;
+        have_previous = true;
+        out[fi * per_face + i] = Sample{v, w, q.point, area * lattice.weight[i]};
+      }
+    }
+  });
+}
+
+// Reverse samples: each original point's closest point on the current mesh,
+// as a face and barycentric coordinates; the point itself is the target.
+void reverse_samples(const TriMesh& mesh, const std::vector<Vec3>& points, const std::vector<double>& weights,
+                     std::vector<Sample>& out) {
+  const SurfaceIndex current(mesh);  // face-index order: triangle t is face t
+  out.resize(points.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, points.size(), 256), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const SurfacePoint q = current.closest(points[i]);
+      const FH f(static_cast<int>(q.triangle));
+      const auto v = face_vertices(mesh, f);
+      const auto b = barycentric(q.point, mesh.point(VH(v[0])), mesh.point(VH(v[1])), mesh.point(VH(v[2])));
+      out[i] = Sample{v, b, points[i], weights[i]};
+    }
+  });
+}
+
+double energy(const std::vector<Sample>& samples, const std::vector<Vec3>& x) {
+  double e = 0;
+  for (const Sample& s : samples) {
+    const Vec3 p = s.bary[0] * x[s.vertex[0]] + s.bary[1] * x[s.vertex[1]] + s.bary[2] * x[s.vertex[2]];
+    e += s.weight * (p - s.target).sqrnorm();
+  }
+  return e;
+}
+
+// Solves min_V sum_s w_s |sum_i b_i v_i - t_s|^2 + k sum_edges |v_i - v_j|^2
+// over the free vertices, the frozen ones held at x. Returns the new positions.
+std::vector<Vec3> solve(const TriMesh& mesh, const std::vector<Sample>& samples, const std::vector<Vec3>& x,
+                        const std::vector<std::uint8_t>& frozen, double relative_spring) {
+  const std::size_t n = mesh.n_vertices();
+  std::vector<int> unknown(n, -1);
+  int m = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (frozen.empty() || !frozen[i]) unknown[i] = m++;
+  std::vector<Vec3> result = x;
+  if (m == 0) return result;
+
+  double total_weight = 0;
+  for (const Sample& s : samples) total_weight += s.weight;
+  const double spring = relative_spring * total_weight / static_cast<double>(n);
+
+  std::vector<Eigen::Triplet<double>> triplets;
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(m, 3);
+  auto add_term = [&](const std::array<std::uint32_t, 3>& vi, const std::array<double, 3>& b, int count,
+                      const Vec3& target, double w) {
+    // Residual r = sum_k b_k v_k - target; frozen vertices move to the right.
+    Vec3 fixed = -target;
+    for (int k = 0; k < count; ++k)
+      if (unknown[vi[k]] < 0) fixed += b[k] * x[vi[k]];
+    for (int j = 0; j < count; ++j) {
+      const int row = unknown[vi[j]];
+      if (row < 0) continue;
+      for (int k = 0; k < count; ++k) {
+        const int col = unknown[vi[k]];
+        if (col >= 0) triplets.emplace_back(row, col, w * b[j] * b[k]);
+      }
+      for (int d = 0; d < 3; ++d) rhs(row, d) -= w * b[j] * fixed[d];
+    }
+  };
+  for (const Sample& s : samples) add_term(s.vertex, s.bary, 3, s.target, s.weight);
+  for (auto e : mesh.edges()) {
+    const auto h = mesh.halfedge_handle(e, 0);
+    const std::array<std::uint32_t, 3> vi{static_cast<std::uint32_t>(mesh.from_vertex_handle(h).idx()),
+                                          static_cast<std::uint32_t>(mesh.to_vertex_handle(h).idx()), 0};
+    add_term(vi, {1.0, -1.0, 0.0}, 2, Vec3(0, 0, 0), spring);
+  }
+  // A vertex with no samples and no edges keeps its place.
+  for (std::size_t i = 0; i < n; ++i)
+    if (unknown[i] >= 0) {
+      triplets.emplace_back(unknown[i], unknown[i], spring * 1e-6);
+      for (int d = 0; d < 3; ++d) rhs(unknown[i], d) += spring * 1e-6 * x[i][d];
+    }
+
+  Eigen::SparseMatrix<double> a(m, m);
+  a.setFromTriplets(triplets.begin(), triplets.end());
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(a);
+  if (ldlt.info() != Eigen::Success) return result;
+  const Eigen::MatrixXd sol = ldlt.solve(rhs);
+  if (ldlt.info() != Eigen::Success) return result;
+  for (std::size_t i = 0; i < n; ++i)
+    if (unknown[i] >= 0) {
+      const Vec3 p(sol(unknown[i], 0), sol(unknown[i], 1), sol(unknown[i], 2));
+      if (std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])) result[i] = p;
+    }
+  return result;
+}
+
+Vec3 normal_of(const std::array<Vec3, 3>& x) { return OpenMesh::cross(x[1] - x[0], x[2] - x[0]); }
+
+// Moves to `target` every vertex it can without turning a face by more than
+// the allowed angle against `reference` normals or degenerating it; a vertex
+// of an invalid face goes back to `x`, until every face is valid.
+// Returns how many vertices were held back.
+std::size_t apply_valid(TriMesh& mesh, const std::vector<Vec3>& x, std::vector<Vec3>& target,
+                        const std::vector<Vec3>& reference, double min_cos) {
+  std::vector<std::array<std::uint32_t, 3>> faces(mesh.n_faces());
+  for (FH f : mesh.faces()) faces[f.idx()] = face_vertices(mesh, f);
+  std::size_t held = 0;
+  for (int round = 0; round < 64; ++round) {
+    std::vector<std::uint32_t> revert;
+    for (std::size_t f = 0; f < faces.size(); ++f) {
+      const auto& v = faces[f];
+      const std::array<Vec3, 3> p{target[v[0]], target[v[1]], target[v[2]]};
+      const Vec3 n = normal_of(p);
+      const double len = n.norm(), ref = reference[f].norm();
+      const double edges2 = (p[1] - p[0]).sqrnorm() + (p[2] - p[1]).sqrnorm() + (p[0] - p[2]).sqrnorm();
+      // Same degeneracy rule as the collapse loop (simplify.cpp).
+      const bool bad = !(len > 1e-6 * edges2) || (ref > 0 && OpenMesh::dot(n, reference[f]) < min_cos * len * ref);
+      if (!bad) continue;
+      for (std::uint32_t i : v)
+        if (target[i] != x[i]) revert.push_back(i);
+    }
+    if (revert.empty()) break;
+    std::sort(revert.begin(), revert.end());
+    revert.erase(std::unique(revert.begin(), revert.end()), revert.end());
+    for (std::uint32_t i : revert) target[i] = x[i];
+    held += revert.size();
+  }
+  for (VH v : mesh.vertices()) mesh.set_point(v, target[v.idx()]);
+  return held;
+}
+
+}  // namespace
+
+FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std::vector<Vec3>& reverse_points,
+                         const std::vector<double>& reverse_weights, const FitOptions& options) {
+  if (reverse_points.size() != reverse_weights.size())
+    throw OptionError("fit_to_surface: " + std::to_string(reverse_points.size()) + " reverse points but " +
+                      std::to_string(reverse_weights.size()) + " weights");
+  if (!options.frozen.empty() && options.frozen.size() != mesh.n_vertices())
+    throw OptionError("fit_to_surface: frozen mask size does not match the mesh");
+  FitResult result;
+  if (mesh.n_faces() == 0 || options.iterations <= 0) return result;
+  const FaceLattice lattice = make_face_lattice(std::clamp(options.level, 0, 6));
+  const double min_cos = std::cos(options.max_normal_angle_deg * M_PI / 180.0);
+
+  std::vector<Vec3> reference(mesh.n_faces());
+  for (FH f : mesh.faces()) {
+    const auto v = face_vertices(mesh, f);
+    reference[f.idx()] = normal_of({mesh.point(VH(v[0])), mesh.point(VH(v[1])), mesh.point(VH(v[2]))});
+  }
+  const std::vector<Vec3> start = positions(mesh);
+
+  std::vector<Sample> forward, reverse, all;
+  for (int iteration = 0; iteration < options.iterations; ++iteration) {
+    forward_samples(mesh, original, lattice, forward);
+    reverse_samples(mesh, reverse_points, reverse_weights, reverse);
+    all = forward;
+    all.insert(all.end(), reverse.begin(), reverse.end());
+    const std::vector<Vec3> x = positions(mesh);
+    const double before = energy(all, x);
+    if (iteration == 0) result.energy_before = before;
+    std::vector<Vec3> target = solve(mesh, all, x, options.frozen, options.relative_spring);
+    result.vertices_held += apply_valid(mesh, x, target, reference, min_cos);
+    // Fixed correspondences make the solve a descent step; a step that raises
+    // the energy (only possible through the validity reverts) is undone.
+    if (energy(all, positions(mesh)) > before)
+      for (VH v : mesh.vertices()) mesh.set_point(v, x[v.idx()]);
+  }
+  forward_samples(mesh, original, lattice, forward);
+  reverse_samples(mesh, reverse_points, reverse_weights, reverse);
+  result.energy_after = energy(forward, positions(mesh)) + energy(reverse, positions(mesh));
+  for (VH v : mesh.vertices()) {
+    if (mesh.point(v) != start[v.idx()]) ++result.vertices_moved;
+  }
+  return result;
+}
+
+}  // namespace meshsimp

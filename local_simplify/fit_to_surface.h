@@ -1,0 +1,59 @@
+// Final fitting pass: moves the vertices of a simplified mesh to minimise its
+// two-sided squared distance to the original surface (Hoppe et al. 1993,
+// "Mesh optimization", E_dist + E_spring, with the connectivity fixed).
+//
+//   E(V) = sum over forward samples s (lattice points of the simplified faces)
+//            area_share(s) * |p_s(V) - closest original point of p_s|^2
+//        + sum over reverse samples o (points of the original surface)
+//            weight(o) * |x_o - closest point of x_o on the simplified mesh|^2
+//        + spring * sum over edges |v_i - v_j|^2
+//
+// With the closest points held fixed (each sample keeps its face and
+// barycentric coordinates) E is quadratic in V; one iteration re-finds the
+// closest points and solves the sparse normal equations exactly (one matrix,
+// three right-hand sides). The two terms are Metro's two directions: the
+// forward term is the simplified-to-original RMS integral, the reverse term
+// the original-to-simplified one.
+//
+// Validity: after a solve, a vertex whose move would turn one of its faces by
+// more than max_normal_angle_deg (against the face as it was before the pass)
+// or make it degenerate keeps its old position; this repeats until no face
+// is invalid. Frozen vertices never move. Deterministic: every sum is taken
+// in a fixed order and the factorisation is sequential.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "mesh/triangle_mesh.h"
+
+namespace meshsimp {
+
+class SurfaceIndex;
+
+struct FitOptions {
+  int iterations = 2;  // closest-point refreshes, each followed by one solve
+  // Forward samples per face: the 1:4 lattice of this level (level 2 = 15
+  // points), chosen by the caller from the original-to-simplified face ratio.
+  int level = 2;
+  // Spring weight relative to the mean sample weight per vertex: small, it
+  // only keeps the system well posed where samples are few, and pulls no
+  // vertex visibly toward its neighbours (a larger one shrinks the mesh).
+  double relative_spring = 1e-3;
+  double max_normal_angle_deg = 60;
+  std::vector<std::uint8_t> frozen;  // by vertex index; empty or n_vertices()
+};
+
+struct FitResult {
+  double energy_before = 0, energy_after = 0;  // E without the spring term
+  std::size_t vertices_moved = 0;
+  std::size_t vertices_held = 0;  // solved position refused by the validity rule
+};
+
+// `reverse_points` and `reverse_weights` sample the original surface (e.g. its
+// vertices with a third of their faces' area). `mesh` must hold no deleted
+// elements (garbage-collected).
+FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std::vector<Vec3>& reverse_points,
+                         const std::vector<double>& reverse_weights, const FitOptions& options);
+
+}  // namespace meshsimp
