@@ -23,8 +23,11 @@ struct SimplifyArgs {
   std::string input, output, metric = "smqe", report, max_error;
   std::size_t vertices = 0, faces = 0;
   double ratio = 0;
-  int optimize_placement = 0, threads = 0, min_subdivision = 1, max_subdivision = 4, fit = 0;
-  double qem_until = 0;
+  int optimize_placement = 0, threads = 0, min_subdivision = 1, max_subdivision = 4;
+  // The defaults chosen by bench/engine_bench.sh (docs/RESULTS.md): qem down to
+  // twice the target, the accurate metric after, then four fitting solves.
+  int fit = 4;
+  double qem_until = 2;
   bool quiet = false, overwrite = false, measure = false;
   std::string job;                    // --job DIR: out-of-core pipeline
   std::size_t region_faces = 125000;  // its region size (chosen by bench: docs/RESULTS-pipeline.md)
@@ -189,6 +192,9 @@ Runner register_simplify(CLI::App& app) {
         {"output", {{"path", a.output}, {"vertices", result.vertices}, {"faces", result.faces}}},
         {"metric", a.metric},
         {"optimize_placement", a.optimize_placement},
+        {"qem_until", a.qem_until},
+        {"fit", a.fit},
+        {"fit_seconds", result.fit_seconds},
         {"collapses", result.collapses},
         {"rejected_candidates", result.rejected_candidates},
         {"estimated_rms", result.estimated_rms},

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "distance/surface_index.h"
 #include "local_simplify/face_lattice.h"
@@ -25,11 +26,14 @@ using FH = TriMesh::FaceHandle;
 // One sample tied to a face of the simplified mesh: the point sum_i b_i v_i
 // should coincide with `target`.
 struct Sample {
+  std::uint32_t face;
   std::array<std::uint32_t, 3> vertex;
   std::array<double, 3> bary;
   Vec3 target;
   double weight;
+  Vec3 normal;  // unit; the residual along it weighs fully, across it by kTangentialWeight
 };
+
 
 std::array<std::uint32_t, 3> face_vertices(const TriMesh& mesh, FH f) {
   std::array<std::uint32_t, 3> v{};
@@ -50,6 +54,17 @@ std::array<double, 3> barycentric(const Vec3& q, const Vec3& a, const Vec3& b, c
   v = std::clamp(v, 0.0, 1.0);
   w = std::clamp(w, 0.0, 1.0 - v);
   return {1 - v - w, v, w};
+}
+
+// The direction in which the distance from `from` to its closest point `to`
+// grows: along the surface normal when the closest point is inside a
+// triangle, across the edge or vertex otherwise (a boundary rim, a crease),
+// where the triangle's normal would let the point slide freely away.
+Vec3 distance_direction(const Vec3& from, const Vec3& to, const Vec3& triangle_normal) {
+  const Vec3 d = from - to;
+  const double len = d.norm();
+  if (len > 0 && std::abs(OpenMesh::dot(d, triangle_normal)) < 0.999 * len) return d / len;
+  return triangle_normal;
 }
 
 std::vector<Vec3> positions(const TriMesh& mesh) {
@@ -80,7 +95,8 @@ void forward_samples(const TriMesh& mesh, const SurfaceIndex& original, const Fa
         const SurfacePoint q = original.closest(p, hint);
         previous = q.point;
         have_previous = true;
-        out[fi * per_face + i] = Sample{v, w, q.point, area * lattice.weight[i]};
+        out[fi * per_face + i] =
+            Sample{static_cast<std::uint32_t>(fi), v, w, q.point, area * lattice.weight[i], distance_direction(p, q.point, original.unit_normal(q.triangle))};
       }
     }
   });
@@ -98,11 +114,12 @@ void reverse_samples(const TriMesh& mesh, const std::vector<Vec3>& points, const
       const FH f(static_cast<int>(q.triangle));
       const auto v = face_vertices(mesh, f);
       const auto b = barycentric(q.point, mesh.point(VH(v[0])), mesh.point(VH(v[1])), mesh.point(VH(v[2])));
-      out[i] = Sample{v, b, points[i], weights[i]};
+      out[i] = Sample{q.triangle, v, b, points[i], weights[i], distance_direction(q.point, points[i], current.unit_normal(q.triangle))};
     }
   });
 }
 
+// The squared distances (point to point) of the samples, with their weights.
 double energy(const std::vector<Sample>& samples, const std::vector<Vec3>& x) {
   double e = 0;
   for (const Sample& s : samples) {
@@ -112,10 +129,11 @@ double energy(const std::vector<Sample>& samples, const std::vector<Vec3>& x) {
   return e;
 }
 
-// Solves min_V sum_s w_s |sum_i b_i v_i - t_s|^2 + k sum_edges |v_i - v_j|^2
-// over the free vertices, the frozen ones held at x. Returns the new positions.
+// Solves min_V sum_s w_s r_s^T (n n^T + t I) r_s + k sum_edges |v_i - v_j|^2,
+// r_s = sum_i b_i v_i - target_s, over the free vertices (3 unknowns each),
+// the frozen ones held at x. Returns the new positions.
 std::vector<Vec3> solve(const TriMesh& mesh, const std::vector<Sample>& samples, const std::vector<Vec3>& x,
-                        const std::vector<std::uint8_t>& frozen, double relative_spring) {
+                        const std::vector<std::uint8_t>& frozen, double relative_spring, double tangential_weight) {
   const std::size_t n = mesh.n_vertices();
   std::vector<int> unknown(n, -1);
   int m = 0;
@@ -127,48 +145,83 @@ std::vector<Vec3> solve(const TriMesh& mesh, const std::vector<Sample>& samples,
   double total_weight = 0;
   for (const Sample& s : samples) total_weight += s.weight;
   const double spring = relative_spring * total_weight / static_cast<double>(n);
+  const double tw = tangential_weight;
 
   std::vector<Eigen::Triplet<double>> triplets;
-  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(m, 3);
-  auto add_term = [&](const std::array<std::uint32_t, 3>& vi, const std::array<double, 3>& b, int count,
-                      const Vec3& target, double w) {
-    // Residual r = sum_k b_k v_k - target; frozen vertices move to the right.
-    Vec3 fixed = -target;
-    for (int k = 0; k < count; ++k)
-      if (unknown[vi[k]] < 0) fixed += b[k] * x[vi[k]];
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(3 * m);
+  // Adds the 9x9 block H and gradient part g of w * r^T M r over the three
+  // corners vi (r = sum_k b_k v_k - target, rows 3k..3k+2 for corner k): the
+  // samples of one face are summed first, so the matrix gets one block per
+  // face instead of one per sample.
+  using Block = Eigen::Matrix<double, 9, 9>;
+  using Column = Eigen::Matrix<double, 9, 1>;
+  auto add_sample = [](Block& H, Column& g, const std::array<double, 3>& b, const Vec3& target, double w,
+                       const double (&M)[3][3]) {
+    for (int j = 0; j < 3; ++j) {
+      for (int k = 0; k < 3; ++k)
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) H(3 * j + r, 3 * k + c) += w * b[j] * b[k] * M[r][c];
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) g(3 * j + r) += w * b[j] * M[r][c] * target[c];
+    }
+  };
+  // Minimising v^T H v - 2 g^T v over the free corners, frozen ones moved to the right.
+  auto emit = [&](const std::array<std::uint32_t, 3>& vi, int count, const Block& H, const Column& g) {
     for (int j = 0; j < count; ++j) {
       const int row = unknown[vi[j]];
       if (row < 0) continue;
-      for (int k = 0; k < count; ++k) {
-        const int col = unknown[vi[k]];
-        if (col >= 0) triplets.emplace_back(row, col, w * b[j] * b[k]);
+      for (int r = 0; r < 3; ++r) {
+        double right = g(3 * j + r);
+        for (int k = 0; k < count; ++k) {
+          const int col = unknown[vi[k]];
+          for (int c = 0; c < 3; ++c) {
+            const double h = H(3 * j + r, 3 * k + c);
+            if (h == 0) continue;
+            if (col >= 0) triplets.emplace_back(3 * row + r, 3 * col + c, h);
+            else right -= h * x[vi[k]][c];
+          }
+        }
+        rhs(3 * row + r) += right;
       }
-      for (int d = 0; d < 3; ++d) rhs(row, d) -= w * b[j] * fixed[d];
     }
   };
-  for (const Sample& s : samples) add_term(s.vertex, s.bary, 3, s.target, s.weight);
+  std::vector<Block> face_h(mesh.n_faces(), Block::Zero());
+  std::vector<Column> face_g(mesh.n_faces(), Column::Zero());
+  for (const Sample& s : samples) {
+    double M[3][3];
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) M[r][c] = s.normal[r] * s.normal[c] + (r == c ? tw : 0.0);
+    add_sample(face_h[s.face], face_g[s.face], s.bary, s.target, s.weight, M);
+  }
+  triplets.reserve(mesh.n_faces() * 81 + mesh.n_edges() * 12 + 3 * n);
+  for (FH f : mesh.faces()) emit(face_vertices(mesh, f), 3, face_h[f.idx()], face_g[f.idx()]);
+  // Springs: spring * |v_i - v_j|^2 on every edge.
   for (auto e : mesh.edges()) {
     const auto h = mesh.halfedge_handle(e, 0);
     const std::array<std::uint32_t, 3> vi{static_cast<std::uint32_t>(mesh.from_vertex_handle(h).idx()),
                                           static_cast<std::uint32_t>(mesh.to_vertex_handle(h).idx()), 0};
-    add_term(vi, {1.0, -1.0, 0.0}, 2, Vec3(0, 0, 0), spring);
+    Block H = Block::Zero();
+    for (int d = 0; d < 3; ++d) H(d, d) = H(3 + d, 3 + d) = spring, H(d, 3 + d) = H(3 + d, d) = -spring;
+    emit(vi, 2, H, Column::Zero());
   }
   // A vertex with no samples and no edges keeps its place.
+  const double anchor = std::max(spring, 1e-300) * 1e-6;
   for (std::size_t i = 0; i < n; ++i)
-    if (unknown[i] >= 0) {
-      triplets.emplace_back(unknown[i], unknown[i], spring * 1e-6);
-      for (int d = 0; d < 3; ++d) rhs(unknown[i], d) += spring * 1e-6 * x[i][d];
-    }
+    if (unknown[i] >= 0)
+      for (int d = 0; d < 3; ++d) {
+        triplets.emplace_back(3 * unknown[i] + d, 3 * unknown[i] + d, anchor);
+        rhs(3 * unknown[i] + d) += anchor * x[i][d];
+      }
 
-  Eigen::SparseMatrix<double> a(m, m);
+  Eigen::SparseMatrix<double> a(3 * m, 3 * m);
   a.setFromTriplets(triplets.begin(), triplets.end());
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(a);
   if (ldlt.info() != Eigen::Success) return result;
-  const Eigen::MatrixXd sol = ldlt.solve(rhs);
+  const Eigen::VectorXd sol = ldlt.solve(rhs);
   if (ldlt.info() != Eigen::Success) return result;
   for (std::size_t i = 0; i < n; ++i)
     if (unknown[i] >= 0) {
-      const Vec3 p(sol(unknown[i], 0), sol(unknown[i], 1), sol(unknown[i], 2));
+      const Vec3 p(sol(3 * unknown[i]), sol(3 * unknown[i] + 1), sol(3 * unknown[i] + 2));
       if (std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])) result[i] = p;
     }
   return result;
@@ -230,25 +283,31 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
   }
   const std::vector<Vec3> start = positions(mesh);
 
+  // Each iteration measures the true energy (fresh closest points) of the
+  // current positions; a solve that raised it is undone and ends the pass.
   std::vector<Sample> forward, reverse, all;
-  for (int iteration = 0; iteration < options.iterations; ++iteration) {
+  std::vector<Vec3> previous;
+  double previous_energy = std::numeric_limits<double>::infinity();
+  for (int iteration = 0; iteration <= options.iterations; ++iteration) {
     forward_samples(mesh, original, lattice, forward);
     reverse_samples(mesh, reverse_points, reverse_weights, reverse);
     all = forward;
     all.insert(all.end(), reverse.begin(), reverse.end());
     const std::vector<Vec3> x = positions(mesh);
-    const double before = energy(all, x);
-    if (iteration == 0) result.energy_before = before;
-    std::vector<Vec3> target = solve(mesh, all, x, options.frozen, options.relative_spring);
+    const double e = energy(all, x);
+    if (iteration == 0) result.energy_before = e;
+    if (!(e < previous_energy)) {
+      for (VH v : mesh.vertices()) mesh.set_point(v, previous[v.idx()]);
+      break;
+    }
+    previous_energy = e;
+    result.energy_after = e;
+    result.iterations = iteration;
+    if (iteration == options.iterations) break;
+    previous = x;
+    std::vector<Vec3> target = solve(mesh, all, x, options.frozen, options.relative_spring, options.tangential_weight);
     result.vertices_held += apply_valid(mesh, x, target, reference, min_cos);
-    // Fixed correspondences make the solve a descent step; a step that raises
-    // the energy (only possible through the validity reverts) is undone.
-    if (energy(all, positions(mesh)) > before)
-      for (VH v : mesh.vertices()) mesh.set_point(v, x[v.idx()]);
   }
-  forward_samples(mesh, original, lattice, forward);
-  reverse_samples(mesh, reverse_points, reverse_weights, reverse);
-  result.energy_after = energy(forward, positions(mesh)) + energy(reverse, positions(mesh));
   for (VH v : mesh.vertices()) {
     if (mesh.point(v) != start[v.idx()]) ++result.vertices_moved;
   }

@@ -37,9 +37,16 @@ struct FitOptions {
   // points), chosen by the caller from the original-to-simplified face ratio.
   int level = 2;
   // Spring weight relative to the mean sample weight per vertex: small, it
-  // only keeps the system well posed where samples are few, and pulls no
-  // vertex visibly toward its neighbours (a larger one shrinks the mesh).
-  double relative_spring = 1e-3;
+  // only keeps the system well posed where samples are few. At 1e-3 it
+  // already outweighed the distance gain (horse at 2%: the second solve
+  // raised the distance energy); 1e-4 lets it fall every iteration.
+  double relative_spring = 1e-4;
+  // Weight of a residual's component across its distance direction (the
+  // normal of point-to-plane fitting; 1 = point to point). Point to point
+  // lets a vertex slide only as far as its samples' closest points moved, so
+  // it converges slowly; 0 leaves sliding unconstrained. Horse at 2%, 4
+  // iterations: energy -25% at 1, -31% at 0.1, -33% at 0.03.
+  double tangential_weight = 0.03;
   double max_normal_angle_deg = 60;
   std::vector<std::uint8_t> frozen;  // by vertex index; empty or n_vertices()
 };
@@ -48,6 +55,7 @@ struct FitResult {
   double energy_before = 0, energy_after = 0;  // E without the spring term
   std::size_t vertices_moved = 0;
   std::size_t vertices_held = 0;  // solved position refused by the validity rule
+  int iterations = 0;             // solves kept (a solve that raised the energy ends the pass)
 };
 
 // `reverse_points` and `reverse_weights` sample the original surface (e.g. its
