@@ -1,0 +1,168 @@
+// The fitting pass (local_simplify/fit_to_surface.h) and the collapse
+// schedule (SimplifyOptions::qem_until) on hand-built meshes: a coarse sphere
+// moves toward the fine one and its measured two-sided distance falls, an
+// exact fit stays put, frozen vertices never move, no face turns past the
+// limit, the thread count changes no bit, bad arguments are refused.
+#include <gtest/gtest.h>
+
+#include <tbb/global_control.h>
+
+#include <cmath>
+
+#include "distance/measure.h"
+#include "distance/surface_index.h"
+#include "local_simplify/fit_to_surface.h"
+#include "local_simplify/simplify.h"
+#include "mesh/errors.h"
+#include "test_meshes.h"
+
+namespace meshsimp {
+namespace {
+
+// An original's vertices with a third of their faces' area each: the reverse
+// samples simplify() passes.
+void vertex_samples(const TriMesh& mesh, std::vector<Vec3>& points, std::vector<double>& weights) {
+  points.clear();
+  weights.clear();
+  for (auto v : mesh.vertices()) {
+    points.push_back(mesh.point(v));
+    double w = 0;
+    for (auto f : mesh.vf_range(v)) w += mesh.calc_face_area(f) / 3;
+    weights.push_back(w);
+  }
+}
+
+double max_turn_deg(const TriMesh& before, const TriMesh& after) {
+  double worst = 0;
+  for (auto f : before.faces()) {
+    const Vec3 a = before.calc_face_normal(f), b = after.calc_face_normal(f);
+    worst = std::max(worst, std::acos(std::clamp(OpenMesh::dot(a, b), -1.0, 1.0)) * 180 / M_PI);
+  }
+  return worst;
+}
+
+TEST(FitToSurface, CoarseSphereMovesOntoTheFineOne) {
+  // The level-1 icosphere's vertices lie on the unit sphere and its faces
+  // inside it: the best fit pushes every vertex out, past the sphere.
+  const TriMesh fine = test::icosphere(4);
+  const SurfaceIndex original(fine);
+  std::vector<Vec3> points;
+  std::vector<double> weights;
+  vertex_samples(fine, points, weights);
+  TriMesh coarse = test::icosphere(1);
+  const TriMesh start = coarse;
+  const double before = measure_distance(fine, coarse).rms;
+
+  const FitResult r = fit_to_surface(coarse, original, points, weights, FitOptions{});
+  const double after = measure_distance(fine, coarse).rms;
+
+  EXPECT_LT(r.energy_after, 0.5 * r.energy_before);
+  EXPECT_LT(after, 0.75 * before) << "two-sided rms " << before << " -> " << after;
+  EXPECT_EQ(r.vertices_moved, coarse.n_vertices());
+  EXPECT_GE(r.iterations, 1);
+  for (auto v : coarse.vertices()) EXPECT_GT(coarse.point(v).norm(), 1.0) << "vertex " << v.idx();
+  EXPECT_LE(max_turn_deg(start, coarse), FitOptions{}.max_normal_angle_deg);
+}
+
+TEST(FitToSurface, ExactFitStaysPut) {
+  // A grid already on the plane it samples: no solve can lower a zero energy.
+  const TriMesh plane = test::grid(8);
+  const SurfaceIndex original(plane);
+  std::vector<Vec3> points;
+  std::vector<double> weights;
+  vertex_samples(plane, points, weights);
+  TriMesh mesh = plane;
+  const FitResult r = fit_to_surface(mesh, original, points, weights, FitOptions{});
+  EXPECT_EQ(r.energy_before, 0.0);
+  EXPECT_EQ(test::positions(mesh), test::positions(plane));
+}
+
+TEST(FitToSurface, FrozenVerticesNeverMove) {
+  const TriMesh fine = test::icosphere(4);
+  const SurfaceIndex original(fine);
+  std::vector<Vec3> points;
+  std::vector<double> weights;
+  vertex_samples(fine, points, weights);
+  TriMesh coarse = test::icosphere(1);
+  const TriMesh start = coarse;
+  FitOptions o;
+  o.frozen.assign(coarse.n_vertices(), 0);
+  for (std::size_t i = 0; i < o.frozen.size(); i += 2) o.frozen[i] = 1;
+  fit_to_surface(coarse, original, points, weights, o);
+  std::size_t moved = 0;
+  for (auto v : coarse.vertices()) {
+    if (o.frozen[v.idx()]) EXPECT_EQ(coarse.point(v), start.point(v)) << "frozen vertex " << v.idx() << " moved";
+    else moved += coarse.point(v) != start.point(v);
+  }
+  EXPECT_GT(moved, 0u);
+}
+
+TEST(FitToSurface, ThreadCountChangesNoBit) {
+  const TriMesh fine = test::icosphere(4);
+  const SurfaceIndex original(fine);
+  std::vector<Vec3> points;
+  std::vector<double> weights;
+  vertex_samples(fine, points, weights);
+  std::vector<std::vector<Vec3>> results;
+  for (int threads : {1, 2, 4}) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    TriMesh coarse = test::icosphere(2);
+    fit_to_surface(coarse, original, points, weights, FitOptions{});
+    results.push_back(test::positions(coarse));
+  }
+  EXPECT_EQ(results[0], results[1]);
+  EXPECT_EQ(results[0], results[2]);
+}
+
+TEST(FitToSurface, RefusesMismatchedArguments) {
+  const TriMesh fine = test::icosphere(2);
+  const SurfaceIndex original(fine);
+  TriMesh coarse = test::icosphere(1);
+  EXPECT_THROW(fit_to_surface(coarse, original, {Vec3(0, 0, 0)}, {}, FitOptions{}), OptionError);
+  FitOptions o;
+  o.frozen.assign(3, 0);
+  EXPECT_THROW(fit_to_surface(coarse, original, {}, {}, o), OptionError);
+}
+
+// The schedule's two ends: a switch point at the target is plain qem (the
+// accurate metric takes over when nothing is left to do), one above the
+// input's vertex count is the accurate metric from the start.
+TEST(CollapseSchedule, EndsAreThePlainMetrics) {
+  const TriMesh sphere = test::icosphere(3);
+  auto run = [&](Metric metric, double qem_until) {
+    TriMesh m = sphere;
+    SimplifyOptions o;
+    o.metric = metric;
+    o.target_vertices = 100;
+    o.qem_until = qem_until;
+    simplify(m, o);
+    return test::positions(m);
+  };
+  EXPECT_EQ(run(Metric::smqe, 1.004), run(Metric::qem, 0));    // round(100 * 1.004) = 100: switch at the end
+  EXPECT_EQ(run(Metric::smqe, 1e6), run(Metric::smqe, 0));     // switch point above the input: never qem
+  const auto mixed = run(Metric::smqe, 2);
+  EXPECT_NE(mixed, run(Metric::qem, 0));
+  EXPECT_NE(mixed, run(Metric::smqe, 0));
+}
+
+TEST(CollapseSchedule, WithFitReachesTheTargetValidAndDeterministic) {
+  const TriMesh sphere = test::icosphere(4);
+  const SurfaceIndex original(sphere);
+  std::vector<std::vector<Vec3>> results;
+  for (int threads : {1, 2}) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    TriMesh m = sphere;
+    SimplifyOptions o;
+    o.target_vertices = 200;
+    o.qem_until = 2;
+    o.fit_iterations = 4;
+    const SimplifyResult r = simplify(m, o);
+    EXPECT_EQ(r.vertices, 200u);
+    EXPECT_EQ(test::expect_valid_surface(m, original, "schedule + fit"), 0);
+    results.push_back(test::positions(m));
+  }
+  EXPECT_EQ(results[0], results[1]);
+}
+
+}  // namespace
+}  // namespace meshsimp
