@@ -21,6 +21,18 @@
 // fallback (eq. 4.28) when the quadric is rank-deficient, optionally refined
 // by the thesis's volume-based iterations (eq. 4.33-4.34).
 //
+// Schedule (qem_until): the thesis simplified Horse with AMQE to 2000
+// vertices before SMQE; here collapses are ordered by qem until the vertex
+// count reaches qem_until x the target, then by the chosen metric, whose
+// terms are set up from the mesh as it is then (every vertex's distance to
+// the original, every input vertex attributed to its nearest current face).
+// The accurate metric decides the collapses that matter most, the last ones,
+// at a fraction of its cost from the start.
+//
+// Fitting (fit_iterations): after the last collapse the connectivity stays
+// and the vertices move to minimise the two-sided squared distance to the
+// original (local_simplify/fit_to_surface.h, Hoppe et al. 1993).
+//
 // Re-evaluation: a collapse changes the faces around the new vertex v, so the
 // cost of every edge with an endpoint in the closed one-ring of v changes (its
 // pre- and post-kernels touch those faces); for smqe also every edge touching
@@ -37,7 +49,8 @@
 // (is_collapse_ok) fails, when a face of the post-kernel would flip (its normal
 // turns by more than max_normal_angle), become degenerate or fold over the
 // original (most of its samples' closest original triangles face the other
-// way; for qem, its centroid's), when both
+// way; for qem, its centroid's, checked when the candidate reaches the top of
+// the queue), when both
 // endpoints are frozen, or when it would remove the last 3 faces of an island.
 // A frozen vertex never moves and is never removed: an edge with one frozen
 // endpoint can only collapse into it.
