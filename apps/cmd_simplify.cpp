@@ -24,10 +24,13 @@ struct SimplifyArgs {
   std::size_t vertices = 0, faces = 0;
   double ratio = 0;
   int optimize_placement = 0, threads = 0, min_subdivision = 1, max_subdivision = 4;
-  // The defaults chosen by bench/engine_bench.sh (docs/RESULTS.md): qem down to
-  // twice the target, the accurate metric after, then four fitting solves.
-  int fit = 4;
-  double qem_until = 2;
+  // The defaults chosen by benchmark (docs/RESULTS-engine.md): qem down to
+  // three times the target, the accurate metric after, then up to eight
+  // fitting solves. Horse, bunny, fandisk, kitten at 2% and 1%, two-sided RMS
+  // against CGAL Lindstrom-Turk's, median: 0.82x at --qem-until 2 --fit 4,
+  // 0.81x at 3 and 4; each fitting solve costs about as much as measuring.
+  int fit = 8;
+  double qem_until = 3;
   bool quiet = false, overwrite = false, measure = false;
   std::string job;                    // --job DIR: out-of-core pipeline
   std::size_t region_faces = 125000;  // its region size (chosen by bench: docs/RESULTS-pipeline.md)

@@ -32,7 +32,7 @@ ROOT = os.path.dirname(HERE)
 
 # name -> arguments of `meshsimp simplify` (ours) or a peer binary.
 TOOLS = {
-    "default": ["--metric", "smqe"],  # the defaults: --qem-until 2 --fit 4
+    "default": [],  # the defaults: --metric smqe --qem-until 3 --fit 8
     "fast": ["--metric", "qem"],  # qem collapses + the fitting pass
     "qem": ["--metric", "qem", "--fit", "0"],
     "amqe": ["--metric", "amqe", "--qem-until", "0", "--fit", "0"],
@@ -185,7 +185,7 @@ def report(args, load):
              "sqrt((rms_AB^2 + rms_BA^2)/2), `haus` the larger maximum."
              % (" ".join(sys.argv[1:]) or "no options", platform.processor() or platform.machine(),
                 os.cpu_count(), platform.python_version(), load), "",
-             "Presets: `default` = `meshsimp simplify` with no options (smqe, `--qem-until 2 --fit 4`); "
+             "Presets: `default` = `meshsimp simplify` with no options (smqe, `--qem-until 3 --fit 8`); "
              "`fast` = `--metric qem` (qem collapses, then the fitting pass); `qem`, `amqe`, `smqe` = the plain "
              "metrics (`--qem-until 0 --fit 0`). Peers: bench/README.md.", ""]
     # Summary: ratios to CGAL LT and to the best peer.
