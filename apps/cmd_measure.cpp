@@ -48,7 +48,14 @@ std::array<unsigned char, 3> ramp(double t) {
 }
 
 nlohmann::json one_sided_json(const OneSidedDistance& d) {
-  return {{"max", d.max}, {"mean", d.mean}, {"rms", d.rms}, {"samples", d.samples}, {"area", d.area}};
+  return {{"max", d.max},
+          {"mean", d.mean},
+          {"rms", d.rms},
+          {"samples", d.samples},
+          {"vertex_samples", d.vertex_samples},
+          {"edge_samples", d.edge_samples},
+          {"face_samples", d.face_samples},
+          {"area", d.area}};
 }
 
 nlohmann::json distance_json(const MeasureArgs& a, const MeshDistance& d) {
@@ -59,10 +66,15 @@ nlohmann::json distance_json(const MeasureArgs& a, const MeshDistance& d) {
           {"backward", one_sided_json(d.backward)},
           {"hausdorff", d.hausdorff},
           {"rms", d.rms},
+          {"max_rms", d.max_rms},
           {"mean", d.mean},
           {"bbox_diagonal", d.bbox_diagonal},
           {"quadratic_error", d.quadratic_error},
-          {"relative", {{"hausdorff", d.hausdorff / diag}, {"rms", d.rms / diag}, {"mean", d.mean / diag}}}};
+          {"relative",
+           {{"hausdorff", d.hausdorff / diag},
+            {"rms", d.rms / diag},
+            {"max_rms", d.max_rms / diag},
+            {"mean", d.mean / diag}}}};
 }
 
 void print_human(const MeasureArgs& a, const MeshDistance& d) {
@@ -79,8 +91,9 @@ void print_human(const MeasureArgs& a, const MeshDistance& d) {
     std::printf("%-8s %10zu  %-24s %-24s %s\n", name, s->samples, cell(s->max).c_str(), cell(s->mean).c_str(),
                 cell(s->rms).c_str());
   std::printf("\nHausdorff distance   %s\n", cell(d.hausdorff).c_str());
-  std::printf("two-sided RMS        %s\n", cell(d.rms).c_str());
-  std::printf("two-sided mean       %s\n", cell(d.mean).c_str());
+  std::printf("two-sided RMS        %s  (sqrt((rms_AB^2 + rms_BA^2) / 2))\n", cell(d.rms).c_str());
+  std::printf("larger one-sided RMS %s\n", cell(d.max_rms).c_str());
+  std::printf("larger one-sided mean %s\n", cell(d.mean).c_str());
   std::printf("quadratic error      %.6g  (eq. 3.3: (int_A d^2 + int_B d^2) / (area_A + area_B); sqrt %s)\n",
               d.quadratic_error, cell(std::sqrt(d.quadratic_error)).c_str());
 }
@@ -96,8 +109,8 @@ Runner register_measure(CLI::App& app) {
   cmd->add_option("a", args->a, "Mesh A (the reference; its bbox diagonal scales the relative errors)")->required();
   cmd->add_option("b", args->b, "Mesh B")->required();
   cmd->add_option("--samples", args->samples,
-                  "Samples per direction: all vertices, the rest half on edges, half on faces "
-                  "(default: 10 x the larger face count)");
+                  "Samples per direction, composed as Metro does: all vertices, edges at the square root of the "
+                  "face density, faces (default: 10 x the larger face count)");
   cmd->add_option("--seed", args->seed, "Seed of the face-sample jitter (results are deterministic per seed)")
       ->capture_default_str();
   cmd->add_flag("--json", args->json, "Print the result as JSON on stdout instead of the table");

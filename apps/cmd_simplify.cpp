@@ -194,11 +194,11 @@ Runner register_simplify(CLI::App& app) {
       const MeshDistance d = measure_distance(original, mesh);
       const double diag = d.bbox_diagonal > 0 ? d.bbox_diagonal : 1;
       std::printf("two-sided distance to the input (%% of bbox diagonal %.6g):\n", d.bbox_diagonal);
-      std::printf("  hausdorff %.6g (%.4f%%)  rms %.6g (%.4f%%)  mean %.6g (%.4f%%)\n", d.hausdorff,
-                  100 * d.hausdorff / diag, d.rms, 100 * d.rms / diag, d.mean, 100 * d.mean / diag);
+      std::printf("  hausdorff %.6g (%.4f%%)  rms %.6g (%.4f%%, sqrt((rms_io^2 + rms_oi^2) / 2))  mean %.6g (%.4f%%)\n",
+                  d.hausdorff, 100 * d.hausdorff / diag, d.rms, 100 * d.rms / diag, d.mean, 100 * d.mean / diag);
       std::printf("  input->output max %.6g rms %.6g | output->input max %.6g rms %.6g\n", d.forward.max,
                   d.forward.rms, d.backward.max, d.backward.rms);
-      report["distance"] = {{"hausdorff", d.hausdorff}, {"rms", d.rms}, {"mean", d.mean},
+      report["distance"] = {{"hausdorff", d.hausdorff}, {"rms", d.rms}, {"max_rms", d.max_rms}, {"mean", d.mean},
                             {"bbox_diagonal", d.bbox_diagonal}, {"quadratic_error", d.quadratic_error}};
     }
     if (!a.report.empty()) write_json(a.report, report);

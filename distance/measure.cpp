@@ -16,14 +16,26 @@ namespace meshsimp {
 
 namespace {
 
-// Sampling plan
-// -------------
-// Every vertex is one sample (when sample_vertices). The rest of the budget,
-// R = max(samples - V, samples / 2), is shared equally by edges and faces (all
-// of it to one kind when the other is off). This is how MeshLab's "Hausdorff
-// Distance" filter composes its samples too (all vertices + SampleNum edge
-// samples + SampleNum face samples), so `samples = V + 2 n` compares like with
-// like against SampleNum = n.
+// Sampling plan (Metro's composition, apps/metro/sampling.h in vcglib)
+// -------------------------------------------------------------------
+// For a budget of N samples on a surface of area S, V vertices and total
+// edge length L:
+//  * every vertex is one sample (when sample_vertices);
+//  * with R = N - V left, the surface density is rho = R / S samples per unit
+//    area, and edges get the matching linear density sqrt(rho): L * sqrt(rho)
+//    edge samples (capped at R);
+//  * faces get R - V - (edge samples), at least 0. The vertex count is taken
+//    off twice because Metro does so (after edge sampling it subtracts its
+//    running sample count, which still includes the vertices); on the coarse
+//    side that is a few hundred samples, on the fine side it keeps our
+//    vertex : edge : face proportions those of Metro.
+// With one of edges / faces off, the other gets all of R.
+//
+// The edge density is what matters on coarse meshes: edge samples then stand
+// for far more than their share of the area. The old plan (R split equally
+// between edges and faces, MeshLab's Hausdorff filter with one SampleNum)
+// put half the samples of a 397-vertex horse on its edges instead of Metro's
+// 12% and read its B->A RMS 10.8% high.
 //
 // Edges get a count proportional to their length, faces to their area, by
 // flooring the running prefix (sum of counts is exactly the budget). An edge
@@ -179,6 +191,29 @@ void for_chunks(std::size_t chunks, std::vector<Partial>& partials, const Body& 
 
 }  // namespace
 
+SampleBudget sample_budget(std::size_t samples, std::size_t vertices, double edge_length, double area,
+                           const MeasureOptions& options) {
+  SampleBudget b;
+  b.vertices = options.sample_vertices ? vertices : 0;
+  const std::size_t rest = samples > b.vertices ? samples - b.vertices : 0;
+  if (options.sample_edges && options.sample_faces) {
+    if (area > 0 && edge_length > 0) {
+      const double per_length = std::sqrt(static_cast<double>(rest) / area);
+      const double e = std::floor(edge_length * per_length);
+      b.edges = e >= static_cast<double>(rest) ? rest : static_cast<std::size_t>(e);
+    } else if (!(area > 0)) {
+      b.edges = rest;  // nothing to sample on the faces
+    }
+    const std::size_t taken = b.vertices + b.edges;
+    b.faces = rest > taken ? rest - taken : 0;
+  } else if (options.sample_edges) {
+    b.edges = rest;
+  } else if (options.sample_faces) {
+    b.faces = rest;
+  }
+  return b;
+}
+
 OneSidedDistance one_sided_distance(const TriMesh& from, const SurfaceIndex& to, std::size_t samples,
                                     const MeasureOptions& options) {
   if (to.triangle_count() == 0) throw OptionError("measure: the target surface has no faces");
@@ -191,12 +226,14 @@ OneSidedDistance one_sided_distance(const TriMesh& from, const SurfaceIndex& to,
   }
   std::vector<TriMesh::EdgeHandle> edges;
   std::vector<double> edge_lengths;
+  double total_length = 0;
   if (options.sample_edges) {
     edges.reserve(from.n_edges());
     edge_lengths.reserve(from.n_edges());
     for (auto e : from.edges()) {
       edges.push_back(e);
       edge_lengths.push_back(from.calc_edge_length(e));
+      total_length += edge_lengths.back();
     }
   }
   std::vector<TriMesh::FaceHandle> faces;
@@ -212,17 +249,9 @@ OneSidedDistance one_sided_distance(const TriMesh& from, const SurfaceIndex& to,
     area += a;
   }
 
-  // Budget.
-  const std::size_t rest = std::max(samples > vertices.size() ? samples - vertices.size() : 0, samples / 2);
-  std::size_t edge_budget = 0, face_budget = 0;
-  if (options.sample_edges && options.sample_faces) {
-    edge_budget = rest / 2;
-    face_budget = rest - edge_budget;
-  } else if (options.sample_edges) {
-    edge_budget = rest;
-  } else if (options.sample_faces) {
-    face_budget = rest;
-  }
+  // Budget (see "Sampling plan" above).
+  const SampleBudget budget = sample_budget(samples, vertices.size(), total_length, area, options);
+  const std::size_t edge_budget = budget.edges, face_budget = budget.faces;
   const std::vector<std::size_t> edge_offsets = distribute(edge_lengths, edge_budget);
   const std::vector<std::size_t> face_offsets = distribute(face_areas, face_budget);
   const std::size_t edge_samples = edge_offsets.back(), face_samples = face_offsets.back();
@@ -282,6 +311,9 @@ OneSidedDistance one_sided_distance(const TriMesh& from, const SurfaceIndex& to,
 
   OneSidedDistance result;
   result.samples = all.count;
+  for (const Partial& p : vertex_partials) result.vertex_samples += p.count;
+  for (const Partial& p : edge_partials) result.edge_samples += p.count;
+  result.face_samples = face_total.count;
   result.area = area;
   if (all.count > 0) {
     const double n = static_cast<double>(all.count);
@@ -307,7 +339,8 @@ MeshDistance measure_distance(const TriMesh& a, const TriMesh& b, const MeasureO
   result.backward = one_sided_distance(b, index_a, samples, half);
 
   result.hausdorff = std::max(result.forward.max, result.backward.max);
-  result.rms = std::max(result.forward.rms, result.backward.rms);
+  result.rms = two_sided_rms(result.forward.rms, result.backward.rms);
+  result.max_rms = std::max(result.forward.rms, result.backward.rms);
   result.mean = std::max(result.forward.mean, result.backward.mean);
   bool first = true;
   Vec3 lo(0, 0, 0), hi(0, 0, 0);

@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -66,8 +67,10 @@ TEST(Measure, IdenticalMeshesAreAtDistanceZero) {
     EXPECT_LE(s->mean, tol);
     EXPECT_LE(s->rms, tol);
     EXPECT_LE(s->area_integral2, tol * tol);
-    // Default budget: 10 x the larger face count, within rounding.
-    EXPECT_NEAR(static_cast<double>(s->samples), 10.0 * mesh.n_faces(), 2.0);
+    // Default budget: 10 x the larger face count, less the vertex count
+    // (Metro's plan takes it off twice, see sample_budget).
+    EXPECT_EQ(s->samples, 10 * mesh.n_faces() - mesh.n_vertices());
+    EXPECT_EQ(s->vertex_samples + s->edge_samples + s->face_samples, s->samples);
   }
   EXPECT_LE(d.hausdorff, tol);
   EXPECT_LE(d.quadratic_error, tol * tol);
@@ -87,8 +90,9 @@ TEST(Measure, OffsetSquareIsAtDistanceH) {
         EXPECT_NEAR(s->rms, h, 1e-12);
         EXPECT_NEAR(s->area, 1.0, 1e-12);
         EXPECT_NEAR(s->area_integral2, h * h, 1e-12);
-        EXPECT_NEAR(static_cast<double>(s->samples), 5000.0, 1.0);
       }
+      EXPECT_EQ(d.forward.samples, 5000u - a.n_vertices());
+      EXPECT_EQ(d.backward.samples, 5000u - b.n_vertices());
       EXPECT_NEAR(d.hausdorff, h, 1e-12);
       EXPECT_NEAR(d.rms, h, 1e-12);
       EXPECT_NEAR(d.mean, h, 1e-12);
@@ -105,19 +109,121 @@ TEST(Measure, SamplingComposition) {
   const TriMesh a = square(0.0, 10), b = square(0.5, 1);
   const SurfaceIndex index(b);
   MeasureOptions options;
-  // 121 vertices; the remaining 879 go half to edges, half to faces.
-  EXPECT_EQ(one_sided_distance(a, index, 1000, options).samples, 1000u);
-  options.sample_vertices = false;
-  EXPECT_EQ(one_sided_distance(a, index, 1000, options).samples, 1000u);
+  // Metro's plan: 121 vertices; R = 10000 - 121 = 9879 left, density 9879 per
+  // unit area, so floor(L * sqrt(9879)) = floor(36.1421 * 99.393) = 3592 edge
+  // samples for the total edge length L = 22 * 1 + 100 * sqrt(0.02); the faces
+  // get R - 121 - 3592 = 6166.
+  OneSidedDistance all = one_sided_distance(a, index, 10000, options);
+  EXPECT_EQ(all.vertex_samples, 121u);
+  EXPECT_EQ(all.edge_samples, 3592u);
+  EXPECT_EQ(all.face_samples, 6166u);
+  EXPECT_EQ(all.samples, 121u + 3592u + 6166u);
+  const SampleBudget budget = sample_budget(10000, 121, 22 + 100 * std::sqrt(0.02), 1.0, options);
+  EXPECT_EQ(budget.vertices, 121u);
+  EXPECT_EQ(budget.edges, 3592u);
+  EXPECT_EQ(budget.faces, 6166u);
+  // A small budget: the edge share is capped at R, nothing is left for faces.
+  all = one_sided_distance(a, index, 1000, options);
+  EXPECT_EQ(all.edge_samples, 879u);
+  EXPECT_EQ(all.face_samples, 0u);
+  options.sample_vertices = false;  // nothing to take off twice: R = 10000
+  all = one_sided_distance(a, index, 10000, options);
+  EXPECT_EQ(all.vertex_samples, 0u);
+  EXPECT_EQ(all.edge_samples, 3614u);  // floor(36.1421 * 100)
+  EXPECT_EQ(all.face_samples, 10000u - 3614u);
   options.sample_edges = false;
   const OneSidedDistance faces_only = one_sided_distance(a, index, 1000, options);
   EXPECT_EQ(faces_only.samples, 1000u);
+  EXPECT_EQ(faces_only.face_samples, 1000u);
   EXPECT_NEAR(faces_only.area_integral2, 0.25, 1e-12);
   options.sample_faces = false;
   options.sample_edges = true;
   const OneSidedDistance edges_only = one_sided_distance(a, index, 1000, options);
   EXPECT_EQ(edges_only.samples, 1000u);
+  EXPECT_EQ(edges_only.edge_samples, 1000u);
   EXPECT_EQ(edges_only.area_integral2, 0.0);  // only face samples estimate the integral
+}
+
+// One right triangle at distances that grow linearly across it (a tilted
+// plane above it): the mean and the RMS over Metro's composition have closed
+// forms, so this pins how many samples of each kind there are and where
+// they are. Vertices: d at the corners. Edges: k lattice points j / (k + 1).
+// Faces: the mean of d over the triangle is d at the centroid, of d^2
+// (d0^2 + d1^2 + d2^2 + d0 d1 + d1 d2 + d2 d0) / 6.
+TEST(Measure, TinyTriangleMatchesClosedForm) {
+  TriMesh a;
+  const Vec3 p0(0, 0, 0), p1(1, 0, 0), p2(0, 1, 0);
+  a.add_face(a.add_vertex(p0), a.add_vertex(p1), a.add_vertex(p2));
+  // B: a large quad in the plane z = s (x + c), above every point of A.
+  const double s = 0.5, c = 0.1;
+  TriMesh b;
+  auto plane = [&](double x, double y) { return b.add_vertex(Vec3(x, y, s * (x + c))); };
+  const auto q0 = plane(-3, -3), q1 = plane(4, -3), q2 = plane(4, 4), q3 = plane(-3, 4);
+  b.add_face(q0, q1, q2);
+  b.add_face(q0, q2, q3);
+  auto d = [&](const Vec3& p) { return s * (p[0] + c) / std::sqrt(1 + s * s); };
+
+  const SurfaceIndex index(b);
+  const MeasureOptions options;
+  // R = 100000, density 200000: floor((2 + sqrt 2) * sqrt 200000) = 1526 edge samples.
+  const std::size_t n = 100003, edge_samples = 1526;
+  const OneSidedDistance got = one_sided_distance(a, index, n, options);
+  ASSERT_EQ(got.vertex_samples, 3u);
+  ASSERT_EQ(got.edge_samples, edge_samples);
+  ASSERT_EQ(got.face_samples, 100000u - 3u - edge_samples);
+
+  double sum = 0, sum2 = 0, max = 0;
+  auto add = [&](double x, double weight) {
+    sum += weight * x;
+    sum2 += weight * x * x;
+    max = std::max(max, x);
+  };
+  const Vec3 corners[3] = {p0, p1, p2};
+  for (const Vec3& p : corners) add(d(p), 1);
+  // Edge counts: the length-proportional floor-prefix split of 152 over the
+  // edges in OpenMesh's order, read back from the mesh.
+  std::vector<double> lengths;
+  for (auto e : a.edges()) lengths.push_back(a.calc_edge_length(e));
+  double total = 0, prefix = 0;
+  for (double l : lengths) total += l;
+  std::size_t previous = 0;
+  for (std::size_t i = 0; i < lengths.size(); ++i) {
+    prefix += lengths[i];
+    const std::size_t upto = i + 1 == lengths.size()
+                                 ? edge_samples
+                                 : static_cast<std::size_t>(std::floor(double(edge_samples) * (prefix / total)));
+    const std::size_t k = upto - previous;
+    previous = upto;
+    const auto h = a.halfedge_handle(a.edge_handle(static_cast<int>(i)), 0);
+    const Vec3 u = a.point(a.from_vertex_handle(h)), v = a.point(a.to_vertex_handle(h));
+    for (std::size_t j = 1; j <= k; ++j) add(d(u + (double(j) / double(k + 1)) * (v - u)), 1);
+  }
+  const double d0 = d(p0), d1 = d(p1), d2 = d(p2);
+  const double faces = static_cast<double>(got.face_samples);
+  sum += faces * (d0 + d1 + d2) / 3;
+  sum2 += faces * (d0 * d0 + d1 * d1 + d2 * d2 + d0 * d1 + d1 * d2 + d2 * d0) / 6;
+  max = std::max({max, d0, d1, d2});
+  const double count = static_cast<double>(got.samples);
+  EXPECT_NEAR(got.max, max, 1e-12);
+  // The face part is a stratified random estimate (one point per stratum of
+  // ~1e-5 of the area): its standard error is ~1e-5 of the value, so 5e-4 is
+  // ~50 of them. The old plan (half of R on the edges) was 2.3% off here.
+  EXPECT_NEAR(got.mean, sum / count, 5e-4 * got.mean);
+  EXPECT_NEAR(got.rms, std::sqrt(sum2 / count), 5e-4 * got.rms);
+}
+
+TEST(Measure, TwoSidedRmsIsTheQuadraticMean) {
+  EXPECT_DOUBLE_EQ(two_sided_rms(3, 4), std::sqrt(12.5));
+  EXPECT_DOUBLE_EQ(two_sided_rms(2, 2), 2.0);
+  EXPECT_DOUBLE_EQ(two_sided_rms(0, 1), std::sqrt(0.5));
+  const TriMesh a = square(0.0, 4), b = square(0.2, 1);
+  TriMesh c = b;  // a bent copy of b: the two directions differ
+  c.point(c.vertex_handle(0))[2] = 0.6;
+  const MeshDistance m = measure_distance(a, c);
+  ASSERT_NE(m.forward.rms, m.backward.rms);
+  EXPECT_DOUBLE_EQ(m.rms, two_sided_rms(m.forward.rms, m.backward.rms));
+  EXPECT_DOUBLE_EQ(m.max_rms, std::max(m.forward.rms, m.backward.rms));
+  EXPECT_LT(m.rms, m.max_rms);
 }
 
 // A surface that is part of another: every sample of the part lies on the
@@ -238,14 +344,19 @@ TEST(MeasureCli, JsonSchema) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(r.err.empty()) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
-  EXPECT_EQ(keys(j), (std::set<std::string>{"a", "b", "forward", "backward", "hausdorff", "rms", "mean",
+  EXPECT_EQ(keys(j), (std::set<std::string>{"a", "b", "forward", "backward", "hausdorff", "rms", "max_rms", "mean",
                                             "bbox_diagonal", "quadratic_error", "relative"}));
   for (const char* side : {"forward", "backward"}) {
-    EXPECT_EQ(keys(j[side]), (std::set<std::string>{"max", "mean", "rms", "samples", "area"}));
-    EXPECT_NEAR(j[side]["samples"].get<double>(), 20000.0, 1.0);
+    EXPECT_EQ(keys(j[side]), (std::set<std::string>{"max", "mean", "rms", "samples", "vertex_samples", "edge_samples",
+                                                    "face_samples", "area"}));
+    EXPECT_EQ(j[side]["samples"].get<std::size_t>(), j[side]["vertex_samples"].get<std::size_t>() +
+                                                         j[side]["edge_samples"].get<std::size_t>() +
+                                                         j[side]["face_samples"].get<std::size_t>());
+    EXPECT_GT(j[side]["edge_samples"].get<std::size_t>(), 0u);
+    EXPECT_GT(j[side]["face_samples"].get<std::size_t>(), 0u);
     EXPECT_LE(j[side]["max"].get<double>(), 1e-12);
   }
-  EXPECT_EQ(keys(j["relative"]), (std::set<std::string>{"hausdorff", "rms", "mean"}));
+  EXPECT_EQ(keys(j["relative"]), (std::set<std::string>{"hausdorff", "rms", "max_rms", "mean"}));
   EXPECT_EQ(j["a"], kBunny);
   EXPECT_GT(j["bbox_diagonal"].get<double>(), 0.0);
 }
@@ -264,6 +375,10 @@ TEST(MeasureCli, ReportAndColoredOutputs) {
   EXPECT_EQ(written, nlohmann::json::parse(json.out));  // same numbers: deterministic
   EXPECT_DOUBLE_EQ(written["relative"]["hausdorff"].get<double>(),
                    written["hausdorff"].get<double>() / written["bbox_diagonal"].get<double>());
+  const double f = written["forward"]["rms"], b = written["backward"]["rms"];
+  EXPECT_DOUBLE_EQ(written["rms"].get<double>(), std::sqrt((f * f + b * b) / 2));
+  EXPECT_DOUBLE_EQ(written["max_rms"].get<double>(), std::max(f, b));
+  EXPECT_NE(table.out.find("two-sided RMS"), std::string::npos) << table.out;
 
   const std::string ply = slurp(colored);
   const std::string header = ply.substr(0, ply.find("end_header"));
