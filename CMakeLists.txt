@@ -98,6 +98,18 @@ if(MESHSIMP_BUILD_TESTS)
     # stay on for this test.
     set_tests_properties(cluster.mpi_runner PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
   endif()
+  # `meshsimp measure` against MeshLab's Hausdorff filter with Metro's sample
+  # composition (docs/measure.md): max, mean and RMS of both directions within
+  # 1% on fandisk and bones simplified to 10% and 2%. Skipped (77) without
+  # meshlabserver / xvfb-run. 50 x the face count keeps MeshLab's Monte Carlo
+  # noise well under the tolerance on these small meshes.
+  add_test(NAME measure.meshlab_agreement
+           COMMAND python3 ${PROJECT_SOURCE_DIR}/bench/crosscheck_meshlab.py
+                   --build $<TARGET_FILE_DIR:meshsimp> --out ${CMAKE_BINARY_DIR}/measure_meshlab_test
+                   --no-default-models --model bones=${PROJECT_SOURCE_DIR}/tests/data/bones.off
+                   --model fandisk=${PROJECT_SOURCE_DIR}/tests/data/fandisk.off
+                   --targets 10,2 --samples-factor 50)
+  set_tests_properties(measure.meshlab_agreement PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
   # A short fault-injection run (docs/robustness.md): random SIGKILLs over the
   # stages, byte flips in job files, disk full when root; bench runs 24 kills.
   add_test(NAME FaultInjection.Quick COMMAND bash ${PROJECT_SOURCE_DIR}/bench/fault_injection.sh)
