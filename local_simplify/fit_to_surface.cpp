@@ -59,11 +59,13 @@ std::array<double, 3> barycentric(const Vec3& q, const Vec3& a, const Vec3& b, c
 // The direction in which the distance from `from` to its closest point `to`
 // grows: along the surface normal when the closest point is inside a
 // triangle, across the edge or vertex otherwise (a boundary rim, a crease),
-// where the triangle's normal would let the point slide freely away.
-Vec3 distance_direction(const Vec3& from, const Vec3& to, const Vec3& triangle_normal) {
+// where the triangle's normal would let the point slide freely away. A
+// distance below `tiny` has no direction of its own (a point on the surface:
+// its difference is rounding noise), so it takes the normal.
+Vec3 distance_direction(const Vec3& from, const Vec3& to, const Vec3& triangle_normal, double tiny) {
   const Vec3 d = from - to;
   const double len = d.norm();
-  if (len > 0 && std::abs(OpenMesh::dot(d, triangle_normal)) < 0.999 * len) return d / len;
+  if (len > tiny && std::abs(OpenMesh::dot(d, triangle_normal)) < 0.999 * len) return d / len;
   return triangle_normal;
 }
 
@@ -75,7 +77,7 @@ std::vector<Vec3> positions(const TriMesh& mesh) {
 
 // Forward samples: the lattice points of every face, each with its closest
 // original point; weight = face area x quadrature weight.
-void forward_samples(const TriMesh& mesh, const SurfaceIndex& original, const FaceLattice& lattice,
+void forward_samples(const TriMesh& mesh, const SurfaceIndex& original, const FaceLattice& lattice, double tiny,
                      std::vector<Sample>& out) {
   const std::size_t per_face = lattice.weight.size();
   out.resize(mesh.n_faces() * per_face);
@@ -96,7 +98,7 @@ void forward_samples(const TriMesh& mesh, const SurfaceIndex& original, const Fa
         previous = q.point;
         have_previous = true;
         out[fi * per_face + i] =
-            Sample{static_cast<std::uint32_t>(fi), v, w, q.point, area * lattice.weight[i], distance_direction(p, q.point, original.unit_normal(q.triangle))};
+            Sample{static_cast<std::uint32_t>(fi), v, w, q.point, area * lattice.weight[i], distance_direction(p, q.point, original.unit_normal(q.triangle), tiny)};
       }
     }
   });
@@ -105,7 +107,7 @@ void forward_samples(const TriMesh& mesh, const SurfaceIndex& original, const Fa
 // Reverse samples: each original point's closest point on the current mesh,
 // as a face and barycentric coordinates; the point itself is the target.
 void reverse_samples(const TriMesh& mesh, const std::vector<Vec3>& points, const std::vector<double>& weights,
-                     std::vector<Sample>& out) {
+                     double tiny, std::vector<Sample>& out) {
   const SurfaceIndex current(mesh);  // face-index order: triangle t is face t
   out.resize(points.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, points.size(), 256), [&](const tbb::blocked_range<std::size_t>& r) {
@@ -114,7 +116,7 @@ void reverse_samples(const TriMesh& mesh, const std::vector<Vec3>& points, const
       const FH f(static_cast<int>(q.triangle));
       const auto v = face_vertices(mesh, f);
       const auto b = barycentric(q.point, mesh.point(VH(v[0])), mesh.point(VH(v[1])), mesh.point(VH(v[2])));
-      out[i] = Sample{q.triangle, v, b, points[i], weights[i], distance_direction(q.point, points[i], current.unit_normal(q.triangle))};
+      out[i] = Sample{q.triangle, v, b, points[i], weights[i], distance_direction(q.point, points[i], current.unit_normal(q.triangle), tiny)};
     }
   });
 }
@@ -282,30 +284,57 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
     reference[f.idx()] = normal_of({mesh.point(VH(v[0])), mesh.point(VH(v[1])), mesh.point(VH(v[2]))});
   }
   const std::vector<Vec3> start = positions(mesh);
+  Vec3 lo(start[0]), hi(start[0]);
+  for (const Vec3& p : start) lo.minimize(p), hi.maximize(p);
+  const double tiny = 1e-9 * (hi - lo).norm();  // well above rounding, far below any distance we fit
 
-  // Each iteration measures the true energy (fresh closest points) of the
-  // current positions; a solve that raised it is undone and ends the pass.
-  std::vector<Sample> forward, reverse, all;
-  std::vector<Vec3> previous;
-  double previous_energy = std::numeric_limits<double>::infinity();
-  for (int iteration = 0; iteration <= options.iterations; ++iteration) {
-    forward_samples(mesh, original, lattice, forward);
-    reverse_samples(mesh, reverse_points, reverse_weights, reverse);
+  // Each round measures the true energy (fresh closest points) of the
+  // current positions. The solve's quadratic model holds only near the
+  // closest points it was built from: a step that raised the true energy is
+  // taken back and solved again with a stiffer tangential weight (x10, up to
+  // point to point: on CAD's flat faces free sliding carries vertices over
+  // creases, fandisk at 10% gained 22% at 1 and lost at 0.03), then at half
+  // the length (backtracking), at most kHalvings times; then the pass ends.
+  constexpr int kHalvings = 3;
+  std::vector<Sample> forward, reverse, all, from_samples;
+  std::vector<Vec3> from, solved;  // the step: from -> from + step * (solved - from)
+  double from_energy = std::numeric_limits<double>::infinity(), step = 1;
+  double tangential = std::clamp(options.tangential_weight, 0.0, 1.0);
+  int solves = 0;
+  while (true) {
+    forward_samples(mesh, original, lattice, tiny, forward);
+    reverse_samples(mesh, reverse_points, reverse_weights, tiny, reverse);
     all = forward;
     all.insert(all.end(), reverse.begin(), reverse.end());
     const std::vector<Vec3> x = positions(mesh);
     const double e = energy(all, x);
-    if (iteration == 0) result.energy_before = e;
-    if (!(e < previous_energy)) {
-      for (VH v : mesh.vertices()) mesh.set_point(v, previous[v.idx()]);
-      break;
+    if (solves == 0) result.energy_before = e;
+    if (!(e < from_energy)) {  // the last step went up: stiffer, shorter, or stop
+      std::vector<Vec3> target(from.size());
+      if (tangential < 1) {
+        tangential = std::min(1.0, 10 * tangential);
+        solved = solve(mesh, from_samples, from, options.frozen, options.relative_spring, tangential);
+        target = solved;
+      } else if (step > std::ldexp(1.0, -kHalvings)) {
+        step /= 2;
+        for (std::size_t i = 0; i < from.size(); ++i) target[i] = from[i] + step * (solved[i] - from[i]);
+      } else {
+        for (VH v : mesh.vertices()) mesh.set_point(v, from[v.idx()]);
+        break;
+      }
+      result.vertices_held += apply_valid(mesh, from, target, reference, min_cos);
+      continue;
     }
-    previous_energy = e;
+    from_energy = e;
     result.energy_after = e;
-    result.iterations = iteration;
-    if (iteration == options.iterations) break;
-    previous = x;
-    std::vector<Vec3> target = solve(mesh, all, x, options.frozen, options.relative_spring, options.tangential_weight);
+    result.iterations = solves;
+    if (solves == options.iterations) break;
+    from = x;
+    from_samples = all;
+    step = 1;
+    solved = solve(mesh, all, x, options.frozen, options.relative_spring, tangential);
+    ++solves;
+    std::vector<Vec3> target = solved;
     result.vertices_held += apply_valid(mesh, x, target, reference, min_cos);
   }
   for (VH v : mesh.vertices()) {
