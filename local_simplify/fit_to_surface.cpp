@@ -325,10 +325,11 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
       result.vertices_held += apply_valid(mesh, from, target, reference, min_cos);
       continue;
     }
+    const bool converged = e > (1 - options.min_gain) * from_energy;
     from_energy = e;
     result.energy_after = e;
     result.iterations = solves;
-    if (solves == options.iterations) break;
+    if (solves == options.iterations || converged) break;
     from = x;
     from_samples = all;
     step = 1;

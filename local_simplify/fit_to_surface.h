@@ -33,6 +33,10 @@ class SurfaceIndex;
 
 struct FitOptions {
   int iterations = 2;  // closest-point refreshes, each followed by one solve
+  // The pass ends early when a solve lowered the energy by less than this
+  // fraction: later solves gain less still (each costs a closest-point
+  // refresh of every sample), and at 10% targets most passes converge in 3-4.
+  double min_gain = 0.01;
   // Forward samples per face: the 1:4 lattice of this level (level 2 = 15
   // points), chosen by the caller from the original-to-simplified face ratio.
   int level = 2;
