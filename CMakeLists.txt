@@ -37,34 +37,69 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 
-# Library stages. Each folder is one stage; the library is the union so the
-# CLI, tests and benchmarks link one thing.
-file(GLOB core_sources CONFIGURE_DEPENDS
-  ${PROJECT_SOURCE_DIR}/mesh/*.cpp
-  ${PROJECT_SOURCE_DIR}/distance/*.cpp
-  ${PROJECT_SOURCE_DIR}/local_simplify/*.cpp
-  ${PROJECT_SOURCE_DIR}/partition/*.cpp
-  ${PROJECT_SOURCE_DIR}/storage/*.cpp
-  ${PROJECT_SOURCE_DIR}/stitch/*.cpp)
-add_library(meshsimp_core STATIC ${core_sources})
-target_include_directories(meshsimp_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_include_directories(meshsimp_core PRIVATE ${HDF5_INCLUDE_DIRS})
-target_compile_definitions(meshsimp_core PUBLIC _USE_MATH_DEFINES
-  MESHSIMP_VERSION="${PROJECT_VERSION}")
-target_link_libraries(meshsimp_core PUBLIC OpenMeshCore embree TBB::tbb ZLIB::ZLIB Eigen3::Eigen
-  nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
+# Library stages (docs/architecture.md). Each folder is one stage and one
+# static library, linked only to the stages below it. A stage compiles against
+# a view of the headers (build/stage_headers/<target>/) that holds its own
+# folder's headers; the views of the stages it links come with them, so an
+# #include of a stage above (or beside) it is "No such file" at build time.
+set(stage_views ${PROJECT_BINARY_DIR}/stage_headers)
+function(meshsimp_stage target folder)
+  cmake_parse_arguments(STAGE "" "" "DEPENDS;PRIVATE_DEPENDS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${folder}/*.cpp)
+  file(GLOB headers CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${folder}/*.h)
+  set(view ${stage_views}/${target})
+  file(REMOVE_RECURSE ${view})
+  file(MAKE_DIRECTORY ${view}/${folder})
+  foreach(header ${headers})
+    get_filename_component(name ${header} NAME)
+    file(CREATE_LINK ${header} ${view}/${folder}/${name} SYMBOLIC)
+  endforeach()
+  add_library(${target} STATIC ${sources})
+  target_include_directories(${target} PUBLIC ${view})
+  target_link_libraries(${target} PUBLIC ${STAGE_DEPENDS} PRIVATE ${STAGE_PRIVATE_DEPENDS})
+endfunction()
 
-file(GLOB app_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/*.cpp)
-add_executable(meshsimp ${app_sources})
-target_link_libraries(meshsimp PRIVATE meshsimp_core nlohmann_json::nlohmann_json CLI11::CLI11)
+# Bottom to top; DEPENDS names only stages listed before.
+meshsimp_stage(meshsimp_mesh mesh DEPENDS OpenMeshCore TBB::tbb)
+target_compile_definitions(meshsimp_mesh PUBLIC _USE_MATH_DEFINES MESHSIMP_VERSION="${PROJECT_VERSION}")
+meshsimp_stage(meshsimp_mesh_io mesh/io DEPENDS meshsimp_mesh PRIVATE_DEPENDS ZLIB::ZLIB)
+meshsimp_stage(meshsimp_distance distance DEPENDS meshsimp_mesh embree)
+meshsimp_stage(meshsimp_audit audit DEPENDS meshsimp_distance meshsimp_mesh_io)
+meshsimp_stage(meshsimp_local_simplify local_simplify DEPENDS meshsimp_distance Eigen3::Eigen)
+meshsimp_stage(meshsimp_storage storage DEPENDS meshsimp_mesh nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
+target_include_directories(meshsimp_storage PRIVATE ${HDF5_INCLUDE_DIRS})
+meshsimp_stage(meshsimp_partition partition DEPENDS meshsimp_storage meshsimp_mesh_io PRIVATE_DEPENDS ZLIB::ZLIB)
+meshsimp_stage(meshsimp_region region DEPENDS meshsimp_local_simplify meshsimp_storage)
+meshsimp_stage(meshsimp_stitch stitch DEPENDS meshsimp_region)
+meshsimp_stage(meshsimp_pipeline pipeline DEPENDS meshsimp_stitch meshsimp_partition meshsimp_mesh_io)
+
+# The command-line plumbing shared by both executables (apps/cli.h).
+add_library(meshsimp_cli STATIC apps/cli.cpp)
+target_include_directories(meshsimp_cli PUBLIC ${stage_views}/meshsimp_cli)
+file(MAKE_DIRECTORY ${stage_views}/meshsimp_cli/apps)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/apps/cli.h ${stage_views}/meshsimp_cli/apps/cli.h SYMBOLIC)
+target_link_libraries(meshsimp_cli PUBLIC meshsimp_mesh nlohmann_json::nlohmann_json CLI11::CLI11)
+
+file(GLOB command_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/cmd_*.cpp)
+add_executable(meshsimp apps/main.cpp ${command_sources})
+target_link_libraries(meshsimp PRIVATE meshsimp_cli meshsimp_pipeline meshsimp_audit)
 
 # Cluster runner (docs/cluster.md), built when MPI is found; only this target sees MPI.
 find_package(MPI COMPONENTS C)
 if(MPI_C_FOUND)
-  add_executable(meshsimp-mpi mpi/meshsimp_mpi.cpp apps/cli.cpp)
-  target_link_libraries(meshsimp-mpi PRIVATE meshsimp_core MPI::MPI_C nlohmann_json::nlohmann_json CLI11::CLI11)
+  add_executable(meshsimp-mpi mpi/meshsimp_mpi.cpp)
+  target_link_libraries(meshsimp-mpi PRIVATE meshsimp_cli meshsimp_pipeline MPI::MPI_C)
   # The C API only: no deprecated C++ bindings from mpi.h (OpenMPI would need libmpi_cxx).
   target_compile_definitions(meshsimp-mpi PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+endif()
+
+# Helper tools of the benchmarks (bench/README.md); not needed to build or test.
+option(MESHSIMP_BUILD_BENCH_TOOLS "Build bench/loop_subdivide and bench/seam_error" OFF)
+if(MESHSIMP_BUILD_BENCH_TOOLS)
+  add_executable(loop_subdivide bench/loop_subdivide.cpp)
+  target_link_libraries(loop_subdivide PRIVATE ZLIB::ZLIB)
+  add_executable(seam_error bench/seam_error.cpp)
+  target_link_libraries(seam_error PRIVATE meshsimp_distance meshsimp_mesh_io meshsimp_storage)
 endif()
 
 option(MESHSIMP_BUILD_TESTS "Build the GoogleTest suite" ON)
@@ -73,7 +108,8 @@ if(MESHSIMP_BUILD_TESTS)
   find_package(GTest REQUIRED)
   file(GLOB test_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/*_test.cpp)
   add_executable(meshsimp_tests ${test_sources})
-  target_link_libraries(meshsimp_tests PRIVATE meshsimp_core GTest::gtest_main)
+  target_include_directories(meshsimp_tests PRIVATE ${PROJECT_SOURCE_DIR})  # tests/support/
+  target_link_libraries(meshsimp_tests PRIVATE meshsimp_pipeline meshsimp_audit GTest::gtest_main)
   target_compile_definitions(meshsimp_tests PRIVATE
     MESHSIMP_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
     MESHSIMP_BINARY="$<TARGET_FILE:meshsimp>")
@@ -100,7 +136,7 @@ if(MESHSIMP_BUILD_TESTS)
   endif()
   # A short fault-injection run (docs/robustness.md): random SIGKILLs over the
   # stages, byte flips in job files, disk full when root; bench runs 24 kills.
-  add_test(NAME FaultInjection.Quick COMMAND bash ${PROJECT_SOURCE_DIR}/bench/fault_injection.sh)
+  add_test(NAME FaultInjection.Quick COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check/fault_injection.sh)
   set_tests_properties(FaultInjection.Quick PROPERTIES
     ENVIRONMENT "BIN=$<TARGET_FILE:meshsimp>;INPUT=${PROJECT_SOURCE_DIR}/tests/data/fandisk.off;KILLS=4;FLIPS=3"
     TIMEOUT 900)
@@ -111,7 +147,7 @@ if(MESHSIMP_FUZZ)
   foreach(src ${fuzz_sources})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE meshsimp_core)
+    target_link_libraries(${name} PRIVATE meshsimp_local_simplify meshsimp_mesh_io)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   endforeach()
 endif()

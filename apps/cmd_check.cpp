@@ -2,7 +2,7 @@
 // (non-manifold edges and vertices, orientation, degenerate faces, boundary
 // loops, components, faces flipped against the reference surface,
 // self-intersections). Exit 0 whenever the check ran, whatever it found; the
-// counts (and "clean") say what it found. Definitions: mesh/mesh_check.h.
+// counts (and "clean") say what it found. Definitions: audit/mesh_check.h.
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -10,8 +10,8 @@
 #include "apps/cli.h"
 #include "distance/surface_index.h"
 #include "mesh/errors.h"
-#include "mesh/mesh_check.h"
-#include "mesh/mesh_io.h"
+#include "audit/mesh_check.h"
+#include "mesh/io/mesh_io.h"
 
 namespace meshsimp::cli {
 

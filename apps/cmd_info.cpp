@@ -5,7 +5,7 @@
 
 #include "apps/cli.h"
 #include "mesh/errors.h"
-#include "mesh/mesh_io.h"
+#include "mesh/io/mesh_io.h"
 #include "mesh/mesh_stats.h"
 
 namespace meshsimp::cli {

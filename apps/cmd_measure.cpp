@@ -11,9 +11,9 @@
 #include <memory>
 
 #include "apps/cli.h"
-#include "distance/measure.h"
+#include "audit/measure.h"
 #include "mesh/errors.h"
-#include "mesh/mesh_io.h"
+#include "mesh/io/mesh_io.h"
 
 namespace meshsimp::cli {
 

@@ -8,12 +8,12 @@
 #include <memory>
 
 #include "apps/cli.h"
-#include "distance/measure.h"
+#include "audit/measure.h"
 #include "local_simplify/simplify.h"
 #include "mesh/errors.h"
-#include "mesh/mesh_io.h"
+#include "mesh/io/mesh_io.h"
 #include "partition/ply_stream.h"
-#include "stitch/pipeline.h"
+#include "pipeline/pipeline.h"
 
 namespace meshsimp::cli {
 
@@ -209,7 +209,7 @@ Runner register_simplify(CLI::App& app) {
 namespace {
 
 // simplify --job DIR: every pipeline stage, each resuming where a killed run
-// stopped (stitch/pipeline.h).
+// stopped (pipeline/pipeline.h).
 int run_with_job(const SimplifyArgs& a, const std::string& job) {
   if (a.measure) throw OptionError("--measure is not available with --job (use meshsimp measure afterwards)");
   JobOptions o;

@@ -7,7 +7,7 @@
 // 3/8 (a+b) + 1/8 (c+d), boundary or non-manifold edge midpoint; interior
 // vertex Warren's beta, boundary vertex 3/4 v + 1/8 of its two boundary
 // neighbours, others kept.
-//   g++ -O2 -std=c++17 loop_subdivide.cpp -lz -o loop_subdivide
+//   cmake -B build -DMESHSIMP_BUILD_BENCH_TOOLS=ON && cmake --build build --target loop_subdivide
 #include <zlib.h>
 
 #include <algorithm>

@@ -10,12 +10,13 @@ set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 scratch="${1:-/tmp/meshsimp-bench}"
 tiled="${2:-}"
-src="${MESHSIMP_DRAGON:-/work/shared/meshes/scans/dragon_vrip.ply.gz}"
+src="${MESHSIMP_DRAGON:-$here/../../shared/meshes/scans/dragon_vrip.ply.gz}"  # ../shared beside the repo
 mkdir -p "$scratch"
-tool="$scratch/loop_subdivide"
-if [ ! -x "$tool" ] || [ "$here/loop_subdivide.cpp" -nt "$tool" ]; then
-  g++ -O2 -std=c++17 "$here/loop_subdivide.cpp" -lz -o "$tool"
-fi
+# The subdivision tool: an optional CMake target (MESHSIMP_BUILD_BENCH_TOOLS).
+build="$here/../build"
+cmake -S "$here/.." -B "$build" -DMESHSIMP_BUILD_BENCH_TOOLS=ON >/dev/null
+cmake --build "$build" --target loop_subdivide >/dev/null
+tool="$build/loop_subdivide"
 [ -s "$scratch/dragon_s1.ply" ] || "$tool" "$src" "$scratch/dragon_s1.ply" --loop 1
 [ -s "$scratch/dragon_s2.ply" ] || "$tool" "$scratch/dragon_s1.ply" "$scratch/dragon_s2.ply" --loop 1
 if [ "$tiled" = "--tiled" ]; then

@@ -20,7 +20,7 @@ SCRATCH="${SCRATCH:-/tmp/meshsimp-bench}"
 BIN="${BIN:-$here/../build/meshsimp}"
 RF="${REGION_FACES:-500000}"
 LOG="$SCRATCH/pipeline_bench.log"
-DRAGON="${MESHSIMP_DRAGON:-/work/shared/meshes/scans/dragon_vrip.ply.gz}"
+DRAGON="${MESHSIMP_DRAGON:-$here/../../shared/meshes/scans/dragon_vrip.ply.gz}"
 mkdir -p "$SCRATCH"
 
 # stage LABEL command...: runs it under /usr/bin/time, logs elapsed s, peak RSS KB, exit code, user and
@@ -35,12 +35,11 @@ stage() {
   rm -f "$t"
 }
 
-# The seam-error helper links the built core library.
+# The seam-error helper: an optional CMake target (MESHSIMP_BUILD_BENCH_TOOLS).
 build_seam_error() {
-  local lib="$here/../build/libmeshsimp_core.a"
-  [ -x "$SCRATCH/seam_error" ] && [ "$SCRATCH/seam_error" -nt "$lib" ] && return 0
-  g++ -O2 -std=c++17 -I"$here/.." -I/usr/include/hdf5/serial -I/usr/include/eigen3 "$here/seam_error.cpp" "$lib" \
-    -lOpenMeshCore -lembree3 -ltbb -lhdf5_serial -lz -o "$SCRATCH/seam_error"
+  local build="$here/../build"
+  cmake -S "$here/.." -B "$build" -DMESHSIMP_BUILD_BENCH_TOOLS=ON >/dev/null &&
+    cmake --build "$build" --target seam_error >/dev/null && ln -sf "$build/seam_error" "$SCRATCH/seam_error"
 }
 
 inputs() { "$here/make_large_inputs.sh" "$SCRATCH" >/dev/null; }

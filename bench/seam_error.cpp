@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "distance/surface_index.h"
-#include "mesh/mesh_io.h"
+#include "mesh/io/mesh_io.h"
 #include "storage/job_store.h"
 
 using namespace meshsimp;

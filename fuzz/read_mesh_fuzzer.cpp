@@ -15,7 +15,7 @@
 #include <string>
 
 #include "mesh/errors.h"
-#include "mesh/mesh_io.h"
+#include "mesh/io/mesh_io.h"
 
 namespace {
 

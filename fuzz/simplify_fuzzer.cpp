@@ -20,7 +20,7 @@
 
 #include "local_simplify/simplify.h"
 #include "mesh/errors.h"
-#include "mesh/mesh_io.h"
+#include "mesh/io/mesh_io.h"
 #include "mesh/mesh_stats.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

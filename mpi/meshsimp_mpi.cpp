@@ -30,7 +30,7 @@
 
 #include "apps/cli.h"
 #include "mesh/errors.h"
-#include "stitch/pipeline.h"
+#include "pipeline/pipeline.h"
 
 namespace {
 

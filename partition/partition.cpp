@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "mesh/errors.h"
-#include "mesh/mesh_io.h"
+#include "mesh/io/mesh_io.h"
 #include "partition/ply_stream.h"
 #include "storage/job_store.h"
 

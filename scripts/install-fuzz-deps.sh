@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Installs what the fuzzing build (-DMESHSIMP_FUZZ=ON, bench/fuzz.sh) and the
-# ThreadSanitizer run (bench/tsan.sh) need beyond scripts/install-deps.sh:
+# Installs what the fuzzing build (-DMESHSIMP_FUZZ=ON, scripts/check/fuzz.sh) and the
+# ThreadSanitizer run (scripts/check/tsan.sh) need beyond scripts/install-deps.sh:
 # clang 14 and its compiler-rt (libFuzzer, sanitizer runtimes). Debian 12.
 # Idempotent: apt-get runs only when a package is missing.
 set -euo pipefail

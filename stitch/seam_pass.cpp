@@ -1,6 +1,6 @@
 #include "stitch/seam_pass.h"
 
-#include "stitch/soup_mesh.h"
+#include "mesh/soup_mesh.h"
 
 namespace meshsimp {
 

@@ -13,7 +13,7 @@
 //     old seams lie inside the new cells and are released there. Only where
 //     a new cut crosses an old seam do a few seam vertices stay frozen (the
 //     report counts them).
-//   - each cell runs region_curve (stitch/region_simplify.h) with its cut
+//   - each cell runs region_curve (region/region_simplify.h) with its cut
 //     border frozen, measuring against its own faces plus, within `margin`
 //     of its box, the other cells' faces and the original seam band
 //     (seam_band in stitch/seam_reference.h);
@@ -32,7 +32,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "stitch/region_simplify.h"
+#include "region/region_simplify.h"
 #include "stitch/seam_reference.h"
 #include "storage/job_store.h"
 

@@ -50,7 +50,7 @@ std::string hex64(std::uint64_t value);
 struct JobOptions {
   std::size_t region_faces = 125000;  // at most this many own faces per region (default: bench/pipeline_bench.sh regionsize)
   double halo_width = 4;              // halo reach, in mean input edge lengths
-  int strip_rings = 0;                // frozen rings inside each region border (stitch/region_simplify.h)
+  int strip_rings = 0;                // frozen rings inside each region border (region/region_simplify.h)
   std::string metric = "smqe";  // the engine's default
   // Global targets, as for `meshsimp simplify`; 0 / infinity = unset.
   double ratio = 0;
@@ -138,7 +138,7 @@ bool piece_is_valid(const std::string& path, std::uint64_t input_hash);
 // A region's collapse sequence as the engine committed it (its audit trail),
 // run past the region's share of the target: the region's error-vs-count
 // curve. Vertex indices are those of the region mesh built by
-// build_soup_mesh (stitch/soup_mesh.h), so the sequence can be replayed.
+// build_soup_mesh (mesh/soup_mesh.h), so the sequence can be replayed.
 struct RegionCurve {
   std::vector<std::uint32_t> removed, kept;  // one per collapse
   std::vector<double> positions;             // 3 per collapse: where `kept` moved

@@ -1,7 +1,7 @@
-// The output audit (mesh/mesh_check.h, `meshsimp check`) on hand-built meshes:
+// The output audit (audit/mesh_check.h, `meshsimp check`) on hand-built meshes:
 // a clean tetrahedron, a flipped face, a non-manifold edge and vertex, and
 // self-intersecting pairs (crossing apart, crossing at a shared vertex).
-#include "mesh/mesh_check.h"
+#include "audit/mesh_check.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -11,9 +11,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "cli_runner.h"
+#include "tests/support/cli_runner.h"
 #include "distance/surface_index.h"
-#include "mesh/mesh_io.h"
+#include "mesh/io/mesh_io.h"
 
 namespace meshsimp {
 namespace {

@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-#include "cli_runner.h"
+#include "tests/support/cli_runner.h"
 
 namespace {
 

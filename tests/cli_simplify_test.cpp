@@ -4,8 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "mesh/mesh_io.h"
-#include "tests/cli_runner.h"
+#include "mesh/io/mesh_io.h"
+#include "tests/support/cli_runner.h"
 
 namespace meshsimp::test {
 namespace {

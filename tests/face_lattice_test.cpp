@@ -7,7 +7,7 @@
 
 #include "distance/surface_index.h"
 #include "local_simplify/face_lattice.h"
-#include "test_meshes.h"
+#include "tests/support/test_meshes.h"
 
 namespace meshsimp {
 namespace {

@@ -26,9 +26,9 @@
 
 #include "local_simplify/simplify.h"
 #include "mesh/errors.h"
-#include "mesh/mesh_io.h"
+#include "mesh/io/mesh_io.h"
 #include "mesh/mesh_stats.h"
-#include "cli_runner.h"
+#include "tests/support/cli_runner.h"
 
 namespace meshsimp {
 namespace {

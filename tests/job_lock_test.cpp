@@ -10,7 +10,7 @@
 #include <fstream>
 #include <string>
 
-#include "cli_runner.h"
+#include "tests/support/cli_runner.h"
 #include "mesh/errors.h"
 
 namespace meshsimp {

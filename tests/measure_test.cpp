@@ -18,8 +18,8 @@
 #include <sstream>
 #include <string>
 
-#include "distance/measure.h"
-#include "cli_runner.h"
+#include "audit/measure.h"
+#include "tests/support/cli_runner.h"
 
 namespace meshsimp {
 namespace {

@@ -1,4 +1,4 @@
-#include "mesh/mesh_io.h"
+#include "mesh/io/mesh_io.h"
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "mesh/errors.h"
-#include "cli_runner.h"
+#include "tests/support/cli_runner.h"
 
 namespace meshsimp {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "mesh/mesh_io.h"
+#include "mesh/io/mesh_io.h"
 
 namespace meshsimp {
 namespace {

@@ -13,7 +13,7 @@
 #include <set>
 
 #include "mesh/errors.h"
-#include "mesh/mesh_io.h"
+#include "mesh/io/mesh_io.h"
 #include "partition/partition.h"
 #include "partition/ply_stream.h"
 #include "storage/job_store.h"

@@ -20,7 +20,7 @@
 #include <thread>
 #include <vector>
 
-#include "cli_runner.h"
+#include "tests/support/cli_runner.h"
 
 namespace {
 

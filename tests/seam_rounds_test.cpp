@@ -8,10 +8,10 @@
 #include <map>
 #include <set>
 
-#include "mesh/mesh_io.h"
-#include "stitch/pipeline.h"
+#include "mesh/io/mesh_io.h"
+#include "pipeline/pipeline.h"
 #include "stitch/seam_rounds.h"
-#include "stitch/soup_mesh.h"
+#include "mesh/soup_mesh.h"
 
 namespace meshsimp {
 namespace {

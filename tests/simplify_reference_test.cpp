@@ -4,7 +4,7 @@
 
 #include "distance/surface_index.h"
 #include "local_simplify/simplify.h"
-#include "tests/test_meshes.h"
+#include "tests/support/test_meshes.h"
 
 namespace meshsimp::test {
 namespace {

@@ -28,8 +28,8 @@
 #include "local_simplify/face_lattice.h"
 #include "local_simplify/simplify.h"
 #include "mesh/errors.h"
-#include "mesh/mesh_io.h"
-#include "test_meshes.h"
+#include "mesh/io/mesh_io.h"
+#include "tests/support/test_meshes.h"
 
 namespace meshsimp {
 namespace {

@@ -10,11 +10,11 @@
 #include <set>
 
 #include "distance/surface_index.h"
-#include "mesh/mesh_io.h"
+#include "mesh/io/mesh_io.h"
 #include "partition/partition.h"
-#include "stitch/region_simplify.h"
+#include "region/region_simplify.h"
 #include "stitch/seam_pass.h"
-#include "stitch/soup_mesh.h"
+#include "mesh/soup_mesh.h"
 #include "stitch/stitch.h"
 
 namespace meshsimp {

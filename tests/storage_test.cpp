@@ -10,7 +10,7 @@
 #include "mesh/errors.h"
 #include "storage/hdf5_io.h"
 #include "storage/job_store.h"
-#include "cli_runner.h"
+#include "tests/support/cli_runner.h"
 
 namespace meshsimp {
 namespace {

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # peer_meshlab.sh IN OUT TARGET_VERTICES
 # MeshLab 2020.09 "Simplification: Quadric Edge Collapse Decimation" through
-# meshlabserver under xvfb-run, with bench/meshlab_qec.mlx (TargetFaceNum
+# meshlabserver under xvfb-run, with bench/meshlab/qec.mlx (TargetFaceNum
 # substituted per run). The filter takes a face target, so:
 #   run 1: TargetFaceNum = 2*TARGET (closed-mesh Euler estimate);
 #   if the output vertex count is off by more than 0.5%, correct the face
@@ -17,7 +17,7 @@ set -uo pipefail
 if [[ $# -ne 3 ]]; then echo "usage: $0 IN OUT TARGET_VERTICES" >&2; exit 2; fi
 in="$1"; out="$2"; target="$3"
 here="$(cd "$(dirname "$0")" && pwd)"
-mlx="$here/../meshlab_qec.mlx"
+mlx="$here/../meshlab/qec.mlx"
 info="${PEER_INFO:-$here/../out/peers-build/peer_info}"
 for t in meshlabserver xvfb-run /usr/bin/time; do
   command -v "$t" >/dev/null || { echo "peer_meshlab: $t not found (run bench/install-peers.sh)" >&2; exit 1; }

@@ -1,4 +1,4 @@
-#include "stitch/region_simplify.h"
+#include "region/region_simplify.h"
 
 #include <algorithm>
 #include <chrono>
@@ -8,7 +8,7 @@
 
 #include "distance/surface_index.h"
 
-#include "stitch/soup_mesh.h"
+#include "mesh/soup_mesh.h"
 
 namespace meshsimp {
 

@@ -3,8 +3,8 @@
 # other (the machine's cores are shared), and writes executions, coverage and
 # findings to docs/fuzzing.md.
 #
-#   FUZZ_SECONDS=600 bash bench/fuzz.sh          # the bench run (>= 10 min per target)
-#   bash bench/fuzz.sh --ci                      # CI: stored corpus, seed 1, 20000/6000 runs, fails on a finding
+#   FUZZ_SECONDS=600 bash scripts/check/fuzz.sh          # the bench run (>= 10 min per target)
+#   bash scripts/check/fuzz.sh --ci                      # CI: stored corpus, seed 1, 20000/6000 runs, fails on a finding
 #
 # Environment: FUZZ_SECONDS (default 600), FUZZ_BUILD (default build-fuzz),
 # FUZZ_WORK (default /tmp/meshsimp-fuzz: working corpora, logs, artifacts),
@@ -14,7 +14,7 @@
 # OpenMesh, Embree and TBB are the system's libraries, so "coverage" counts
 # edges in meshsimp's library and the target.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 ci=0
 [ "${1:-}" = "--ci" ] && ci=1
 seconds=${FUZZ_SECONDS:-600}
@@ -91,7 +91,7 @@ fi
 {
   echo "# Fuzzing results"
   echo
-  echo "Written by \`bench/fuzz.sh\` (FUZZ_SECONDS=$seconds) on $(date -u +%Y-%m-%d) at commit"
+  echo "Written by \`scripts/check/fuzz.sh\` (FUZZ_SECONDS=$seconds) on $(date -u +%Y-%m-%d) at commit"
   echo "\`$(git rev-parse --short HEAD)\`$(git diff --quiet HEAD -- fuzz mesh local_simplify distance || echo ' (with local changes)'),"
   echo "$(nproc) cores shared with other work. clang 14, \`-fsanitize=fuzzer,address,undefined\`;"
   echo "coverage (\`cov\`: edges, \`ft\`: features) counts meshsimp's own code only (OpenMesh,"

@@ -2,7 +2,7 @@
 # Cross-check `meshsimp measure` against MeshLab's "Hausdorff Distance" filter
 # (meshlabserver, MeshLab 2020.09) on original / MeshLab-simplified pairs.
 #
-#   bench/crosscheck_meshlab.sh [BUILD_DIR]      (default: build)
+#   scripts/check/crosscheck_meshlab.sh [BUILD_DIR]      (default: build)
 #
 # For each model: MeshLab prepares A (unreferenced vertices removed, scaled to
 # a 1000-unit bbox side so its %f log lines keep enough digits), simplifies it
@@ -18,7 +18,7 @@
 # more than 2%, 2 if a tool is missing.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
-root=$(cd "$here/.." && pwd)
+root=$(cd "$here/../.." && pwd)
 build=${1:-$root/build}
 meshsimp=$build/meshsimp
 out=$root/bench/out/crosscheck
@@ -63,7 +63,7 @@ for entry in "${models[@]}"; do
   a=$out/${name}_orig.ply
   b=$out/${name}_mlqec.ply
   meshlab "$out/${name}_prep.log" -i "$input" -o "$a" -s "$here/meshlab/prep.mlx"
-  sed "s/@TARGET@/$target/" "$here/meshlab/qec.mlx" >"$out/${name}_qec.mlx"
+  sed "s/@TARGET_FACES@/$target/" "$root/bench/meshlab/qec.mlx" >"$out/${name}_qec.mlx"
   meshlab "$out/${name}_qec.log" -i "$a" -o "$b" -s "$out/${name}_qec.mlx"
 
   # meshsimp: default budget S = 10 x the larger face count, both directions.

@@ -1,4 +1,4 @@
-#include "mesh/mesh_check.h"
+#include "audit/mesh_check.h"
 
 #include <tbb/parallel_for.h>
 

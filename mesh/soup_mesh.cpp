@@ -1,4 +1,4 @@
-#include "stitch/soup_mesh.h"
+#include "mesh/soup_mesh.h"
 
 namespace meshsimp {
 

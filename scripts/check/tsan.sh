@@ -4,7 +4,7 @@
 # exercise several threads (thread-count determinism of simplify, measure and
 # the CLI, the pipeline's 1-vs-2-thread run), then summarises the reports.
 #
-#   bash bench/tsan.sh            # build + run; log in $TSAN_WORK/tsan.log
+#   bash scripts/check/tsan.sh            # build + run; log in $TSAN_WORK/tsan.log
 #
 # Environment: TSAN_BUILD (default build-tsan), TSAN_WORK (default
 # /tmp/meshsimp-tsan), TSAN_FILTER (gtest filter, default below), JOBS (2).
@@ -15,7 +15,7 @@
 # exitcode=0: the CLI children the tests start must not exit 66 on a report,
 # so the byte-comparison tests still judge their outputs.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 build=${TSAN_BUILD:-build-tsan}
 work=${TSAN_WORK:-/tmp/meshsimp-tsan}
 jobs=${JOBS:-2}

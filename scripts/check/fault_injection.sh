@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Fault injection on partitioned jobs (issue 5): kills, byte flips, full disk.
 #
-#   bash bench/fault_injection.sh                 # 24 kills, 12 flips, disk-full if root
-#   KILLS=5 FLIPS=3 bash bench/fault_injection.sh # the quick version ctest runs
+#   bash scripts/check/fault_injection.sh                 # 24 kills, 12 flips, disk-full if root
+#   KILLS=5 FLIPS=3 bash scripts/check/fault_injection.sh # the quick version ctest runs
 #
 # 1. Kills: one uninterrupted run gives the reference bytes and its duration T.
 #    Each trial starts the same `meshsimp simplify --job` command, SIGKILLs it
@@ -21,7 +21,7 @@
 # Environment: BIN (default build/meshsimp), INPUT (default
 # tests/data/fandisk.off), OPTIONS, SEED, WORK (default a mktemp dir).
 set -uo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 BIN=${BIN:-$PWD/build/meshsimp}
 INPUT=${INPUT:-$PWD/tests/data/fandisk.off}
 OPTIONS=${OPTIONS:---ratio 0.1 --region-faces 1500 --threads 2}

@@ -1,4 +1,4 @@
-#include "distance/measure.h"
+#include "audit/measure.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

@@ -23,7 +23,7 @@
 // Writing: our own small writers for all formats (deterministic bytes, double
 // coordinates in PLY/OBJ/OFF, optional PLY colour/quality), through
 // write_file_atomically.
-#include "mesh/mesh_io.h"
+#include "mesh/io/mesh_io.h"
 
 #include <sys/stat.h>
 #include <zlib.h>

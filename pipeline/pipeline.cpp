@@ -1,4 +1,4 @@
-#include "stitch/pipeline.h"
+#include "pipeline/pipeline.h"
 
 #include <dirent.h>
 #include <sys/stat.h>
@@ -20,12 +20,12 @@
 #include "distance/surface_index.h"
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
-#include "mesh/mesh_io.h"
-#include "stitch/region_simplify.h"
+#include "mesh/io/mesh_io.h"
+#include "region/region_simplify.h"
 #include "stitch/seam_pass.h"
 #include "stitch/seam_reference.h"
 #include "stitch/seam_rounds.h"
-#include "stitch/soup_mesh.h"
+#include "mesh/soup_mesh.h"
 #include "stitch/stitch.h"
 #include "storage/job_lock.h"
 
@@ -264,7 +264,7 @@ StitchStage job_stitch(const std::string& dir, const NoteFn& note) {
                      " regions are not simplified (or damaged): " + list + "; run `meshsimp job simplify " + dir +
                      " --all`");
   }
-  // One cost threshold for all regions (stitch/region_simplify.h), then
+  // One cost threshold for all regions (region/region_simplify.h), then
   // each region's curve replayed up to its share, in parallel.
   std::vector<CurveSamples> samples(m.region_count);
   std::size_t free_total = 0;

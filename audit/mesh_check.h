@@ -28,7 +28,7 @@
 #include <utility>
 #include <vector>
 
-#include "mesh/mesh_io.h"
+#include "mesh/io/mesh_io.h"
 
 namespace meshsimp {
 
