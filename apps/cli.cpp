@@ -80,4 +80,22 @@ void write_json(const std::string& path, const nlohmann::json& report) {
   });
 }
 
+void print_result(const nlohmann::json& result, bool json, const std::function<void()>& print_human,
+                  const std::string& report, bool quiet) {
+  if (json) std::cout << result.dump(2) << '\n';
+  else print_human();
+  std::cout.flush();
+  if (!report.empty()) {
+    write_json(report, result);
+    note(quiet, "wrote " + report);
+  }
+}
+
+int exit_code_of(const std::exception& e) {
+  if (dynamic_cast<const InputError*>(&e)) return kInputError;
+  if (dynamic_cast<const OutputError*>(&e)) return kOutputError;
+  if (dynamic_cast<const OptionError*>(&e)) return kUsageError;
+  return kInternalError;
+}
+
 }  // namespace meshsimp::cli

@@ -124,14 +124,7 @@ Runner register_check(CLI::App& app) {
     CheckOptions options;
     options.self_intersections = !a.no_self_intersections;
     const CheckResult result = check_mesh(soup, reference.get(), options);
-    const nlohmann::json j = to_json(a, read, result);
-    if (a.json) std::cout << j.dump(2) << '\n';
-    else print_human(a, read, result);
-    std::cout.flush();
-    if (!a.report.empty()) {
-      write_json(a.report, j);
-      note(a.quiet, "wrote " + a.report);
-    }
+    print_result(to_json(a, read, result), a.json, [&] { print_human(a, read, result); }, a.report, a.quiet);
     return kOk;
   };
 }

@@ -84,14 +84,8 @@ Runner register_info(CLI::App& app) {
     ReadReport repairs;
     const TriMesh mesh = read_mesh(a.input, &repairs);
     const MeshStats stats = compute_stats(mesh);
-    const nlohmann::json j = to_json(a.input, repairs, stats);
-    if (a.json) std::cout << j.dump(2) << '\n';
-    else print_human(a.input, repairs, stats);
-    std::cout.flush();
-    if (!a.report.empty()) {
-      write_json(a.report, j);
-      note(a.quiet, "wrote " + a.report);
-    }
+    print_result(to_json(a.input, repairs, stats), a.json, [&] { print_human(a.input, repairs, stats); }, a.report,
+                 a.quiet);
     return kOk;
   };
 }

@@ -10,10 +10,12 @@
 #include "apps/cli.h"
 #include "audit/measure.h"
 #include "local_simplify/simplify.h"
+#include "mesh/bounding_box.h"
 #include "mesh/errors.h"
 #include "mesh/io/mesh_io.h"
 #include "partition/ply_stream.h"
 #include "pipeline/pipeline.h"
+#include "storage/job_store.h"
 
 namespace meshsimp::cli {
 
@@ -52,25 +54,6 @@ std::uint64_t declared_ply_faces(const std::string& path) {
   const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
   if (!gz && (ec || faces > bytes / 4)) return 0;
   return faces;
-}
-
-// "0.5" is model units; "0.1%" is a percentage of the bounding-box diagonal.
-double parse_max_error(const std::string& text, const TriMesh& mesh) {
-  if (text.empty()) return std::numeric_limits<double>::infinity();
-  const bool relative = text.back() == '%';
-  double value = 0;
-  try {
-    std::size_t used = 0;
-    value = std::stod(text.substr(0, text.size() - (relative ? 1 : 0)), &used);
-    if (used != text.size() - (relative ? 1 : 0)) throw std::invalid_argument(text);
-  } catch (const std::exception&) {
-    throw OptionError("--max-error: not a number: '" + text + "'");
-  }
-  if (!(value >= 0)) throw OptionError("--max-error must be >= 0");
-  if (!relative) return value;
-  TriMesh::Point lo(1e300, 1e300, 1e300), hi(-1e300, -1e300, -1e300);
-  for (auto v : mesh.vertices()) lo.minimize(mesh.point(v)), hi.maximize(mesh.point(v));
-  return value / 100 * (hi - lo).norm();
 }
 
 }  // namespace
@@ -157,7 +140,7 @@ Runner register_simplify(CLI::App& app) {
     options.target_vertices = a.vertices;
     options.target_faces = a.faces;
     options.target_ratio = a.ratio;
-    options.max_error = parse_max_error(a.max_error, mesh);
+    options.max_error = resolve_max_error(a.max_error, bounding_box(mesh).diagonal());
     options.optimize_placement = a.optimize_placement;
     options.min_subdivision = a.min_subdivision;
     options.max_subdivision = a.max_subdivision;

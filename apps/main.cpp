@@ -5,7 +5,6 @@
 #include <new>
 
 #include "apps/cli.h"
-#include "mesh/errors.h"
 
 int main(int argc, char** argv) {
   using namespace meshsimp;
@@ -32,20 +31,12 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("job")) return job();
     if (app.got_subcommand("check")) return check();
     return cli::kUsageError;
-  } catch (const InputError& e) {
-    std::cerr << "meshsimp: error: " << e.what() << '\n';
-    return cli::kInputError;
-  } catch (const OutputError& e) {
-    std::cerr << "meshsimp: error: " << e.what() << '\n';
-    return cli::kOutputError;
-  } catch (const OptionError& e) {
-    std::cerr << "meshsimp: error: " << e.what() << '\n';
-    return cli::kUsageError;
   } catch (const std::bad_alloc&) {
     std::cerr << "meshsimp: error: out of memory\n";
     return cli::kInternalError;
   } catch (const std::exception& e) {
-    std::cerr << "meshsimp: internal error: " << e.what() << '\n';
-    return cli::kInternalError;
+    const int code = cli::exit_code_of(e);
+    std::cerr << (code == cli::kInternalError ? "meshsimp: internal error: " : "meshsimp: error: ") << e.what() << '\n';
+    return code;
   }
 }

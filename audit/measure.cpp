@@ -10,6 +10,7 @@
 #include <mutex>
 #include <string>
 
+#include "mesh/bounding_box.h"
 #include "mesh/errors.h"
 
 namespace meshsimp {
@@ -309,19 +310,7 @@ MeshDistance measure_distance(const TriMesh& a, const TriMesh& b, const MeasureO
   result.hausdorff = std::max(result.forward.max, result.backward.max);
   result.rms = std::max(result.forward.rms, result.backward.rms);
   result.mean = std::max(result.forward.mean, result.backward.mean);
-  bool first = true;
-  Vec3 lo(0, 0, 0), hi(0, 0, 0);
-  for (auto v : a.vertices()) {
-    const Vec3& p = a.point(v);
-    if (first) {
-      lo = hi = p;
-      first = false;
-    } else {
-      lo.minimize(p);
-      hi.maximize(p);
-    }
-  }
-  result.bbox_diagonal = (hi - lo).norm();
+  result.bbox_diagonal = bounding_box(a).diagonal();
   const double area = result.forward.area + result.backward.area;
   if (area > 0) result.quadratic_error = (result.forward.area_integral2 + result.backward.area_integral2) / area;
   return result;

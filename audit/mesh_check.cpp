@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "distance/surface_index.h"
+#include "mesh/bounding_box.h"
 
 namespace meshsimp {
 
@@ -78,20 +79,16 @@ CheckResult check_mesh(const TriangleSoup& soup, const SurfaceIndex* reference, 
   std::vector<char> used(nv, 0);
   for (const auto& t : T)
     for (int v : t) used[v] = 1;
-  Vec3 lo(0, 0, 0), hi(0, 0, 0);
-  bool first = true;
+  BoundingBox box;
   for (std::size_t i = 0; i < nv; ++i) {
     if (!used[i]) {
       ++r.unreferenced_vertices;
       continue;
     }
     ++r.vertices;
-    if (first) lo = hi = P[i];
-    lo.minimize(P[i]);
-    hi.maximize(P[i]);
-    first = false;
+    box.add(P[i]);
   }
-  const double diagonal = (hi - lo).norm();
+  const double diagonal = box.diagonal();
 
   // Edges: (lo, hi, triangle, forward), grouped.
   struct Use {
@@ -167,7 +164,7 @@ CheckResult check_mesh(const TriangleSoup& soup, const SurfaceIndex* reference, 
   }
 
   // Degenerate faces and unit normals.
-  const double degenerate_area = 1e-12 * diagonal * diagonal;
+  const double degenerate_area = degenerate_area_limit(diagonal);
   std::vector<Vec3> normal(nf);
   for (std::size_t f = 0; f < nf; ++f) {
     const Vec3 n = OpenMesh::cross(P[T[f][1]] - P[T[f][0]], P[T[f][2]] - P[T[f][0]]);
@@ -215,7 +212,7 @@ CheckResult check_mesh(const TriangleSoup& soup, const SurfaceIndex* reference, 
       mean_extent += (bmax[f] - bmin[f]).max();
     }
     mean_extent /= static_cast<double>(nf);
-    const Vec3 extent = hi - lo;
+    const Vec3 extent = box.hi - box.lo;
     double cell = std::max(mean_extent, extent.max() / 1024);
     const double volume_cells = [&] {
       double c = 1;
@@ -224,7 +221,7 @@ CheckResult check_mesh(const TriangleSoup& soup, const SurfaceIndex* reference, 
     }();
     if (volume_cells > 8.0 * static_cast<double>(nf)) cell *= std::cbrt(volume_cells / (8.0 * nf));
     if (!(cell > 0)) cell = 1;
-    auto cell_of = [&](double x, int k) { return static_cast<std::int64_t>(std::floor((x - lo[k]) / cell)); };
+    auto cell_of = [&](double x, int k) { return static_cast<std::int64_t>(std::floor((x - box.lo[k]) / cell)); };
     struct Key {
       std::int64_t x, y, z;
       bool operator==(const Key& o) const { return x == o.x && y == o.y && z == o.z; }

@@ -5,6 +5,8 @@
 #include <numeric>
 #include <vector>
 
+#include "mesh/bounding_box.h"
+
 namespace meshsimp {
 
 namespace {
@@ -23,20 +25,13 @@ int find_root(std::vector<int>& parent, int x) {
 // everywhere: OpenMesh's element ranges skip them.
 MeshStats compute_stats(const TriMesh& mesh) {
   MeshStats s;
-  bool first = true;
   for (const auto vh : mesh.vertices()) {
     ++s.vertices;
     if (mesh.is_isolated(vh)) ++s.isolated_vertices;
-    const Vec3& p = mesh.point(vh);
-    if (first) {
-      s.bbox_min = s.bbox_max = p;
-      first = false;
-    } else {
-      s.bbox_min.minimize(p);
-      s.bbox_max.maximize(p);
-    }
   }
-  s.bbox_diagonal = first ? 0.0 : (s.bbox_max - s.bbox_min).norm();
+  const BoundingBox box = bounding_box(mesh);
+  if (!box.empty) s.bbox_min = box.lo, s.bbox_max = box.hi;
+  s.bbox_diagonal = box.diagonal();
 
   for (const auto eh : mesh.edges()) {
     ++s.edges;
@@ -95,9 +90,7 @@ MeshStats compute_stats(const TriMesh& mesh) {
     if (a != b) parent[std::max(a, b)] = std::min(a, b);
   }
 
-  // Degenerate: area at most 1e-12 of the squared bounding-box diagonal
-  // (scale-invariant; an exactly flat face always counts).
-  const double degenerate_area = 1e-12 * s.bbox_diagonal * s.bbox_diagonal;
+  const double degenerate_area = degenerate_area_limit(s.bbox_diagonal);
   for (const auto fh : mesh.faces()) {
     ++s.faces;
     if (find_root(parent, fh.idx()) == fh.idx()) ++s.components;

@@ -12,7 +12,7 @@ struct MeshStats {
   std::size_t boundary_edges = 0, boundary_loops = 0;
   std::size_t nonmanifold_vertices = 0;  // vertices whose face fan is not one disc/half-disc
   std::size_t components = 0;            // face-connected components
-  std::size_t degenerate_faces = 0;      // zero area (within 1e-12 of the squared bbox diagonal)
+  std::size_t degenerate_faces = 0;      // zero area (degenerate_area_limit, mesh/bounding_box.h)
   std::size_t isolated_vertices = 0;
   Vec3 bbox_min{0, 0, 0}, bbox_max{0, 0, 0};
   double bbox_diagonal = 0;

@@ -2,6 +2,32 @@
 
 namespace meshsimp {
 
+FaceCopies add_face_with_copies(TriMesh& mesh, const OpenMesh::VertexHandle v[3]) {
+  FaceCopies out;
+  if (mesh.add_face(v[0], v[1], v[2]).is_valid()) return out;
+  out.split = true;
+  static const int subsets[] = {1, 2, 4, 3, 6, 5, 7};  // bit k: use a copy of corner k
+  for (int subset : subsets) {
+    OpenMesh::VertexHandle w[3];
+    for (int k = 0; k < 3; ++k) {
+      if (subset & (1 << k)) {
+        if (!out.copies[k].is_valid()) {
+          const Vec3 p = mesh.point(v[k]);  // by value: add_vertex may reallocate
+          out.copies[k] = mesh.add_vertex(p);
+        }
+        w[k] = out.copies[k];
+      } else {
+        w[k] = v[k];
+      }
+    }
+    if (mesh.add_face(w[0], w[1], w[2]).is_valid()) {
+      out.used = subset;
+      break;
+    }
+  }
+  return out;
+}
+
 SoupMesh build_soup_mesh(const std::vector<double>& positions, const std::vector<std::uint32_t>& triangles) {
   SoupMesh out;
   TriMesh& mesh = out.mesh;
@@ -17,32 +43,12 @@ SoupMesh build_soup_mesh(const std::vector<double>& positions, const std::vector
   for (std::size_t f = 0; f < nf; ++f) {
     const VH v[3] = {VH(static_cast<int>(triangles[3 * f])), VH(static_cast<int>(triangles[3 * f + 1])),
                      VH(static_cast<int>(triangles[3 * f + 2]))};
-    TriMesh::FaceHandle fh = mesh.add_face(v[0], v[1], v[2]);
-    if (!fh.is_valid()) {
-      ++out.split_faces;
-      VH copy[3];
-      static const int subsets[] = {1, 2, 4, 3, 6, 5, 7};  // bit k: use a copy of corner k
-      for (int subset : subsets) {
-        VH w[3];
-        for (int k = 0; k < 3; ++k) {
-          if (subset & (1 << k)) {
-            if (!copy[k].is_valid()) {
-              const Vec3 p = mesh.point(v[k]);  // by value: add_vertex may reallocate
-              copy[k] = mesh.add_vertex(p);
-              mesh.property(out.source, copy[k]) = mesh.property(out.source, v[k]);
-            }
-            w[k] = copy[k];
-          } else {
-            w[k] = v[k];
-          }
-        }
-        fh = mesh.add_face(w[0], w[1], w[2]);
-        if (fh.is_valid()) {
-          for (int k = 0; k < 3; ++k)
-            if (subset & (1 << k)) out.split_source[triangles[3 * f + k]] = 1;
-          break;
-        }
-      }
+    const FaceCopies added = add_face_with_copies(mesh, v);
+    if (!added.split) continue;
+    ++out.split_faces;
+    for (int k = 0; k < 3; ++k) {
+      if (added.copies[k].is_valid()) mesh.property(out.source, added.copies[k]) = mesh.property(out.source, v[k]);
+      if (added.used & (1 << k)) out.split_source[triangles[3 * f + k]] = 1;
     }
   }
   // Drop isolated vertices (unreferenced soup vertices, unused copies).

@@ -1,8 +1,8 @@
-// Triangle soup -> OpenMesh, for region and stitched meshes. Like read_mesh's
-// builder (whose version is private to the reader): faces are added in order
-// and a face OpenMesh cannot link (non-manifold edge or vertex) gets copies of
-// as few corners as make it fit, so the surface is kept and only connectivity
-// is cut there. Every mesh vertex records the soup vertex it stands for.
+// Triangle soup -> OpenMesh: the one place that links faces OpenMesh refuses
+// (used by the file reader, mesh/io/soup_repair.cpp, and for region and
+// stitched meshes). Faces are added in order and a face OpenMesh cannot link
+// (non-manifold edge or vertex) gets copies of as few corners as make it fit,
+// so the surface is kept and only connectivity is cut there.
 #pragma once
 
 #include <cstdint>
@@ -12,6 +12,20 @@
 
 namespace meshsimp {
 
+// Adds the triangle v[0], v[1], v[2]. When OpenMesh cannot link it (an edge
+// that already has two faces, the same directed edge twice, or a vertex whose
+// fan has no free gap) it tries copies of one corner, then two, then all
+// three (which always works: an isolated triangle). The copies keep the
+// original positions. A copy made for a failed attempt is reused by the next
+// attempt and stays in the mesh, isolated, when the face ends up without it.
+struct FaceCopies {
+  bool split = false;                 // the face needed copies
+  int used = 0;                       // bit k: the face uses copies[k]
+  OpenMesh::VertexHandle copies[3];   // every copy made (invalid: none)
+};
+FaceCopies add_face_with_copies(TriMesh& mesh, const OpenMesh::VertexHandle v[3]);
+
+// Every mesh vertex records the soup vertex it stands for.
 struct SoupMesh {
   TriMesh mesh;
   OpenMesh::VPropHandleT<std::uint32_t> source;  // soup vertex of each mesh vertex

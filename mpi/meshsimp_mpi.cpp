@@ -53,14 +53,6 @@ void wait_quietly(MPI_Request* request) {
   }
 }
 
-// The exit code an exception stands for (apps/cli.h).
-int code_of(const std::exception& e) {
-  if (dynamic_cast<const InputError*>(&e)) return cli::kInputError;
-  if (dynamic_cast<const OutputError*>(&e)) return cli::kOutputError;
-  if (dynamic_cast<const OptionError*>(&e)) return cli::kUsageError;
-  return cli::kInternalError;
-}
-
 // What one attempt at one region gave, as sent to rank 0.
 struct RegionOutcome {
   std::int64_t region = -1;
@@ -91,7 +83,7 @@ RegionOutcome simplify_one(const std::string& dir, std::int64_t region) {
     const RegionsStage r = job_simplify_regions(dir, {static_cast<std::size_t>(region)});
     o.errors = r.errors;
   } catch (const std::exception& e) {
-    o.fatal_code = code_of(e);
+    o.fatal_code = cli::exit_code_of(e);
     o.fatal = e.what();
   }
   o.seconds = seconds_since(start);
@@ -171,7 +163,7 @@ int run_rank0(const Args& a, int size) {
     cli::note(a.quiet, a.dir + ": " + std::to_string(d.total) + " of " + std::to_string(m.region_count) +
                            " regions to simplify over " + std::to_string(size) + " ranks");
   } catch (const std::exception& e) {
-    d.fatal_code = code_of(e);
+    d.fatal_code = cli::exit_code_of(e);
     d.fatal = e.what();
   }
 
@@ -230,7 +222,7 @@ int run_rank0(const Args& a, int size) {
                                std::to_string(f.faces) + " faces");
       } catch (const std::exception& e) {
         std::cerr << "meshsimp-mpi: error: " << e.what() << '\n';
-        code = code_of(e);
+        code = cli::exit_code_of(e);
       }
     }
   }

@@ -1,6 +1,5 @@
 #include "partition/partition.h"
 
-#include <dirent.h>
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -15,6 +14,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "mesh/bounding_box.h"
 #include "mesh/errors.h"
 #include "mesh/io/mesh_io.h"
 #include "partition/ply_stream.h"
@@ -227,13 +227,7 @@ PartitionSummary partition_mesh(const std::string& input, const std::string& dir
   struct ScratchCleanup {
     std::string path;
     ~ScratchCleanup() {
-      if (DIR* d = ::opendir(path.c_str())) {
-        std::vector<std::string> names;
-        while (const dirent* e = ::readdir(d))
-          if (e->d_name[0] != '.') names.push_back(e->d_name);
-        ::closedir(d);
-        for (const std::string& n : names) std::remove((path + "/" + n).c_str());
-      }
+      remove_files_in(path);
       ::rmdir(path.c_str());
     }
   } cleanup{scratch};
@@ -241,7 +235,7 @@ PartitionSummary partition_mesh(const std::string& input, const std::string& dir
   // ---- pass 1: vertices and faces into scratch files
   std::vector<std::uint64_t> referenced;
   double edge_sum = 0;
-  Vec3 lo(1e300, 1e300, 1e300), hi(-1e300, -1e300, -1e300);
+  BoundingBox box;
   float clo[3] = {1e30f, 1e30f, 1e30f}, chi[3] = {-1e30f, -1e30f, -1e30f};
   std::uint64_t nv = 0, nf = 0;
   {
@@ -260,7 +254,7 @@ PartitionSummary partition_mesh(const std::string& input, const std::string& dir
         clo[k] = std::min(clo[k], r.c[k]);
         chi[k] = std::max(chi[k], r.c[k]);
       }
-      for (const Vec3* p : {&pa, &pb, &pc}) lo.minimize(*p), hi.maximize(*p);
+      for (const Vec3* p : {&pa, &pb, &pc}) box.add(*p);
       edge_sum += ((pa - pb).norm() + (pb - pc).norm() + (pc - pa).norm()) / 3;
       for (std::uint32_t v : {a, b, c}) referenced[v >> 6] |= 1ull << (v & 63);
       faces.put(&r, sizeof r);
@@ -329,7 +323,7 @@ PartitionSummary partition_mesh(const std::string& input, const std::string& dir
   summary.file_vertices = nv;
   summary.input_vertices = bit_count(referenced);
   referenced = {};
-  summary.bbox_diagonal = (hi - lo).norm();
+  summary.bbox_diagonal = box.diagonal();
   summary.mean_edge = edge_sum / static_cast<double>(nf);
   progress(0.3);
 

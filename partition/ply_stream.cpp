@@ -10,50 +10,9 @@
 #include <vector>
 
 #include "mesh/errors.h"
+#include "mesh/io/ply_decoder.h"
 
 namespace meshsimp {
-
-namespace {
-
-struct Property {
-  std::string name;
-  int size = 0;  // bytes of the scalar (or of the list items)
-  bool is_float = false, is_signed = false;
-  bool is_list = false;
-  int count_size = 0;  // list count type
-  bool count_signed = false;
-};
-
-struct Element {
-  std::string name;
-  std::uint64_t count = 0;
-  std::vector<Property> properties;
-};
-
-bool scalar_type(const std::string& t, int* size, bool* fl, bool* sg) {
-  static const struct { const char* name; int size; bool fl, sg; } types[] = {
-      {"char", 1, false, true},    {"uchar", 1, false, false},  {"short", 2, false, true},
-      {"ushort", 2, false, false}, {"int", 4, false, true},     {"uint", 4, false, false},
-      {"float", 4, true, true},    {"double", 8, true, true},   {"int8", 1, false, true},
-      {"uint8", 1, false, false},  {"int16", 2, false, true},   {"uint16", 2, false, false},
-      {"int32", 4, false, true},   {"uint32", 4, false, false}, {"float32", 4, true, true},
-      {"float64", 8, true, true}};
-  for (const auto& x : types)
-    if (t == x.name) {
-      *size = x.size, *fl = x.fl, *sg = x.sg;
-      return true;
-    }
-  return false;
-}
-
-bool host_little() {
-  const std::uint16_t one = 1;
-  unsigned char b;
-  std::memcpy(&b, &one, 1);
-  return b == 1;
-}
-
-}  // namespace
 
 bool is_ply_path(const std::string& path) {
   std::string p = path;
@@ -70,9 +29,9 @@ struct PlyStream::Impl {
   }
   std::string path;
   gzFile file = nullptr;
-  enum { kAscii, kLittle, kBig } format = kAscii;
+  ply::Encoding format = ply::Encoding::kAscii;
   bool swap = false;
-  std::vector<Element> elements;
+  std::vector<ply::Element> elements;
   int vertex_element = -1, face_element = -1;
   int x = -1, y = -1, z = -1, corners = -1;  // property indices
   // Buffered input over gzread.
@@ -150,23 +109,12 @@ struct PlyStream::Impl {
   }
   double binary_number(int size, bool fl, bool sg, const char* what) {
     need(static_cast<std::size_t>(size), what);
-    unsigned char b[8];
-    std::memcpy(b, buf.data() + pos, size);
+    const double v = ply::decode_scalar(buf.data() + pos, size, fl, sg, swap);
     pos += size;
-    if (swap) std::reverse(b, b + size);
-    if (fl) {
-      if (size == 4) { float f; std::memcpy(&f, b, 4); return f; }
-      double d; std::memcpy(&d, b, 8); return d;
-    }
-    switch (size) {
-      case 1: return sg ? double(static_cast<std::int8_t>(b[0])) : double(b[0]);
-      case 2: { std::uint16_t u; std::memcpy(&u, b, 2); return sg ? double(static_cast<std::int16_t>(u)) : double(u); }
-      case 4: { std::uint32_t u; std::memcpy(&u, b, 4); return sg ? double(static_cast<std::int32_t>(u)) : double(u); }
-      default: { std::uint64_t u; std::memcpy(&u, b, 8); return sg ? double(static_cast<std::int64_t>(u)) : double(u); }
-    }
+    return v;
   }
   double number(int size, bool fl, bool sg, const char* what) {
-    return format == kAscii ? ascii_number(what) : binary_number(size, fl, sg, what);
+    return format == ply::Encoding::kAscii ? ascii_number(what) : binary_number(size, fl, sg, what);
   }
 
   void parse_header() {
@@ -183,32 +131,29 @@ struct PlyStream::Impl {
       if (key == "format") {
         std::string f;
         words >> f;
-        if (f == "ascii") format = kAscii;
-        else if (f == "binary_little_endian") format = kLittle;
-        else if (f == "binary_big_endian") format = kBig;
-        else fail("unknown PLY format '" + f + "'");
+        if (!ply::parse_encoding(f, &format)) fail("unknown PLY format '" + f + "'");
         have_format = true;
       } else if (key == "element") {
-        Element e;
+        ply::Element e;
         words >> e.name >> e.count;
         if (!words) fail("bad element line: '" + line + "'");
         elements.push_back(e);
       } else if (key == "property") {
         if (elements.empty()) fail("property before any element");
-        Property p;
+        ply::Property p;
         std::string type;
         words >> type;
         if (type == "list") {
           std::string count_type, item_type;
           words >> count_type >> item_type >> p.name;
           bool fl = false;
-          if (!scalar_type(count_type, &p.count_size, &fl, &p.count_signed) || fl ||
-              !scalar_type(item_type, &p.size, &p.is_float, &p.is_signed))
+          if (!ply::scalar_type(count_type, &p.count_size, &fl, &p.count_signed) || fl ||
+              !ply::scalar_type(item_type, &p.size, &p.is_float, &p.is_signed))
             fail("bad list property: '" + line + "'");
           p.is_list = true;
         } else {
           words >> p.name;
-          if (!scalar_type(type, &p.size, &p.is_float, &p.is_signed)) fail("unknown property type '" + type + "'");
+          if (!ply::scalar_type(type, &p.size, &p.is_float, &p.is_signed)) fail("unknown property type '" + type + "'");
         }
         elements.back().properties.push_back(p);
       } else {
@@ -216,7 +161,7 @@ struct PlyStream::Impl {
       }
     }
     if (!have_format) fail("PLY header has no format line");
-    swap = (format == kLittle && !host_little()) || (format == kBig && host_little());
+    swap = ply::needs_swap(format);
     for (std::size_t i = 0; i < elements.size(); ++i) {
       if (elements[i].name == "vertex") vertex_element = static_cast<int>(i);
       if (elements[i].name == "face") face_element = static_cast<int>(i);
@@ -224,13 +169,7 @@ struct PlyStream::Impl {
     if (vertex_element < 0) fail("PLY file has no vertex element");
     if (face_element < 0 || elements[face_element].count == 0) fail("not a mesh file (no faces)");
     if (face_element < vertex_element) fail("PLY face element before the vertex element is not supported by the streaming reader");
-    const auto& vp = elements[vertex_element].properties;
-    for (std::size_t i = 0; i < vp.size(); ++i) {
-      if (vp[i].is_list) continue;
-      if (vp[i].name == "x") x = static_cast<int>(i);
-      if (vp[i].name == "y") y = static_cast<int>(i);
-      if (vp[i].name == "z") z = static_cast<int>(i);
-    }
+    ply::find_xyz(elements[vertex_element], &x, &y, &z);
     if (x < 0 || y < 0 || z < 0) fail("PLY vertex element lacks x, y or z");
     const auto& fp = elements[face_element].properties;
     for (std::size_t i = 0; i < fp.size(); ++i)
@@ -259,13 +198,13 @@ void PlyStream::read(const std::function<void(std::uint64_t, const Vec3&)>& on_v
   const std::uint64_t nv = vertex_count();
   std::vector<std::uint32_t> corners;
   for (std::size_t ei = 0; ei < s.elements.size(); ++ei) {
-    const Element& e = s.elements[ei];
+    const ply::Element& e = s.elements[ei];
     const bool is_vertex = static_cast<int>(ei) == s.vertex_element, is_face = static_cast<int>(ei) == s.face_element;
     const char* what = is_vertex ? "vertices" : is_face ? "faces" : "another element";
     for (std::uint64_t i = 0; i < e.count; ++i) {
       double xyz[3] = {0, 0, 0};
       for (std::size_t pi = 0; pi < e.properties.size(); ++pi) {
-        const Property& p = e.properties[pi];
+        const ply::Property& p = e.properties[pi];
         if (!p.is_list) {
           const double v = s.number(p.size, p.is_float, p.is_signed, what);
           if (is_vertex) {

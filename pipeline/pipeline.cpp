@@ -1,6 +1,5 @@
 #include "pipeline/pipeline.h"
 
-#include <dirent.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -96,16 +95,6 @@ std::string read_text(const std::string& path) {
   std::string s = ss.str();
   while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
   return s;
-}
-
-void remove_files_in(const std::string& path) {
-  DIR* d = ::opendir(path.c_str());
-  if (!d) return;
-  std::vector<std::string> names;
-  while (const dirent* e = ::readdir(d))
-    if (e->d_name[0] != '.') names.push_back(e->d_name);
-  ::closedir(d);
-  for (const std::string& n : names) std::remove((path + "/" + n).c_str());
 }
 
 }  // namespace

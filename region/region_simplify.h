@@ -8,12 +8,8 @@
 // meet without cracks. AMQE/SMQE measure against own faces + halo
 // (SimplifyOptions::reference), so samples near the border find the true
 // original surface on the far side instead of the artificial mesh boundary.
-// (Version 1 of the job format put the halo into the mesh as frozen faces,
-// which also put it into the engine's bookkeeping: sampling level, area of
-// the running RMS, SMQE reverse samples at distance 0. On dragon_vrip to 1%
-// with 9 regions, measuring against the halo instead took the Hausdorff
-// distance from +17.5% to +0.1% of the in-core one and the error near former
-// seams from +9% to +2.5%; docs/RESULTS-pipeline.md.)
+// (Halo faces inside the mesh would enter the engine's bookkeeping; the
+// measurement: docs/RESULTS-pipeline.md, "Measurements behind the design".)
 //
 // Target split (one cost threshold for all regions). The region stage runs
 // in two steps:
@@ -29,14 +25,11 @@
 //      would have stopped in at k_r collapses.
 // The floor bounds how much denser than average a region can be left and
 // how much work the region stage does past the target (the last collapses
-// are the dearest: the sampling level grows as faces get fewer). On
-// dragon_vrip to 1% with 9 regions (smqe) a quarter took 113 s wall / 218
-// CPU s, a half 90 s / 172 CPU s, with the same two-sided RMS and
-// Hausdorff distance to 4 digits.
+// are the dearest: the sampling level grows as faces get fewer; half
+// measured fastest at the same error, docs/RESULTS-pipeline.md).
 // This is the in-core engine's own global order (cheapest collapse first)
-// approximated per region: detail stays where the shape needs it. A fixed
-// per-region ratio instead put 1% of the vertices into the dragon's head
-// region as into a flat one, and that region's error was 20x the others'.
+// approximated per region: detail stays where the shape needs it, which a
+// fixed per-region ratio does not.
 // With only max_error, step 1 stops at max_error and step 2 keeps everything.
 //
 // The result holds the region's own faces only, vertices sorted by global id

@@ -1,8 +1,6 @@
 // The seam pass: the stitched mesh simplified to the job's global target by
-// the in-core engine, every vertex released at once. (A variant that freed
-// only a band of rings around the seams first measured worse on dragon_vrip
-// to 1% with 9 regions, two-sided RMS relative to in core: release all -1.8%,
-// band 4 rings +0.3%, 2 rings +2.0%, 1 ring +3.0%; it was removed.)
+// the in-core engine, every vertex released at once (releasing only a band
+// around the seams measured worse: docs/RESULTS-pipeline.md).
 //
 // Targets: `target_vertices` = max(job target vertices, round(ratio x input
 // vertices)), `target_faces` and `max_error` as given to the job: the same

@@ -1,5 +1,6 @@
 #include "storage/job_store.h"
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -329,6 +330,16 @@ bool curve_is_valid(const std::string& path, std::uint64_t input_hash) {
   } catch (const StoreCorrupt&) {
     return false;
   }
+}
+
+void remove_files_in(const std::string& dir) {
+  DIR* d = ::opendir(dir.c_str());
+  if (!d) return;
+  std::vector<std::string> names;
+  while (const dirent* e = ::readdir(d))
+    if (e->d_name[0] != '.') names.push_back(e->d_name);
+  ::closedir(d);
+  for (const std::string& n : names) std::remove((dir + "/" + n).c_str());
 }
 
 }  // namespace meshsimp

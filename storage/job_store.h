@@ -27,10 +27,7 @@
 namespace meshsimp {
 
 // Bumped whenever a file of the store changes meaning; a job directory of
-// another version is refused, never half-read.
-// 2: region curves index a mesh of the region's own faces (1: own + halo).
-// 3: curves run to half the region's share (2: a quarter) and never join two
-//    frozen vertices; a version-2 result would stitch to other bytes.
+// another version is refused, never half-read (the versions: docs/storage.md).
 constexpr std::uint64_t kJobFormatVersion = 3;
 
 // An input file by size and content hash. The hash is a 64-bit FNV-1a variant
@@ -66,7 +63,8 @@ struct JobOptions {
 };
 
 struct Manifest;
-// The job's max_error in model units (infinity when unset). Throws OptionError.
+// A --max-error text ("" unset, "0.5" model units, "0.1%" of the bbox
+// diagonal) in model units, infinity when unset: for jobs and in core. Throws OptionError.
 double resolve_max_error(const std::string& text, double bbox_diagonal);
 
 struct Manifest {
@@ -91,6 +89,9 @@ std::string stitched_path(const std::string& dir);
 // Creates DIR, DIR/regions and DIR/results as needed. Throws OutputError, or
 // InputError when DIR exists with other files and no manifest (not a job).
 void make_job_directory(const std::string& dir);
+// Removes the files in `dir` (names starting with '.' are kept; errors are
+// ignored: what is left is overwritten or removed by the next attempt).
+void remove_files_in(const std::string& dir);
 void write_manifest(const std::string& dir, const Manifest& manifest);
 bool manifest_exists(const std::string& dir);
 // Throws InputError (with what to do) for a missing manifest, a damaged one,

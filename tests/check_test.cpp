@@ -12,6 +12,7 @@
 #include <string>
 
 #include "tests/support/cli_runner.h"
+#include "tests/support/test_meshes.h"
 #include "distance/surface_index.h"
 #include "mesh/io/mesh_io.h"
 
@@ -23,7 +24,10 @@ TriangleSoup soup(std::vector<Vec3> points, std::vector<std::array<int, 3>> tria
 }
 
 TriangleSoup tetrahedron() {
-  return soup({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}});
+  TriangleSoup s;
+  for (const Vec3& p : test::unit_corners()) s.points.push_back(p);
+  for (const auto& f : test::kTetrahedronFaces) s.triangles.push_back({f[0], f[1], f[2]});
+  return s;
 }
 
 // An n x n grid in z = 0, normals +z.

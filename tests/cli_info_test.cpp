@@ -15,31 +15,12 @@
 namespace {
 
 const std::string kData = MESHSIMP_TEST_DATA;
-const std::string kBinary = MESHSIMP_BINARY;
 
-struct RunResult {
-  int code = -1;
-  std::string out, err;
-};
-
+using meshsimp::test::run_meshsimp;
+using meshsimp::test::RunResult;
 using meshsimp::test::slurp;
 
-std::string scratch(const std::string& name) {
-  return ::testing::TempDir() + "meshsimp_cli_info_" + std::to_string(::getpid()) + "_" + name;
-}
-
-RunResult run_meshsimp(const std::string& args) {
-  const std::string out = scratch("stdout"), err = scratch("stderr");
-  const std::string command = "'" + kBinary + "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
-  const int status = std::system(command.c_str());
-  RunResult r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  std::remove(out.c_str());
-  std::remove(err.c_str());
-  return r;
-}
+std::string scratch(const std::string& name) { return meshsimp::test::scratch_path("cli_info_" + name); }
 
 TEST(CliInfo, MalformedInputsExitWithInputError) {
   for (const std::string name : {"nan_coordinate.obj", "nan_coordinate_binary.ply", "index_out_of_range.obj",

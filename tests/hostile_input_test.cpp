@@ -29,6 +29,7 @@
 #include "mesh/io/mesh_io.h"
 #include "mesh/mesh_stats.h"
 #include "tests/support/cli_runner.h"
+#include "tests/support/test_meshes.h"
 
 namespace meshsimp {
 namespace {
@@ -372,13 +373,7 @@ TEST(HostileInput, ObjMaterialLibraryIsNeverOpened) {
 
 // Small valid files in every format, written by our writer or by hand.
 std::vector<std::pair<std::string, std::string>> small_files() {
-  TriMesh tet;
-  const auto a = tet.add_vertex(Vec3(0, 0, 0)), b = tet.add_vertex(Vec3(1, 0, 0)), c = tet.add_vertex(Vec3(0, 1, 0)),
-             d = tet.add_vertex(Vec3(0, 0, 1));
-  tet.add_face(a, c, b);
-  tet.add_face(a, b, d);
-  tet.add_face(a, d, c);
-  tet.add_face(b, c, d);
+  const TriMesh tet = test::corner_tetrahedron();
   std::vector<std::pair<std::string, std::string>> files;
   for (const std::string name : {"t.ply", "t_ascii.ply", "t.obj", "t.off", "t.stl", "t_ascii.stl"}) {
     const std::string path = scratch(name);

@@ -20,6 +20,7 @@
 
 #include "audit/measure.h"
 #include "tests/support/cli_runner.h"
+#include "tests/support/test_meshes.h"
 
 namespace meshsimp {
 namespace {
@@ -48,14 +49,7 @@ TriMesh square(double z0, int subdivisions = 1) {
   return mesh;
 }
 
-double bbox_diagonal(const TriMesh& mesh) {
-  Vec3 lo = mesh.point(*mesh.vertices_begin()), hi = lo;
-  for (auto v : mesh.vertices()) {
-    lo.minimize(mesh.point(v));
-    hi.maximize(mesh.point(v));
-  }
-  return (hi - lo).norm();
-}
+using test::bbox_diagonal;
 
 TEST(Measure, IdenticalMeshesAreAtDistanceZero) {
   const TriMesh mesh = load("fandisk.off");

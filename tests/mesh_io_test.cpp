@@ -17,36 +17,15 @@
 
 #include "mesh/errors.h"
 #include "tests/support/cli_runner.h"
+#include "tests/support/scratch_dir.h"
+#include "tests/support/test_meshes.h"
 
 namespace meshsimp {
 namespace {
 
 const std::string kData = MESHSIMP_TEST_DATA;
 
-class TempDir {
- public:
-  TempDir() {
-    char pattern[] = "/tmp/meshsimp_io_test_XXXXXX";
-    const char* made = ::mkdtemp(pattern);
-    if (!made) std::abort();
-    path_ = made;
-  }
-  ~TempDir() { std::system(("rm -rf '" + path_ + "'").c_str()); }
-  std::string file(const std::string& name) const { return path_ + "/" + name; }
-  const std::string& path() const { return path_; }
-  std::vector<std::string> entries() const {
-    std::vector<std::string> names;
-    if (DIR* d = ::opendir(path_.c_str())) {
-      while (dirent* e = ::readdir(d))
-        if (std::strcmp(e->d_name, ".") != 0 && std::strcmp(e->d_name, "..") != 0) names.push_back(e->d_name);
-      ::closedir(d);
-    }
-    return names;
-  }
-
- private:
-  std::string path_;
-};
+using TempDir = test::ScratchDir;
 
 using meshsimp::test::slurp;
 
@@ -62,16 +41,8 @@ bool exists(const std::string& path) {
 
 // A tetrahedron whose coordinates are not representable in float.
 TriMesh tetrahedron() {
-  TriMesh m;
-  const auto a = m.add_vertex(Vec3(0.1, 1.0 / 3.0, -2.0 / 7.0));
-  const auto b = m.add_vertex(Vec3(1.0 + 1e-12, M_PI, 0.0));
-  const auto c = m.add_vertex(Vec3(-1e-300, 1.0 / 9.0, 12345.678901234567));
-  const auto d = m.add_vertex(Vec3(0.3, 0.7, 1e5 + 0.1));
-  m.add_face(a, c, b);
-  m.add_face(a, b, d);
-  m.add_face(a, d, c);
-  m.add_face(b, c, d);
-  return m;
+  return test::corner_tetrahedron({Vec3(0.1, 1.0 / 3.0, -2.0 / 7.0), Vec3(1.0 + 1e-12, M_PI, 0.0),
+                                   Vec3(-1e-300, 1.0 / 9.0, 12345.678901234567), Vec3(0.3, 0.7, 1e5 + 0.1)});
 }
 
 std::vector<std::array<int, 3>> face_list(const TriMesh& m) {

@@ -3,25 +3,17 @@
 #include <gtest/gtest.h>
 
 #include "mesh/io/mesh_io.h"
+#include "tests/support/test_meshes.h"
 
 namespace meshsimp {
 namespace {
 
 using VH = OpenMesh::VertexHandle;
 
-TriMesh tetrahedron() {
-  TriMesh m;
-  const VH a = m.add_vertex(Vec3(0, 0, 0)), b = m.add_vertex(Vec3(1, 0, 0)), c = m.add_vertex(Vec3(0, 1, 0)),
-           d = m.add_vertex(Vec3(0, 0, 1));
-  m.add_face(a, c, b);
-  m.add_face(a, b, d);
-  m.add_face(a, d, c);
-  m.add_face(b, c, d);
-  return m;
-}
+using test::corner_tetrahedron;
 
 TEST(MeshStats, Tetrahedron) {
-  const MeshStats s = compute_stats(tetrahedron());
+  const MeshStats s = compute_stats(corner_tetrahedron());
   EXPECT_EQ(s.vertices, 4u);
   EXPECT_EQ(s.faces, 4u);
   EXPECT_EQ(s.edges, 6u);
@@ -96,7 +88,7 @@ TEST(MeshStats, DegenerateAndIsolated) {
 }
 
 TEST(MeshStats, DeletedElementsAreSkipped) {
-  TriMesh m = tetrahedron();
+  TriMesh m = corner_tetrahedron();
   m.delete_face(OpenMesh::FaceHandle(3), false);
   const MeshStats s = compute_stats(m);
   EXPECT_EQ(s.faces, 3u);

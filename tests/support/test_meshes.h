@@ -1,5 +1,4 @@
-// Hand-built meshes and mesh checks shared by the face_lattice, quadric and
-// simplify tests. Everything here is exact (integer or simple rational
+// Hand-built meshes and mesh checks shared by the tests. Everything here is exact (integer or simple rational
 // coordinates where possible) so the tests can pin behaviour bit for bit.
 #pragma once
 
@@ -75,6 +74,18 @@ inline TriMesh tetrahedron() {
   mesh.add_face(a, c, d);
   mesh.add_face(a, d, b);
   mesh.add_face(b, d, c);
+  return mesh;
+}
+
+// The tetrahedron on corners p[0..3] with faces kTetrahedronFaces: outward
+// normals for the unit corner tetrahedron (the default corners).
+constexpr int kTetrahedronFaces[4][3] = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+inline std::array<Vec3, 4> unit_corners() { return {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)}; }
+inline TriMesh corner_tetrahedron(const std::array<Vec3, 4>& p = unit_corners()) {
+  TriMesh mesh;
+  VH v[4];
+  for (int k = 0; k < 4; ++k) v[k] = mesh.add_vertex(p[k]);
+  for (const auto& f : kTetrahedronFaces) mesh.add_face(v[f[0]], v[f[1]], v[f[2]]);
   return mesh;
 }
 

@@ -1,0 +1,25 @@
+// One checker and one writer per format (mesh/io/ply.cpp, off.cpp, obj.cpp,
+// stl.cpp). A checker is the structural pass over the whole file's bytes
+// (see mesh/io/mesh_io.cpp): it throws InputError for what cannot be read
+// correctly and hands back what it decoded.
+#pragma once
+
+#include <string>
+
+#include "mesh/io/mesh_io.h"
+#include "mesh/io/scan.h"
+#include "mesh/io/writer.h"
+
+namespace meshsimp::io {
+
+Precheck check_ply(const std::string& path, const std::string& bytes);
+Precheck check_off(const std::string& path, const std::string& bytes);
+Precheck check_obj(const std::string& path, const std::string& bytes);
+Precheck check_stl(const std::string& path, const std::string& bytes);
+
+void write_ply(Sink& out, const TriMesh& mesh, const LiveMesh& live, const WriteOptions& opt);
+void write_obj(Sink& out, const TriMesh& mesh, const LiveMesh& live);
+void write_off(Sink& out, const TriMesh& mesh, const LiveMesh& live);
+void write_stl(Sink& out, const TriMesh& mesh, const LiveMesh& live, bool binary);
+
+}  // namespace meshsimp::io

@@ -1,0 +1,66 @@
+// Token and byte scanning shared by the format checkers (mesh/io/*_format.cpp),
+// and what a check hands back to the reader (Precheck).
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "mesh/triangle_mesh.h"
+
+namespace meshsimp::io {
+
+bool is_space(char c);
+// Parses a whole token as a double (accepts nan/inf so they can be reported).
+bool token_to_double(const std::string& token, double* value);
+bool token_to_u64(const std::string& token, std::uint64_t* value);
+std::vector<std::string> split_words(const std::string& line);
+// A token from the file as a message shows it: bytes outside printable
+// ASCII as \xNN, at most 40 of them.
+std::string shown_token(const std::string& token);
+
+std::string describe_point(const Vec3 p);
+[[noreturn]] void throw_non_finite(const std::string& path, std::size_t index, const Vec3& p);
+
+// The coordinate range the rest of meshsimp computes in: the closest-point
+// index (Embree) holds float copies of the points and squares distances in
+// float, which overflows beyond ~1e19 and underflows below ~1e-19 (at 1e30
+// queries found no triangle; at 1e-300 no collapse was ever valid). Meshes
+// outside are refused with a message instead of being simplified wrongly.
+constexpr double kMaxCoordinate = 1e18;
+constexpr double kMinExtent = 1e-18;
+void check_coordinate_range(const std::string& path, const std::vector<Vec3>& points);
+
+std::uint64_t saturating_mul(std::uint64_t a, std::uint64_t b);
+std::uint64_t saturating_add(std::uint64_t a, std::uint64_t b);
+
+bool host_is_little_endian();
+// A T from the bytes at p, byte-reversed first when `swap`.
+template <class T>
+T read_raw(const char* p, bool swap) {
+  unsigned char b[sizeof(T)];
+  std::memcpy(b, p, sizeof(T));
+  if (swap) std::reverse(b, b + sizeof(T));
+  T v;
+  std::memcpy(&v, b, sizeof(T));
+  return v;
+}
+
+// Result of our pass: positions in double when we could take them.
+struct Precheck {
+  std::vector<Vec3> positions;        // empty: keep OpenMesh's
+  bool positions_are_float = false;   // declared float: compare exactly
+  std::size_t text_faces = 0;         // OBJ: number of 'f' lines, ASCII STL: facets; to count faces OpenMesh dropped
+  // PLY: the faces too (every corner checked against the vertex count); the
+  // PLY soup is built from this pass, not by OpenMesh (see read_mesh).
+  bool have_faces = false;
+  std::vector<int> corners;
+  std::vector<std::size_t> starts;
+  bool binary = false;                // STL: binary
+  std::vector<std::size_t> material_libraries;  // OBJ: offsets of `mtllib` keywords (see read_soup)
+};
+
+}  // namespace meshsimp::io
