@@ -78,7 +78,7 @@ add_library(meshsimp_cli STATIC apps/cli.cpp)
 target_include_directories(meshsimp_cli PUBLIC ${stage_views}/meshsimp_cli)
 file(MAKE_DIRECTORY ${stage_views}/meshsimp_cli/apps)
 file(CREATE_LINK ${PROJECT_SOURCE_DIR}/apps/cli.h ${stage_views}/meshsimp_cli/apps/cli.h SYMBOLIC)
-target_link_libraries(meshsimp_cli PUBLIC meshsimp_mesh nlohmann_json::nlohmann_json CLI11::CLI11)
+target_link_libraries(meshsimp_cli PUBLIC meshsimp_mesh_io nlohmann_json::nlohmann_json CLI11::CLI11)
 
 file(GLOB command_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/cmd_*.cpp)
 add_executable(meshsimp apps/main.cpp ${command_sources})
@@ -134,6 +134,13 @@ if(MESHSIMP_BUILD_TESTS)
     # stay on for this test.
     set_tests_properties(cluster.mpi_runner PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
   endif()
+  # The layering holds (docs/architecture.md): with the mesh/ stage's header
+  # view, a header of distance/ is not found.
+  add_test(NAME Layering.UpwardIncludeDoesNotCompile
+           COMMAND ${CMAKE_CXX_COMPILER} -std=c++17 -fsyntax-only -I${stage_views}/meshsimp_mesh
+                   ${PROJECT_SOURCE_DIR}/tests/layering/upward_include.cpp)
+  set_tests_properties(Layering.UpwardIncludeDoesNotCompile PROPERTIES
+    PASS_REGULAR_EXPRESSION "surface_index.h.*(No such file|not found)")
   # A short fault-injection run (docs/robustness.md): random SIGKILLs over the
   # stages, byte flips in job files, disk full when root; bench runs 24 kills.
   add_test(NAME FaultInjection.Quick COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check/fault_injection.sh)

@@ -11,6 +11,7 @@
 
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
+#include "mesh/io/mesh_io.h"
 
 namespace meshsimp::cli {
 
@@ -89,6 +90,15 @@ void print_result(const nlohmann::json& result, bool json, const std::function<v
     write_json(report, result);
     note(quiet, "wrote " + report);
   }
+}
+
+nlohmann::json read_report_json(const ReadReport& r) {
+  return {{"polygons_triangulated", r.polygons_triangulated},
+          {"degenerate_faces_dropped", r.degenerate_faces_dropped},
+          {"duplicate_faces_dropped", r.duplicate_faces_dropped},
+          {"faces_reoriented", r.faces_reoriented},
+          {"nonmanifold_faces_split", r.nonmanifold_faces_split},
+          {"unreferenced_vertices_removed", r.unreferenced_vertices_removed}};
 }
 
 int exit_code_of(const std::exception& e) {

@@ -10,6 +10,10 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+namespace meshsimp {
+struct ReadReport;
+}
+
 namespace meshsimp::cli {
 
 // Exit codes, documented in README.md and `meshsimp --help`.
@@ -60,6 +64,9 @@ void write_json(const std::string& path, const nlohmann::json& report);
 // when `json`, else `print_human`; then the --report file when one is named.
 void print_result(const nlohmann::json& result, bool json, const std::function<void()>& print_human,
                   const std::string& report, bool quiet);
+
+// What the reader repaired (mesh/io/mesh_io.h), as the reports write it.
+nlohmann::json read_report_json(const ReadReport& r);
 
 // The exit code an exception stands for: InputError, OutputError,
 // OptionError, anything else an internal error.

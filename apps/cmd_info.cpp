@@ -20,14 +20,7 @@ struct InfoArgs {
 nlohmann::json to_json(const std::string& input, const ReadReport& r, const MeshStats& s) {
   nlohmann::json j;
   j["input"] = input;
-  j["read_repairs"] = {
-      {"polygons_triangulated", r.polygons_triangulated},
-      {"degenerate_faces_dropped", r.degenerate_faces_dropped},
-      {"duplicate_faces_dropped", r.duplicate_faces_dropped},
-      {"faces_reoriented", r.faces_reoriented},
-      {"nonmanifold_faces_split", r.nonmanifold_faces_split},
-      {"unreferenced_vertices_removed", r.unreferenced_vertices_removed},
-  };
+  j["read_repairs"] = read_report_json(r);
   j["vertices"] = s.vertices;
   j["faces"] = s.faces;
   j["edges"] = s.edges;

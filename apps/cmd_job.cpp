@@ -174,14 +174,8 @@ void finish_report(const JobArgs& a, nlohmann::json report) {
   write_json(a.report, report);
 }
 
-}  // namespace
-
-Runner register_job(CLI::App& app) {
-  auto args = std::make_shared<JobArgs>();
-  JobArgs& a = *args;
-  CLI::App* job = app.add_subcommand("job", "Out-of-core pipeline stages over a job directory (see docs/pipeline.md)");
-  job->require_subcommand(1);
-
+// Option binding, one function per subcommand; each returns its subcommand.
+CLI::App* bind_partition(CLI::App* job, JobArgs& a) {
   CLI::App* part = job->add_subcommand("partition", "Split IN into regions stored in the job directory DIR");
   part->add_option("input", a.input, "Input mesh (PLY streamed in bounded memory; .obj .off .stl read in memory)")->required();
   part->add_option("dir", a.dir, "Job directory (created; an existing one must be of the same input and options)")->required();
@@ -216,7 +210,10 @@ Runner register_job(CLI::App& app) {
       ->check(CLI::Range(0, 6))
       ->capture_default_str();
   add_common(part, a);
+  return part;
+}
 
+CLI::App* bind_simplify(CLI::App* job, JobArgs& a) {
   CLI::App* simp = job->add_subcommand("simplify", "Simplify regions of DIR (skips finished ones)");
   simp->add_option("dir", a.dir, "Job directory")->required();
   auto* which = simp->add_option_group("which", "Regions to simplify");
@@ -225,11 +222,17 @@ Runner register_job(CLI::App& app) {
   which->require_option(1);
   simp->add_option("--threads", a.threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
   add_common(simp, a);
+  return simp;
+}
 
+CLI::App* bind_stitch(CLI::App* job, JobArgs& a) {
   CLI::App* stitch = job->add_subcommand("stitch", "Merge the simplified regions of DIR");
   stitch->add_option("dir", a.dir, "Job directory")->required();
   add_common(stitch, a);
+  return stitch;
+}
 
+CLI::App* bind_finish(CLI::App* job, JobArgs& a) {
   CLI::App* fin = job->add_subcommand("finish", "Seam pass to the global target; write OUT");
   fin->add_option("dir", a.dir, "Job directory")->required();
   fin->add_option("output", a.output, "Output mesh; format by extension")->required();
@@ -245,13 +248,19 @@ Runner register_job(CLI::App& app) {
       ->check(CLI::Range(-1, 100))
       ->capture_default_str();
   add_common(fin, a);
+  return fin;
+}
 
+CLI::App* bind_status(CLI::App* job, JobArgs& a) {
   CLI::App* status = job->add_subcommand("status", "Show the stage, regions done/total and errors of DIR");
   status->add_option("dir", a.dir, "Job directory")->required();
   status->add_flag("--json", a.json, "Print JSON instead of text");
   status->add_option("--report", a.report, "Also write the JSON to this file");
   status->add_flag("--overwrite", a.overwrite, "Replace the report if it exists");
+  return status;
+}
 
+CLI::App* bind_slurm_script(CLI::App* job, JobArgs& a) {
   CLI::App* script = job->add_subcommand("script", "Print a batch-scheduler script running the stages of DIR");
   script->require_subcommand(1);
   CLI::App* slurm = script->add_subcommand("slurm", "sbatch array job: regions in K tasks, then stitch+finish");
@@ -264,92 +273,123 @@ Runner register_job(CLI::App& app) {
   slurm->add_option("--partition", a.partition, "sbatch --partition");
   slurm->add_option("--cpus-per-task", a.cpus_per_task, "sbatch --cpus-per-task (also the tasks' --threads)")
       ->check(CLI::Range(1, 1024));
+  return slurm;
+}
+
+// Running, one function per subcommand.
+int run_partition(const JobArgs& a, const NoteFn& note_fn) {
+  const bool quiet = a.quiet;
+  auto bar = std::make_shared<Progress>("partition", quiet);
+  const PartitionStage p = job_partition(a.input, a.dir, a.options, progress_of(bar), note_fn);
+  bar->finish();
+  note(quiet, p.reused ? a.dir + ": already partitioned (" + std::to_string(p.manifest.region_count) + " regions)"
+                       : "partitioned into " + std::to_string(p.manifest.region_count) + " regions (" +
+                             std::to_string(p.summary.boundary_vertices) + " boundary vertices, " +
+                             std::to_string(p.summary.halo_faces) + " halo faces) in " +
+                             std::to_string(p.summary.seconds) + " s");
+  finish_report(a, {{"command", "job partition"}, {"input", a.input}, {"dir", a.dir},
+                    {"options", a.options.to_json()}, {"partition", partition_json(p)}});
+  return kOk;
+}
+
+int run_simplify_regions(const JobArgs& a, const NoteFn& note_fn) {
+  const bool quiet = a.quiet;
+  auto bar = std::make_shared<Progress>("regions", quiet);
+  const RegionsStage r = job_simplify_regions(a.dir, a.all ? std::vector<std::size_t>{} : a.regions,
+                                              progress_of(bar), note_fn);
+  bar->finish();
+  note(quiet, "regions: " + std::to_string(r.computed) + " simplified, " + std::to_string(r.already_done) +
+                  " already done, " + std::to_string(r.errors.size()) + " failed, in " + std::to_string(r.seconds) + " s");
+  for (const std::string& e : r.errors) std::cerr << "meshsimp: error: " << e << '\n';
+  finish_report(a, {{"command", "job simplify"}, {"dir", a.dir}, {"regions", regions_json(r)}});
+  return r.errors.empty() ? kOk : kInputError;
+}
+
+int run_stitch(const JobArgs& a, const NoteFn& note_fn) {
+  const bool quiet = a.quiet;
+  const StitchStage s = job_stitch(a.dir, note_fn);
+  note(quiet, std::string(s.reused ? "already stitched: " : "stitched: ") + std::to_string(s.vertices) +
+                  " vertices, " + std::to_string(s.faces) + " faces, " + std::to_string(s.seam_vertices) +
+                  " seam vertices");
+  finish_report(a, {{"command", "job stitch"}, {"dir", a.dir}, {"stitch", stitch_json(s)}});
+  return kOk;
+}
+
+int run_finish(const JobArgs& a, const NoteFn& note_fn) {
+  const bool quiet = a.quiet;
+  check_output_path(a.output, a.overwrite);
+  auto bar = std::make_shared<Progress>("seam pass", quiet);
+  const FinishStage f = job_finish(a.dir, a.output, progress_of(bar), note_fn, a.reference_rings, a.seam_rounds);
+  bar->finish();
+  note(quiet, "wrote " + a.output + ": " + std::to_string(f.vertices) + " vertices, " + std::to_string(f.faces) +
+                  " faces (seam pass stopped: " + f.seam.stop_reason + ")");
+  finish_report(a, {{"command", "job finish"}, {"dir", a.dir}, {"output", a.output}, {"finish", finish_json(f)}});
+  return kOk;
+}
+
+int run_slurm_script(const JobArgs& a) {
+  const Manifest m = read_manifest(a.dir);
+  if (m.state != "partitioned")
+    throw InputError(a.dir + ": the partition did not finish; run `meshsimp job partition` first");
+  std::cout << slurm_script(a, m.region_count);
+  return kOk;
+}
+
+int run_status(const JobArgs& a) {
+  const JobStatus st = job_status(a.dir);
+  nlohmann::json j = {{"dir", a.dir},
+                      {"stage", st.stage},
+                      {"input", {{"path", st.manifest.input.path}, {"size", st.manifest.input.size},
+                                 {"hash", hex64(st.manifest.input.hash)}}},
+                      {"options", st.manifest.options.to_json()},
+                      {"regions", st.regions},
+                      {"done", st.done},
+                      {"damaged", st.damaged},
+                      {"failed", st.failed},
+                      {"errors", st.errors},
+                      {"stitched", st.stitched}};
+  if (a.json) {
+    std::cout << j.dump(2) << '\n';
+  } else {
+    std::printf("job %s\n  input   %s (%llu bytes, hash %s)\n  stage   %s\n  regions %zu/%zu done", a.dir.c_str(),
+                st.manifest.input.path.c_str(), static_cast<unsigned long long>(st.manifest.input.size),
+                hex64(st.manifest.input.hash).c_str(), st.stage.c_str(), st.done, st.regions);
+    if (st.damaged) std::printf(", %zu damaged", st.damaged);
+    if (st.failed) std::printf(", %zu failed", st.failed);
+    std::printf("\n  stitched %s\n", st.stitched ? "yes" : "no");
+    for (const std::string& e : st.errors) std::printf("  error: %s\n", e.c_str());
+  }
+  if (!a.report.empty()) write_json(a.report, j);
+  return kOk;
+}
+
+}  // namespace
+
+Runner register_job(CLI::App& app) {
+  auto args = std::make_shared<JobArgs>();
+  CLI::App* job = app.add_subcommand("job", "Out-of-core pipeline stages over a job directory (see docs/pipeline.md)");
+  job->require_subcommand(1);
+  CLI::App* part = bind_partition(job, *args);
+  CLI::App* simp = bind_simplify(job, *args);
+  CLI::App* stitch = bind_stitch(job, *args);
+  CLI::App* fin = bind_finish(job, *args);
+  CLI::App* status = bind_status(job, *args);
+  CLI::App* slurm = bind_slurm_script(job, *args);
 
   return [args, part, simp, stitch, fin, status, slurm]() -> int {
-    JobArgs& a = *args;
+    const JobArgs& a = *args;
     std::unique_ptr<tbb::global_control> threads;
     if (a.threads > 0)
       threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, a.threads);
     if (!a.report.empty()) check_output_path(a.report, a.overwrite, {a.input, a.output});
     const bool quiet = a.quiet;
-    auto note_fn = [quiet](const std::string& s) { note(quiet, s); };
-
-    if (part->parsed()) {
-      auto bar = std::make_shared<Progress>("partition", quiet);
-      const PartitionStage p = job_partition(a.input, a.dir, a.options, progress_of(bar), note_fn);
-      bar->finish();
-      note(quiet, p.reused ? a.dir + ": already partitioned (" + std::to_string(p.manifest.region_count) + " regions)"
-                           : "partitioned into " + std::to_string(p.manifest.region_count) + " regions (" +
-                                 std::to_string(p.summary.boundary_vertices) + " boundary vertices, " +
-                                 std::to_string(p.summary.halo_faces) + " halo faces) in " +
-                                 std::to_string(p.summary.seconds) + " s");
-      finish_report(a, {{"command", "job partition"}, {"input", a.input}, {"dir", a.dir},
-                        {"options", a.options.to_json()}, {"partition", partition_json(p)}});
-      return kOk;
-    }
-    if (simp->parsed()) {
-      auto bar = std::make_shared<Progress>("regions", quiet);
-      const RegionsStage r = job_simplify_regions(a.dir, a.all ? std::vector<std::size_t>{} : a.regions,
-                                                  progress_of(bar), note_fn);
-      bar->finish();
-      note(quiet, "regions: " + std::to_string(r.computed) + " simplified, " + std::to_string(r.already_done) +
-                      " already done, " + std::to_string(r.errors.size()) + " failed, in " + std::to_string(r.seconds) + " s");
-      for (const std::string& e : r.errors) std::cerr << "meshsimp: error: " << e << '\n';
-      finish_report(a, {{"command", "job simplify"}, {"dir", a.dir}, {"regions", regions_json(r)}});
-      return r.errors.empty() ? kOk : kInputError;
-    }
-    if (stitch->parsed()) {
-      const StitchStage s = job_stitch(a.dir, note_fn);
-      note(quiet, std::string(s.reused ? "already stitched: " : "stitched: ") + std::to_string(s.vertices) +
-                      " vertices, " + std::to_string(s.faces) + " faces, " + std::to_string(s.seam_vertices) +
-                      " seam vertices");
-      finish_report(a, {{"command", "job stitch"}, {"dir", a.dir}, {"stitch", stitch_json(s)}});
-      return kOk;
-    }
-    if (fin->parsed()) {
-      check_output_path(a.output, a.overwrite);
-      auto bar = std::make_shared<Progress>("seam pass", quiet);
-      const FinishStage f = job_finish(a.dir, a.output, progress_of(bar), note_fn, a.reference_rings, a.seam_rounds);
-      bar->finish();
-      note(quiet, "wrote " + a.output + ": " + std::to_string(f.vertices) + " vertices, " + std::to_string(f.faces) +
-                      " faces (seam pass stopped: " + f.seam.stop_reason + ")");
-      finish_report(a, {{"command", "job finish"}, {"dir", a.dir}, {"output", a.output}, {"finish", finish_json(f)}});
-      return kOk;
-    }
-    if (slurm->parsed()) {
-      const Manifest m = read_manifest(a.dir);
-      if (m.state != "partitioned")
-        throw InputError(a.dir + ": the partition did not finish; run `meshsimp job partition` first");
-      std::cout << slurm_script(a, m.region_count);
-      return kOk;
-    }
-    if (status->parsed()) {
-      const JobStatus st = job_status(a.dir);
-      nlohmann::json j = {{"dir", a.dir},
-                          {"stage", st.stage},
-                          {"input", {{"path", st.manifest.input.path}, {"size", st.manifest.input.size},
-                                     {"hash", hex64(st.manifest.input.hash)}}},
-                          {"options", st.manifest.options.to_json()},
-                          {"regions", st.regions},
-                          {"done", st.done},
-                          {"damaged", st.damaged},
-                          {"failed", st.failed},
-                          {"errors", st.errors},
-                          {"stitched", st.stitched}};
-      if (a.json) {
-        std::cout << j.dump(2) << '\n';
-      } else {
-        std::printf("job %s\n  input   %s (%llu bytes, hash %s)\n  stage   %s\n  regions %zu/%zu done", a.dir.c_str(),
-                    st.manifest.input.path.c_str(), static_cast<unsigned long long>(st.manifest.input.size),
-                    hex64(st.manifest.input.hash).c_str(), st.stage.c_str(), st.done, st.regions);
-        if (st.damaged) std::printf(", %zu damaged", st.damaged);
-        if (st.failed) std::printf(", %zu failed", st.failed);
-        std::printf("\n  stitched %s\n", st.stitched ? "yes" : "no");
-        for (const std::string& e : st.errors) std::printf("  error: %s\n", e.c_str());
-      }
-      if (!a.report.empty()) write_json(a.report, j);
-      return kOk;
-    }
+    const NoteFn note_fn = [quiet](const std::string& s) { note(quiet, s); };
+    if (part->parsed()) return run_partition(a, note_fn);
+    if (simp->parsed()) return run_simplify_regions(a, note_fn);
+    if (stitch->parsed()) return run_stitch(a, note_fn);
+    if (fin->parsed()) return run_finish(a, note_fn);
+    if (slurm->parsed()) return run_slurm_script(a);
+    if (status->parsed()) return run_status(a);
     return kUsageError;
   };
 }

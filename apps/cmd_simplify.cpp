@@ -56,137 +56,141 @@ std::uint64_t declared_ply_faces(const std::string& path) {
   return faces;
 }
 
+void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
+  cmd->add_option("input", a.input, "Input mesh (.ply .obj .off .stl, optionally .gz)")->required();
+  cmd->add_option("output", a.output, "Output mesh; format by extension")->required();
+  auto* targets = cmd->add_option_group("target", "Stop condition (at least one; the first reached stops)");
+  targets->add_option("--vertices", a.vertices, "Target vertex count");
+  targets->add_option("--faces", a.faces, "Target face count");
+  targets->add_option("--ratio", a.ratio, "Target vertex count as a fraction of the input, in (0, 1]")
+      ->check(CLI::Range(0.0, 1.0));
+  targets->add_option("--max-error", a.max_error,
+                      "Stop before the metric's running RMS estimate exceeds this (model units, or N% of the bbox diagonal)");
+  targets->require_option(1, 0);
+  cmd->add_option("--metric", a.metric, "Collapse cost: qem, amqe or smqe")
+      ->check(CLI::IsMember({"qem", "amqe", "smqe"}))
+      ->capture_default_str();
+  cmd->add_option("--optimize-placement", a.optimize_placement,
+                  "Volume-based placement refinement iterations (thesis 4.6)")
+      ->check(CLI::Range(0, 100))
+      ->capture_default_str();
+  cmd->add_option("--min-subdivision", a.min_subdivision, "Lowest 1:4 sampling level of a face")
+      ->check(CLI::Range(0, 6))
+      ->capture_default_str();
+  cmd->add_option("--max-subdivision", a.max_subdivision, "Highest 1:4 sampling level of a face")
+      ->check(CLI::Range(0, 6))
+      ->capture_default_str();
+  cmd->add_option("--threads", a.threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd->add_option("--report", a.report, "Write a JSON report of the run");
+  cmd->add_flag("--measure", a.measure, "Measure the two-sided distance to the input and print it");
+  cmd->add_flag("--overwrite", a.overwrite, "Replace OUT (and the report) if they exist");
+  cmd->add_flag("-q,--quiet", a.quiet, "No progress on stderr");
+  cmd->add_option("--job", a.job, "Run out of core in this job directory (resumes an interrupted run; docs/pipeline.md)");
+  cmd->add_option("--region-faces", a.region_faces, "Out of core: at most this many faces per region")
+      ->check(CLI::Range(std::size_t(1), std::size_t(1) << 31))
+      ->capture_default_str();
+  cmd->add_option("--in-core-limit", a.in_core_limit,
+                  "PLY inputs with more faces run out of core without --job, in the job directory OUT.job "
+                  "(resumed if a run was killed, removed after success); 0 = always in core")
+      ->capture_default_str();
+}
+
+// In core: read, simplify, write, optionally measure; the JSON report.
+int run_in_core(const SimplifyArgs& a) {
+  note(a.quiet, "reading " + a.input);
+  ReadReport read_report;
+  TriMesh mesh = read_mesh(a.input, &read_report);
+  const TriMesh original = a.measure ? mesh : TriMesh();
+
+  SimplifyOptions options;
+  options.metric = parse_metric(a.metric);
+  options.target_vertices = a.vertices;
+  options.target_faces = a.faces;
+  options.target_ratio = a.ratio;
+  options.max_error = resolve_max_error(a.max_error, bounding_box(mesh).diagonal());
+  options.optimize_placement = a.optimize_placement;
+  options.min_subdivision = a.min_subdivision;
+  options.max_subdivision = a.max_subdivision;
+  Progress progress("simplify (" + a.metric + ")", a.quiet);
+  options.progress = [&progress](double f) { progress.update(f); };
+  const SimplifyResult result = simplify(mesh, options);
+  progress.finish();
+  note(a.quiet, "simplified " + std::to_string(result.input_vertices) + " -> " + std::to_string(result.vertices) +
+                    " vertices, " + std::to_string(result.input_faces) + " -> " + std::to_string(result.faces) +
+                    " faces in " + std::to_string(result.seconds) + " s (stopped: " + result.stop_reason + ")");
+  write_mesh(mesh, a.output);
+
+  nlohmann::json report = {
+      {"command", "simplify"},
+      {"version", MESHSIMP_VERSION},
+      {"input", {{"path", a.input}, {"vertices", result.input_vertices}, {"faces", result.input_faces}}},
+      {"output", {{"path", a.output}, {"vertices", result.vertices}, {"faces", result.faces}}},
+      {"metric", a.metric},
+      {"optimize_placement", a.optimize_placement},
+      {"collapses", result.collapses},
+      {"rejected_candidates", result.rejected_candidates},
+      {"estimated_rms", result.estimated_rms},
+      {"stop_reason", result.stop_reason},
+      {"seconds", result.seconds},
+      {"repairs", read_report_json(read_report)}};
+  if (a.measure) {
+    note(a.quiet, "measuring the two-sided distance to the input");
+    const MeshDistance d = measure_distance(original, mesh);
+    const double diag = d.bbox_diagonal > 0 ? d.bbox_diagonal : 1;
+    std::printf("two-sided distance to the input (%% of bbox diagonal %.6g):\n", d.bbox_diagonal);
+    std::printf("  hausdorff %.6g (%.4f%%)  rms %.6g (%.4f%%)  mean %.6g (%.4f%%)\n", d.hausdorff,
+                100 * d.hausdorff / diag, d.rms, 100 * d.rms / diag, d.mean, 100 * d.mean / diag);
+    std::printf("  input->output max %.6g rms %.6g | output->input max %.6g rms %.6g\n", d.forward.max,
+                d.forward.rms, d.backward.max, d.backward.rms);
+    report["distance"] = {{"hausdorff", d.hausdorff}, {"rms", d.rms}, {"mean", d.mean},
+                          {"bbox_diagonal", d.bbox_diagonal}, {"quadratic_error", d.quadratic_error}};
+  }
+  if (!a.report.empty()) write_json(a.report, report);
+  return kOk;
+}
+
+// Out of core with --job, or without it when a PLY input is above
+// --in-core-limit; in core otherwise.
+int run_simplify(const SimplifyArgs& a) {
+  std::unique_ptr<tbb::global_control> threads;
+  if (a.threads > 0)
+    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, a.threads);
+  check_output_path(a.output, a.overwrite, {a.input});
+  if (!a.report.empty()) check_output_path(a.report, a.overwrite, {a.input, a.output});
+  if (!a.job.empty()) return run_with_job(a, a.job);
+  if (a.in_core_limit > 0 && is_ply_path(a.input)) {
+    const std::uint64_t faces = declared_ply_faces(a.input);
+    if (faces > a.in_core_limit) {
+      if (a.measure)
+        throw OptionError("--measure reads the input into memory, but " + a.input + " has " +
+                          std::to_string(faces) + " faces, above --in-core-limit " +
+                          std::to_string(a.in_core_limit) + ": measure with meshsimp measure afterwards");
+      const std::string job = a.output + ".job";
+      note(a.quiet, a.input + ": " + std::to_string(faces) + " faces > --in-core-limit " +
+                        std::to_string(a.in_core_limit) + ": out of core, job directory " + job);
+      // A kill or a full disk keeps the directory for the rerun to resume;
+      // bad input (nothing to resume) removes it if this run made it.
+      const bool existed = std::filesystem::exists(job);
+      try {
+        const int rc = run_with_job(a, job);
+        std::filesystem::remove_all(job);
+        return rc;
+      } catch (const InputError&) {
+        if (!existed) std::filesystem::remove_all(job);
+        throw;
+      }
+    }
+  }
+  return run_in_core(a);
+}
+
 }  // namespace
 
 Runner register_simplify(CLI::App& app) {
   auto args = std::make_shared<SimplifyArgs>();
   CLI::App* cmd = app.add_subcommand("simplify", "Simplify a mesh by edge collapse (in core)");
-  cmd->add_option("input", args->input, "Input mesh (.ply .obj .off .stl, optionally .gz)")->required();
-  cmd->add_option("output", args->output, "Output mesh; format by extension")->required();
-  auto* targets = cmd->add_option_group("target", "Stop condition (at least one; the first reached stops)");
-  targets->add_option("--vertices", args->vertices, "Target vertex count");
-  targets->add_option("--faces", args->faces, "Target face count");
-  targets->add_option("--ratio", args->ratio, "Target vertex count as a fraction of the input, in (0, 1]")
-      ->check(CLI::Range(0.0, 1.0));
-  targets->add_option("--max-error", args->max_error,
-                      "Stop before the metric's running RMS estimate exceeds this (model units, or N% of the bbox diagonal)");
-  targets->require_option(1, 0);
-  cmd->add_option("--metric", args->metric, "Collapse cost: qem, amqe or smqe")
-      ->check(CLI::IsMember({"qem", "amqe", "smqe"}))
-      ->capture_default_str();
-  cmd->add_option("--optimize-placement", args->optimize_placement,
-                  "Volume-based placement refinement iterations (thesis 4.6)")
-      ->check(CLI::Range(0, 100))
-      ->capture_default_str();
-  cmd->add_option("--min-subdivision", args->min_subdivision, "Lowest 1:4 sampling level of a face")
-      ->check(CLI::Range(0, 6))
-      ->capture_default_str();
-  cmd->add_option("--max-subdivision", args->max_subdivision, "Highest 1:4 sampling level of a face")
-      ->check(CLI::Range(0, 6))
-      ->capture_default_str();
-  cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
-  cmd->add_option("--report", args->report, "Write a JSON report of the run");
-  cmd->add_flag("--measure", args->measure, "Measure the two-sided distance to the input and print it");
-  cmd->add_flag("--overwrite", args->overwrite, "Replace OUT (and the report) if they exist");
-  cmd->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
-  cmd->add_option("--job", args->job, "Run out of core in this job directory (resumes an interrupted run; docs/pipeline.md)");
-  cmd->add_option("--region-faces", args->region_faces, "Out of core: at most this many faces per region")
-      ->check(CLI::Range(std::size_t(1), std::size_t(1) << 31))
-      ->capture_default_str();
-  cmd->add_option("--in-core-limit", args->in_core_limit,
-                  "PLY inputs with more faces run out of core without --job, in the job directory OUT.job "
-                  "(resumed if a run was killed, removed after success); 0 = always in core")
-      ->capture_default_str();
-
-  return [args]() -> int {
-    const SimplifyArgs& a = *args;
-    std::unique_ptr<tbb::global_control> threads;
-    if (a.threads > 0)
-      threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, a.threads);
-    check_output_path(a.output, a.overwrite, {a.input});
-    if (!a.report.empty()) check_output_path(a.report, a.overwrite, {a.input, a.output});
-    if (!a.job.empty()) return run_with_job(a, a.job);
-    if (a.in_core_limit > 0 && is_ply_path(a.input)) {
-      const std::uint64_t faces = declared_ply_faces(a.input);
-      if (faces > a.in_core_limit) {
-        if (a.measure)
-          throw OptionError("--measure reads the input into memory, but " + a.input + " has " +
-                            std::to_string(faces) + " faces, above --in-core-limit " +
-                            std::to_string(a.in_core_limit) + ": measure with meshsimp measure afterwards");
-        const std::string job = a.output + ".job";
-        note(a.quiet, a.input + ": " + std::to_string(faces) + " faces > --in-core-limit " +
-                          std::to_string(a.in_core_limit) + ": out of core, job directory " + job);
-        // A kill or a full disk keeps the directory for the rerun to resume;
-        // bad input (nothing to resume) removes it if this run made it.
-        const bool existed = std::filesystem::exists(job);
-        try {
-          const int rc = run_with_job(a, job);
-          std::filesystem::remove_all(job);
-          return rc;
-        } catch (const InputError&) {
-          if (!existed) std::filesystem::remove_all(job);
-          throw;
-        }
-      }
-    }
-
-    note(a.quiet, "reading " + a.input);
-    ReadReport read_report;
-    TriMesh mesh = read_mesh(a.input, &read_report);
-    const TriMesh original = a.measure ? mesh : TriMesh();
-
-    SimplifyOptions options;
-    options.metric = parse_metric(a.metric);
-    options.target_vertices = a.vertices;
-    options.target_faces = a.faces;
-    options.target_ratio = a.ratio;
-    options.max_error = resolve_max_error(a.max_error, bounding_box(mesh).diagonal());
-    options.optimize_placement = a.optimize_placement;
-    options.min_subdivision = a.min_subdivision;
-    options.max_subdivision = a.max_subdivision;
-    Progress progress("simplify (" + a.metric + ")", a.quiet);
-    options.progress = [&progress](double f) { progress.update(f); };
-    const SimplifyResult result = simplify(mesh, options);
-    progress.finish();
-    note(a.quiet, "simplified " + std::to_string(result.input_vertices) + " -> " + std::to_string(result.vertices) +
-                      " vertices, " + std::to_string(result.input_faces) + " -> " + std::to_string(result.faces) +
-                      " faces in " + std::to_string(result.seconds) + " s (stopped: " + result.stop_reason + ")");
-    write_mesh(mesh, a.output);
-
-    nlohmann::json report = {
-        {"command", "simplify"},
-        {"version", MESHSIMP_VERSION},
-        {"input", {{"path", a.input}, {"vertices", result.input_vertices}, {"faces", result.input_faces}}},
-        {"output", {{"path", a.output}, {"vertices", result.vertices}, {"faces", result.faces}}},
-        {"metric", a.metric},
-        {"optimize_placement", a.optimize_placement},
-        {"collapses", result.collapses},
-        {"rejected_candidates", result.rejected_candidates},
-        {"estimated_rms", result.estimated_rms},
-        {"stop_reason", result.stop_reason},
-        {"seconds", result.seconds},
-        {"repairs",
-         {{"polygons_triangulated", read_report.polygons_triangulated},
-          {"degenerate_faces_dropped", read_report.degenerate_faces_dropped},
-          {"duplicate_faces_dropped", read_report.duplicate_faces_dropped},
-          {"faces_reoriented", read_report.faces_reoriented},
-          {"nonmanifold_faces_split", read_report.nonmanifold_faces_split},
-          {"unreferenced_vertices_removed", read_report.unreferenced_vertices_removed}}}};
-    if (a.measure) {
-      note(a.quiet, "measuring the two-sided distance to the input");
-      const MeshDistance d = measure_distance(original, mesh);
-      const double diag = d.bbox_diagonal > 0 ? d.bbox_diagonal : 1;
-      std::printf("two-sided distance to the input (%% of bbox diagonal %.6g):\n", d.bbox_diagonal);
-      std::printf("  hausdorff %.6g (%.4f%%)  rms %.6g (%.4f%%)  mean %.6g (%.4f%%)\n", d.hausdorff,
-                  100 * d.hausdorff / diag, d.rms, 100 * d.rms / diag, d.mean, 100 * d.mean / diag);
-      std::printf("  input->output max %.6g rms %.6g | output->input max %.6g rms %.6g\n", d.forward.max,
-                  d.forward.rms, d.backward.max, d.backward.rms);
-      report["distance"] = {{"hausdorff", d.hausdorff}, {"rms", d.rms}, {"mean", d.mean},
-                            {"bbox_diagonal", d.bbox_diagonal}, {"quadratic_error", d.quadratic_error}};
-    }
-    if (!a.report.empty()) write_json(a.report, report);
-    return kOk;
-  };
+  bind_simplify_options(cmd, *args);
+  return [args]() -> int { return run_simplify(*args); };
 }
 
 namespace {

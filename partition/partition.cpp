@@ -208,36 +208,32 @@ std::uint64_t bit_count(const std::vector<std::uint64_t>& bits) {
   return n;
 }
 
-}  // namespace
+// Vertex label of a vertex used by faces of two or more regions (pass 3).
+constexpr std::uint32_t kShared = 1u << 31;
 
-PartitionSummary partition_mesh(const std::string& input, const std::string& dir, const PartitionOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
-  if (options.region_faces == 0) throw OptionError("--region-faces must be at least 1");
-  if (!(options.halo_width >= 0)) throw OptionError("halo width must be >= 0");
-  auto progress = [&](double f) {
-    if (options.progress) options.progress(f);
-  };
-  PartitionSummary summary;
-  const std::string scratch = dir + "/scratch";
-  if (::mkdir(scratch.c_str(), 0777) != 0 && errno != EEXIST)
-    throw OutputError(scratch + ": cannot create directory: " + std::strerror(errno));
-  const std::string vertices_path = scratch + "/vertices.bin", faces_path = scratch + "/faces.bin";
-  // Scratch files go whatever happens: after a full disk they would keep the
-  // space the next attempt needs.
-  struct ScratchCleanup {
-    std::string path;
-    ~ScratchCleanup() {
-      remove_files_in(path);
-      ::rmdir(path.c_str());
-    }
-  } cleanup{scratch};
+void progress(const PartitionOptions& options, double fraction) {
+  if (options.progress) options.progress(fraction);
+}
 
-  // ---- pass 1: vertices and faces into scratch files
+// What pass 1 leaves for the others besides the scratch files.
+struct ScratchInput {
+  std::uint64_t vertices = 0, faces = 0;  // in the file / after dropping degenerate ones
+  float centroid_lo[3] = {1e30f, 1e30f, 1e30f}, centroid_hi[3] = {-1e30f, -1e30f, -1e30f};
+};
+
+// Pass 1: vertices and faces into the scratch files (faces as corner ids and
+// float centroids); the summary's input counts, bounding box and mean edge.
+ScratchInput write_scratch_input(const std::string& input, const std::string& vertices_path,
+                                 const std::string& faces_path, const PartitionOptions& options,
+                                 PartitionSummary& summary) {
   std::vector<std::uint64_t> referenced;
   double edge_sum = 0;
   BoundingBox box;
-  float clo[3] = {1e30f, 1e30f, 1e30f}, chi[3] = {-1e30f, -1e30f, -1e30f};
-  std::uint64_t nv = 0, nf = 0;
+  ScratchInput in;
+  float* clo = in.centroid_lo;
+  float* chi = in.centroid_hi;
+  std::uint64_t& nv = in.vertices;
+  std::uint64_t& nf = in.faces;
   {
     Writer faces(faces_path);
     std::unique_ptr<VertexCache> cache;
@@ -272,7 +268,7 @@ PartitionSummary partition_mesh(const std::string& input, const std::string& dir
       ply.read(
           [&](std::uint64_t i, const Vec3& p) {
             vertices.put(&p, sizeof p);
-            if ((i & 0xfffff) == 0) progress(0.3 * static_cast<double>(i) / total);
+            if ((i & 0xfffff) == 0) progress(options, 0.3 * static_cast<double>(i) / total);
           },
           [&](std::uint64_t i, const std::uint32_t* corners, std::size_t n) {
             if (!cache) {
@@ -290,7 +286,7 @@ PartitionSummary partition_mesh(const std::string& input, const std::string& dir
               const Vec3 p2 = cache->get(corners[k + 1]);
               add_triangle(corners[0], corners[k], corners[k + 1], p0, p1, p2);
             }
-            if ((i & 0xfffff) == 0) progress(0.3 * static_cast<double>(nv + i) / total);
+            if ((i & 0xfffff) == 0) progress(options, 0.3 * static_cast<double>(nv + i) / total);
           });
       vertices.close();
     } else {
@@ -325,16 +321,22 @@ PartitionSummary partition_mesh(const std::string& input, const std::string& dir
   referenced = {};
   summary.bbox_diagonal = box.diagonal();
   summary.mean_edge = edge_sum / static_cast<double>(nf);
-  progress(0.3);
+  progress(options, 0.3);
+  return in;
 
-  // ---- pass 2: the k-d tree, by repeated histogram passes over faces.bin
-  const std::size_t limit = options.region_faces;
+}
+
+// Pass 2: the k-d tree, by repeated histogram passes over faces.bin: every
+// leaf over `limit` faces is split near its count's quantile along its
+// longest axis.
+KdTree build_kd_tree(const std::string& faces_path, const ScratchInput& in, std::size_t limit,
+                     const PartitionOptions& options, PartitionSummary& summary) {
   const double effective = std::max(1.0, 0.99 * static_cast<double>(limit));
   KdTree tree;
   {
     Node root;
-    for (int a = 0; a < 3; ++a) root.lo[a] = clo[a], root.hi[a] = chi[a];
-    root.count = nf;
+    for (int a = 0; a < 3; ++a) root.lo[a] = in.centroid_lo[a], root.hi[a] = in.centroid_hi[a];
+    root.count = in.faces;
     tree.nodes.push_back(root);
   }
   std::vector<FaceRecord> batch(1 << 16);
@@ -434,9 +436,13 @@ PartitionSummary partition_mesh(const std::string& input, const std::string& dir
       tree.nodes.push_back(l);
       tree.nodes.push_back(r);
     }
-    progress(0.3 + 0.2 * std::min(1.0, summary.tree_passes / 16.0));
+    progress(options, 0.3 + 0.2 * std::min(1.0, summary.tree_passes / 16.0));
   }
-  // Regions: leaves in depth-first order.
+  return tree;
+}
+
+// The regions: the tree's leaves in depth-first order (sets Node::region).
+std::size_t number_regions(KdTree& tree) {
   std::vector<int> region_leaf;
   {
     std::vector<int> stack{0};
@@ -452,14 +458,16 @@ PartitionSummary partition_mesh(const std::string& input, const std::string& dir
       }
     }
   }
-  const std::size_t regions = region_leaf.size();
-  if (regions > 60000) throw OptionError("--region-faces " + std::to_string(limit) + " gives too many regions");
-  progress(0.5);
+  return region_leaf.size();
+}
 
-  // ---- pass 3: faces to regions and halos; vertex labels
-  constexpr std::uint32_t kShared = 1u << 31;
-  std::vector<std::uint32_t> label(nv, 0);  // region + 1, or kShared
-  const double halo = options.halo_width * summary.mean_edge;
+// Pass 3: each face into its region's scratch file, and as a halo face into
+// the other regions within `halo` of its centroid. Returns each vertex's
+// label: its region + 1, or kShared when faces of two regions use it.
+std::vector<std::uint32_t> assign_faces(const std::string& scratch, const std::string& faces_path,
+                                        const ScratchInput& in, const KdTree& tree, std::size_t regions, double halo,
+                                        const PartitionOptions& options, PartitionSummary& summary) {
+  std::vector<std::uint32_t> label(in.vertices, 0);  // region + 1, or kShared
   {
     // One scratch file per region, opened lazily and kept open.
     std::vector<std::unique_ptr<Writer>> out(regions);
@@ -468,6 +476,7 @@ PartitionSummary partition_mesh(const std::string& input, const std::string& dir
         out[region] = std::make_unique<Writer>(scratch + "/region_" + std::to_string(region) + ".bin", 64 << 10);
       return *out[region];
     };
+    std::vector<FaceRecord> batch(1 << 16);
     Reader<FaceRecord> reader(faces_path);
     std::uint64_t done = 0;
     for (std::size_t got; (got = reader.next(batch)) > 0;) {
@@ -490,15 +499,68 @@ PartitionSummary partition_mesh(const std::string& input, const std::string& dir
         }
       }
       done += got;
-      progress(0.5 + 0.2 * static_cast<double>(done) / static_cast<double>(nf));
+      progress(options, 0.5 + 0.2 * static_cast<double>(done) / static_cast<double>(in.faces));
     }
     for (auto& w : out)
       if (w) w->close();
   }
   for (std::uint32_t l : label) summary.boundary_vertices += l == kShared;
+  return label;
+}
 
-  // ---- pass 4: region files
-  VertexCache cache(vertices_path, nv, options.cache_bytes);
+// One region from its scratch records: exact duplicates dropped (the first
+// kept), vertices renumbered in global id order with their roles.
+RegionData region_from_records(const std::vector<RegionRecord>& records, const std::vector<std::uint32_t>& label,
+                               VertexCache& cache, PartitionSummary& summary) {
+  // Drop exact duplicates (same corner set), keeping the first.
+  std::vector<std::array<std::uint32_t, 4>> keys;  // sorted corners + record index
+  keys.reserve(records.size());
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    std::array<std::uint32_t, 3> s{records[i].v[0], records[i].v[1], records[i].v[2]};
+    std::sort(s.begin(), s.end());
+    keys.push_back({s[0], s[1], s[2], static_cast<std::uint32_t>(i)});
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<std::uint8_t> keep(records.size(), 1);
+  for (std::size_t i = 1; i < keys.size(); ++i)
+    if (keys[i][0] == keys[i - 1][0] && keys[i][1] == keys[i - 1][1] && keys[i][2] == keys[i - 1][2]) {
+      keep[keys[i][3]] = 0;
+      if (records[keys[i][3]].halo == 0) ++summary.duplicate_faces_dropped;
+    }
+  keys = {};
+  std::vector<std::uint32_t> ids;
+  for (std::size_t i = 0; i < records.size(); ++i)
+    if (keep[i]) ids.insert(ids.end(), records[i].v, records[i].v + 3);
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  auto local = [&](std::uint32_t v) {
+    return static_cast<std::uint32_t>(std::lower_bound(ids.begin(), ids.end(), v) - ids.begin());
+  };
+  RegionData region;
+  region.ids.assign(ids.begin(), ids.end());
+  region.roles.assign(ids.size(), kHaloOnly);
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    if (!keep[i]) continue;
+    auto& list = records[i].halo ? region.halo : region.triangles;
+    for (std::uint32_t v : records[i].v) {
+      const std::uint32_t l = local(v);
+      list.push_back(l);
+      if (!records[i].halo) region.roles[l] = label[v] == kShared ? kBoundary : kInterior;
+    }
+  }
+  region.positions.reserve(3 * ids.size());
+  for (std::uint32_t v : ids) {
+    const Vec3& p = cache.get(v);
+    region.positions.insert(region.positions.end(), {p[0], p[1], p[2]});
+  }
+  return region;
+}
+
+// Pass 4: the region files of the job store.
+void write_region_files(const std::string& dir, const std::string& scratch, const std::string& vertices_path,
+                        std::size_t regions, const std::vector<std::uint32_t>& label, const PartitionOptions& options,
+                        PartitionSummary& summary) {
+  VertexCache cache(vertices_path, label.size(), options.cache_bytes);
   summary.smallest_region = SIZE_MAX;
   for (std::size_t r = 0; r < regions; ++r) {
     const std::string part = scratch + "/region_" + std::to_string(r) + ".bin";
@@ -512,54 +574,46 @@ PartitionSummary partition_mesh(const std::string& input, const std::string& dir
       }
     }
     std::remove(part.c_str());
-    // Drop exact duplicates (same corner set), keeping the first.
-    std::vector<std::array<std::uint32_t, 4>> keys;  // sorted corners + record index
-    keys.reserve(records.size());
-    for (std::size_t i = 0; i < records.size(); ++i) {
-      std::array<std::uint32_t, 3> s{records[i].v[0], records[i].v[1], records[i].v[2]};
-      std::sort(s.begin(), s.end());
-      keys.push_back({s[0], s[1], s[2], static_cast<std::uint32_t>(i)});
-    }
-    std::sort(keys.begin(), keys.end());
-    std::vector<std::uint8_t> keep(records.size(), 1);
-    for (std::size_t i = 1; i < keys.size(); ++i)
-      if (keys[i][0] == keys[i - 1][0] && keys[i][1] == keys[i - 1][1] && keys[i][2] == keys[i - 1][2]) {
-        keep[keys[i][3]] = 0;
-        if (records[keys[i][3]].halo == 0) ++summary.duplicate_faces_dropped;
-      }
-    keys = {};
-    std::vector<std::uint32_t> ids;
-    for (std::size_t i = 0; i < records.size(); ++i)
-      if (keep[i]) ids.insert(ids.end(), records[i].v, records[i].v + 3);
-    std::sort(ids.begin(), ids.end());
-    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-    auto local = [&](std::uint32_t v) {
-      return static_cast<std::uint32_t>(std::lower_bound(ids.begin(), ids.end(), v) - ids.begin());
-    };
-    RegionData region;
-    region.ids.assign(ids.begin(), ids.end());
-    region.roles.assign(ids.size(), kHaloOnly);
-    for (std::size_t i = 0; i < records.size(); ++i) {
-      if (!keep[i]) continue;
-      auto& list = records[i].halo ? region.halo : region.triangles;
-      for (std::uint32_t v : records[i].v) {
-        const std::uint32_t l = local(v);
-        list.push_back(l);
-        if (!records[i].halo) region.roles[l] = label[v] == kShared ? kBoundary : kInterior;
-      }
-    }
-    region.positions.reserve(3 * ids.size());
-    for (std::uint32_t v : ids) {
-      const Vec3& p = cache.get(v);
-      region.positions.insert(region.positions.end(), {p[0], p[1], p[2]});
-    }
+    const RegionData region = region_from_records(records, label, cache, summary);
     summary.halo_faces += region.halo.size() / 3;
     summary.largest_region = std::max(summary.largest_region, region.triangles.size() / 3);
     summary.smallest_region = std::min(summary.smallest_region, region.triangles.size() / 3);
     write_region(region_path(dir, r), region);
-    progress(0.7 + 0.3 * static_cast<double>(r + 1) / static_cast<double>(regions));
+    progress(options, 0.7 + 0.3 * static_cast<double>(r + 1) / static_cast<double>(regions));
   }
-  summary.input_faces = nf - summary.duplicate_faces_dropped;
+}
+
+}  // namespace
+
+PartitionSummary partition_mesh(const std::string& input, const std::string& dir, const PartitionOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  if (options.region_faces == 0) throw OptionError("--region-faces must be at least 1");
+  if (!(options.halo_width >= 0)) throw OptionError("halo width must be >= 0");
+  PartitionSummary summary;
+  const std::string scratch = dir + "/scratch";
+  if (::mkdir(scratch.c_str(), 0777) != 0 && errno != EEXIST)
+    throw OutputError(scratch + ": cannot create directory: " + std::strerror(errno));
+  const std::string vertices_path = scratch + "/vertices.bin", faces_path = scratch + "/faces.bin";
+  // Scratch files go whatever happens: after a full disk they would keep the
+  // space the next attempt needs.
+  struct ScratchCleanup {
+    std::string path;
+    ~ScratchCleanup() {
+      remove_files_in(path);
+      ::rmdir(path.c_str());
+    }
+  } cleanup{scratch};
+
+  const ScratchInput in = write_scratch_input(input, vertices_path, faces_path, options, summary);
+  KdTree tree = build_kd_tree(faces_path, in, options.region_faces, options, summary);
+  const std::size_t regions = number_regions(tree);
+  if (regions > 60000)
+    throw OptionError("--region-faces " + std::to_string(options.region_faces) + " gives too many regions");
+  progress(options, 0.5);
+  const std::vector<std::uint32_t> label =
+      assign_faces(scratch, faces_path, in, tree, regions, options.halo_width * summary.mean_edge, options, summary);
+  write_region_files(dir, scratch, vertices_path, regions, label, options, summary);
+  summary.input_faces = in.faces - summary.duplicate_faces_dropped;
   summary.regions = regions;
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;

@@ -284,14 +284,11 @@ StitchStage job_stitch(const std::string& dir, const NoteFn& note) {
   return stage;
 }
 
-FinishStage job_finish(const std::string& dir, const std::string& output, const ProgressFn& progress,
-                       const NoteFn& note, int reference_rings, int max_seam_rounds) {
-  const auto start = std::chrono::steady_clock::now();
-  const JobLock lock(dir, JobLock::Mode::shared);
-  const Manifest m = read_partitioned(dir);
-  if (!piece_is_valid(stitched_path(dir), m.input.hash))
-    throw InputError(dir + ": not stitched yet (or stitched.h5 is damaged); run `meshsimp job stitch " + dir + "`");
-  MeshPiece s = read_piece(stitched_path(dir), m.input.hash);
+namespace {
+
+// job_finish, step 1: the engine with the job's global targets, the numbers
+// the in-core command would use on the whole input.
+SimplifyOptions finish_engine_options(const Manifest& m, const ProgressFn& progress) {
   SimplifyOptions engine = engine_options(m.options);
   const JobOptions& o = m.options;
   engine.target_vertices = o.target_vertices;
@@ -301,32 +298,44 @@ FinishStage job_finish(const std::string& dir, const std::string& output, const 
   engine.target_faces = o.target_faces;
   engine.max_error = resolve_max_error(o.max_error, m.bbox_diagonal);
   engine.progress = progress;
-  FinishStage stage;
-  // The original faces near the seams: what amqe/smqe measure against there.
+  return engine;
+}
+
+// Step 2: the original faces near the seams, what amqe/smqe measure against
+// there (empty for qem or reference_rings == 0). `stitched_rings` gets how
+// many rings of stitched faces along the seams the band replaces.
+SeamReference original_seam_band(const std::string& dir, const Manifest& m, const MeshPiece& s,
+                                 const SimplifyOptions& engine, int reference_rings, const NoteFn& note,
+                                 int* stitched_rings, FinishStage* stage) {
   SeamReference band;
-  int stitched_rings = 0;
-  if (engine.metric != Metric::qem && reference_rings != 0) {
-    // The original band reaches 3 interior (stitched) edge lengths from a
-    // seam, the excluded stitched faces 2 rings, so the two overlap instead
-    // of leaving a gap. The band is capped at twice the region budget (the
-    // region stage holds two regions at once with 2 threads; memory should
-    // follow the region size, not the input); a narrower band excludes fewer
-    // stitched rings.
-    const double q = std::max(1.0, interior_edge_length(s) / m.mean_edge);  // stitched edge in original rings
-    if (reference_rings < 0) reference_rings = static_cast<int>(std::clamp(std::ceil(3 * q), 2.0, 256.0));
-    const auto load = [&](std::size_t r) { return read_region(region_path(dir, r)); };
-    reference_rings = seam_band_rings(m.region_count, load, reference_rings, 2 * m.options.region_faces);
-    stitched_rings = std::clamp(static_cast<int>(reference_rings / (1.5 * q)), 0, 2);
-    say(note, "measuring the seam pass against the original faces within " + std::to_string(reference_rings) +
-                  " rings of the seams");
-    // reference_rings == 0: not even one ring fits; against the stitched mesh alone.
-    if (reference_rings > 0) band = seam_band(m.region_count, load, reference_rings);
-    stage.reference_rings = reference_rings;
-  }
-  // Bounded memory: while the stitched mesh is larger than a region, seam
-  // rounds (stitch/seam_rounds.h) re-cut it with the seams inside the cells.
+  *stitched_rings = 0;
+  if (engine.metric == Metric::qem || reference_rings == 0) return band;
+  // The original band reaches 3 interior (stitched) edge lengths from a
+  // seam, the excluded stitched faces 2 rings, so the two overlap instead
+  // of leaving a gap. The band is capped at twice the region budget (the
+  // region stage holds two regions at once with 2 threads; memory should
+  // follow the region size, not the input); a narrower band excludes fewer
+  // stitched rings.
+  const double q = std::max(1.0, interior_edge_length(s) / m.mean_edge);  // stitched edge in original rings
+  if (reference_rings < 0) reference_rings = static_cast<int>(std::clamp(std::ceil(3 * q), 2.0, 256.0));
+  const auto load = [&](std::size_t r) { return read_region(region_path(dir, r)); };
+  reference_rings = seam_band_rings(m.region_count, load, reference_rings, 2 * m.options.region_faces);
+  *stitched_rings = std::clamp(static_cast<int>(reference_rings / (1.5 * q)), 0, 2);
+  say(note, "measuring the seam pass against the original faces within " + std::to_string(reference_rings) +
+                " rings of the seams");
+  // reference_rings == 0: not even one ring fits; against the stitched mesh alone.
+  if (reference_rings > 0) band = seam_band(m.region_count, load, reference_rings);
+  stage->reference_rings = reference_rings;
+  return band;
+}
+
+// Step 3, bounded memory: while the stitched mesh `s` is larger than a
+// region, seam rounds (stitch/seam_rounds.h) re-cut it with the seams inside
+// the cells. After a round the frozen vertices are cut borders, not seams
+// along the band: `stitched_rings` becomes 0.
+void run_seam_rounds(MeshPiece& s, const SeamReference& band, const Manifest& m, const SimplifyOptions& engine,
+                     int max_seam_rounds, const NoteFn& note, int* stitched_rings, FinishStage* stage) {
   const std::size_t budget = m.options.region_faces;
-  if (max_seam_rounds < 0) max_seam_rounds = kMaxSeamRounds;
   for (int round = 0; round < max_seam_rounds && s.face_count() > budget; ++round) {
     const std::size_t needed = collapses_needed(s.vertex_count(), s.face_count(), engine.target_vertices,
                                                 engine.target_faces, std::isfinite(engine.max_error));
@@ -345,40 +354,63 @@ FinishStage job_finish(const std::string& dir, const std::string& output, const 
                   " faces, more than the region budget (" + std::to_string(budget) + ")");
     SeamRoundReport report;
     MeshPiece next = seam_round(s, band, so, &report);
-    stage.rounds.push_back(report);
+    stage->rounds.push_back(report);
     say(note, "seam round " + std::to_string(round + 1) + ": " + std::to_string(report.cells) + " cells, " +
                   std::to_string(report.seam_vertices - report.seam_vertices_kept) + " of " +
                   std::to_string(report.seam_vertices) + " seam vertices released, " +
                   std::to_string(report.vertices) + " vertices, " + std::to_string(report.faces) + " faces left");
     const bool progressed = next.vertex_count() < s.vertex_count();
     s = std::move(next);
-    stitched_rings = 0;  // the frozen vertices are now cut borders, not seams along the band
+    *stitched_rings = 0;
     if (!progressed) break;
   }
-  TriMesh mesh;
+}
+
+// Step 4: the output mesh. The seam pass to the exact target, measuring
+// against the band plus the stitched mesh elsewhere; or, when the result of
+// the rounds is itself larger than a region, that result as it is.
+TriMesh finish_mesh(const MeshPiece& s, SeamReference band, int stitched_rings, SimplifyOptions engine,
+                    std::size_t budget, int max_seam_rounds, const NoteFn& note, FinishStage* stage) {
   if (s.face_count() > budget && max_seam_rounds > 0) {
-    // The output itself is larger than a region: the rounds reached the
-    // target (or stopped making progress); no in-core pass.
+    // The rounds reached the target (or stopped making progress); no in-core pass.
     say(note, "the simplified mesh has " + std::to_string(s.face_count()) +
                   " faces, more than the region budget; keeping the seam rounds' result");
-    mesh = plain_mesh(build_soup_mesh(s.positions, s.triangles));
-    stage.seam.input_vertices = stage.seam.vertices = s.vertex_count();
-    stage.seam.input_faces = stage.seam.faces = s.face_count();
-    stage.seam.stop_reason = "seam rounds";
-  } else {
-    std::unique_ptr<SurfaceIndex> reference;
-    if (stage.reference_rings > 0) {
-      SeamReference ref = std::move(band);
-      add_stitched_faces(ref, s, stitched_rings);
-      stage.reference_original = ref.original_faces;
-      stage.reference_stitched = ref.stitched_faces;
-      reference = std::make_unique<SurfaceIndex>(std::move(ref.vertices), std::move(ref.triangles));
-      engine.reference = reference.get();
-    }
-    say(note, "seam pass on " + std::to_string(s.vertex_count()) + " vertices, " + std::to_string(s.face_count()) +
-                  " faces");
-    mesh = seam_pass(s, engine, &stage.seam);
+    stage->seam.input_vertices = stage->seam.vertices = s.vertex_count();
+    stage->seam.input_faces = stage->seam.faces = s.face_count();
+    stage->seam.stop_reason = "seam rounds";
+    return plain_mesh(build_soup_mesh(s.positions, s.triangles));
   }
+  std::unique_ptr<SurfaceIndex> reference;
+  if (stage->reference_rings > 0) {
+    add_stitched_faces(band, s, stitched_rings);
+    stage->reference_original = band.original_faces;
+    stage->reference_stitched = band.stitched_faces;
+    reference = std::make_unique<SurfaceIndex>(std::move(band.vertices), std::move(band.triangles));
+    engine.reference = reference.get();
+  }
+  say(note, "seam pass on " + std::to_string(s.vertex_count()) + " vertices, " + std::to_string(s.face_count()) +
+                " faces");
+  return seam_pass(s, engine, &stage->seam);
+}
+
+}  // namespace
+
+FinishStage job_finish(const std::string& dir, const std::string& output, const ProgressFn& progress,
+                       const NoteFn& note, int reference_rings, int max_seam_rounds) {
+  const auto start = std::chrono::steady_clock::now();
+  const JobLock lock(dir, JobLock::Mode::shared);
+  const Manifest m = read_partitioned(dir);
+  if (!piece_is_valid(stitched_path(dir), m.input.hash))
+    throw InputError(dir + ": not stitched yet (or stitched.h5 is damaged); run `meshsimp job stitch " + dir + "`");
+  MeshPiece s = read_piece(stitched_path(dir), m.input.hash);
+  FinishStage stage;
+  const SimplifyOptions engine = finish_engine_options(m, progress);
+  int stitched_rings = 0;
+  SeamReference band = original_seam_band(dir, m, s, engine, reference_rings, note, &stitched_rings, &stage);
+  if (max_seam_rounds < 0) max_seam_rounds = kMaxSeamRounds;
+  run_seam_rounds(s, band, m, engine, max_seam_rounds, note, &stitched_rings, &stage);
+  const TriMesh mesh =
+      finish_mesh(s, std::move(band), stitched_rings, engine, m.options.region_faces, max_seam_rounds, note, &stage);
   write_mesh(mesh, output);
   stage.vertices = mesh.n_vertices();
   stage.faces = mesh.n_faces();

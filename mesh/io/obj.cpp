@@ -1,3 +1,6 @@
+// OBJ: the structural check (OpenMesh parses the file after it) and the writer.
+#include "mesh/io/formats.h"
+
 #include <cctype>
 #include <cmath>
 #include <string>
@@ -5,7 +8,6 @@
 
 #include "mesh/errors.h"
 #include "mesh/io/file_bytes.h"
-#include "mesh/io/formats.h"
 
 namespace meshsimp::io {
 

@@ -1,9 +1,12 @@
+// OFF: the structural check, which also decodes every record (ASCII OFF is
+// not handed to OpenMesh: see the end of check_off), and the writer.
+#include "mesh/io/formats.h"
+
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "mesh/errors.h"
-#include "mesh/io/formats.h"
 
 namespace meshsimp::io {
 

@@ -1,16 +1,27 @@
+// PLY: the structural check, which also decodes every record (the PLY soup
+// is built from it, not by OpenMesh: see read_soup), and the writer.
+#include "mesh/io/formats.h"
+
 #include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
 
 #include "mesh/errors.h"
-#include "mesh/io/formats.h"
 #include "mesh/io/ply_decoder.h"
 
 namespace meshsimp::io {
 
-Precheck check_ply(const std::string& path, const std::string& bytes) {
-  // Header: lines up to "end_header".
+namespace {
+
+// The header: lines up to "end_header".
+struct PlyHeader {
+  ply::Encoding format = ply::Encoding::kAscii;
+  std::vector<ply::Element> elements;
+  std::size_t body = 0;  // offset of the first byte after the header
+};
+
+PlyHeader read_ply_header(const std::string& path, const std::string& bytes) {
   if (bytes.compare(0, 3, "ply") != 0 || bytes.size() < 4 || (bytes[3] != '\n' && bytes[3] != '\r'))
     throw InputError(path + ": not a PLY file (it does not start with 'ply')");
   std::size_t pos = 0;
@@ -65,6 +76,39 @@ Precheck check_ply(const std::string& path, const std::string& bytes) {
   }
   if (!have_end) throw InputError(path + ": PLY header has no 'end_header' line (truncated or not a PLY file)");
   if (!have_format) throw InputError(path + ": PLY header has no 'format' line");
+  return {format, std::move(elements), pos};
+}
+
+// Refuses counts that cannot fit in the `body` bytes after the header (so
+// no reader loops over 2^40 records or reserves huge arrays): binary records
+// hold at least their scalars and list counts, ASCII records at least one
+// character and one separator per value.
+void check_ply_body_size(const std::string& path, std::uint64_t body, ply::Encoding format,
+                         const std::vector<ply::Element>& elements) {
+  std::uint64_t needed = 0;
+  for (const ply::Element& e : elements) {
+    std::uint64_t record = 0;
+    for (const ply::Property& p : e.properties)
+      record += format == ply::Encoding::kAscii ? 2 : static_cast<std::uint64_t>(p.is_list ? p.count_size : p.size);
+    if (record == 0) record = 1;  // an element without properties: do not let OpenMesh loop over it
+    const std::uint64_t element_min = saturating_mul(record, e.count);
+    // The last ASCII value needs no separator after it.
+    needed = saturating_add(needed, element_min);
+    if (needed > body + 1) {
+      const std::string what = e.name == "vertex" ? "vertices" : e.name == "face" ? "faces" : "'" + e.name + "' elements";
+      throw InputError(path + ": header declares " + std::to_string(e.count) + " " + what +
+                       " but the file has only " + std::to_string(body) + " bytes after the header");
+    }
+  }
+}
+
+}  // namespace
+
+Precheck check_ply(const std::string& path, const std::string& bytes) {
+  const PlyHeader header = read_ply_header(path, bytes);
+  const ply::Encoding format = header.format;
+  const std::vector<ply::Element>& elements = header.elements;
+  const std::size_t pos = header.body;
 
   const ply::Element* vertex = nullptr;
   for (const ply::Element& e : elements)
@@ -91,25 +135,7 @@ Precheck check_ply(const std::string& path, const std::string& bytes) {
                        "' (not an integer type)");
   }
 
-  // Lower bound of the body size from the counts: binary records hold at
-  // least their scalars and list counts; ASCII records at least one character
-  // and one separator per value.
-  const std::uint64_t body = bytes.size() - pos;
-  std::uint64_t needed = 0;
-  for (const ply::Element& e : elements) {
-    std::uint64_t record = 0;
-    for (const ply::Property& p : e.properties)
-      record += format == ply::Encoding::kAscii ? 2 : static_cast<std::uint64_t>(p.is_list ? p.count_size : p.size);
-    if (record == 0) record = 1;  // an element without properties: do not let OpenMesh loop over it
-    const std::uint64_t element_min = saturating_mul(record, e.count);
-    // The last ASCII value needs no separator after it.
-    needed = saturating_add(needed, element_min);
-    if (needed > body + 1) {
-      const std::string what = e.name == "vertex" ? "vertices" : e.name == "face" ? "faces" : "'" + e.name + "' elements";
-      throw InputError(path + ": header declares " + std::to_string(e.count) + " " + what +
-                       " but the file has only " + std::to_string(body) + " bytes after the header");
-    }
-  }
+  check_ply_body_size(path, bytes.size() - pos, format, elements);
 
   // Walk the body: every record must be complete, list counts must fit, and
   // the vertex coordinates are collected (and checked for being finite).

@@ -1,3 +1,7 @@
+// STL, ASCII or binary: the structural check (OpenMesh parses the file after
+// it) and the writer.
+#include "mesh/io/formats.h"
+
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -5,7 +9,6 @@
 #include <vector>
 
 #include "mesh/errors.h"
-#include "mesh/io/formats.h"
 
 namespace meshsimp::io {
 
