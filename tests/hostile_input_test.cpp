@@ -43,9 +43,7 @@ void spit(const std::string& path, const std::string& bytes) {
   out << bytes;
 }
 
-std::string scratch(const std::string& name) {
-  return ::testing::TempDir() + "meshsimp_hostile_" + std::to_string(::getpid()) + "_" + name;
-}
+std::string scratch(const std::string& name) { return meshsimp::test::scratch_path("hostile_" + name); }
 
 // The binary run in its own process group with a wall-clock limit; reports
 // the exit code (-1 when killed by a signal, -2 on timeout), output and peak

@@ -198,25 +198,10 @@ TEST(Measure, ProgressReachesOne) {
 
 using meshsimp::test::slurp;
 
-std::string scratch(const std::string& name) {
-  return ::testing::TempDir() + "meshsimp_measure_" + std::to_string(::getpid()) + "_" + name;
-}
+std::string scratch(const std::string& name) { return meshsimp::test::scratch_path("measure_" + name); }
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
-
-CliRun measure_cli(const std::string& args) {
-  const std::string out = scratch("stdout"), err = scratch("stderr");
-  const std::string command =
-      "'" MESHSIMP_BINARY "' measure " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
-  const int status = std::system(command.c_str());
-  CliRun r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
-  std::remove(out.c_str());
-  std::remove(err.c_str());
-  return r;
-}
+using CliRun = meshsimp::test::RunResult;
+CliRun measure_cli(const std::string& args) { return meshsimp::test::run_meshsimp("measure " + args); }
 
 const std::string kFandisk = std::string(MESHSIMP_TEST_DATA) + "/fandisk.off";
 const std::string kBunny = std::string(MESHSIMP_TEST_DATA) + "/bun_zipper_res4.ply";

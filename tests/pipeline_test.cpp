@@ -30,9 +30,7 @@ const std::string kBinary = MESHSIMP_BINARY;
 const std::string kInput = kData + "/fandisk.off";
 const std::string kOptions = "--ratio 0.1 --region-faces 1500";
 
-std::string scratch(const std::string& name) {
-  return ::testing::TempDir() + "meshsimp_pipeline_" + std::to_string(::getpid()) + "_" + name;
-}
+std::string scratch(const std::string& name) { return meshsimp::test::scratch_path("pipeline_" + name); }
 
 using meshsimp::test::file_exists;
 using meshsimp::test::RunResult;
