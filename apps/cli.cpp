@@ -11,6 +11,7 @@
 
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
+#include "mesh/io/mesh_io.h"
 
 namespace meshsimp::cli {
 
@@ -78,6 +79,33 @@ void write_json(const std::string& path, const nlohmann::json& report) {
     out.close();
     if (!out) throw OutputError(path + ": cannot write report");
   });
+}
+
+void print_result(const nlohmann::json& result, bool json, const std::function<void()>& print_human,
+                  const std::string& report, bool quiet) {
+  if (json) std::cout << result.dump(2) << '\n';
+  else print_human();
+  std::cout.flush();
+  if (!report.empty()) {
+    write_json(report, result);
+    note(quiet, "wrote " + report);
+  }
+}
+
+nlohmann::json read_report_json(const ReadReport& r) {
+  return {{"polygons_triangulated", r.polygons_triangulated},
+          {"degenerate_faces_dropped", r.degenerate_faces_dropped},
+          {"duplicate_faces_dropped", r.duplicate_faces_dropped},
+          {"faces_reoriented", r.faces_reoriented},
+          {"nonmanifold_faces_split", r.nonmanifold_faces_split},
+          {"unreferenced_vertices_removed", r.unreferenced_vertices_removed}};
+}
+
+int exit_code_of(const std::exception& e) {
+  if (dynamic_cast<const InputError*>(&e)) return kInputError;
+  if (dynamic_cast<const OutputError*>(&e)) return kOutputError;
+  if (dynamic_cast<const OptionError*>(&e)) return kUsageError;
+  return kInternalError;
 }
 
 }  // namespace meshsimp::cli

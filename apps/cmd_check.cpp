@@ -2,7 +2,7 @@
 // (non-manifold edges and vertices, orientation, degenerate faces, boundary
 // loops, components, faces flipped against the reference surface,
 // self-intersections). Exit 0 whenever the check ran, whatever it found; the
-// counts (and "clean") say what it found. Definitions: mesh/mesh_check.h.
+// counts (and "clean") say what it found. Definitions: audit/mesh_check.h.
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -10,8 +10,8 @@
 #include "apps/cli.h"
 #include "distance/surface_index.h"
 #include "mesh/errors.h"
-#include "mesh/mesh_check.h"
-#include "mesh/mesh_io.h"
+#include "audit/mesh_check.h"
+#include "mesh/io/mesh_io.h"
 
 namespace meshsimp::cli {
 
@@ -124,14 +124,7 @@ Runner register_check(CLI::App& app) {
     CheckOptions options;
     options.self_intersections = !a.no_self_intersections;
     const CheckResult result = check_mesh(soup, reference.get(), options);
-    const nlohmann::json j = to_json(a, read, result);
-    if (a.json) std::cout << j.dump(2) << '\n';
-    else print_human(a, read, result);
-    std::cout.flush();
-    if (!a.report.empty()) {
-      write_json(a.report, j);
-      note(a.quiet, "wrote " + a.report);
-    }
+    print_result(to_json(a, read, result), a.json, [&] { print_human(a, read, result); }, a.report, a.quiet);
     return kOk;
   };
 }

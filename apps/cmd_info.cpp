@@ -5,7 +5,7 @@
 
 #include "apps/cli.h"
 #include "mesh/errors.h"
-#include "mesh/mesh_io.h"
+#include "mesh/io/mesh_io.h"
 #include "mesh/mesh_stats.h"
 
 namespace meshsimp::cli {
@@ -20,14 +20,7 @@ struct InfoArgs {
 nlohmann::json to_json(const std::string& input, const ReadReport& r, const MeshStats& s) {
   nlohmann::json j;
   j["input"] = input;
-  j["read_repairs"] = {
-      {"polygons_triangulated", r.polygons_triangulated},
-      {"degenerate_faces_dropped", r.degenerate_faces_dropped},
-      {"duplicate_faces_dropped", r.duplicate_faces_dropped},
-      {"faces_reoriented", r.faces_reoriented},
-      {"nonmanifold_faces_split", r.nonmanifold_faces_split},
-      {"unreferenced_vertices_removed", r.unreferenced_vertices_removed},
-  };
+  j["read_repairs"] = read_report_json(r);
   j["vertices"] = s.vertices;
   j["faces"] = s.faces;
   j["edges"] = s.edges;
@@ -84,14 +77,8 @@ Runner register_info(CLI::App& app) {
     ReadReport repairs;
     const TriMesh mesh = read_mesh(a.input, &repairs);
     const MeshStats stats = compute_stats(mesh);
-    const nlohmann::json j = to_json(a.input, repairs, stats);
-    if (a.json) std::cout << j.dump(2) << '\n';
-    else print_human(a.input, repairs, stats);
-    std::cout.flush();
-    if (!a.report.empty()) {
-      write_json(a.report, j);
-      note(a.quiet, "wrote " + a.report);
-    }
+    print_result(to_json(a.input, repairs, stats), a.json, [&] { print_human(a.input, repairs, stats); }, a.report,
+                 a.quiet);
     return kOk;
   };
 }

@@ -9,12 +9,12 @@
 
 #include <cmath>
 
-#include "distance/measure.h"
+#include "audit/measure.h"
 #include "distance/surface_index.h"
 #include "local_simplify/fit_to_surface.h"
 #include "local_simplify/simplify.h"
 #include "mesh/errors.h"
-#include "test_meshes.h"
+#include "tests/support/test_meshes.h"
 
 namespace meshsimp {
 namespace {

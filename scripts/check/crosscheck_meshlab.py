@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Cross-check `meshsimp measure` against MeshLab's "Hausdorff Distance" filter.
 
-    bench/crosscheck_meshlab.py [--build DIR] [--out DIR] [--tolerance PCT]
+    scripts/check/crosscheck_meshlab.py [--build DIR] [--out DIR] [--tolerance PCT]
                                 [--samples-factor K] [--model NAME=PATH ...]
                                 [--targets 10,2,1] [--no-default-models]
 
@@ -33,7 +33,7 @@ import sys
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
+ROOT = os.path.dirname(os.path.dirname(HERE))
 SHARED = os.path.join(os.path.dirname(ROOT), "shared", "meshes")
 MAXDIST = 100000  # absolute, far above any distance at a 1000-unit scale
 

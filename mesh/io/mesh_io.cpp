@@ -1,0 +1,181 @@
+// Mesh input/output.
+//
+// Reading: the whole file is loaded into memory (gunzipped when it ends in
+// .gz), checked by a cheap structural pass of our own, and only then parsed by
+// OpenMesh's reader for the format (through OpenMesh::IO::IOManager with our
+// own importer, which collects a polygon soup). The soup is validated and
+// repaired (see ReadReport) and turned into a TriMesh.
+//
+// Why the structural pass (OpenMesh 9 lacks these checks):
+//  * PLY/OFF headers whose element counts cannot fit in the file would make
+//    OpenMesh loop for 2^40 records or reserve huge arrays;
+//  * binary STL whose triangle count disagrees with the file size is read as
+//    garbage (or, for a 0-byte file, as one vertex of garbage);
+//  * text coordinates that do not parse ("nan") make OpenMesh's OBJ reader
+//    silently skip the vertex and shift every later index.
+// The same pass recovers positions in double precision: OpenMesh 9's PLY, OBJ
+// and OFF readers hand every point to the importer as Vec3f, which would put a
+// float-rounding floor under all measured errors. For PLY with double x/y/z
+// and for OBJ/OFF text we therefore take the coordinates from our pass, after
+// checking that they agree with OpenMesh's float values (so both parsers saw
+// the same numbers); if they ever disagree we keep OpenMesh's values.
+//
+// Writing: our own small writers for all formats (deterministic bytes, double
+// coordinates in PLY/OBJ/OFF, optional PLY colour/quality), through
+// write_file_atomically.
+
+#include "mesh/io/mesh_io.h"
+
+#include <istream>
+#include <mutex>
+#include <new>
+#include <streambuf>
+#include <string>
+
+#include <OpenMesh/Core/IO/IOManager.hh>
+#include <OpenMesh/Core/IO/MeshIO.hh>
+
+#include "mesh/atomic_file.h"
+#include "mesh/errors.h"
+#include "mesh/io/file_bytes.h"
+#include "mesh/io/formats.h"
+#include "mesh/io/openmesh_import.h"
+#include "mesh/io/soup_repair.h"
+
+namespace meshsimp {
+
+using namespace io;
+
+namespace {
+
+const char* const kSupported = "(supported: .ply .obj .off .stl, optionally .gz)";
+
+// A read-only streambuf over a string, so OpenMesh reads the bytes in place.
+struct MemoryBuf : std::streambuf {
+  explicit MemoryBuf(const std::string& s) {
+    char* p = const_cast<char*>(s.data());
+    setg(p, p, p + s.size());
+  }
+  pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode) override {
+    char* target = dir == std::ios_base::beg ? eback() + off : dir == std::ios_base::cur ? gptr() + off : egptr() + off;
+    if (target < eback() || target > egptr()) return pos_type(off_type(-1));
+    setg(eback(), target, egptr());
+    return pos_type(target - eback());
+  }
+  pos_type seekpos(pos_type pos, std::ios_base::openmode mode) override {
+    return seekoff(off_type(pos), std::ios_base::beg, mode);
+  }
+};
+
+// Loads, checks and parses `path` into a soup and hands it to `finish`
+// (under the OpenMesh log capture): the shared part of read_mesh and
+// read_triangle_soup.
+template <class Finish>
+void read_soup(const std::string& path, ReadReport* report_out, Finish finish) {
+  Format format;
+  std::string shown;
+  if (!parse_format(path, true, &format, &shown))
+    throw InputError(path + ": unsupported extension '" + shown + "' " + kSupported);
+  std::string bytes = load_file(path);
+  if (format.gz) bytes = gunzip(path, bytes);
+  if (bytes.empty()) throw InputError(path + ": empty file");
+
+  Precheck check;
+  if (format.ext == ".ply") check = check_ply(path, bytes);
+  else if (format.ext == ".off") check = check_off(path, bytes);
+  else if (format.ext == ".obj") check = check_obj(path, bytes);
+  else check = check_stl(path, bytes);
+  check_coordinate_range(path, check.positions);  // before OpenMesh: it reads OFF/OBJ as float
+
+  SoupImporter soup;
+  ReadReport report;
+  {
+    // OpenMesh's reader and TriMesh::add_face print to omerr(); keep that off
+    // the console (our own messages say what matters).
+    std::lock_guard<std::mutex> lock(openmesh_log_mutex());
+    CaptureOpenMeshLog capture;
+    bool ok = false;
+    if (check.have_faces) {
+      // PLY: our pass already decoded every record (OpenMesh 9's PLY reader
+      // mis-parses list properties in the vertex element and face properties
+      // before vertex_indices, reading the wrong bytes as indices).
+      soup.points.assign(check.positions.begin(), check.positions.end());
+      soup.corners = std::move(check.corners);
+      soup.starts = std::move(check.starts);
+      check.positions.clear();
+      ok = true;
+    } else {
+      // OpenMesh's OBJ reader opens the file an `mtllib` line names (absolute,
+      // or relative to the working directory when reading from memory) and
+      // reads it to the end: `mtllib /dev/zero` never returned. We use no
+      // materials: the keyword becomes a comment before OpenMesh sees it.
+      for (const std::size_t at : check.material_libraries) bytes[at] = '#';
+      MemoryBuf buffer(bytes);
+      std::istream stream(&buffer);
+      OpenMesh::IO::Options options;
+      if (check.binary) options += OpenMesh::IO::Options::Binary;
+      try {
+        ok = OpenMesh::IO::IOManager().read(stream, format.ext, soup, options);
+      } catch (const std::bad_alloc&) {
+        throw;
+      } catch (const std::exception& e) {
+        throw InputError(path + ": OpenMesh's reader failed: " + e.what());
+      }
+    }
+    if (!ok) {
+      const std::string why = first_line(capture.text());
+      throw InputError(path + ": OpenMesh could not read the file" + (why.empty() ? "" : ": " + why));
+    }
+    bytes.clear();
+    bytes.shrink_to_fit();
+    if ((format.ext == ".obj" || (format.ext == ".stl" && !check.binary)) && check.text_faces > soup.starts.size())
+      report.degenerate_faces_dropped += check.text_faces - soup.starts.size();  // OpenMesh drops faces with < 3 distinct corners
+    refine_positions(&soup, check);
+    finish(soup, &report);
+  }
+  if (report_out) *report_out = report;
+}
+
+}  // namespace
+
+TriMesh read_mesh(const std::string& path, ReadReport* report) {
+  TriMesh mesh;
+  read_soup(path, report, [&](const SoupImporter& soup, ReadReport* r) { mesh = build_mesh(path, soup, r); });
+  return mesh;
+}
+
+TriangleSoup read_triangle_soup(const std::string& path, ReadReport* report) {
+  TriangleSoup out;
+  read_soup(path, report, [&](const SoupImporter& soup, ReadReport* r) {
+    out.triangles = soup_triangles(path, soup, r);
+    out.points = soup.points;
+  });
+  return out;
+}
+
+void write_mesh(const TriMesh& mesh, const std::string& path, const WriteOptions& options) {
+  Format format;
+  std::string shown;
+  if (!parse_format(path, false, &format, &shown))
+    throw OutputError(path + ": unsupported extension '" + shown + "' (supported: .ply .obj .off .stl)");
+  const bool extras = options.vertex_colors || options.vertex_quality;
+  if (extras && format.ext != ".ply")
+    throw OutputError(path + ": per-vertex colours or quality can only be written to .ply");
+  if (options.vertex_colors && options.vertex_colors->size() != mesh.n_vertices())
+    throw OutputError(path + ": " + std::to_string(options.vertex_colors->size()) + " vertex colours for " +
+                      std::to_string(mesh.n_vertices()) + " vertices");
+  if (options.vertex_quality && options.vertex_quality->size() != mesh.n_vertices())
+    throw OutputError(path + ": " + std::to_string(options.vertex_quality->size()) + " vertex quality values for " +
+                      std::to_string(mesh.n_vertices()) + " vertices");
+  const LiveMesh live = live_elements(mesh);
+  write_file_atomically(path, [&](const std::string& tmp) {
+    Sink out(path, tmp);
+    if (format.ext == ".ply") write_ply(out, mesh, live, options);
+    else if (format.ext == ".obj") write_obj(out, mesh, live);
+    else if (format.ext == ".off") write_off(out, mesh, live);
+    else write_stl(out, mesh, live, options.binary);
+    out.close();
+  });
+}
+
+}  // namespace meshsimp
