@@ -136,7 +136,10 @@ if(MESHSIMP_BUILD_TESTS)
   endif()
   # `meshsimp measure` against MeshLab's Hausdorff filter with Metro's sample
   # composition (docs/measure.md): max, mean and RMS of both directions within
-  # 1% on fandisk and bones simplified to 10% and 2%. Skipped (77) without
+  # 1% on fandisk and bones simplified to 10% and 2% (by plain smqe, so the
+  # outputs stay those the tolerance was checked on when the engine's
+  # defaults change: a sampled max inside a face is only as close as the
+  # nearest sample, docs/measure.md). Skipped (77) without
   # meshlabserver / xvfb-run. 50 x the face count keeps MeshLab's Monte Carlo
   # noise well under the tolerance on these small meshes.
   add_test(NAME measure.meshlab_agreement
@@ -144,7 +147,7 @@ if(MESHSIMP_BUILD_TESTS)
                    --build $<TARGET_FILE_DIR:meshsimp> --out ${CMAKE_BINARY_DIR}/measure_meshlab_test
                    --no-default-models --model bones=${PROJECT_SOURCE_DIR}/tests/data/bones.off
                    --model fandisk=${PROJECT_SOURCE_DIR}/tests/data/fandisk.off
-                   --targets 10,2 --samples-factor 50)
+                   --targets 10,2 --samples-factor 50 "--simplify-args=--metric smqe --qem-until 0 --fit 0")
   set_tests_properties(measure.meshlab_agreement PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
   # The layering holds (docs/architecture.md): with the mesh/ stage's header
   # view, a header of distance/ is not found.

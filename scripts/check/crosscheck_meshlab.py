@@ -61,6 +61,8 @@ def run(cmd, log=None):
 
 
 def meshlab(log, *args):
+    if os.path.exists(log):  # meshlabserver appends to its log: a rerun would read two runs
+        os.remove(log)
     run(["xvfb-run", "-a", "meshlabserver", *args, "-l", log], log + ".out")
 
 
@@ -148,6 +150,8 @@ def main():
     ap.add_argument("--model", action="append", default=[], metavar="NAME=PATH")
     ap.add_argument("--no-default-models", action="store_true")
     ap.add_argument("--targets", default="10,2,1", help="percent of A's vertices (default 10,2,1)")
+    ap.add_argument("--simplify-args", default="",
+                    help="extra arguments for `meshsimp simplify` making B (the ctest pins its outputs with them)")
     args = ap.parse_args()
 
     for tool in ("meshlabserver", "xvfb-run"):
@@ -179,7 +183,7 @@ def main():
         for t in targets:
             n = max(4, int(round(va * t / 100.0)))
             b = os.path.join(args.out, "%s_%gpct.ply" % (name, t))
-            run([meshsimp, "simplify", a, b, "--vertices", str(n), "--quiet", "--overwrite"])
+            run([meshsimp, "simplify", a, b, "--vertices", str(n), "--quiet", "--overwrite"] + args.simplify_args.split())
             rows += measure_pair(args, meshsimp, a, b, args.out, "%s_%gpct" % (name, t))
             for r in rows[-2:]:
                 r.update({"model": name, "target": "%g%% (%d v)" % (t, n)})
