@@ -177,6 +177,15 @@ def report(args, load):
     for r in rows:
         cells.setdefault((r["mesh"], r["pct"]), {})[r["tool"]] = r
     tools = [t for t in OURS + PEERS if any(t in c for c in cells.values())]
+
+    def reached(r):
+        return r.get("out_vertices") and abs(int(r["out_vertices"]) - int(r["target"])) <= 0.02 * int(r["target"])
+    # The summary compares like with like: only cells where our default and
+    # CGAL LT both reached the target (a tool stopped above it has more
+    # vertices and so a smaller error) and where CGAL LT's error is not zero
+    # (nothing to simplify: islands of single triangles).
+    compared = {k: c for k, c in cells.items() if "default" in c and "cgal-lt" in c and reached(c["default"])
+                and reached(c["cgal-lt"]) and float(c["cgal-lt"]["rms"]) > 1e-9 * float(c["cgal-lt"]["diagonal"])}
     lines = ["# Engine benchmark: presets against CGAL and meshoptimizer", "",
              "Written by `python3 bench/engine_bench.py` (%s). Machine: %s, %d cores, Python %s; "
              "1-minute load average at the start: %.2f. Times are wall seconds of the whole command "
@@ -189,13 +198,17 @@ def report(args, load):
              "`fast` = `--metric qem` (qem collapses, then the fitting pass); `qem`, `amqe`, `smqe` = the plain "
              "metrics (`--qem-until 0 --fit 0`). Peers: bench/README.md.", ""]
     # Summary: ratios to CGAL LT and to the best peer.
-    lines += ["## Summary over %d cells" % len(cells), "",
+    lines += ["## Summary over %d of %d cells" % (len(compared), len(cells)), "",
+              "Cells where our default or CGAL LT stopped more than 2%% off the target (non-manifold inputs, "
+              "issue 12) or where CGAL LT's error is zero are left out of the summary: %s. In every ratio a "
+              "peer that stopped early is still compared as it is." % (", ".join(
+                  "%s %s%%" % k for k in sorted(set(cells) - set(compared))) or "none"), "",
               "| tool | rms / CGAL LT median | worst | rms / best peer median | worst | haus / best peer median | worst | time / CGAL LT median | worst |",
               "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
     for t in tools:
         r_lt, r_best, h_best, t_lt = [], [], [], []
-        for c in cells.values():
-            if t not in c or "cgal-lt" not in c:
+        for c in compared.values():
+            if t not in c:
                 continue
             peers = [c[p] for p in PEERS if p in c and p != t]
             r_lt.append(float(c[t]["rms"]) / max(float(c["cgal-lt"]["rms"]), 1e-300))
