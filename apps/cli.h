@@ -60,7 +60,7 @@ void check_output_path(const std::string& path, bool overwrite, const std::vecto
 // Writes `report` (pretty, sorted keys, trailing newline) atomically.
 void write_json(const std::string& path, const nlohmann::json& report);
 
-// The end of a read-only command (info, check): `result` as JSON on stdout
+// The end of a read-only command (info, check, measure): `result` as JSON on stdout
 // when `json`, else `print_human`; then the --report file when one is named.
 void print_result(const nlohmann::json& result, bool json, const std::function<void()>& print_human,
                   const std::string& report, bool quiet);

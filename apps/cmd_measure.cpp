@@ -134,16 +134,7 @@ Runner register_measure(CLI::App& app) {
     const MeshDistance d = measure_distance(mesh_a, mesh_b, options);
     progress.finish();
 
-    const nlohmann::json result = distance_json(a, d);
-    if (a.json)
-      std::cout << result.dump(2) << '\n';
-    else
-      print_human(a, d);
-    std::cout.flush();
-    if (!a.report.empty()) {
-      write_json(a.report, result);
-      note(a.quiet, "wrote " + a.report);
-    }
+    print_result(distance_json(a, d), a.json, [&] { print_human(a, d); }, a.report, a.quiet);
 
     if (!a.colored.empty()) {
       const SurfaceIndex index_a(mesh_a);
