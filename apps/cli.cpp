@@ -16,8 +16,11 @@
 namespace meshsimp::cli {
 
 Progress::Progress(std::string label, bool quiet)
-    : label_(std::move(label)), quiet_(quiet), tty_(::isatty(2) == 1),
-      start_(std::chrono::steady_clock::now()), last_draw_(start_) {}
+    : label_(std::move(label)),
+      quiet_(quiet),
+      tty_(::isatty(2) == 1),
+      start_(std::chrono::steady_clock::now()),
+      last_draw_(start_) {}
 
 Progress::~Progress() { finish(); }
 
@@ -65,8 +68,7 @@ void check_output_path(const std::string& path, bool overwrite, const std::vecto
   }
   for (const std::string& input : inputs) {
     struct stat in_stat {};
-    if (::stat(input.c_str(), &in_stat) == 0 && in_stat.st_dev == out_stat.st_dev &&
-        in_stat.st_ino == out_stat.st_ino)
+    if (::stat(input.c_str(), &in_stat) == 0 && in_stat.st_dev == out_stat.st_dev && in_stat.st_ino == out_stat.st_ino)
       throw OutputError(path + ": is also an input; refusing to overwrite it");
   }
   if (!overwrite) throw OutputError(path + ": already exists; pass --overwrite to replace it");
@@ -83,8 +85,10 @@ void write_json(const std::string& path, const nlohmann::json& report) {
 
 void print_result(const nlohmann::json& result, bool json, const std::function<void()>& print_human,
                   const std::string& report, bool quiet) {
-  if (json) std::cout << result.dump(2) << '\n';
-  else print_human();
+  if (json)
+    std::cout << result.dump(2) << '\n';
+  else
+    print_human();
   std::cout.flush();
   if (!report.empty()) {
     write_json(report, result);

@@ -31,7 +31,7 @@ using Runner = std::function<int()>;
 Runner register_simplify(CLI::App& app);
 Runner register_measure(CLI::App& app);
 Runner register_info(CLI::App& app);
-Runner register_job(CLI::App& app);  // apps/cmd_job.cpp: out-of-core pipeline stages
+Runner register_job(CLI::App& app);    // apps/cmd_job.cpp: out-of-core pipeline stages
 Runner register_check(CLI::App& app);  // apps/cmd_check.cpp: output audit
 
 // Progress of one long step on stderr: a redrawn bar on a terminal, a plain

@@ -8,9 +8,9 @@
 #include <memory>
 
 #include "apps/cli.h"
+#include "audit/mesh_check.h"
 #include "distance/surface_index.h"
 #include "mesh/errors.h"
-#include "audit/mesh_check.h"
 #include "mesh/io/mesh_io.h"
 
 namespace meshsimp::cli {
@@ -99,11 +99,13 @@ void print_human(const CheckArgs& a, const ReadReport& read, const CheckResult& 
 Runner register_check(CLI::App& app) {
   auto args = std::make_shared<CheckArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "check", "Audit a mesh file: non-manifold edges/vertices, orientation, degenerate faces, boundary loops, "
-               "components, faces flipped against a reference, self-intersections (exit 0 when the check ran)");
+      "check",
+      "Audit a mesh file: non-manifold edges/vertices, orientation, degenerate faces, boundary loops, "
+      "components, faces flipped against a reference, self-intersections (exit 0 when the check ran)");
   cmd->add_option("input", args->input, "Mesh to check (.ply .obj .off .stl, optionally .gz)")->required();
-  cmd->add_option("--reference", args->reference, "The surface the mesh should follow (e.g. the simplifier's input): "
-                                                   "count faces whose normal opposes it");
+  cmd->add_option("--reference", args->reference,
+                  "The surface the mesh should follow (e.g. the simplifier's input): "
+                  "count faces whose normal opposes it");
   cmd->add_flag("--no-self-intersections", args->no_self_intersections, "Skip the self-intersection test");
   cmd->add_flag("--json", args->json, "Print the counts as JSON on stdout");
   cmd->add_option("--report", args->report, "Also write the counts as JSON to this file");
@@ -124,7 +126,8 @@ Runner register_check(CLI::App& app) {
     CheckOptions options;
     options.self_intersections = !a.no_self_intersections;
     const CheckResult result = check_mesh(soup, reference.get(), options);
-    print_result(to_json(a, read, result), a.json, [&] { print_human(a, read, result); }, a.report, a.quiet);
+    print_result(
+        to_json(a, read, result), a.json, [&] { print_human(a, read, result); }, a.report, a.quiet);
     return kOk;
   };
 }

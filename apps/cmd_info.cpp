@@ -52,19 +52,21 @@ void print_human(const std::string& input, const ReadReport& r, const MeshStats&
   std::printf("bbox max:               %.9g %.9g %.9g\n", s.bbox_max[0], s.bbox_max[1], s.bbox_max[2]);
   std::printf("bbox diagonal:          %.9g\n", s.bbox_diagonal);
   std::printf("area:                   %.9g\n", s.area);
-  std::printf("read repairs:           %zu polygons triangulated, %zu degenerate faces dropped, "
-              "%zu duplicate faces dropped, %zu faces reoriented, %zu non-manifold faces split off, "
-              "%zu unreferenced vertices removed\n",
-              r.polygons_triangulated, r.degenerate_faces_dropped, r.duplicate_faces_dropped, r.faces_reoriented,
-              r.nonmanifold_faces_split, r.unreferenced_vertices_removed);
+  std::printf(
+      "read repairs:           %zu polygons triangulated, %zu degenerate faces dropped, "
+      "%zu duplicate faces dropped, %zu faces reoriented, %zu non-manifold faces split off, "
+      "%zu unreferenced vertices removed\n",
+      r.polygons_triangulated, r.degenerate_faces_dropped, r.duplicate_faces_dropped, r.faces_reoriented,
+      r.nonmanifold_faces_split, r.unreferenced_vertices_removed);
 }
 
 }  // namespace
 
 Runner register_info(CLI::App& app) {
   auto args = std::make_shared<InfoArgs>();
-  CLI::App* cmd = app.add_subcommand("info", "Print a mesh's counts (vertices, boundaries, components, ...) "
-                                             "and what the reader repaired");
+  CLI::App* cmd = app.add_subcommand("info",
+                                     "Print a mesh's counts (vertices, boundaries, components, ...) "
+                                     "and what the reader repaired");
   cmd->add_option("input", args->input, "Input mesh (.ply .obj .off .stl, optionally .gz)")->required();
   cmd->add_flag("--json", args->json, "Print the statistics as JSON on stdout");
   cmd->add_option("--report", args->report, "Also write the statistics as JSON to this file");
@@ -77,8 +79,8 @@ Runner register_info(CLI::App& app) {
     ReadReport repairs;
     const TriMesh mesh = read_mesh(a.input, &repairs);
     const MeshStats stats = compute_stats(mesh);
-    print_result(to_json(a.input, repairs, stats), a.json, [&] { print_human(a.input, repairs, stats); }, a.report,
-                 a.quiet);
+    print_result(
+        to_json(a.input, repairs, stats), a.json, [&] { print_human(a.input, repairs, stats); }, a.report, a.quiet);
     return kOk;
   };
 }

@@ -112,7 +112,8 @@ std::string slurm_script(const JobArgs& a, std::size_t regions) {
   s += "fi\n";
   s += "args=()\n";
   s += "for ((r = task * regions / tasks; r < (task + 1) * regions / tasks; ++r)); do args+=(--region \"$r\"); done\n";
-  s += "exec \"$meshsimp\" job simplify \"$dir\" \"${args[@]}\" ${SLURM_CPUS_PER_TASK:+--threads \"$SLURM_CPUS_PER_TASK\"}\n";
+  s += "exec \"$meshsimp\" job simplify \"$dir\" \"${args[@]}\" ${SLURM_CPUS_PER_TASK:+--threads "
+       "\"$SLURM_CPUS_PER_TASK\"}\n";
   return s;
 }
 
@@ -139,27 +140,41 @@ nlohmann::json partition_json(const PartitionStage& p) {
 }
 
 nlohmann::json regions_json(const RegionsStage& r) {
-  return {{"regions", r.total},        {"already_done", r.already_done}, {"computed", r.computed},
-          {"recomputed_damaged", r.recomputed_damaged}, {"errors", r.errors}, {"seconds", r.seconds}};
+  return {{"regions", r.total},     {"already_done", r.already_done},
+          {"computed", r.computed}, {"recomputed_damaged", r.recomputed_damaged},
+          {"errors", r.errors},     {"seconds", r.seconds}};
 }
 
 nlohmann::json stitch_json(const StitchStage& s) {
-  return {{"reused", s.reused}, {"vertices", s.vertices}, {"faces", s.faces}, {"seam_vertices", s.seam_vertices},
+  return {{"reused", s.reused},
+          {"vertices", s.vertices},
+          {"faces", s.faces},
+          {"seam_vertices", s.seam_vertices},
           {"seconds", s.seconds}};
 }
 
 nlohmann::json finish_json(const FinishStage& f) {
   nlohmann::json rounds = nlohmann::json::array();
   for (const SeamRoundReport& r : f.rounds)
-    rounds.push_back({{"cells", r.cells}, {"seam_vertices", r.seam_vertices},
-                      {"seam_vertices_kept", r.seam_vertices_kept}, {"input_vertices", r.input_vertices},
-                      {"input_faces", r.input_faces}, {"vertices", r.vertices}, {"faces", r.faces},
+    rounds.push_back({{"cells", r.cells},
+                      {"seam_vertices", r.seam_vertices},
+                      {"seam_vertices_kept", r.seam_vertices_kept},
+                      {"input_vertices", r.input_vertices},
+                      {"input_faces", r.input_faces},
+                      {"vertices", r.vertices},
+                      {"faces", r.faces},
                       {"seconds", r.seconds}});
   return {{"seam_rounds", rounds},
-          {"vertices", f.vertices},         {"faces", f.faces}, {"collapses", f.seam.collapses},
-          {"stop_reason", f.seam.stop_reason}, {"estimated_rms", f.seam.estimated_rms}, {"seconds", f.seconds},
-          {"reference", {{"rings", f.reference_rings}, {"original_faces", f.reference_original},
-                         {"stitched_faces", f.reference_stitched}}}};
+          {"vertices", f.vertices},
+          {"faces", f.faces},
+          {"collapses", f.seam.collapses},
+          {"stop_reason", f.seam.stop_reason},
+          {"estimated_rms", f.seam.estimated_rms},
+          {"seconds", f.seconds},
+          {"reference",
+           {{"rings", f.reference_rings},
+            {"original_faces", f.reference_original},
+            {"stitched_faces", f.reference_stitched}}}};
 }
 
 void add_common(CLI::App* cmd, JobArgs& a) {
@@ -177,8 +192,10 @@ void finish_report(const JobArgs& a, nlohmann::json report) {
 // Option binding, one function per subcommand; each returns its subcommand.
 CLI::App* bind_partition(CLI::App* job, JobArgs& a) {
   CLI::App* part = job->add_subcommand("partition", "Split IN into regions stored in the job directory DIR");
-  part->add_option("input", a.input, "Input mesh (PLY streamed in bounded memory; .obj .off .stl read in memory)")->required();
-  part->add_option("dir", a.dir, "Job directory (created; an existing one must be of the same input and options)")->required();
+  part->add_option("input", a.input, "Input mesh (PLY streamed in bounded memory; .obj .off .stl read in memory)")
+      ->required();
+  part->add_option("dir", a.dir, "Job directory (created; an existing one must be of the same input and options)")
+      ->required();
   part->add_option("--region-faces", a.options.region_faces, "At most this many faces per region")
       ->check(CLI::Range(std::size_t(1), std::size_t(1) << 31))
       ->capture_default_str();
@@ -287,19 +304,23 @@ int run_partition(const JobArgs& a, const NoteFn& note_fn) {
                              std::to_string(p.summary.boundary_vertices) + " boundary vertices, " +
                              std::to_string(p.summary.halo_faces) + " halo faces) in " +
                              std::to_string(p.summary.seconds) + " s");
-  finish_report(a, {{"command", "job partition"}, {"input", a.input}, {"dir", a.dir},
-                    {"options", a.options.to_json()}, {"partition", partition_json(p)}});
+  finish_report(a, {{"command", "job partition"},
+                    {"input", a.input},
+                    {"dir", a.dir},
+                    {"options", a.options.to_json()},
+                    {"partition", partition_json(p)}});
   return kOk;
 }
 
 int run_simplify_regions(const JobArgs& a, const NoteFn& note_fn) {
   const bool quiet = a.quiet;
   auto bar = std::make_shared<Progress>("regions", quiet);
-  const RegionsStage r = job_simplify_regions(a.dir, a.all ? std::vector<std::size_t>{} : a.regions,
-                                              progress_of(bar), note_fn);
+  const RegionsStage r =
+      job_simplify_regions(a.dir, a.all ? std::vector<std::size_t>{} : a.regions, progress_of(bar), note_fn);
   bar->finish();
   note(quiet, "regions: " + std::to_string(r.computed) + " simplified, " + std::to_string(r.already_done) +
-                  " already done, " + std::to_string(r.errors.size()) + " failed, in " + std::to_string(r.seconds) + " s");
+                  " already done, " + std::to_string(r.errors.size()) + " failed, in " + std::to_string(r.seconds) +
+                  " s");
   for (const std::string& e : r.errors) std::cerr << "meshsimp: error: " << e << '\n';
   finish_report(a, {{"command", "job simplify"}, {"dir", a.dir}, {"regions", regions_json(r)}});
   return r.errors.empty() ? kOk : kInputError;
@@ -308,9 +329,8 @@ int run_simplify_regions(const JobArgs& a, const NoteFn& note_fn) {
 int run_stitch(const JobArgs& a, const NoteFn& note_fn) {
   const bool quiet = a.quiet;
   const StitchStage s = job_stitch(a.dir, note_fn);
-  note(quiet, std::string(s.reused ? "already stitched: " : "stitched: ") + std::to_string(s.vertices) +
-                  " vertices, " + std::to_string(s.faces) + " faces, " + std::to_string(s.seam_vertices) +
-                  " seam vertices");
+  note(quiet, std::string(s.reused ? "already stitched: " : "stitched: ") + std::to_string(s.vertices) + " vertices, " +
+                  std::to_string(s.faces) + " faces, " + std::to_string(s.seam_vertices) + " seam vertices");
   finish_report(a, {{"command", "job stitch"}, {"dir", a.dir}, {"stitch", stitch_json(s)}});
   return kOk;
 }
@@ -337,17 +357,18 @@ int run_slurm_script(const JobArgs& a) {
 
 int run_status(const JobArgs& a) {
   const JobStatus st = job_status(a.dir);
-  nlohmann::json j = {{"dir", a.dir},
-                      {"stage", st.stage},
-                      {"input", {{"path", st.manifest.input.path}, {"size", st.manifest.input.size},
-                                 {"hash", hex64(st.manifest.input.hash)}}},
-                      {"options", st.manifest.options.to_json()},
-                      {"regions", st.regions},
-                      {"done", st.done},
-                      {"damaged", st.damaged},
-                      {"failed", st.failed},
-                      {"errors", st.errors},
-                      {"stitched", st.stitched}};
+  nlohmann::json j = {
+      {"dir", a.dir},
+      {"stage", st.stage},
+      {"input",
+       {{"path", st.manifest.input.path}, {"size", st.manifest.input.size}, {"hash", hex64(st.manifest.input.hash)}}},
+      {"options", st.manifest.options.to_json()},
+      {"regions", st.regions},
+      {"done", st.done},
+      {"damaged", st.damaged},
+      {"failed", st.failed},
+      {"errors", st.errors},
+      {"stitched", st.stitched}};
   if (a.json) {
     std::cout << j.dump(2) << '\n';
   } else {

@@ -40,10 +40,14 @@ std::array<unsigned char, 3> ramp(double t) {
   const auto up = static_cast<unsigned char>(std::lround(255 * (s - segment)));
   const auto down = static_cast<unsigned char>(255 - up);
   switch (segment) {
-    case 0: return {0, up, 255};
-    case 1: return {0, 255, down};
-    case 2: return {up, 255, 0};
-    default: return {255, down, 0};
+    case 0:
+      return {0, up, 255};
+    case 1:
+      return {0, 255, down};
+    case 2:
+      return {up, 255, 0};
+    default:
+      return {255, down, 0};
   }
 }
 
@@ -129,8 +133,7 @@ Runner register_measure(CLI::App& app) {
       threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, a.threads);
     if (!a.colored.empty() && !ends_with_ply(a.colored))
       throw OptionError("--colored: the coloured mesh must be a .ply file (got '" + a.colored + "')");
-    if (!a.report.empty() && a.report == a.colored)
-      throw OptionError("--report and --colored name the same file");
+    if (!a.report.empty() && a.report == a.colored) throw OptionError("--report and --colored name the same file");
     if (!a.report.empty()) check_output_path(a.report, a.overwrite, {a.a, a.b});
     if (!a.colored.empty()) check_output_path(a.colored, a.overwrite, {a.a, a.b});
 
@@ -147,7 +150,8 @@ Runner register_measure(CLI::App& app) {
     const MeshDistance d = measure_distance(mesh_a, mesh_b, options);
     progress.finish();
 
-    print_result(distance_json(a, d), a.json, [&] { print_human(a, d); }, a.report, a.quiet);
+    print_result(
+        distance_json(a, d), a.json, [&] { print_human(a, d); }, a.report, a.quiet);
 
     if (!a.colored.empty()) {
       const SurfaceIndex index_a(mesh_a);

@@ -71,8 +71,9 @@ void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
   targets->add_option("--faces", a.faces, "Target face count");
   targets->add_option("--ratio", a.ratio, "Target vertex count as a fraction of the input, in (0, 1]")
       ->check(CLI::Range(0.0, 1.0));
-  targets->add_option("--max-error", a.max_error,
-                      "Stop before the metric's running RMS estimate exceeds this (model units, or N% of the bbox diagonal)");
+  targets->add_option(
+      "--max-error", a.max_error,
+      "Stop before the metric's running RMS estimate exceeds this (model units, or N% of the bbox diagonal)");
   targets->require_option(1, 0);
   cmd->add_option("--metric", a.metric, "Collapse cost: qem, amqe or smqe")
       ->check(CLI::IsMember({"qem", "amqe", "smqe"}))
@@ -101,7 +102,8 @@ void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
   cmd->add_flag("--measure", a.measure, "Measure the two-sided distance to the input and print it");
   cmd->add_flag("--overwrite", a.overwrite, "Replace OUT (and the report) if they exist");
   cmd->add_flag("-q,--quiet", a.quiet, "No progress on stderr");
-  cmd->add_option("--job", a.job, "Run out of core in this job directory (resumes an interrupted run; docs/pipeline.md)");
+  cmd->add_option("--job", a.job,
+                  "Run out of core in this job directory (resumes an interrupted run; docs/pipeline.md)");
   cmd->add_option("--region-faces", a.region_faces, "Out of core: at most this many faces per region")
       ->check(CLI::Range(std::size_t(1), std::size_t(1) << 31))
       ->capture_default_str();
@@ -161,10 +163,14 @@ int run_in_core(const SimplifyArgs& a) {
     std::printf("two-sided distance to the input (%% of bbox diagonal %.6g):\n", d.bbox_diagonal);
     std::printf("  hausdorff %.6g (%.4f%%)  rms %.6g (%.4f%%, sqrt((rms_io^2 + rms_oi^2) / 2))  mean %.6g (%.4f%%)\n",
                 d.hausdorff, 100 * d.hausdorff / diag, d.rms, 100 * d.rms / diag, d.mean, 100 * d.mean / diag);
-    std::printf("  input->output max %.6g rms %.6g | output->input max %.6g rms %.6g\n", d.forward.max,
-                d.forward.rms, d.backward.max, d.backward.rms);
-    report["distance"] = {{"hausdorff", d.hausdorff}, {"rms", d.rms}, {"max_rms", d.max_rms}, {"mean", d.mean},
-                          {"bbox_diagonal", d.bbox_diagonal}, {"quadratic_error", d.quadratic_error}};
+    std::printf("  input->output max %.6g rms %.6g | output->input max %.6g rms %.6g\n", d.forward.max, d.forward.rms,
+                d.backward.max, d.backward.rms);
+    report["distance"] = {{"hausdorff", d.hausdorff},
+                          {"rms", d.rms},
+                          {"max_rms", d.max_rms},
+                          {"mean", d.mean},
+                          {"bbox_diagonal", d.bbox_diagonal},
+                          {"quadratic_error", d.quadratic_error}};
   }
   if (!a.report.empty()) write_json(a.report, report);
   return kOk;
@@ -183,9 +189,9 @@ int run_simplify(const SimplifyArgs& a) {
     const std::uint64_t faces = declared_ply_faces(a.input);
     if (faces > a.in_core_limit) {
       if (a.measure)
-        throw OptionError("--measure reads the input into memory, but " + a.input + " has " +
-                          std::to_string(faces) + " faces, above --in-core-limit " +
-                          std::to_string(a.in_core_limit) + ": measure with meshsimp measure afterwards");
+        throw OptionError("--measure reads the input into memory, but " + a.input + " has " + std::to_string(faces) +
+                          " faces, above --in-core-limit " + std::to_string(a.in_core_limit) +
+                          ": measure with meshsimp measure afterwards");
       const std::string job = a.output + ".job";
       note(a.quiet, a.input + ": " + std::to_string(faces) + " faces > --in-core-limit " +
                         std::to_string(a.in_core_limit) + ": out of core, job directory " + job);
@@ -241,25 +247,33 @@ int run_with_job(const SimplifyArgs& a, const std::string& job) {
       run_pipeline(a.input, job, a.output, o, stage_progress, [&](const std::string& s) { note(a.quiet, s); });
   for (auto& bar : bars) bar->finish();
   note(a.quiet, "wrote " + a.output + ": " + std::to_string(run.finish.vertices) + " vertices, " +
-                    std::to_string(run.finish.faces) + " faces (" + std::to_string(run.partition.manifest.region_count) +
+                    std::to_string(run.finish.faces) + " faces (" +
+                    std::to_string(run.partition.manifest.region_count) +
                     " regions, seam pass stopped: " + run.finish.seam.stop_reason + ")");
   if (!a.report.empty())
-    write_json(a.report, {{"command", "simplify"},
-                          {"version", MESHSIMP_VERSION},
-                          {"job", job},
-                          {"job_kept", job == a.job},
-                          {"input", {{"path", a.input}, {"vertices", run.partition.manifest.input_vertices},
-                                     {"faces", run.partition.manifest.input_faces}}},
-                          {"output", {{"path", a.output}, {"vertices", run.finish.vertices}, {"faces", run.finish.faces}}},
-                          {"metric", a.metric},
-                          {"regions", run.partition.manifest.region_count},
-                          {"region_stage", {{"computed", run.regions.computed}, {"already_done", run.regions.already_done},
-                                            {"recomputed_damaged", run.regions.recomputed_damaged},
-                                            {"seconds", run.regions.seconds}}},
-                          {"stitched", {{"vertices", run.stitch.vertices}, {"faces", run.stitch.faces},
-                                        {"seam_vertices", run.stitch.seam_vertices}}},
-                          {"stop_reason", run.finish.seam.stop_reason},
-                          {"estimated_rms", run.finish.seam.estimated_rms}});
+    write_json(a.report,
+               {{"command", "simplify"},
+                {"version", MESHSIMP_VERSION},
+                {"job", job},
+                {"job_kept", job == a.job},
+                {"input",
+                 {{"path", a.input},
+                  {"vertices", run.partition.manifest.input_vertices},
+                  {"faces", run.partition.manifest.input_faces}}},
+                {"output", {{"path", a.output}, {"vertices", run.finish.vertices}, {"faces", run.finish.faces}}},
+                {"metric", a.metric},
+                {"regions", run.partition.manifest.region_count},
+                {"region_stage",
+                 {{"computed", run.regions.computed},
+                  {"already_done", run.regions.already_done},
+                  {"recomputed_damaged", run.regions.recomputed_damaged},
+                  {"seconds", run.regions.seconds}}},
+                {"stitched",
+                 {{"vertices", run.stitch.vertices},
+                  {"faces", run.stitch.faces},
+                  {"seam_vertices", run.stitch.seam_vertices}}},
+                {"stop_reason", run.finish.seam.stop_reason},
+                {"estimated_rms", run.finish.seam.estimated_rms}});
   return kOk;
 }
 

@@ -15,24 +15,24 @@
 namespace meshsimp {
 
 struct OneSidedDistance {
-  double max = 0;    // largest sample distance (one-sided Hausdorff)
-  double mean = 0;   // mean over all samples, as Metro and MeshLab report it
-  double rms = 0;    // root mean square over all samples
+  double max = 0;             // largest sample distance (one-sided Hausdorff)
+  double mean = 0;            // mean over all samples, as Metro and MeshLab report it
+  double rms = 0;             // root mean square over all samples
   double area_integral2 = 0;  // integral of squared distance over the sampled surface (face samples)
   double area = 0;            // area of the sampled surface
-  std::size_t samples = 0;       // vertex_samples + edge_samples + face_samples
+  std::size_t samples = 0;    // vertex_samples + edge_samples + face_samples
   std::size_t vertex_samples = 0, edge_samples = 0, face_samples = 0;
 };
 
 struct MeshDistance {
-  OneSidedDistance forward;   // A -> B: samples on A, distances to B
-  OneSidedDistance backward;  // B -> A
-  double hausdorff = 0;       // max(forward.max, backward.max)
-  double rms = 0;             // two_sided_rms(forward.rms, backward.rms): the two-sided RMS
-  double max_rms = 0;         // max(forward.rms, backward.rms) (what `rms` was before issue 14)
-  double mean = 0;            // max(forward.mean, backward.mean)
-  double bbox_diagonal = 0;   // of A; every value above divided by this is the relative error
-  double quadratic_error = 0; // thesis eq. 3.3: (int_A d^2 + int_B d^2) / (area_A + area_B)
+  OneSidedDistance forward;    // A -> B: samples on A, distances to B
+  OneSidedDistance backward;   // B -> A
+  double hausdorff = 0;        // max(forward.max, backward.max)
+  double rms = 0;              // two_sided_rms(forward.rms, backward.rms): the two-sided RMS
+  double max_rms = 0;          // max(forward.rms, backward.rms) (what `rms` was before issue 14)
+  double mean = 0;             // max(forward.mean, backward.mean)
+  double bbox_diagonal = 0;    // of A; every value above divided by this is the relative error
+  double quadratic_error = 0;  // thesis eq. 3.3: (int_A d^2 + int_B d^2) / (area_A + area_B)
 };
 
 struct MeasureOptions {
@@ -62,8 +62,8 @@ struct SampleBudget {
 SampleBudget sample_budget(std::size_t samples, std::size_t vertices, double edge_length, double area,
                            const MeasureOptions& options);
 
-OneSidedDistance one_sided_distance(const TriMesh& from, const SurfaceIndex& to,
-                                    std::size_t samples, const MeasureOptions& options);
+OneSidedDistance one_sided_distance(const TriMesh& from, const SurfaceIndex& to, std::size_t samples,
+                                    const MeasureOptions& options);
 
 MeshDistance measure_distance(const TriMesh& a, const TriMesh& b, const MeasureOptions& options = {});
 

@@ -141,7 +141,6 @@ void check_edges(const SoupView& s, CheckResult& r) {
     if (on_boundary[v] && boundary.find(static_cast<std::uint32_t>(v)) == v) ++r.boundary_loops;
   for (std::uint32_t f = 0; f < nf; ++f)
     if (faces.find(f) == f) ++r.components;
-
 }
 
 // Non-manifold vertices. Fans around each vertex: its triangles joined across edges through it.
@@ -215,8 +214,10 @@ void count_flipped_faces(const SoupView& s, const std::vector<Vec3>& normal, con
       const SurfacePoint hit = reference->closest(p);
       if (hit.triangle == UINT32_MAX) continue;
       const double d = OpenMesh::dot(normal[f], reference->unit_normal(hit.triangle));
-      if (d < 0) ++against;
-      else if (d > 0) ++along;
+      if (d < 0)
+        ++against;
+      else if (d > 0)
+        ++along;
     }
     flipped[f] = against > along;
   });
@@ -228,8 +229,7 @@ void count_flipped_faces(const SoupView& s, const std::vector<Vec3>& normal, con
 }
 
 // Self-intersecting face pairs (not sharing an edge), by a uniform grid.
-void find_self_intersections(const SoupView& s, const BoundingBox& box, const CheckOptions& options,
-                             CheckResult& r) {
+void find_self_intersections(const SoupView& s, const BoundingBox& box, const CheckOptions& options, CheckResult& r) {
   const auto& T = s.T;
   const auto& P = s.P;
   const std::size_t nf = s.nf;

@@ -69,9 +69,11 @@ void read_ply(const std::string& path, std::vector<Vec>& v, std::vector<Tri>& t)
     } else if (k == "property" && element == "vertex") {
       std::string type, name;
       w >> type >> name;
-      const int size = type == "double" || type == "float64" ? -8 : type == "float" || type == "float32" ? -4
+      const int size = type == "double" || type == "float64"                                    ? -8
+                       : type == "float" || type == "float32"                                   ? -4
                        : type == "uchar" || type == "char" || type == "uint8" || type == "int8" ? 1
-                       : type == "short" || type == "ushort" ? 2 : 4;
+                       : type == "short" || type == "ushort"                                    ? 2
+                                                                                                : 4;
       props.push_back({name, size});
     } else if (k == "property" && element == "face") {
       std::string list, ct, it;
@@ -100,8 +102,13 @@ void read_ply(const std::string& path, std::vector<Vec>& v, std::vector<Tri>& t)
         char b[8];
         if (gzread(in.f, b, size) != size) die("truncated");
         double x = 0;
-        if (p.second == -8) std::memcpy(&x, b, 8);
-        else if (p.second == -4) { float f; std::memcpy(&f, b, 4); x = f; }
+        if (p.second == -8)
+          std::memcpy(&x, b, 8);
+        else if (p.second == -4) {
+          float f;
+          std::memcpy(&f, b, 4);
+          x = f;
+        }
         if (p.first == "x") v[i][0] = x;
         if (p.first == "y") v[i][1] = x;
         if (p.first == "z") v[i][2] = x;
@@ -130,7 +137,10 @@ void read_ply(const std::string& path, std::vector<Vec>& v, std::vector<Tri>& t)
 
 void loop(std::vector<Vec>& v, std::vector<Tri>& t) {
   // Edges: (lo, hi, face, corner) sorted.
-  struct E { std::uint32_t a, b, f; std::uint8_t k; };
+  struct E {
+    std::uint32_t a, b, f;
+    std::uint8_t k;
+  };
   std::vector<E> e;
   e.reserve(t.size() * 3);
   for (std::uint32_t f = 0; f < t.size(); ++f)
@@ -139,7 +149,9 @@ void loop(std::vector<Vec>& v, std::vector<Tri>& t) {
       if (a > b) std::swap(a, b);
       e.push_back({a, b, f, k});
     }
-  std::sort(e.begin(), e.end(), [](const E& x, const E& y) { return x.a != y.a ? x.a < y.a : x.b != y.b ? x.b < y.b : x.f < y.f; });
+  std::sort(e.begin(), e.end(), [](const E& x, const E& y) {
+    return x.a != y.a ? x.a < y.a : x.b != y.b ? x.b < y.b : x.f < y.f;
+  });
   const std::size_t nv = v.size();
   std::vector<std::uint32_t> edge_vertex(t.size() * 3);  // per face corner k: vertex on edge (k, k+1)
   std::vector<Vec> out(v.size());
@@ -159,8 +171,10 @@ void loop(std::vector<Vec>& v, std::vector<Tri>& t) {
       for (int q = 0; q < 3; ++q) p[q] = 0.5 * (v[a][q] + v[b][q]);
       if (j - i == 1)
         for (int q = 0; q < 3; ++q) bring[a][q] += v[b][q], bring[b][q] += v[a][q];
-      if (j - i == 1) ++bvalence[a], ++bvalence[b];
-      else bvalence[a] += 100, bvalence[b] += 100;  // non-manifold: keep
+      if (j - i == 1)
+        ++bvalence[a], ++bvalence[b];
+      else
+        bvalence[a] += 100, bvalence[b] += 100;  // non-manifold: keep
     }
     for (int q = 0; q < 3; ++q) ring[a][q] += v[b][q], ring[b][q] += v[a][q];
     ++valence[a], ++valence[b];
@@ -201,10 +215,14 @@ int main(int argc, char** argv) {
   int rounds = 0, tx = 1, ty = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--loop" && i + 1 < argc) rounds = std::atoi(argv[++i]);
-    else if (a == "--tile" && i + 1 < argc) std::sscanf(argv[++i], "%dx%d", &tx, &ty);
-    else if (in.empty()) in = a;
-    else out = a;
+    if (a == "--loop" && i + 1 < argc)
+      rounds = std::atoi(argv[++i]);
+    else if (a == "--tile" && i + 1 < argc)
+      std::sscanf(argv[++i], "%dx%d", &tx, &ty);
+    else if (in.empty())
+      in = a;
+    else
+      out = a;
   }
   if (in.empty() || out.empty()) die("usage: loop_subdivide IN.ply[.gz] OUT.ply [--loop K] [--tile NxM]");
   std::vector<Vec> v;
@@ -218,7 +236,8 @@ int main(int argc, char** argv) {
   std::FILE* f = std::fopen(out.c_str(), "wb");
   if (!f) die("cannot write " + out);
   std::setvbuf(f, nullptr, _IOFBF, 1 << 22);
-  std::fprintf(f, "ply\nformat binary_little_endian 1.0\ncomment loop_subdivide --loop %d --tile %dx%d\n"
+  std::fprintf(f,
+               "ply\nformat binary_little_endian 1.0\ncomment loop_subdivide --loop %d --tile %dx%d\n"
                "element vertex %zu\nproperty float x\nproperty float y\nproperty float z\n"
                "element face %zu\nproperty list uchar int vertex_indices\nend_header\n",
                rounds, tx, ty, v.size() * copies, t.size() * copies);
@@ -239,6 +258,7 @@ int main(int argc, char** argv) {
       std::fwrite(x, 4, 3, f);
     }
   if (std::fclose(f) != 0) die("write failed: " + out);
-  std::fprintf(stderr, "loop_subdivide: %s: %zu vertices, %zu faces\n", out.c_str(), v.size() * copies, t.size() * copies);
+  std::fprintf(stderr, "loop_subdivide: %s: %zu vertices, %zu faces\n", out.c_str(), v.size() * copies,
+               t.size() * copies);
   return 0;
 }

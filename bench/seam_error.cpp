@@ -68,11 +68,12 @@ int main(int argc, char** argv) {
     for (auto v : m.vertices()) backward(m.point(v));
     for (auto f : m.faces()) backward(m.calc_face_centroid(f));
     const double d = manifest.bbox_diagonal;
-    std::printf("seam_error %s forward near rms %.4e%% max %.4e%% (n=%zu) far rms %.4e%% max %.4e%% (n=%zu) | "
-                "backward near rms %.4e%% max %.4e%% (n=%zu) far rms %.4e%% max %.4e%% (n=%zu)\n",
-                names[k], 100 * near_f.rms() / d, 100 * near_f.max / d, near_f.n, 100 * far_f.rms() / d,
-                100 * far_f.max / d, far_f.n, 100 * near_b.rms() / d, 100 * near_b.max / d, near_b.n,
-                100 * far_b.rms() / d, 100 * far_b.max / d, far_b.n);
+    std::printf(
+        "seam_error %s forward near rms %.4e%% max %.4e%% (n=%zu) far rms %.4e%% max %.4e%% (n=%zu) | "
+        "backward near rms %.4e%% max %.4e%% (n=%zu) far rms %.4e%% max %.4e%% (n=%zu)\n",
+        names[k], 100 * near_f.rms() / d, 100 * near_f.max / d, near_f.n, 100 * far_f.rms() / d, 100 * far_f.max / d,
+        far_f.n, 100 * near_b.rms() / d, 100 * near_b.max / d, near_b.n, 100 * far_b.rms() / d, 100 * far_b.max / d,
+        far_b.n);
   }
   return 0;
 }

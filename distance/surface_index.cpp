@@ -17,7 +17,7 @@ namespace {
 // sees every triangle whose leaf box meets the search sphere, most of them
 // far from the answer, and these reject them without the full test.
 struct TriangleBounds {
-  Vec3 normal;// unit, or zero for a degenerate triangle
+  Vec3 normal;  // unit, or zero for a degenerate triangle
   double offset;
   Vec3 center;
   double radius;
@@ -76,8 +76,7 @@ bool query_triangle(RTCPointQueryFunctionArguments* args) {
   if (sphere > 0 && sphere * sphere > best) return false;
   const TrianglePoint hit = closest_point_on_triangle(state->p, v[t[0]], v[t[1]], v[t[2]]);
   if (hit.distance2 > state->reject2) return false;
-  if (hit.distance2 < state->best.distance2 ||
-      (hit.distance2 == state->best.distance2 && id < state->best.triangle)) {
+  if (hit.distance2 < state->best.distance2 || (hit.distance2 == state->best.distance2 && id < state->best.triangle)) {
     state->best = SurfacePoint{hit.distance2, hit.point, id};
     // Shrink the search sphere, padded so a float box touching the true
     // closest point is not culled.
@@ -126,15 +125,17 @@ SurfaceIndex::SurfaceIndex(std::vector<Vec3> vertices, std::vector<std::array<st
   m.pad = 1e-6 * scale;
   m.bounds.resize(m.triangles.size());
   for (std::size_t i = 0; i < m.triangles.size(); ++i) {
-    const Vec3 &a = m.vertices[m.triangles[i][0]], &b = m.vertices[m.triangles[i][1]], &c = m.vertices[m.triangles[i][2]];
+    const Vec3 &a = m.vertices[m.triangles[i][0]], &b = m.vertices[m.triangles[i][1]],
+               &c = m.vertices[m.triangles[i][2]];
     TriangleBounds& bound = m.bounds[i];
     Vec3 n = OpenMesh::cross(b - a, c - a);
     const double len = n.norm();
     bound.normal = len > 0 ? n / len : Vec3(0, 0, 0);
     bound.offset = -OpenMesh::dot(bound.normal, a);
     bound.center = (a + b + c) / 3;
-    bound.radius = std::max({(a - bound.center).norm(), (b - bound.center).norm(), (c - bound.center).norm()}) *
-                       (1 + 1e-12) + 1e-12 * scale;
+    bound.radius =
+        std::max({(a - bound.center).norm(), (b - bound.center).norm(), (c - bound.center).norm()}) * (1 + 1e-12) +
+        1e-12 * scale;
   }
   m.device = rtcNewDevice("threads=0");  // Embree's own threads only for the build
   if (!m.device) throw std::runtime_error("Embree: cannot create device");
@@ -162,8 +163,9 @@ SurfaceIndex::~SurfaceIndex() = default;
 
 SurfacePoint SurfaceIndex::closest(const Vec3& p, double radius_hint) const {
   const double pad = impl_->pad + 1e-6 * std::max({std::abs(p[0]), std::abs(p[1]), std::abs(p[2])});
-  QueryState state{&impl_->vertices, &impl_->triangles, &impl_->bounds, p, pad, 1e-3 * pad,
-                   std::numeric_limits<double>::infinity(), SurfacePoint{}};
+  QueryState state{
+      &impl_->vertices, &impl_->triangles, &impl_->bounds, p, pad, 1e-3 * pad, std::numeric_limits<double>::infinity(),
+      SurfacePoint{}};
   RTCPointQuery query;
   query.x = static_cast<float>(p[0]);
   query.y = static_cast<float>(p[1]);

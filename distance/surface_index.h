@@ -32,8 +32,7 @@ class SurfaceIndex {
   // Closest point of the surface to p. `radius_hint`, when finite, must be an
   // upper bound of the true distance (a known point of the surface at most that
   // far from p); it prunes the search. Ties go to the lowest triangle index.
-  SurfacePoint closest(const Vec3& p,
-                       double radius_hint = std::numeric_limits<double>::infinity()) const;
+  SurfacePoint closest(const Vec3& p, double radius_hint = std::numeric_limits<double>::infinity()) const;
 
   std::size_t triangle_count() const;
   // Unit normal of an indexed triangle (zero for a degenerate one).

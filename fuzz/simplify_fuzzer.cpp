@@ -55,8 +55,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   SimplifyOptions options;
   options.metric = static_cast<Metric>(data[0] % 3);
-  if (data[0] & 4) options.target_faces = 1 + data[1] % 16;
-  else options.target_ratio = (1 + data[1] % 100) / 100.0;
+  if (data[0] & 4)
+    options.target_faces = 1 + data[1] % 16;
+  else
+    options.target_ratio = (1 + data[1] % 100) / 100.0;
   if (data[0] & 8) options.max_error = data[1] / 255.0;
   if (data[0] & 16) options.optimize_placement = 1;
   SimplifyResult result;

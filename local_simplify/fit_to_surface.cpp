@@ -34,7 +34,6 @@ struct Sample {
   Vec3 normal;  // unit; the residual along it weighs fully, across it by kTangentialWeight
 };
 
-
 std::array<std::uint32_t, 3> face_vertices(const TriMesh& mesh, FH f) {
   std::array<std::uint32_t, 3> v{};
   int k = 0;
@@ -81,27 +80,32 @@ void forward_samples(const TriMesh& mesh, const SurfaceIndex& original, const Fa
                      std::vector<Sample>& out) {
   const std::size_t per_face = lattice.weight.size();
   out.resize(mesh.n_faces() * per_face);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.n_faces(), 64), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t fi = r.begin(); fi != r.end(); ++fi) {
-      const FH f(static_cast<int>(fi));
-      const auto v = face_vertices(mesh, f);
-      const Vec3 &a = mesh.point(VH(v[0])), &b = mesh.point(VH(v[1])), &c = mesh.point(VH(v[2]));
-      const double area = 0.5 * OpenMesh::cross(b - a, c - a).norm();
-      Vec3 previous(0, 0, 0);
-      bool have_previous = false;
-      for (std::size_t i = 0; i < per_face; ++i) {
-        const auto& w = lattice.barycentric[i];
-        const Vec3 p = w[0] * a + w[1] * b + w[2] * c;
-        // The previous sample's closest point bounds this one's distance.
-        const double hint = have_previous ? (p - previous).norm() : std::numeric_limits<double>::infinity();
-        const SurfacePoint q = original.closest(p, hint);
-        previous = q.point;
-        have_previous = true;
-        out[fi * per_face + i] =
-            Sample{static_cast<std::uint32_t>(fi), v, w, q.point, area * lattice.weight[i], distance_direction(p, q.point, original.unit_normal(q.triangle), tiny)};
-      }
-    }
-  });
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, mesh.n_faces(), 64), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t fi = r.begin(); fi != r.end(); ++fi) {
+          const FH f(static_cast<int>(fi));
+          const auto v = face_vertices(mesh, f);
+          const Vec3 &a = mesh.point(VH(v[0])), &b = mesh.point(VH(v[1])), &c = mesh.point(VH(v[2]));
+          const double area = 0.5 * OpenMesh::cross(b - a, c - a).norm();
+          Vec3 previous(0, 0, 0);
+          bool have_previous = false;
+          for (std::size_t i = 0; i < per_face; ++i) {
+            const auto& w = lattice.barycentric[i];
+            const Vec3 p = w[0] * a + w[1] * b + w[2] * c;
+            // The previous sample's closest point bounds this one's distance.
+            const double hint = have_previous ? (p - previous).norm() : std::numeric_limits<double>::infinity();
+            const SurfacePoint q = original.closest(p, hint);
+            previous = q.point;
+            have_previous = true;
+            out[fi * per_face + i] = Sample{static_cast<std::uint32_t>(fi),
+                                            v,
+                                            w,
+                                            q.point,
+                                            area * lattice.weight[i],
+                                            distance_direction(p, q.point, original.unit_normal(q.triangle), tiny)};
+          }
+        }
+      });
 }
 
 // Reverse samples: each original point's closest point on the current mesh,
@@ -110,15 +114,18 @@ void reverse_samples(const TriMesh& mesh, const std::vector<Vec3>& points, const
                      double tiny, std::vector<Sample>& out) {
   const SurfaceIndex current(mesh);  // face-index order: triangle t is face t
   out.resize(points.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, points.size(), 256), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      const SurfacePoint q = current.closest(points[i]);
-      const FH f(static_cast<int>(q.triangle));
-      const auto v = face_vertices(mesh, f);
-      const auto b = barycentric(q.point, mesh.point(VH(v[0])), mesh.point(VH(v[1])), mesh.point(VH(v[2])));
-      out[i] = Sample{q.triangle, v, b, points[i], weights[i], distance_direction(q.point, points[i], current.unit_normal(q.triangle), tiny)};
-    }
-  });
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, points.size(), 256), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+          const SurfacePoint q = current.closest(points[i]);
+          const FH f(static_cast<int>(q.triangle));
+          const auto v = face_vertices(mesh, f);
+          const auto b = barycentric(q.point, mesh.point(VH(v[0])), mesh.point(VH(v[1])), mesh.point(VH(v[2])));
+          out[i] = Sample{q.triangle, v,
+                          b,          points[i],
+                          weights[i], distance_direction(q.point, points[i], current.unit_normal(q.triangle), tiny)};
+        }
+      });
 }
 
 // The squared distances (point to point) of the samples, with their weights.
@@ -158,7 +165,7 @@ std::vector<Vec3> solve(const TriMesh& mesh, const std::vector<Sample>& samples,
   using Block = Eigen::Matrix<double, 9, 9>;
   using Column = Eigen::Matrix<double, 9, 1>;
   auto add_sample = [](Block& H, Column& g, const std::array<double, 3>& b, const Vec3& target, double w,
-                       const double (&M)[3][3]) {
+                       const double(&M)[3][3]) {
     for (int j = 0; j < 3; ++j) {
       for (int k = 0; k < 3; ++k)
         for (int r = 0; r < 3; ++r)
@@ -179,8 +186,10 @@ std::vector<Vec3> solve(const TriMesh& mesh, const std::vector<Sample>& samples,
           for (int c = 0; c < 3; ++c) {
             const double h = H(3 * j + r, 3 * k + c);
             if (h == 0) continue;
-            if (col >= 0) triplets.emplace_back(3 * row + r, 3 * col + c, h);
-            else right -= h * x[vi[k]][c];
+            if (col >= 0)
+              triplets.emplace_back(3 * row + r, 3 * col + c, h);
+            else
+              right -= h * x[vi[k]][c];
           }
         }
         rhs(3 * row + r) += right;

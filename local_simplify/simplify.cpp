@@ -29,9 +29,12 @@ Metric parse_metric(const std::string& name) {
 
 const char* metric_name(Metric metric) {
   switch (metric) {
-    case Metric::qem: return "qem";
-    case Metric::amqe: return "amqe";
-    case Metric::smqe: return "smqe";
+    case Metric::qem:
+      return "qem";
+    case Metric::amqe:
+      return "amqe";
+    case Metric::smqe:
+      return "smqe";
   }
   return "?";
 }
@@ -53,7 +56,7 @@ struct PostFace {
 
 struct Candidate {
   bool valid = false;
-  HH halfedge;           // collapse from -> to (from is removed)
+  HH halfedge;  // collapse from -> to (from is removed)
   Vec3 position{0, 0, 0};
   double position_d2 = 0;  // squared distance of `position` to the original
   double cost = 0;
@@ -194,7 +197,8 @@ void Simplifier::init_quadrics() {
   quadric_.assign(mesh_.n_vertices(), Quadric{});
   for (FH f : mesh_.faces()) {
     auto h = mesh_.halfedge_handle(f);
-    const Vec3 &a = mesh_.point(mesh_.to_vertex_handle(h)), &b = mesh_.point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h))),
+    const Vec3 &a = mesh_.point(mesh_.to_vertex_handle(h)),
+               &b = mesh_.point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h))),
                &c = mesh_.point(mesh_.from_vertex_handle(h));
     const Vec3 n = triangle_normal(a, b, c);
     const double len = n.norm();
@@ -292,7 +296,7 @@ void Simplifier::init_distance_terms() {
   original_faces_ = original_faces_count_;
   build_reference();
   for (int k = 0; k <= opt_.max_subdivision; ++k) lattices_.push_back(make_face_lattice(k));
-  vertex_d2_.assign(mesh_.n_vertices(), 0.0);  // every vertex lies on its own surface
+  vertex_d2_.assign(mesh_.n_vertices(), 0.0);              // every vertex lies on its own surface
   if (opt_.reference || vertices_ < mesh_.n_vertices()) {  // ... but maybe not on a given reference, or after collapses
     std::vector<VH> vertices(mesh_.vertices_sbegin(), mesh_.vertices_end());
     tbb::parallel_for(std::size_t(0), vertices.size(), [&](std::size_t i) {
@@ -545,15 +549,19 @@ Candidate Simplifier::evaluate(EH e) const {
   if (frozen_a && frozen_b) return c;
   // Direction: the removed vertex is `from`. A frozen endpoint must be kept.
   HH h;
-  if (frozen_a) h = link_condition_ok(h1) ? h1 : HH();
-  else if (frozen_b) h = link_condition_ok(h0) ? h0 : HH();
-  else h = link_condition_ok(h0) ? h0 : (link_condition_ok(h1) ? h1 : HH());
+  if (frozen_a)
+    h = link_condition_ok(h1) ? h1 : HH();
+  else if (frozen_b)
+    h = link_condition_ok(h0) ? h0 : HH();
+  else
+    h = link_condition_ok(h0) ? h0 : (link_condition_ok(h1) ? h1 : HH());
   if (!h.is_valid()) return c;
   if ((frozen_a || frozen_b) && joins_frozen(h)) return c;
 
   const Quadric q = quadric_[a.idx()] + quadric_[b.idx()];
-  Vec3 p = frozen_a ? mesh_.point(a) : frozen_b ? mesh_.point(b)
-                                                : quadric_minimizer(q, 0.5 * (mesh_.point(a) + mesh_.point(b)));
+  Vec3 p = frozen_a   ? mesh_.point(a)
+           : frozen_b ? mesh_.point(b)
+                      : quadric_minimizer(q, 0.5 * (mesh_.point(a) + mesh_.point(b)));
   thread_local std::vector<PostFace> post;
   thread_local std::vector<FH> pre, ring;
   post_kernel(h, post, pre);
@@ -582,7 +590,8 @@ Candidate Simplifier::evaluate(EH e) const {
       double r_d2 = 0, r_area = 0;
       if (post_kernel_valid(post, refined)) {
         const double r_forward = forward_cost(refined, &r_d2, &r_area);
-        if (!std::isnan(r_forward) && (!valid || r_forward < forward)) p = refined, p_d2 = r_d2, area = r_area, forward = r_forward, valid = true;
+        if (!std::isnan(r_forward) && (!valid || r_forward < forward))
+          p = refined, p_d2 = r_d2, area = r_area, forward = r_forward, valid = true;
       }
     }
     if (!valid) return c;
@@ -593,9 +602,8 @@ Candidate Simplifier::evaluate(EH e) const {
     if (reverse_) {
       ring_faces(post, pre, ring);
       double delta = 0;
-      attribute_samples(post, pre, ring, p, [&](std::uint32_t s, FH, double d2) {
-        delta += sample_weight_[s] * (d2 - sample_d2_[s]);
-      });
+      attribute_samples(post, pre, ring, p,
+                        [&](std::uint32_t s, FH, double d2) { delta += sample_weight_[s] * (d2 - sample_d2_[s]); });
       c.delta_reverse = delta;
       c.cost += delta;
     }
@@ -634,8 +642,10 @@ void Simplifier::mark_dirty(std::vector<EH>& edges) {
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   std::vector<EH> unqueued;
   for (EH e : edges) {
-    if (queued_[e.idx()]) dirty_[e.idx()] = 1;
-    else unqueued.push_back(e);
+    if (queued_[e.idx()])
+      dirty_[e.idx()] = 1;
+    else
+      unqueued.push_back(e);
   }
   evaluate_and_queue(unqueued);
 }
@@ -650,12 +660,18 @@ bool Simplifier::pop_clean(QueueEntry& top) {
     while (!queue_.empty() && batch.size() < 32) {
       const QueueEntry entry = queue_.top();
       const bool stale = entry.version != version_[entry.edge] || mesh_.status(EH(entry.edge)).deleted();
-      if (stale) { queue_.pop(); continue; }
+      if (stale) {
+        queue_.pop();
+        continue;
+      }
       if (!dirty_[entry.edge]) break;
       queue_.pop();
       batch.push_back(EH(entry.edge));
     }
-    if (!batch.empty()) { evaluate_and_queue(batch); continue; }
+    if (!batch.empty()) {
+      evaluate_and_queue(batch);
+      continue;
+    }
     if (queue_.empty()) return false;
     top = queue_.top();
     queue_.pop();
@@ -669,16 +685,17 @@ bool Simplifier::pop_clean(QueueEntry& top) {
 void Simplifier::refresh_all() {
   if (distance_metric_) {
     std::vector<FH> faces(mesh_.faces_sbegin(), mesh_.faces_end());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.size(), 64), [&](const tbb::blocked_range<std::size_t>& r) {
-      for (std::size_t i = r.begin(); i != r.end(); ++i) {
-        const FH f = faces[i];
-        std::array<Vec3, 3> x;
-        std::array<double, 3> d2;
-        int k = 0;
-        for (VH v : mesh_.fv_range(f)) x[k] = mesh_.point(v), d2[k] = vertex_d2_[v.idx()], ++k;
-        face_error_[f.idx()] = face_term(x, d2);
-      }
-    });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.size(), 64),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                          const FH f = faces[i];
+                          std::array<Vec3, 3> x;
+                          std::array<double, 3> d2;
+                          int k = 0;
+                          for (VH v : mesh_.fv_range(f)) x[k] = mesh_.point(v), d2[k] = vertex_d2_[v.idx()], ++k;
+                          face_error_[f.idx()] = face_term(x, d2);
+                        }
+                      });
     total_forward_ = 0;
     for (FH f : faces) total_forward_ += face_error_[f.idx()];
   }
@@ -690,8 +707,12 @@ void Simplifier::refresh_all() {
 double Simplifier::running_rms(double d_forward, double d_reverse, double d_area) const {
   double sum = 0, area = 0;
   switch (metric_) {
-    case Metric::qem: sum = total_quadric_ + d_forward, area = original_area_; break;
-    case Metric::amqe: sum = total_forward_ + d_forward, area = total_area_ + d_area; break;
+    case Metric::qem:
+      sum = total_quadric_ + d_forward, area = original_area_;
+      break;
+    case Metric::amqe:
+      sum = total_forward_ + d_forward, area = total_area_ + d_area;
+      break;
     case Metric::smqe:
       sum = total_forward_ + d_forward + total_reverse_ + d_reverse, area = total_area_ + d_area + original_area_;
       break;
@@ -725,7 +746,8 @@ void Simplifier::commit(const Candidate& c) {
   if (distance_metric_) {
     for (FH f : pre) total_forward_ -= face_error_[f.idx()], total_area_ -= face_area_[f.idx()];
   }
-  const std::size_t removed_faces = mesh_.is_boundary(h) || mesh_.is_boundary(mesh_.opposite_halfedge_handle(h)) ? 1 : 2;
+  const std::size_t removed_faces =
+      mesh_.is_boundary(h) || mesh_.is_boundary(mesh_.opposite_halfedge_handle(h)) ? 1 : 2;
 
   quadric_[kept.idx()] = quadric_[removed.idx()] + quadric_[kept.idx()];
   mesh_.collapse(h);
@@ -804,7 +826,8 @@ SimplifyResult Simplifier::run() {
   std::size_t accurate_from = 0;
   if (opt_.metric != Metric::qem && opt_.qem_until > 1 && !std::isfinite(opt_.max_error)) {
     const std::size_t target = std::max(target_v, opt_.target_faces / 2);
-    if (target > 0) accurate_from = static_cast<std::size_t>(std::llround(opt_.qem_until * static_cast<double>(target)));
+    if (target > 0)
+      accurate_from = static_cast<std::size_t>(std::llround(opt_.qem_until * static_cast<double>(target)));
     if (accurate_from >= vertices_) accurate_from = 0;
   }
   set_metric(accurate_from > 0 ? Metric::qem : opt_.metric);
@@ -816,8 +839,10 @@ SimplifyResult Simplifier::run() {
       for (FH f : mesh_.vf_range(v)) input_weights_[v.idx()] += mesh_.calc_face_area(f) / 3;
     }
   }
-  if (distance_metric_) init_distance_terms();
-  else build_reference();  // for the fold check
+  if (distance_metric_)
+    init_distance_terms();
+  else
+    build_reference();  // for the fold check
   candidate_.assign(mesh_.n_edges(), Candidate());
   version_.assign(mesh_.n_edges(), 0);
   dirty_.assign(mesh_.n_edges(), 0);
@@ -827,8 +852,14 @@ SimplifyResult Simplifier::run() {
   const std::size_t span = vertices_ > target_v ? vertices_ - target_v : 1;
   result.stop_reason = "no valid collapse left";
   while (true) {
-    if (target_v > 0 && vertices_ <= target_v) { result.stop_reason = "target vertices"; break; }
-    if (opt_.target_faces > 0 && faces_ <= opt_.target_faces) { result.stop_reason = "target faces"; break; }
+    if (target_v > 0 && vertices_ <= target_v) {
+      result.stop_reason = "target vertices";
+      break;
+    }
+    if (opt_.target_faces > 0 && faces_ <= opt_.target_faces) {
+      result.stop_reason = "target faces";
+      break;
+    }
     QueueEntry top;
     if (!pop_clean(top)) break;
     const Candidate& c = candidate_[top.edge];

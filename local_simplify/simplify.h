@@ -98,9 +98,9 @@ struct SimplifyOptions {
   // sqrt(sum of quadric costs / A) for qem.
   double max_error = std::numeric_limits<double>::infinity();
 
-  int optimize_placement = 0;  // volume-based refinement iterations (eq. 4.34)
-  int min_subdivision = 1;     // lower clamp of noSub (0 = corners only)
-  int max_subdivision = 4;     // upper clamp of noSub (thesis: no gain above 4)
+  int optimize_placement = 0;        // volume-based refinement iterations (eq. 4.34)
+  int min_subdivision = 1;           // lower clamp of noSub (0 = corners only)
+  int max_subdivision = 4;           // upper clamp of noSub (thesis: no gain above 4)
   double max_normal_angle_deg = 90;  // refuse collapses turning a face more than this
   double boundary_weight = 1.0;      // weight of QEM boundary constraint planes
   // Final fitting pass (local_simplify/fit_to_surface.h): this many

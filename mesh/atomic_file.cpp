@@ -12,9 +12,7 @@
 namespace meshsimp {
 
 namespace {
-std::string temporary_sibling(const std::string& path) {
-  return path + ".tmp-" + std::to_string(::getpid());
-}
+std::string temporary_sibling(const std::string& path) { return path + ".tmp-" + std::to_string(::getpid()); }
 }  // namespace
 
 void write_file_atomically(const std::string& path, const std::function<void(const std::string&)>& write) {

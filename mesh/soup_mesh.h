@@ -19,9 +19,9 @@ namespace meshsimp {
 // original positions. A copy made for a failed attempt is reused by the next
 // attempt and stays in the mesh, isolated, when the face ends up without it.
 struct FaceCopies {
-  bool split = false;                 // the face needed copies
-  int used = 0;                       // bit k: the face uses copies[k]
-  OpenMesh::VertexHandle copies[3];   // every copy made (invalid: none)
+  bool split = false;                // the face needed copies
+  int used = 0;                      // bit k: the face uses copies[k]
+  OpenMesh::VertexHandle copies[3];  // every copy made (invalid: none)
 };
 FaceCopies add_face_with_copies(TriMesh& mesh, const OpenMesh::VertexHandle v[3]);
 

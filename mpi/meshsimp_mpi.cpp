@@ -140,8 +140,12 @@ nlohmann::json stage_json(const Dispatcher& d, std::size_t already_done, double 
   nlohmann::json ranks = nlohmann::json::array();
   for (int r = 0; r < size; ++r)
     ranks.push_back({{"rank", r}, {"regions", d.ranks[r].regions}, {"busy_seconds", d.ranks[r].busy}});
-  return {{"regions", d.total + already_done}, {"already_done", already_done}, {"computed", d.finished - d.errors.size()},
-          {"errors", d.errors}, {"seconds", seconds}, {"per_rank", ranks}};
+  return {{"regions", d.total + already_done},
+          {"already_done", already_done},
+          {"computed", d.finished - d.errors.size()},
+          {"errors", d.errors},
+          {"seconds", seconds},
+          {"per_rank", ranks}};
 }
 
 int run_rank0(const Args& a, int size) {
@@ -193,8 +197,11 @@ int run_rank0(const Args& a, int size) {
   local.join();
   const double region_seconds = seconds_since(start);
 
-  nlohmann::json report = {{"command", "meshsimp-mpi"}, {"version", MESHSIMP_VERSION}, {"dir", a.dir},
-                           {"ranks", size}, {"threads_per_rank", a.threads}};
+  nlohmann::json report = {{"command", "meshsimp-mpi"},
+                           {"version", MESHSIMP_VERSION},
+                           {"dir", a.dir},
+                           {"ranks", size},
+                           {"threads_per_rank", a.threads}};
   report["regions"] = stage_json(d, already_done, region_seconds, size);
   int code = cli::kOk;
   if (d.fatal_code != 0) {
@@ -202,8 +209,8 @@ int run_rank0(const Args& a, int size) {
     code = d.fatal_code;
   } else if (!d.errors.empty()) {
     for (const std::string& e : d.errors) std::cerr << "meshsimp-mpi: error: " << e << '\n';
-    std::cerr << "meshsimp-mpi: error: " << d.errors.size()
-              << " regions failed; see `meshsimp job status " << a.dir << "`\n";
+    std::cerr << "meshsimp-mpi: error: " << d.errors.size() << " regions failed; see `meshsimp job status " << a.dir
+              << "`\n";
     code = cli::kInputError;
   } else {
     cli::note(a.quiet, "region stage: " + std::to_string(region_seconds) + " s");
@@ -211,13 +218,20 @@ int run_rank0(const Args& a, int size) {
       try {
         auto note_fn = [&a](const std::string& s) { cli::note(a.quiet, s); };
         const StitchStage s = job_stitch(a.dir, note_fn);
-        report["stitch"] = {{"reused", s.reused}, {"vertices", s.vertices}, {"faces", s.faces},
-                            {"seam_vertices", s.seam_vertices}, {"seconds", s.seconds}};
+        report["stitch"] = {{"reused", s.reused},
+                            {"vertices", s.vertices},
+                            {"faces", s.faces},
+                            {"seam_vertices", s.seam_vertices},
+                            {"seconds", s.seconds}};
         cli::Progress bar("seam pass", a.quiet);
-        const FinishStage f = job_finish(a.dir, a.output, [&bar](double x) { bar.update(x); }, note_fn);
+        const FinishStage f = job_finish(
+            a.dir, a.output, [&bar](double x) { bar.update(x); }, note_fn);
         bar.finish();
-        report["finish"] = {{"vertices", f.vertices}, {"faces", f.faces}, {"collapses", f.seam.collapses},
-                            {"stop_reason", f.seam.stop_reason}, {"seconds", f.seconds}};
+        report["finish"] = {{"vertices", f.vertices},
+                            {"faces", f.faces},
+                            {"collapses", f.seam.collapses},
+                            {"stop_reason", f.seam.stop_reason},
+                            {"seconds", f.seconds}};
         cli::note(a.quiet, "wrote " + a.output + ": " + std::to_string(f.vertices) + " vertices, " +
                                std::to_string(f.faces) + " faces");
       } catch (const std::exception& e) {
@@ -267,10 +281,11 @@ int main(int argc, char** argv) {
   MPI_Comm_size(MPI_COMM_WORLD, &size);
 
   Args a;
-  CLI::App app{"meshsimp-mpi " MESHSIMP_VERSION
-               ": simplify the regions of a partitioned job directory DIR over MPI ranks (mpirun -np N); "
-               "with OUT, rank 0 then stitches and runs the seam pass. Same bytes as `meshsimp simplify --job`.\n"
-               "Exit codes: 0 ok, 1 internal error, 2 usage error, 3 bad input (or regions failed), 4 output not written."};
+  CLI::App app{
+      "meshsimp-mpi " MESHSIMP_VERSION
+      ": simplify the regions of a partitioned job directory DIR over MPI ranks (mpirun -np N); "
+      "with OUT, rank 0 then stitches and runs the seam pass. Same bytes as `meshsimp simplify --job`.\n"
+      "Exit codes: 0 ok, 1 internal error, 2 usage error, 3 bad input (or regions failed), 4 output not written."};
   app.set_version_flag("--version", "meshsimp-mpi " MESHSIMP_VERSION);
   app.add_option("dir", a.dir, "Job directory made by `meshsimp job partition`, on a filesystem all ranks share")
       ->required();

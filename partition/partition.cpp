@@ -309,8 +309,8 @@ ScratchInput write_scratch_input(const std::string& input, const std::string& ve
         std::array<std::uint32_t, 3> c{};
         int k = 0;
         for (auto v : mesh.fv_range(f)) c[k++] = static_cast<std::uint32_t>(v.idx());
-        add_triangle(c[0], c[1], c[2], mesh.point(TriMesh::VertexHandle(c[0])),
-                     mesh.point(TriMesh::VertexHandle(c[1])), mesh.point(TriMesh::VertexHandle(c[2])));
+        add_triangle(c[0], c[1], c[2], mesh.point(TriMesh::VertexHandle(c[0])), mesh.point(TriMesh::VertexHandle(c[1])),
+                     mesh.point(TriMesh::VertexHandle(c[2])));
       }
     }
     faces.close();
@@ -323,7 +323,6 @@ ScratchInput write_scratch_input(const std::string& input, const std::string& ve
   summary.mean_edge = edge_sum / static_cast<double>(nf);
   progress(options, 0.3);
   return in;
-
 }
 
 // Pass 2: the k-d tree, by repeated histogram passes over faces.bin: every
@@ -358,9 +357,9 @@ KdTree build_kd_tree(const std::string& faces_path, const ScratchInput& in, std:
         node.search_axis = axis;
         node.search_lo = node.lo[axis];
         node.search_hi = node.hi[axis];
-        node.target = static_cast<std::uint64_t>(std::llround(static_cast<double>(node.count) *
-                                                              static_cast<double>(std::max<std::uint64_t>(1, k / 2)) /
-                                                              static_cast<double>(std::max<std::uint64_t>(2, k))));
+        node.target = static_cast<std::uint64_t>(
+            std::llround(static_cast<double>(node.count) * static_cast<double>(std::max<std::uint64_t>(1, k / 2)) /
+                         static_cast<double>(std::max<std::uint64_t>(2, k))));
       }
       if (node.searching) any = true;
     }
@@ -398,7 +397,8 @@ KdTree build_kd_tree(const std::string& faces_path, const ScratchInput& in, std:
       int b = 0;
       while (b < kBins - 1 && cum + h[b] < node.target) cum += h[b++];
       const std::uint64_t at_lo = cum, at_hi = cum + h[b];
-      const bool use_hi = (at_hi > node.target ? at_hi - node.target : 0) <= (node.target > at_lo ? node.target - at_lo : 0);
+      const bool use_hi =
+          (at_hi > node.target ? at_hi - node.target : 0) <= (node.target > at_lo ? node.target - at_lo : 0);
       const std::uint64_t left = use_hi ? at_hi : at_lo;
       const double error = std::fabs(static_cast<double>(left) - static_cast<double>(node.target));
       const double tolerance = std::max(1.0, 0.002 * static_cast<double>(node.count));
@@ -488,8 +488,10 @@ std::vector<std::uint32_t> assign_faces(const std::string& scratch, const std::s
         writer(region).put(&rec, sizeof rec);
         for (std::uint32_t v : f.v) {
           std::uint32_t& l = label[v];
-          if (l == 0) l = static_cast<std::uint32_t>(region) + 1;
-          else if (l != static_cast<std::uint32_t>(region) + 1) l = kShared;
+          if (l == 0)
+            l = static_cast<std::uint32_t>(region) + 1;
+          else if (l != static_cast<std::uint32_t>(region) + 1)
+            l = kShared;
         }
         if (halo > 0) {
           rec.halo = 1;

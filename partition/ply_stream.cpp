@@ -17,7 +17,9 @@ namespace meshsimp {
 bool is_ply_path(const std::string& path) {
   std::string p = path;
   std::transform(p.begin(), p.end(), p.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  auto ends = [&](const std::string& s) { return p.size() >= s.size() && p.compare(p.size() - s.size(), s.size(), s) == 0; };
+  auto ends = [&](const std::string& s) {
+    return p.size() >= s.size() && p.compare(p.size() - s.size(), s.size(), s) == 0;
+  };
   return ends(".ply") || ends(".ply.gz");
 }
 
@@ -168,7 +170,8 @@ struct PlyStream::Impl {
     }
     if (vertex_element < 0) fail("PLY file has no vertex element");
     if (face_element < 0 || elements[face_element].count == 0) fail("not a mesh file (no faces)");
-    if (face_element < vertex_element) fail("PLY face element before the vertex element is not supported by the streaming reader");
+    if (face_element < vertex_element)
+      fail("PLY face element before the vertex element is not supported by the streaming reader");
     ply::find_xyz(elements[vertex_element], &x, &y, &z);
     if (x < 0 || y < 0 || z < 0) fail("PLY vertex element lacks x, y or z");
     const auto& fp = elements[face_element].properties;

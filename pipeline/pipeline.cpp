@@ -20,11 +20,11 @@
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
 #include "mesh/io/mesh_io.h"
+#include "mesh/soup_mesh.h"
 #include "region/region_simplify.h"
 #include "stitch/seam_pass.h"
 #include "stitch/seam_reference.h"
 #include "stitch/seam_rounds.h"
-#include "mesh/soup_mesh.h"
 #include "stitch/stitch.h"
 #include "storage/job_lock.h"
 
@@ -51,7 +51,8 @@ void say(const NoteFn& note, const std::string& text) {
 Manifest read_partitioned(const std::string& dir) {
   Manifest m = read_manifest(dir);
   if (m.state != "partitioned")
-    throw InputError(dir + ": the partition did not finish; re-run `meshsimp job partition " + m.input.path + " " + dir + "`");
+    throw InputError(dir + ": the partition did not finish; re-run `meshsimp job partition " + m.input.path + " " +
+                     dir + "`");
   return m;
 }
 
@@ -115,8 +116,8 @@ PartitionStage job_partition(const std::string& input, const std::string& dir, c
                        " has " + std::to_string(id.size) + " bytes, hash " + hex64(id.hash) +
                        "); use a new directory or delete this one");
     if (!(old.options == options))
-      throw InputError(dir + ": job directory was made with other options (" + old.options.to_json().dump() +
-                       " vs " + options.to_json().dump() + "); use a new directory or delete this one");
+      throw InputError(dir + ": job directory was made with other options (" + old.options.to_json().dump() + " vs " +
+                       options.to_json().dump() + "); use a new directory or delete this one");
     if (old.state == "partitioned") {
       bool intact = true;
       for (std::size_t r = 0; r < old.region_count && intact; ++r) {
@@ -175,7 +176,8 @@ RegionsStage job_simplify_regions(const std::string& dir, const std::vector<std:
     for (std::size_t r = 0; r < m.region_count; ++r) wanted.push_back(r);
   for (std::size_t r : wanted) {
     if (r >= m.region_count)
-      throw OptionError("--region " + std::to_string(r) + ": the job has regions 0.." + std::to_string(m.region_count - 1));
+      throw OptionError("--region " + std::to_string(r) + ": the job has regions 0.." +
+                        std::to_string(m.region_count - 1));
     const std::string path = result_path(dir, r);
     if (curve_is_valid(path, m.input.hash)) {
       ++stage.already_done;
@@ -199,30 +201,32 @@ RegionsStage job_simplify_regions(const std::string& dir, const std::vector<std:
   std::atomic<std::size_t> finished{0};
   // Largest regions first would balance better, but the order does not
   // change any result; index order keeps the log readable.
-  tbb::parallel_for(std::size_t(0), todo.size(), [&](std::size_t i) {
-    const std::size_t r = todo[i];
-    try {
-      const RegionData region = read_region(region_path(dir, r));
-      const RegionCurve curve = region_curve(region, ro);
-      write_curve(result_path(dir, r), curve, m.input.hash);
-      std::remove(error_path(dir, r).c_str());
-    } catch (const OutputError&) {
-      throw;  // disk full or unwritable: stop the stage, keep finished regions
-    } catch (const std::exception& e) {
-      std::string why = e.what();
-      if (dynamic_cast<const StoreCorrupt*>(&e))
-        why += " (the partition is damaged: re-run `meshsimp job partition`)";
-      try {
-        write_text_atomically(error_path(dir, r), why);
-      } catch (const std::exception&) {
-      }
-      std::lock_guard<std::mutex> lock(mutex);
-      stage.errors.push_back("region " + std::to_string(r) + ": " + why);
-    }
-    const std::size_t n = ++finished;
-    std::lock_guard<std::mutex> lock(mutex);
-    if (progress) progress(static_cast<double>(n) / static_cast<double>(todo.size()));
-  }, tbb::simple_partitioner());
+  tbb::parallel_for(
+      std::size_t(0), todo.size(),
+      [&](std::size_t i) {
+        const std::size_t r = todo[i];
+        try {
+          const RegionData region = read_region(region_path(dir, r));
+          const RegionCurve curve = region_curve(region, ro);
+          write_curve(result_path(dir, r), curve, m.input.hash);
+          std::remove(error_path(dir, r).c_str());
+        } catch (const OutputError&) {
+          throw;  // disk full or unwritable: stop the stage, keep finished regions
+        } catch (const std::exception& e) {
+          std::string why = e.what();
+          if (dynamic_cast<const StoreCorrupt*>(&e))
+            why += " (the partition is damaged: re-run `meshsimp job partition`)";
+          try {
+            write_text_atomically(error_path(dir, r), why);
+          } catch (const std::exception&) {}
+          std::lock_guard<std::mutex> lock(mutex);
+          stage.errors.push_back("region " + std::to_string(r) + ": " + why);
+        }
+        const std::size_t n = ++finished;
+        std::lock_guard<std::mutex> lock(mutex);
+        if (progress) progress(static_cast<double>(n) / static_cast<double>(todo.size()));
+      },
+      tbb::simple_partitioner());
   stage.computed = todo.size() - stage.errors.size();
   std::sort(stage.errors.begin(), stage.errors.end());
   stage.seconds = seconds_since(start);
@@ -264,16 +268,20 @@ StitchStage job_stitch(const std::string& dir, const NoteFn& note) {
   }
   const double keep = keep_fraction(m);
   std::size_t needed = SIZE_MAX;  // max_error only: keep every recorded collapse
-  if (keep > 0) needed = free_total - std::min<std::size_t>(free_total, std::llround(keep * static_cast<double>(free_total)));
+  if (keep > 0)
+    needed = free_total - std::min<std::size_t>(free_total, std::llround(keep * static_cast<double>(free_total)));
   const std::vector<std::size_t> k = split_by_threshold(samples, needed);
   samples.clear();
   say(note, "replaying " + std::to_string(m.region_count) + " regions to one cost threshold and stitching");
   std::vector<MeshPiece> pieces(m.region_count);
-  tbb::parallel_for(std::size_t(0), static_cast<std::size_t>(m.region_count), [&](std::size_t r) {
-    const RegionData region = read_region(region_path(dir, r));
-    const RegionCurve curve = read_curve(result_path(dir, r), m.input.hash);
-    pieces[r] = replay_region(region, curve, std::min(k[r], curve.size()));
-  }, tbb::simple_partitioner());
+  tbb::parallel_for(
+      std::size_t(0), static_cast<std::size_t>(m.region_count),
+      [&](std::size_t r) {
+        const RegionData region = read_region(region_path(dir, r));
+        const RegionCurve curve = read_curve(result_path(dir, r), m.input.hash);
+        pieces[r] = replay_region(region, curve, std::min(k[r], curve.size()));
+      },
+      tbb::simple_partitioner());
   MeshPiece s = stitch_pieces(m.region_count, [&](std::size_t r) { return std::move(pieces[r]); });
   pieces.clear();
   write_piece(stitched_path(dir), s, m.input.hash);
@@ -293,8 +301,9 @@ SimplifyOptions finish_engine_options(const Manifest& m, const ProgressFn& progr
   const JobOptions& o = m.options;
   engine.target_vertices = o.target_vertices;
   if (o.ratio > 0)
-    engine.target_vertices = std::max<std::size_t>(
-        engine.target_vertices, static_cast<std::size_t>(std::llround(o.ratio * static_cast<double>(m.input_vertices))));
+    engine.target_vertices =
+        std::max<std::size_t>(engine.target_vertices,
+                              static_cast<std::size_t>(std::llround(o.ratio * static_cast<double>(m.input_vertices))));
   engine.target_faces = o.target_faces;
   engine.max_error = resolve_max_error(o.max_error, m.bbox_diagonal);
   engine.progress = progress;
@@ -357,8 +366,8 @@ void run_seam_rounds(MeshPiece& s, const SeamReference& band, const Manifest& m,
     stage->rounds.push_back(report);
     say(note, "seam round " + std::to_string(round + 1) + ": " + std::to_string(report.cells) + " cells, " +
                   std::to_string(report.seam_vertices - report.seam_vertices_kept) + " of " +
-                  std::to_string(report.seam_vertices) + " seam vertices released, " +
-                  std::to_string(report.vertices) + " vertices, " + std::to_string(report.faces) + " faces left");
+                  std::to_string(report.seam_vertices) + " seam vertices released, " + std::to_string(report.vertices) +
+                  " vertices, " + std::to_string(report.faces) + " faces left");
     const bool progressed = next.vertex_count() < s.vertex_count();
     s = std::move(next);
     *stitched_rings = 0;
@@ -388,8 +397,8 @@ TriMesh finish_mesh(const MeshPiece& s, SeamReference band, int stitched_rings, 
     reference = std::make_unique<SurfaceIndex>(std::move(band.vertices), std::move(band.triangles));
     engine.reference = reference.get();
   }
-  say(note, "seam pass on " + std::to_string(s.vertex_count()) + " vertices, " + std::to_string(s.face_count()) +
-                " faces");
+  say(note,
+      "seam pass on " + std::to_string(s.vertex_count()) + " vertices, " + std::to_string(s.face_count()) + " faces");
   return seam_pass(s, engine, &stage->seam);
 }
 

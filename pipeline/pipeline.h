@@ -33,9 +33,8 @@ struct PartitionStage {
 PartitionStage job_partition(const std::string& input, const std::string& dir, const JobOptions& options,
                              const ProgressFn& progress = {}, const NoteFn& note = {});
 
-
 struct RegionsStage {
-  std::size_t total = 0;       // regions asked for
+  std::size_t total = 0;  // regions asked for
   std::size_t already_done = 0;
   std::size_t computed = 0;
   std::size_t recomputed_damaged = 0;  // result existed but failed verification
@@ -62,9 +61,9 @@ StitchStage job_stitch(const std::string& dir, const NoteFn& note = {});
 struct FinishStage {
   SimplifyResult seam;
   std::size_t vertices = 0, faces = 0;
-  int reference_rings = 0;                                // original rings measured against (0 = none)
+  int reference_rings = 0;                                     // original rings measured against (0 = none)
   std::size_t reference_original = 0, reference_stitched = 0;  // faces of the reference
-  std::vector<SeamRoundReport> rounds;  // bounded seam rounds run before the in-core pass
+  std::vector<SeamRoundReport> rounds;                         // bounded seam rounds run before the in-core pass
   double seconds = 0;
 };
 // Seam pass on the stitched mesh to the job's global target, written to

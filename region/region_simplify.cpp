@@ -111,8 +111,9 @@ RegionCurve region_curve(const RegionData& region, const RegionSimplifyOptions& 
     curve.positions.insert(curve.positions.end(), {c.position[0], c.position[1], c.position[2]});
     curve.costs.push_back(c.cost);
   };
-  const std::size_t floor =
-      options.keep_fraction > 0 ? static_cast<std::size_t>(std::llround(options.keep_fraction / 2 * r.free_vertices)) : 0;
+  const std::size_t floor = options.keep_fraction > 0
+                                ? static_cast<std::size_t>(std::llround(options.keep_fraction / 2 * r.free_vertices))
+                                : 0;
   SimplifyResult result;
   result.stop_reason = "nothing to do";
   const bool count_target = options.keep_fraction > 0 && options.keep_fraction < 1;

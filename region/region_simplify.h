@@ -45,7 +45,7 @@
 namespace meshsimp {
 
 struct RegionSimplifyOptions {
-  SimplifyOptions engine;  // metric and engine parameters; its targets and frozen mask are ignored
+  SimplifyOptions engine;    // metric and engine parameters; its targets and frozen mask are ignored
   double keep_fraction = 0;  // of free vertices; 0 = no count target (max_error only)
   double max_error = std::numeric_limits<double>::infinity();
   // Interior vertices within this many edges of the region border are frozen

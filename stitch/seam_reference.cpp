@@ -86,7 +86,8 @@ SeamReference seam_band(std::size_t regions, const std::function<RegionData(std:
 }
 
 void add_stitched_faces(SeamReference& ref, const MeshPiece& stitched, int stitched_rings) {
-  const std::vector<int> ring = rings_from(stitched.vertex_count(), stitched.triangles, stitched.frozen, stitched_rings);
+  const std::vector<int> ring =
+      rings_from(stitched.vertex_count(), stitched.triangles, stitched.frozen, stitched_rings);
   const std::uint32_t base = static_cast<std::uint32_t>(ref.vertices.size());
   for (std::size_t i = 0; i < stitched.vertex_count(); ++i)
     ref.vertices.emplace_back(stitched.positions[3 * i], stitched.positions[3 * i + 1], stitched.positions[3 * i + 2]);

@@ -107,7 +107,8 @@ std::vector<std::vector<std::uint32_t>> seam_round_cells(const MeshPiece& s, std
   for (std::size_t f = 0; f < s.face_count(); ++f)
     for (int k = 0; k < 3; ++k)
       centroid[f][k] = (s.positions[3 * s.triangles[3 * f] + k] + s.positions[3 * s.triangles[3 * f + 1] + k] +
-                        s.positions[3 * s.triangles[3 * f + 2] + k]) / 3;
+                        s.positions[3 * s.triangles[3 * f + 2] + k]) /
+                       3;
   std::vector<std::vector<std::uint32_t>> cells;
   std::vector<std::vector<std::uint32_t>> stack(1);
   for (std::uint32_t f = 0; f < s.face_count(); ++f) stack[0].push_back(f);
@@ -142,10 +143,12 @@ std::vector<std::vector<std::uint32_t>> seam_round_cells(const MeshPiece& s, std
       const std::size_t at = n / 4 + (n / 2) * static_cast<std::size_t>(j) / (kCandidates - 1);
       if (at == 0 || at >= n) continue;
       const double plane = (centroid[list[at - 1]][axis] + centroid[list[at]][axis]) / 2;
-      const std::size_t cost = static_cast<std::size_t>(std::upper_bound(seams.begin(), seams.end(), plane + seam_width) -
-                                                        std::lower_bound(seams.begin(), seams.end(), plane - seam_width));
+      const std::size_t cost =
+          static_cast<std::size_t>(std::upper_bound(seams.begin(), seams.end(), plane + seam_width) -
+                                   std::lower_bound(seams.begin(), seams.end(), plane - seam_width));
       const std::size_t offset = static_cast<std::size_t>(std::abs(j - kCandidates / 2));
-      if (cost < best_cost || (cost == best_cost && offset < best_offset)) best = at, best_cost = cost, best_offset = offset;
+      if (cost < best_cost || (cost == best_cost && offset < best_offset))
+        best = at, best_cost = cost, best_offset = offset;
     }
     std::vector<std::uint32_t> low(list.begin(), list.begin() + static_cast<std::ptrdiff_t>(best));
     std::vector<std::uint32_t> high(list.begin() + static_cast<std::ptrdiff_t>(best), list.end());
@@ -184,8 +187,10 @@ MeshPiece seam_round(const MeshPiece& s, const SeamReference& band, const SeamRo
   for (std::size_t f = 0; f < s.face_count(); ++f)
     for (int c = 0; c < 3; ++c) {
       const std::uint32_t v = s.triangles[3 * f + c];
-      if (first[v] == UINT32_MAX) first[v] = cell_of_face[f];
-      else if (first[v] != cell_of_face[f]) shared[v] = 1;
+      if (first[v] == UINT32_MAX)
+        first[v] = cell_of_face[f];
+      else if (first[v] != cell_of_face[f])
+        shared[v] = 1;
     }
   first.clear();
   std::size_t free_total = 0;
@@ -202,17 +207,21 @@ MeshPiece seam_round(const MeshPiece& s, const SeamReference& band, const SeamRo
     return cell_region(s, band, cells[c], cell_of_face, shared, static_cast<std::uint32_t>(c), margin, reference);
   };
   std::vector<RegionCurve> curves(cells.size());
-  tbb::parallel_for(std::size_t(0), cells.size(),
-                    [&](std::size_t c) { curves[c] = region_curve(region(c, true), ro); }, tbb::simple_partitioner());
+  tbb::parallel_for(
+      std::size_t(0), cells.size(), [&](std::size_t c) { curves[c] = region_curve(region(c, true), ro); },
+      tbb::simple_partitioner());
   std::vector<CurveSamples> samples(cells.size());
   for (std::size_t c = 0; c < cells.size(); ++c) samples[c] = sample_curve(curves[c].costs, 1);
   const std::vector<std::size_t> k = split_by_threshold(samples, needed);
   samples.clear();
   std::vector<MeshPiece> pieces(cells.size());
-  tbb::parallel_for(std::size_t(0), cells.size(), [&](std::size_t c) {
-    pieces[c] = replay_region(region(c, false), curves[c], std::min(k[c], curves[c].size()));
-    curves[c] = RegionCurve{};
-  }, tbb::simple_partitioner());
+  tbb::parallel_for(
+      std::size_t(0), cells.size(),
+      [&](std::size_t c) {
+        pieces[c] = replay_region(region(c, false), curves[c], std::min(k[c], curves[c].size()));
+        curves[c] = RegionCurve{};
+      },
+      tbb::simple_partitioner());
   MeshPiece out = stitch_pieces(cells.size(), [&](std::size_t c) { return std::move(pieces[c]); });
   if (report) {
     SeamRoundReport r;

@@ -1,7 +1,7 @@
 #include "storage/hdf5_io.h"
 
-#include <hdf5.h>
 #include <fcntl.h>
+#include <hdf5.h>
 #include <sys/statvfs.h>
 #include <unistd.h>
 
@@ -49,25 +49,41 @@ std::string directory_of(const std::string& path) {
 template <class T>
 hid_t mem_type();
 template <>
-hid_t mem_type<double>() { return H5T_NATIVE_DOUBLE; }
+hid_t mem_type<double>() {
+  return H5T_NATIVE_DOUBLE;
+}
 template <>
-hid_t mem_type<std::uint64_t>() { return H5T_NATIVE_UINT64; }
+hid_t mem_type<std::uint64_t>() {
+  return H5T_NATIVE_UINT64;
+}
 template <>
-hid_t mem_type<std::uint32_t>() { return H5T_NATIVE_UINT32; }
+hid_t mem_type<std::uint32_t>() {
+  return H5T_NATIVE_UINT32;
+}
 template <>
-hid_t mem_type<std::uint8_t>() { return H5T_NATIVE_UINT8; }
+hid_t mem_type<std::uint8_t>() {
+  return H5T_NATIVE_UINT8;
+}
 
 // File types are fixed little-endian so files are the same on every host.
 template <class T>
 hid_t file_type();
 template <>
-hid_t file_type<double>() { return H5T_IEEE_F64LE; }
+hid_t file_type<double>() {
+  return H5T_IEEE_F64LE;
+}
 template <>
-hid_t file_type<std::uint64_t>() { return H5T_STD_U64LE; }
+hid_t file_type<std::uint64_t>() {
+  return H5T_STD_U64LE;
+}
 template <>
-hid_t file_type<std::uint32_t>() { return H5T_STD_U32LE; }
+hid_t file_type<std::uint32_t>() {
+  return H5T_STD_U32LE;
+}
 template <>
-hid_t file_type<std::uint8_t>() { return H5T_STD_U8LE; }
+hid_t file_type<std::uint8_t>() {
+  return H5T_STD_U8LE;
+}
 
 struct Closer {
   hid_t id;
@@ -173,7 +189,8 @@ void H5File::write(const std::string& name, const std::vector<T>& data, std::siz
   const hsize_t maxdims[2] = {H5S_UNLIMITED, cols};
   // ~256 KiB chunks: big enough for deflate, small enough that a damaged
   // chunk is found without reading the whole dataset twice.
-  const hsize_t chunk_rows = std::max<hsize_t>(1, std::min<hsize_t>(std::max<hsize_t>(rows, 1), (256 << 10) / (sizeof(T) * cols)));
+  const hsize_t chunk_rows =
+      std::max<hsize_t>(1, std::min<hsize_t>(std::max<hsize_t>(rows, 1), (256 << 10) / (sizeof(T) * cols)));
   const hsize_t chunk[2] = {chunk_rows, cols};
   Closer space{H5Screate_simple(2, dims, maxdims), H5Sclose};
   Closer plist{H5Pcreate(H5P_DATASET_CREATE), H5Pclose};
@@ -195,8 +212,8 @@ std::vector<T> H5File::read(const std::string& name, std::size_t cols) const {
   if (set.id < 0) throw StoreCorrupt(path_ + ": dataset " + name + " is missing");
   Closer space{H5Dget_space(set.id), H5Sclose};
   hsize_t dims[2] = {0, 0};
-  if (space.id < 0 || H5Sget_simple_extent_ndims(space.id) != 2 || H5Sget_simple_extent_dims(space.id, dims, nullptr) != 2 ||
-      dims[1] != cols)
+  if (space.id < 0 || H5Sget_simple_extent_ndims(space.id) != 2 ||
+      H5Sget_simple_extent_dims(space.id, dims, nullptr) != 2 || dims[1] != cols)
     throw StoreCorrupt(path_ + ": dataset " + name + " has the wrong shape");
   std::vector<T> data(static_cast<std::size_t>(dims[0] * dims[1]));
   if (!data.empty() && H5Dread(set.id, mem_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
@@ -272,7 +289,8 @@ std::uint64_t H5File::attr_u64(const std::string& name) const {
   std::lock_guard<std::mutex> lock(h5_mutex());
   Closer attr{open_attr(id_, path_, name), H5Aclose};
   std::uint64_t value = 0;
-  if (H5Aread(attr.id, H5T_NATIVE_UINT64, &value) < 0) throw StoreCorrupt(path_ + ": attribute " + name + " is unreadable");
+  if (H5Aread(attr.id, H5T_NATIVE_UINT64, &value) < 0)
+    throw StoreCorrupt(path_ + ": attribute " + name + " is unreadable");
   return value;
 }
 
@@ -280,7 +298,8 @@ double H5File::attr_double(const std::string& name) const {
   std::lock_guard<std::mutex> lock(h5_mutex());
   Closer attr{open_attr(id_, path_, name), H5Aclose};
   double value = 0;
-  if (H5Aread(attr.id, H5T_NATIVE_DOUBLE, &value) < 0) throw StoreCorrupt(path_ + ": attribute " + name + " is unreadable");
+  if (H5Aread(attr.id, H5T_NATIVE_DOUBLE, &value) < 0)
+    throw StoreCorrupt(path_ + ": attribute " + name + " is unreadable");
   return value;
 }
 

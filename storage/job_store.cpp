@@ -28,7 +28,8 @@ void make_dir(const std::string& path) {
   if (::mkdir(path.c_str(), 0777) != 0 && errno != EEXIST)
     throw OutputError(path + ": cannot create directory: " + std::strerror(errno));
   struct stat st {};
-  if (::stat(path.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) throw OutputError(path + ": exists and is not a directory");
+  if (::stat(path.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+    throw OutputError(path + ": exists and is not a directory");
 }
 
 // Writes an HDF5 file atomically: `fill` gets the open file under a
@@ -89,9 +90,15 @@ InputIdentity identify_input(const std::string& path) {
 }
 
 nlohmann::json JobOptions::to_json() const {
-  nlohmann::json j = {{"region_faces", region_faces}, {"halo_width", halo_width}, {"strip_rings", strip_rings}, {"metric", metric},
-                      {"ratio", ratio}, {"target_vertices", target_vertices}, {"target_faces", target_faces},
-                      {"optimize_placement", optimize_placement}, {"min_subdivision", min_subdivision},
+  nlohmann::json j = {{"region_faces", region_faces},
+                      {"halo_width", halo_width},
+                      {"strip_rings", strip_rings},
+                      {"metric", metric},
+                      {"ratio", ratio},
+                      {"target_vertices", target_vertices},
+                      {"target_faces", target_faces},
+                      {"optimize_placement", optimize_placement},
+                      {"min_subdivision", min_subdivision},
                       {"max_subdivision", max_subdivision}};
   j["max_error"] = max_error;
   return j;
@@ -132,7 +139,9 @@ double resolve_max_error(const std::string& text, double bbox_diagonal) {
 std::string manifest_path(const std::string& dir) { return dir + "/manifest.h5"; }
 std::string region_path(const std::string& dir, std::size_t r) { return dir + "/regions/region_" + padded(r) + ".h5"; }
 std::string result_path(const std::string& dir, std::size_t r) { return dir + "/results/result_" + padded(r) + ".h5"; }
-std::string error_path(const std::string& dir, std::size_t r) { return dir + "/results/result_" + padded(r) + ".error"; }
+std::string error_path(const std::string& dir, std::size_t r) {
+  return dir + "/results/result_" + padded(r) + ".error";
+}
 std::string stitched_path(const std::string& dir) { return dir + "/stitched.h5"; }
 
 // A directory without a manifest may hold only what a run killed before its
@@ -185,7 +194,8 @@ void write_manifest(const std::string& dir, const Manifest& m) {
 Manifest read_manifest(const std::string& dir) {
   const std::string path = manifest_path(dir);
   if (!manifest_exists(dir))
-    throw InputError(dir + ": not a meshsimp job directory (no manifest.h5); run `meshsimp job partition IN " + dir + "` first");
+    throw InputError(dir + ": not a meshsimp job directory (no manifest.h5); run `meshsimp job partition IN " + dir +
+                     "` first");
   try {
     const H5File f = H5File::open(path);
     if (f.attr_string("format") != "meshsimp-job") throw StoreCorrupt(path + ": not a meshsimp job manifest");
@@ -208,7 +218,8 @@ Manifest read_manifest(const std::string& dir) {
     m.mean_edge = f.attr_double("mean_edge");
     return m;
   } catch (const StoreCorrupt& e) {
-    throw InputError(std::string(e.what()) + "; the job manifest is damaged: re-run `meshsimp job partition` into a new directory");
+    throw InputError(std::string(e.what()) +
+                     "; the job manifest is damaged: re-run `meshsimp job partition` into a new directory");
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path + ": damaged options: " + e.what());
   }

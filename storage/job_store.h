@@ -45,9 +45,10 @@ std::string hex64(std::uint64_t value);
 
 // What a job computes; fixed when it is partitioned, stored in the manifest.
 struct JobOptions {
-  std::size_t region_faces = 125000;  // at most this many own faces per region (default: bench/pipeline_bench.sh regionsize)
-  double halo_width = 4;              // halo reach, in mean input edge lengths
-  int strip_rings = 0;                // frozen rings inside each region border (region/region_simplify.h)
+  std::size_t region_faces =
+      125000;                   // at most this many own faces per region (default: bench/pipeline_bench.sh regionsize)
+  double halo_width = 4;        // halo reach, in mean input edge lengths
+  int strip_rings = 0;          // frozen rings inside each region border (region/region_simplify.h)
   std::string metric = "smqe";  // the engine's default
   // Global targets, as for `meshsimp simplify`; 0 / infinity = unset.
   double ratio = 0;
@@ -109,9 +110,9 @@ enum VertexRole : std::uint8_t {
 // index them (local indices). `triangles` are the region's own faces, `halo`
 // original faces of neighbouring regions near this one (reference surface).
 struct RegionData {
-  std::vector<double> positions;      // 3 per vertex
-  std::vector<std::uint64_t> ids;     // global vertex id: index in the input
-  std::vector<std::uint8_t> roles;    // VertexRole
+  std::vector<double> positions;               // 3 per vertex
+  std::vector<std::uint64_t> ids;              // global vertex id: index in the input
+  std::vector<std::uint8_t> roles;             // VertexRole
   std::vector<std::uint32_t> triangles, halo;  // 3 per face
   std::size_t vertex_count() const { return ids.size(); }
 };

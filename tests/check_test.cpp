@@ -11,10 +11,10 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "tests/support/cli_runner.h"
-#include "tests/support/test_meshes.h"
 #include "distance/surface_index.h"
 #include "mesh/io/mesh_io.h"
+#include "tests/support/cli_runner.h"
+#include "tests/support/test_meshes.h"
 
 namespace meshsimp {
 namespace {
@@ -74,7 +74,8 @@ TEST(Check, FlippedFaceAgainstTheReference) {
   const SurfaceIndex index(reference.points, [&] {
     std::vector<std::array<std::uint32_t, 3>> t;
     for (const auto& f : reference.triangles)
-      t.push_back({static_cast<std::uint32_t>(f[0]), static_cast<std::uint32_t>(f[1]), static_cast<std::uint32_t>(f[2])});
+      t.push_back(
+          {static_cast<std::uint32_t>(f[0]), static_cast<std::uint32_t>(f[1]), static_cast<std::uint32_t>(f[2])});
     return t;
   }());
   EXPECT_EQ(check_mesh(reference, &index).flipped_faces, 0u);
@@ -96,8 +97,8 @@ TEST(Check, FlippedFaceAgainstTheReference) {
 
 TEST(Check, NonManifoldEdgeAndVertex) {
   // Three triangles on edge 0-1.
-  const CheckResult book =
-      check_mesh(soup({{0, 0, 0}, {1, 0, 0}, {0.5, 1, 0}, {0.5, -1, 0}, {0.5, 0, 1}}, {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}}));
+  const CheckResult book = check_mesh(
+      soup({{0, 0, 0}, {1, 0, 0}, {0.5, 1, 0}, {0.5, -1, 0}, {0.5, 0, 1}}, {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}}));
   EXPECT_EQ(book.nonmanifold_edges, 1u);
   EXPECT_EQ(book.components, 1u);
   EXPECT_EQ(book.self_intersecting_pairs, 0u);
@@ -162,7 +163,8 @@ TEST(Check, SelfIntersections) {
 }
 
 TEST(Check, DegenerateAndUnreferenced) {
-  const CheckResult r = check_mesh(soup({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0, 1, 0}, {9, 9, 9}}, {{0, 1, 3}, {0, 1, 2}}));
+  const CheckResult r =
+      check_mesh(soup({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0, 1, 0}, {9, 9, 9}}, {{0, 1, 3}, {0, 1, 2}}));
   EXPECT_EQ(r.degenerate_faces, 1u);
   EXPECT_EQ(r.unreferenced_vertices, 1u);
   EXPECT_EQ(r.vertices, 4u);

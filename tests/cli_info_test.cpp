@@ -23,10 +23,10 @@ using meshsimp::test::slurp;
 std::string scratch(const std::string& name) { return meshsimp::test::scratch_path("cli_info_" + name); }
 
 TEST(CliInfo, MalformedInputsExitWithInputError) {
-  for (const std::string name : {"nan_coordinate.obj", "nan_coordinate_binary.ply", "index_out_of_range.obj",
-                                 "index_out_of_range.off", "negative_index.ply", "negative_index.off",
-                                 "lying_face_count.ply", "truncated_binary.ply", "empty.ply", "unsupported.xyz",
-                                 "zero_faces.ply", "missing.ply"}) {
+  for (const std::string name :
+       {"nan_coordinate.obj", "nan_coordinate_binary.ply", "index_out_of_range.obj", "index_out_of_range.off",
+        "negative_index.ply", "negative_index.off", "lying_face_count.ply", "truncated_binary.ply", "empty.ply",
+        "unsupported.xyz", "zero_faces.ply", "missing.ply"}) {
     const std::string path = kData + "/defects/" + name;
     const RunResult r = run_meshsimp("info '" + path + "'");
     EXPECT_EQ(r.code, 3) << name << ": " << r.err;

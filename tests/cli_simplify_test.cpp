@@ -18,7 +18,8 @@ TEST(CliSimplify, WritesTheTargetAndAReport) {
   const std::string out = scratch_path("beethoven-500.ply"), report = scratch_path("beethoven-500.json");
   std::remove(out.c_str());
   std::remove(report.c_str());
-  const RunResult r = run_meshsimp("simplify " + q(kBeethoven) + " " + q(out) + " --vertices 500 --metric smqe --quiet --report " + q(report));
+  const RunResult r = run_meshsimp("simplify " + q(kBeethoven) + " " + q(out) +
+                                   " --vertices 500 --metric smqe --quiet --report " + q(report));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(r.err.empty()) << "--quiet printed: " << r.err;
   const TriMesh mesh = read_mesh(out);
@@ -34,8 +35,8 @@ TEST(CliSimplify, WritesTheTargetAndAReport) {
 TEST(CliSimplify, SameBytesForOneAndTwoThreads) {
   const std::string one = scratch_path("t1.ply"), two = scratch_path("t2.ply");
   for (const auto& [path, threads] : {std::pair{one, 1}, std::pair{two, 2}}) {
-    const RunResult r = run_meshsimp("simplify " + q(kBeethoven) + " " + q(path) + " --ratio 0.2 --quiet --overwrite --threads " +
-                                     std::to_string(threads));
+    const RunResult r = run_meshsimp("simplify " + q(kBeethoven) + " " + q(path) +
+                                     " --ratio 0.2 --quiet --overwrite --threads " + std::to_string(threads));
     ASSERT_EQ(r.code, 0) << r.err;
   }
   EXPECT_EQ(slurp(one), slurp(two));
@@ -45,7 +46,8 @@ TEST(CliSimplify, SameBytesForOneAndTwoThreads) {
 
 TEST(CliSimplify, MeasurePrintsTheTwoSidedError) {
   const std::string out = scratch_path("measured.off");
-  const RunResult r = run_meshsimp("simplify " + q(kBeethoven) + " " + q(out) + " --ratio 0.1 --measure --quiet --overwrite");
+  const RunResult r =
+      run_meshsimp("simplify " + q(kBeethoven) + " " + q(out) + " --ratio 0.1 --measure --quiet --overwrite");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("hausdorff"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("rms"), std::string::npos) << r.out;
@@ -75,13 +77,13 @@ TEST(CliSimplify, RefusesToWriteOverItsInputEvenWithOverwrite) {
 TEST(CliSimplify, UsageErrorsExitWithTwo) {
   const std::string out = scratch_path("never.ply");
   const std::string in = q(kBeethoven), o = q(out);
-  for (const std::string args : {"simplify " + in + " " + o,                         // no stop condition
-                                 "simplify " + in + " " + o + " --ratio 1.5",        // out of range
-                                 "simplify " + in + " " + o + " --ratio 0.5 --metric foo",
-                                 "simplify " + in + " " + o + " --max-error abc",
-                                 "simplify " + in + " " + o + " --ratio 0.5 --bogus",
-                                 "simplify " + in,                                    // missing output
-                                 std::string("frobnicate")}) {
+  for (const std::string args :
+       {"simplify " + in + " " + o,                   // no stop condition
+        "simplify " + in + " " + o + " --ratio 1.5",  // out of range
+        "simplify " + in + " " + o + " --ratio 0.5 --metric foo", "simplify " + in + " " + o + " --max-error abc",
+        "simplify " + in + " " + o + " --ratio 0.5 --bogus",
+        "simplify " + in,  // missing output
+        std::string("frobnicate")}) {
     const RunResult r = run_meshsimp(args);
     EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
     EXPECT_FALSE(file_exists(out)) << args;
@@ -90,8 +92,8 @@ TEST(CliSimplify, UsageErrorsExitWithTwo) {
 
 TEST(CliSimplify, BadInputExitsWithThreeAndWritesNothing) {
   const std::string out = scratch_path("from-bad.ply");
-  for (const std::string name : {"missing.ply", "defects/nan_coordinate.obj", "defects/truncated_binary.ply",
-                                 "defects/lying_face_count.ply"}) {
+  for (const std::string name :
+       {"missing.ply", "defects/nan_coordinate.obj", "defects/truncated_binary.ply", "defects/lying_face_count.ply"}) {
     const std::string path = std::string(MESHSIMP_TEST_DATA) + "/" + name;
     const RunResult r = run_meshsimp("simplify " + q(path) + " " + q(out) + " --ratio 0.5 --quiet");
     EXPECT_EQ(r.code, 3) << name << ": " << r.err;

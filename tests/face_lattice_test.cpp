@@ -164,7 +164,7 @@ TEST(FaceLattice, ForwardErrorOfAnUnchangedMeshIsZero) {
   for (const char* name : {"sphere", "grid", "beethoven"}) {
     const TriMesh mesh = std::string(name) == "sphere" ? test::icosphere(2)
                          : std::string(name) == "grid" ? test::grid(8)
-                                                        : test::load("beethoven.ply");
+                                                       : test::load("beethoven.ply");
     const SurfaceIndex index(mesh);
     double area = 0;
     for (auto f : mesh.faces()) area += mesh.calc_face_area(f);

@@ -91,8 +91,10 @@ TEST(FitToSurface, FrozenVerticesNeverMove) {
   fit_to_surface(coarse, original, points, weights, o);
   std::size_t moved = 0;
   for (auto v : coarse.vertices()) {
-    if (o.frozen[v.idx()]) EXPECT_EQ(coarse.point(v), start.point(v)) << "frozen vertex " << v.idx() << " moved";
-    else moved += coarse.point(v) != start.point(v);
+    if (o.frozen[v.idx()])
+      EXPECT_EQ(coarse.point(v), start.point(v)) << "frozen vertex " << v.idx() << " moved";
+    else
+      moved += coarse.point(v) != start.point(v);
   }
   EXPECT_GT(moved, 0u);
 }
@@ -138,8 +140,8 @@ TEST(CollapseSchedule, EndsAreThePlainMetrics) {
     simplify(m, o);
     return test::positions(m);
   };
-  EXPECT_EQ(run(Metric::smqe, 1.004), run(Metric::qem, 0));    // round(100 * 1.004) = 100: switch at the end
-  EXPECT_EQ(run(Metric::smqe, 1e6), run(Metric::smqe, 0));     // switch point above the input: never qem
+  EXPECT_EQ(run(Metric::smqe, 1.004), run(Metric::qem, 0));  // round(100 * 1.004) = 100: switch at the end
+  EXPECT_EQ(run(Metric::smqe, 1e6), run(Metric::smqe, 0));   // switch point above the input: never qem
   const auto mixed = run(Metric::smqe, 2);
   EXPECT_NE(mixed, run(Metric::qem, 0));
   EXPECT_NE(mixed, run(Metric::smqe, 0));

@@ -5,12 +5,12 @@
 // not depend on what the header claims. Also: every prefix of small files in
 // every format, seeded byte flips, many islands, and the engine on degenerate
 // and extreme-scale meshes (no crash, no hang, no NaN).
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -94,8 +94,10 @@ BinaryRun run_binary(const std::vector<std::string>& args, double timeout_second
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (r.code != -2) {
-    if (WIFEXITED(status)) r.code = WEXITSTATUS(status);
-    else if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
+    if (WIFEXITED(status))
+      r.code = WEXITSTATUS(status);
+    else if (WIFSIGNALED(status))
+      r.signal = WTERMSIG(status);
   }
   r.max_rss_kb = usage.ru_maxrss;
   r.out = slurp(out_path);
@@ -162,7 +164,8 @@ const std::vector<Case>& corpus() {
       {"index_out_of_range.off", "face 0 (counting from 0) refers to vertex 4 but the file has only 4 vertices"},
       {"index_negative.off", "face 0 has a negative vertex index -1"},
       {"index_zero.obj", "line 5: face corner '0': vertex index 0 (OBJ indices count from 1)"},
-      {"index_out_of_range.obj", "line 5: face refers to vertex 4 (counting from 0; 5 in the file) but the file has only 4"},
+      {"index_out_of_range.obj",
+       "line 5: face refers to vertex 4 (counting from 0; 5 in the file) but the file has only 4"},
       {"index_relative_out_of_range.obj", "line 5: face corner '-9' refers back 9 vertices but only 4 precede it"},
       {"index_relative.obj", nullptr, 4, 4},
       {"index_overflow.obj", "line 5: face corner '99999999999999999999' is not a vertex index"},
@@ -183,7 +186,7 @@ const std::vector<Case>& corpus() {
       // unreferenced / duplicate vertices, non-manifold, islands
       {"unreferenced_vertices.ply", nullptr, 4, 4},
       {"duplicate_vertices.off", nullptr, 6, 2},  // not welded: positions repeat, topology as in the file
-      {"nonmanifold_edge.obj", nullptr, 6, 3},     // third face on the edge gets a copied vertex
+      {"nonmanifold_edge.obj", nullptr, 6, 3},    // third face on the edge gets a copied vertex
       {"nonmanifold_vertex.off", nullptr, 5, 2},
       {"two_tets_one_vertex.ply", nullptr, 10, 8},
       {"islands.stl", nullptr, 120, 40},
@@ -311,8 +314,8 @@ TEST(HostileInput, CliInfoExitsThreeWithTheMessage) {
       EXPECT_TRUE(r.out.empty()) << r.out;
     } else {
       EXPECT_EQ(r.code, 0) << r.err;
-      if (c.faces >= 0) EXPECT_NE(r.out.find("faces:                  " + std::to_string(c.faces) + "\n"),
-                                  std::string::npos) << r.out;
+      if (c.faces >= 0)
+        EXPECT_NE(r.out.find("faces:                  " + std::to_string(c.faces) + "\n"), std::string::npos) << r.out;
     }
   }
 }
@@ -420,8 +423,7 @@ TEST(HostileInput, SeededByteFlipsNeverEscapeInputError) {
       try {
         const TriMesh m = read_mesh(path);
         expect_finite(m, name);
-      } catch (const InputError&) {
-      }
+      } catch (const InputError&) {}
     }
     std::remove(path.c_str());
   }
@@ -448,7 +450,8 @@ TEST(HostileInput, ManyTinyIslands) {
   options.target_ratio = 0.5;
   const SimplifyResult result = simplify(mesh, options);
   EXPECT_EQ(result.faces, 5000u);  // an island's last face is never removed
-  const BinaryRun r = run_binary({"simplify", path, scratch("islands_out.ply"), "--ratio", "0.5", "--quiet", "--overwrite"});
+  const BinaryRun r =
+      run_binary({"simplify", path, scratch("islands_out.ply"), "--ratio", "0.5", "--quiet", "--overwrite"});
   EXPECT_EQ(r.code, 0) << r.err;
   std::remove(path.c_str());
   std::remove(scratch("islands_out.ply").c_str());
@@ -468,14 +471,15 @@ void expect_engine_survives(const TriMesh& input, const std::string& what) {
     EXPECT_TRUE(std::isfinite(result.estimated_rms)) << result.estimated_rms;
     expect_finite(mesh, what);
     EXPECT_GT(mesh.n_faces(), 0u);
-    EXPECT_LE(compute_stats(mesh).nonmanifold_vertices, compute_stats(input).nonmanifold_vertices);  // never more (a collapse may remove one)
+    EXPECT_LE(compute_stats(mesh).nonmanifold_vertices,
+              compute_stats(input).nonmanifold_vertices);  // never more (a collapse may remove one)
   }
 }
 
 TEST(HostileInput, EngineOnDegenerateMeshes) {
-  for (const char* name : {"collinear_faces.obj", "coincident_vertices.off", "flat_grid_collapsed.ply",
-                           "nonmanifold_vertex.off", "two_tets_one_vertex.ply", "moebius.off", "ngon100.ply",
-                           "polygons.off", "duplicate_vertices.off"})
+  for (const char* name :
+       {"collinear_faces.obj", "coincident_vertices.off", "flat_grid_collapsed.ply", "nonmanifold_vertex.off",
+        "two_tets_one_vertex.ply", "moebius.off", "ngon100.ply", "polygons.off", "duplicate_vertices.off"})
     expect_engine_survives(read_mesh(kHostile + name), name);
 }
 

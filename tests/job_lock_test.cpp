@@ -10,8 +10,8 @@
 #include <fstream>
 #include <string>
 
-#include "tests/support/cli_runner.h"
 #include "mesh/errors.h"
+#include "tests/support/cli_runner.h"
 
 namespace meshsimp {
 namespace {
@@ -60,8 +60,8 @@ TEST(JobLock, SharedLockOnANonJobDirectoryLeavesNoFile) {
 TEST(JobLock, CliRefusesToPartitionALockedJob) {
   const std::string dir = job_dir("lock_cli");
   const JobLock held(dir, JobLock::Mode::shared);  // as if a region worker were running
-  const test::RunResult r = run_meshsimp("job partition '" + std::string(MESHSIMP_TEST_DATA) + "/fandisk.off' '" +
-                                         dir + "' --ratio 0.1 --region-faces 1500 -q");
+  const test::RunResult r = run_meshsimp("job partition '" + std::string(MESHSIMP_TEST_DATA) + "/fandisk.off' '" + dir +
+                                         "' --ratio 0.1 --region-faces 1500 -q");
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_NE(r.err.find(dir + ": another meshsimp process is working in this job directory"), std::string::npos)
       << r.err;

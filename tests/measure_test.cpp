@@ -2,8 +2,8 @@
 // mesh against a subset of itself) and determinism across thread counts.
 #include <gtest/gtest.h>
 
-#include <OpenMesh/Core/IO/MeshIO.hh>
 #include <tbb/global_control.h>
+#include <OpenMesh/Core/IO/MeshIO.hh>
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -361,8 +361,8 @@ TEST(MeasureCli, ReportAndColoredOutputs) {
 
   const std::string ply = slurp(colored);
   const std::string header = ply.substr(0, ply.find("end_header"));
-  for (const char* property : {"property uchar red", "property uchar green", "property uchar blue",
-                               "property float quality"})
+  for (const char* property :
+       {"property uchar red", "property uchar green", "property uchar blue", "property float quality"})
     EXPECT_NE(header.find(property), std::string::npos) << property << " missing in\n" << header;
 
   // Existing outputs are refused without --overwrite, replaced with it.

@@ -5,11 +5,11 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include <dirent.h>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <dirent.h>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -65,8 +65,10 @@ void expect_same_mesh(const TriMesh& expected, const TriMesh& actual, bool exact
     const Vec3 p = expected.point(OpenMesh::VertexHandle(static_cast<int>(i)));
     const Vec3 q = actual.point(OpenMesh::VertexHandle(static_cast<int>(i)));
     for (int c = 0; c < 3; ++c) {
-      if (exact_positions) EXPECT_EQ(p[c], q[c]) << "vertex " << i;
-      else EXPECT_EQ(static_cast<double>(static_cast<float>(p[c])), q[c]) << "vertex " << i;
+      if (exact_positions)
+        EXPECT_EQ(p[c], q[c]) << "vertex " << i;
+      else
+        EXPECT_EQ(static_cast<double>(static_cast<float>(p[c])), q[c]) << "vertex " << i;
     }
   }
   auto canonical = [](std::array<int, 3> t) {
@@ -254,7 +256,7 @@ TEST(MeshIo, RepairsAreCounted) {
   EXPECT_EQ(r.duplicate_faces_dropped, 1u);
   EXPECT_EQ(r.unreferenced_vertices_removed, 1u);
   EXPECT_EQ(r.nonmanifold_faces_split, 1u);
-  EXPECT_EQ(m.n_faces(), 4u);  // 2 from the quad, 1-0-5, 1-0-6
+  EXPECT_EQ(m.n_faces(), 4u);          // 2 from the quad, 1-0-5, 1-0-6
   EXPECT_EQ(m.n_vertices(), 6u + 1u);  // 6 used + one copy for the non-manifold face
 
   // OBJ: OpenMesh's reader itself drops faces with repeated corners; we count them.
@@ -269,8 +271,8 @@ TEST(MeshIo, ReadsBundledMeshes) {
     const char* name;
     std::size_t vertices, faces;
   };
-  for (const Case& c : {Case{"beethoven.ply", 2521, 5030 - 2}, Case{"bones.off", 2154, 4204},
-                        Case{"fandisk.off", 6475, 12946}}) {
+  for (const Case& c :
+       {Case{"beethoven.ply", 2521, 5030 - 2}, Case{"bones.off", 2154, 4204}, Case{"fandisk.off", 6475, 12946}}) {
     ReadReport r;
     const TriMesh m = read_mesh(kData + "/" + c.name, &r);
     EXPECT_EQ(m.n_vertices(), c.vertices) << c.name;
@@ -307,7 +309,8 @@ TEST(MeshIo, MalformedFilesAreInputErrors) {
   expect_input_error(d + "lying_face_count.ply", "header declares 1099511627776 faces but the file has only");
   expect_input_error(d + "truncated_binary.ply", "truncated");
   expect_input_error(d + "empty.ply", "empty file");
-  expect_input_error(d + "unsupported.xyz", "unsupported extension '.xyz' (supported: .ply .obj .off .stl, optionally .gz)");
+  expect_input_error(d + "unsupported.xyz",
+                     "unsupported extension '.xyz' (supported: .ply .obj .off .stl, optionally .gz)");
   expect_input_error(d + "zero_faces.ply", "no faces");
   expect_input_error(d + "does_not_exist.ply", "cannot open: No such file or directory");
   expect_input_error(kData, "unsupported extension");

@@ -76,7 +76,8 @@ void check_invariants(const std::string& input, const std::string& dir, const Pa
       EXPECT_EQ(p, in.vertices[reg.ids[i]]) << "global id keeps the position";
     }
     for (std::size_t f = 0; f < reg.triangles.size(); f += 3) {
-      const Tri t = canonical({reg.ids[reg.triangles[f]], reg.ids[reg.triangles[f + 1]], reg.ids[reg.triangles[f + 2]]});
+      const Tri t =
+          canonical({reg.ids[reg.triangles[f]], reg.ids[reg.triangles[f + 1]], reg.ids[reg.triangles[f + 2]]});
       EXPECT_TRUE(owner.emplace(t, static_cast<int>(r)).second) << "face in two regions";
       for (auto v : t) used_by[v].insert(static_cast<int>(r));
     }
@@ -174,10 +175,10 @@ void write_ply(const std::string& path, const Streamed& m, const std::string& fo
     if (big) std::reverse(b.begin(), b.end());
     body += b;
   };
-  std::string header = "ply\nformat " + format + " 1.0\ncomment test\nelement vertex " +
-                       std::to_string(m.vertices.size()) +
-                       "\nproperty double x\nproperty double y\nproperty double z\nproperty uchar extra\nelement face " +
-                       std::to_string(m.faces.size()) + "\nproperty list uchar int vertex_indices\nend_header\n";
+  std::string header =
+      "ply\nformat " + format + " 1.0\ncomment test\nelement vertex " + std::to_string(m.vertices.size()) +
+      "\nproperty double x\nproperty double y\nproperty double z\nproperty uchar extra\nelement face " +
+      std::to_string(m.faces.size()) + "\nproperty list uchar int vertex_indices\nend_header\n";
   const bool big = format == "binary_big_endian";
   char line[256];
   for (const Vec3& p : m.vertices) {

@@ -3,9 +3,9 @@
 // a SIGKILLed run resumes to the same bytes, a damaged region result is
 // recomputed, foreign job directories are refused, a full disk is a clear
 // error and resumable (tmpfs, root only).
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <fcntl.h>
 #include <sys/mount.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -45,7 +45,8 @@ const std::string& reference() {
   static const std::string bytes = [] {
     const std::string dir = scratch("ref_job"), out = scratch("ref.ply");
     clean(dir);
-    const RunResult r = run("simplify '" + kInput + "' '" + out + "' " + kOptions + " --job '" + dir + "' --threads 1 -q");
+    const RunResult r =
+        run("simplify '" + kInput + "' '" + out + "' " + kOptions + " --job '" + dir + "' --threads 1 -q");
     EXPECT_EQ(r.code, 0) << r.err;
     return slurp(out);
   }();
@@ -85,7 +86,8 @@ TEST(Pipeline, StageCommandsEqualTheOneShotRun) {
 TEST(Pipeline, OneAndTwoThreadsGiveTheSameBytes) {
   const std::string dir = scratch("threads2"), out = scratch("threads2.ply");
   clean(dir);
-  const RunResult r = run("simplify '" + kInput + "' '" + out + "' " + kOptions + " --job '" + dir + "' --threads 2 -q");
+  const RunResult r =
+      run("simplify '" + kInput + "' '" + out + "' " + kOptions + " --job '" + dir + "' --threads 2 -q");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(slurp(out) == reference());
 }
@@ -118,8 +120,7 @@ TEST(Pipeline, KilledRunResumesToTheSameBytes) {
     const RunResult s = run("job status '" + dir + "'");
     EXPECT_EQ(s.code, 0) << s.err;
     EXPECT_EQ(s.out.find("regions 9/9"), std::string::npos) << s.out;
-    const RunResult r =
-        run("simplify '" + kInput + "' '" + out + "' " + kOptions + " --job '" + dir + "' --threads 2");
+    const RunResult r = run("simplify '" + kInput + "' '" + out + "' " + kOptions + " --job '" + dir + "' --threads 2");
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_NE(r.err.find("partition already done, resuming"), std::string::npos) << r.err;
     EXPECT_TRUE(slurp(out) == reference()) << "resumed output differs";
@@ -179,7 +180,8 @@ TEST(Pipeline, LargePlyInputsRunOutOfCoreWithoutJob) {
   clean(out + ".job");
   std::remove(report.c_str());
   ASSERT_EQ(run("simplify '" + input + "' '" + explicit_out + "'" + options + " --job '" + dir + "'").code, 0);
-  RunResult r = run("simplify '" + input + "' '" + out + "'" + options + " --in-core-limit 500 --report '" + report + "'");
+  RunResult r =
+      run("simplify '" + input + "' '" + out + "'" + options + " --in-core-limit 500 --report '" + report + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(slurp(out) == slurp(explicit_out));
   EXPECT_FALSE(file_exists(out + ".job")) << "the automatic job directory is removed after success";

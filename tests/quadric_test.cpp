@@ -113,9 +113,10 @@ TEST(Quadric, MinimizerOfConsistentPlanesHasZeroValue) {
   EXPECT_NEAR(q(x), 0.0, 1e-12);
   // An inconsistent set (a box's opposite faces): the minimiser is the centre
   // and the value is the known residual 2 * 1^2 per axis pair.
-  const Quadric box = Quadric::plane(Vec3(1, 0, 0), Vec3(1, 0, 0), 1) + Quadric::plane(Vec3(1, 0, 0), Vec3(-1, 0, 0), 1) +
-                      Quadric::plane(Vec3(0, 1, 0), Vec3(0, 1, 0), 1) + Quadric::plane(Vec3(0, 1, 0), Vec3(0, -1, 0), 1) +
-                      Quadric::plane(Vec3(0, 0, 1), Vec3(0, 0, 1), 1) + Quadric::plane(Vec3(0, 0, 1), Vec3(0, 0, -1), 1);
+  const Quadric box =
+      Quadric::plane(Vec3(1, 0, 0), Vec3(1, 0, 0), 1) + Quadric::plane(Vec3(1, 0, 0), Vec3(-1, 0, 0), 1) +
+      Quadric::plane(Vec3(0, 1, 0), Vec3(0, 1, 0), 1) + Quadric::plane(Vec3(0, 1, 0), Vec3(0, -1, 0), 1) +
+      Quadric::plane(Vec3(0, 0, 1), Vec3(0, 0, 1), 1) + Quadric::plane(Vec3(0, 0, 1), Vec3(0, 0, -1), 1);
   const Vec3 centre = quadric_minimizer(box, Vec3(0.4, -0.3, 0.2));
   EXPECT_NEAR(centre.norm(), 0.0, 1e-9);
   EXPECT_NEAR(box(centre), 6.0, 1e-12);

@@ -57,7 +57,8 @@ MeshPiece whole() {
 
 SeamReference build(int original_rings, int stitched_rings) {
   const RegionData regions[2] = {half(false), half(true)};
-  return seam_reference(2, [&](std::size_t r) { return regions[r]; }, whole(), original_rings, stitched_rings);
+  return seam_reference(
+      2, [&](std::size_t r) { return regions[r]; }, whole(), original_rings, stitched_rings);
 }
 
 TEST(SeamReference, OriginalBandAndStitchedRestDoNotOverlapAtEqualRings) {
@@ -69,7 +70,8 @@ TEST(SeamReference, OriginalBandAndStitchedRestDoNotOverlapAtEqualRings) {
   EXPECT_EQ(ref.vertices.size(), 3u * kN + kN * kN);
   std::set<std::array<double, 3>> corners;
   for (std::size_t t = 0; t < ref.original_faces; ++t)
-    for (std::uint32_t v : ref.triangles[t]) corners.insert({ref.vertices[v][0], ref.vertices[v][1], ref.vertices[v][2]});
+    for (std::uint32_t v : ref.triangles[t])
+      corners.insert({ref.vertices[v][0], ref.vertices[v][1], ref.vertices[v][2]});
   for (const auto& c : corners) EXPECT_NEAR(c[0], kN / 2, 1.0);
 }
 

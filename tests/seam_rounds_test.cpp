@@ -9,9 +9,9 @@
 #include <set>
 
 #include "mesh/io/mesh_io.h"
+#include "mesh/soup_mesh.h"
 #include "pipeline/pipeline.h"
 #include "stitch/seam_rounds.h"
-#include "mesh/soup_mesh.h"
 
 namespace meshsimp {
 namespace {

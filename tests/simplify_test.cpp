@@ -17,8 +17,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <random>
 #include <sstream>
@@ -199,8 +199,8 @@ TEST(Simplify, FlatGridKeepsItsCornersAndAreaWithQemAndSmqe) {
       for (std::size_t target : {30u, 12u, 6u, 4u}) {
         TriMesh mesh = test::grid(n);
         simplify(mesh, options(m, target));
-        const std::string what = std::string(metric_name(m)) + " grid " + std::to_string(n) + " -> " +
-                                 std::to_string(target);
+        const std::string what =
+            std::string(metric_name(m)) + " grid " + std::to_string(n) + " -> " + std::to_string(target);
         for (Vec3 corner : {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(1, 1, 0)}) {
           double nearest = 1e300;
           for (VH v : mesh.vertices()) nearest = std::min(nearest, (mesh.point(v) - corner).norm());
@@ -309,8 +309,8 @@ TEST(Simplify, FrozenVerticesNeverMoveNorDisappear) {
 
 struct BoundaryOutcome {
   double area = 0;
-  int corners = 0;        // of the square, kept exactly
-  double backward = 0;    // max distance of an original vertex to the result
+  int corners = 0;      // of the square, kept exactly
+  double backward = 0;  // max distance of an original vertex to the result
 };
 
 BoundaryOutcome boundary_outcome(const TriMesh& input, Metric m, std::size_t target) {
@@ -322,7 +322,8 @@ BoundaryOutcome boundary_outcome(const TriMesh& input, Metric m, std::size_t tar
     for (VH v : mesh.vertices())
       if (mesh.point(v) == corner) ++out.corners;
   const SurfaceIndex result(mesh);
-  for (VH v : input.vertices()) out.backward = std::max(out.backward, std::sqrt(result.closest(input.point(v)).distance2));
+  for (VH v : input.vertices())
+    out.backward = std::max(out.backward, std::sqrt(result.closest(input.point(v)).distance2));
   return out;
 }
 
@@ -418,7 +419,7 @@ TEST(Simplify, FaceTarget) {
     EXPECT_EQ(r.stop_reason, "target faces");
     EXPECT_EQ(r.faces, 100u);
     EXPECT_EQ(sphere.n_faces(), 100u);
-    EXPECT_EQ(r.vertices, 52u);  // V = F/2 + 2
+    EXPECT_EQ(r.vertices, 52u);     // V = F/2 + 2
     TriMesh grid = test::grid(10);  // 200 faces; boundary collapses remove 1
     o.target_faces = 51;
     r = simplify(grid, o);
@@ -555,7 +556,9 @@ TEST(Simplify, OptionErrors) {
 //   MESHSIMP_UPDATE_GOLDEN=1 ./build/meshsimp_tests --gtest_filter='SimplifyGolden.*'
 // then review `git diff --stat tests/data/golden` and commit the files.
 
-std::string golden_path(const std::string& name) { return std::string(MESHSIMP_TEST_DATA) + "/golden/" + name + ".txt"; }
+std::string golden_path(const std::string& name) {
+  return std::string(MESHSIMP_TEST_DATA) + "/golden/" + name + ".txt";
+}
 
 void check_golden(const std::string& name, const TriMesh& input, const SimplifyOptions& options_in) {
   TriMesh mesh = input;
@@ -572,8 +575,8 @@ void check_golden(const std::string& name, const TriMesh& input, const SimplifyO
     out << "# removed kept x y z cost\n";
     char line[256];
     for (const CollapseRecord& c : trace) {
-      std::snprintf(line, sizeof line, "%u %u %.17g %.17g %.17g %.17g\n", c.removed, c.kept, c.position[0], c.position[1],
-                    c.position[2], c.cost);
+      std::snprintf(line, sizeof line, "%u %u %.17g %.17g %.17g %.17g\n", c.removed, c.kept, c.position[0],
+                    c.position[1], c.position[2], c.cost);
       out << line;
     }
     std::printf("  wrote %s (%zu records)\n", golden_path(name).c_str(), trace.size());

@@ -11,10 +11,10 @@
 
 #include "distance/surface_index.h"
 #include "mesh/io/mesh_io.h"
+#include "mesh/soup_mesh.h"
 #include "partition/partition.h"
 #include "region/region_simplify.h"
 #include "stitch/seam_pass.h"
-#include "mesh/soup_mesh.h"
 #include "stitch/stitch.h"
 
 namespace meshsimp {
@@ -50,8 +50,10 @@ MeshPiece half(bool top) {
   p.frozen = {0, 1, 1, 1, 1};
   for (std::uint32_t i = 0; i < 4; ++i) {
     const std::uint32_t a = 1 + i, b = 1 + (i + 1) % 4;
-    if (top) p.triangles.insert(p.triangles.end(), {0, a, b});
-    else p.triangles.insert(p.triangles.end(), {0, b, a});
+    if (top)
+      p.triangles.insert(p.triangles.end(), {0, a, b});
+    else
+      p.triangles.insert(p.triangles.end(), {0, b, a});
   }
   return p;
 }
@@ -187,7 +189,8 @@ TEST(TargetSplit, ReplayEqualsTheEngineStoppedThere) {
     points.emplace_back(region.positions[3 * i], region.positions[3 * i + 1], region.positions[3 * i + 2]);
   std::vector<std::array<std::uint32_t, 3>> reference_faces;
   for (const auto* list : {&region.triangles, &region.halo})
-    for (std::size_t f = 0; f < list->size(); f += 3) reference_faces.push_back({(*list)[f], (*list)[f + 1], (*list)[f + 2]});
+    for (std::size_t f = 0; f < list->size(); f += 3)
+      reference_faces.push_back({(*list)[f], (*list)[f + 1], (*list)[f + 2]});
   const SurfaceIndex reference(std::move(points), std::move(reference_faces));
   SimplifyOptions so;
   so.metric = Metric::amqe;

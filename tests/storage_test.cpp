@@ -32,7 +32,8 @@ RegionData sample_region(std::size_t n) {
     r.ids.push_back(1000000007ull * i);
     r.roles.push_back(static_cast<std::uint8_t>(i % 3));
   }
-  for (std::size_t i = 0; i + 2 < n; ++i) r.triangles.insert(r.triangles.end(), {std::uint32_t(i), std::uint32_t(i + 1), std::uint32_t(i + 2)});
+  for (std::size_t i = 0; i + 2 < n; ++i)
+    r.triangles.insert(r.triangles.end(), {std::uint32_t(i), std::uint32_t(i + 1), std::uint32_t(i + 2)});
   r.halo = {0, 2, 1};
   return r;
 }
@@ -73,7 +74,7 @@ TEST(Storage, PieceRoundTripAndInputBinding) {
   EXPECT_EQ(back.triangles, p.triangles);
   EXPECT_EQ(back.stats, p.stats);
   EXPECT_TRUE(piece_is_valid(result_path(dir, 0), 0xabcdef));
-  EXPECT_FALSE(piece_is_valid(result_path(dir, 0), 0x123));  // another input's result
+  EXPECT_FALSE(piece_is_valid(result_path(dir, 0), 0x123));     // another input's result
   EXPECT_FALSE(piece_is_valid(result_path(dir, 1), 0xabcdef));  // missing
 }
 

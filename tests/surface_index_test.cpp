@@ -89,8 +89,8 @@ TEST(SurfaceIndex, WrongHintDoesNotReturnAFartherTriangle) {
   // point although the triangle itself is 1 or more away.
   // Triangle 1: a small triangle 0.5 below the query point, far from the
   // query's tiny hint sphere.
-  std::vector<Vec3> vertices{{-2, -2, -2}, {2, 2, -2}, {2, -2, 2}, {-0.1, -0.1, -0.5}, {0.1, -0.1, -0.5},
-                             {0, 0.1, -0.5}};
+  std::vector<Vec3> vertices{{-2, -2, -2},       {2, 2, -2},        {2, -2, 2},
+                             {-0.1, -0.1, -0.5}, {0.1, -0.1, -0.5}, {0, 0.1, -0.5}};
   Triangles triangles{{0, 1, 2}, {3, 4, 5}};
   // Far-away fillers so the BVH has more than one leaf.
   for (std::uint32_t i = 0; i < 64; ++i) {
@@ -123,8 +123,8 @@ TEST(SurfaceIndex, RealMeshMatchesBruteForce) {
   const Vec3 extent = hi - lo;
   std::vector<Vec3> queries;
   std::uniform_real_distribution<double> u(-0.2, 1.2), jitter(-0.01, 0.01);
-  for (int q = 0; q < 150; ++q) queries.emplace_back(lo[0] + u(rng) * extent[0], lo[1] + u(rng) * extent[1],
-                                                     lo[2] + u(rng) * extent[2]);
+  for (int q = 0; q < 150; ++q)
+    queries.emplace_back(lo[0] + u(rng) * extent[0], lo[1] + u(rng) * extent[1], lo[2] + u(rng) * extent[2]);
   // Points just off the surface, and vertices themselves (ties between the
   // faces around a vertex go to the lowest index).
   std::uniform_int_distribution<int> pick(0, static_cast<int>(mesh.n_vertices()) - 1);

@@ -61,8 +61,7 @@ int main(int argc, char** argv) {
 #if defined(PEER_CGAL_GH)
     using GH = SMS::GarlandHeckbert_plane_policies<Mesh, peers::Kernel>;
     GH gh(mesh);
-    SMS::edge_collapse(mesh, stop,
-                       CGAL::parameters::get_cost(gh.get_cost()).get_placement(gh.get_placement()));
+    SMS::edge_collapse(mesh, stop, CGAL::parameters::get_cost(gh.get_cost()).get_placement(gh.get_placement()));
 #else
     SMS::edge_collapse(mesh, stop,
                        CGAL::parameters::get_cost(SMS::LindstromTurk_cost<Mesh>())

@@ -15,8 +15,8 @@
 
 namespace {
 
-std::size_t count_referenced(const std::vector<unsigned>& idx, std::size_t n,
-                             std::vector<unsigned>& stamp, unsigned& epoch) {
+std::size_t count_referenced(const std::vector<unsigned>& idx, std::size_t n, std::vector<unsigned>& stamp,
+                             unsigned& epoch) {
   ++epoch;
   std::size_t c = 0;
   for (unsigned i : idx)
@@ -52,8 +52,8 @@ int main(int argc, char** argv) {
   // Weld: vertices with identical (float) positions become one; this also
   // leaves unreferenced input vertices out of the vertex buffer.
   std::vector<unsigned> remap(n0);
-  const std::size_t n = meshopt_generateVertexRemap(remap.data(), idx0.data(), idx0.size(),
-                                                    pos0.data(), n0, 3 * sizeof(float));
+  const std::size_t n =
+      meshopt_generateVertexRemap(remap.data(), idx0.data(), idx0.size(), pos0.data(), n0, 3 * sizeof(float));
   std::vector<float> pos(3 * n);
   std::vector<unsigned> idx(idx0.size());
   meshopt_remapVertexBuffer(pos.data(), pos0.data(), n0, 3 * sizeof(float), remap.data());
@@ -67,8 +67,8 @@ int main(int argc, char** argv) {
   long long best_diff = -1;
 
   auto trial = [&](std::size_t tic) -> std::size_t {
-    const std::size_t m = meshopt_simplify(out.data(), idx.data(), idx.size(), pos.data(), n,
-                                           3 * sizeof(float), tic, /*target_error=*/1.0f,
+    const std::size_t m = meshopt_simplify(out.data(), idx.data(), idx.size(), pos.data(), n, 3 * sizeof(float), tic,
+                                           /*target_error=*/1.0f,
                                            /*options=*/0, nullptr);
     std::vector<unsigned> res(out.begin(), out.begin() + m);
     const std::size_t v = count_referenced(res, n, stamp, epoch);
@@ -90,7 +90,10 @@ int main(int argc, char** argv) {
     std::size_t t = std::min(hi, 2 * target);
     for (int it = 0; it < 40 && best_diff != 0; ++it) {
       const std::size_t v = trial(3 * t);
-      if (v > target) hi = t; else lo = t;
+      if (v > target)
+        hi = t;
+      else
+        lo = t;
       if (hi <= lo + 1) break;
       // Secant-like guess from the ratio, kept strictly inside the bracket.
       double g = double(t) * double(target) / double(std::max<std::size_t>(v, 1));

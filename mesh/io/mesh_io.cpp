@@ -81,10 +81,14 @@ void read_soup(const std::string& path, ReadReport* report_out, Finish finish) {
   if (bytes.empty()) throw InputError(path + ": empty file");
 
   Precheck check;
-  if (format.ext == ".ply") check = check_ply(path, bytes);
-  else if (format.ext == ".off") check = check_off(path, bytes);
-  else if (format.ext == ".obj") check = check_obj(path, bytes);
-  else check = check_stl(path, bytes);
+  if (format.ext == ".ply")
+    check = check_ply(path, bytes);
+  else if (format.ext == ".off")
+    check = check_off(path, bytes);
+  else if (format.ext == ".obj")
+    check = check_obj(path, bytes);
+  else
+    check = check_stl(path, bytes);
   check_coordinate_range(path, check.positions);  // before OpenMesh: it reads OFF/OBJ as float
 
   SoupImporter soup;
@@ -129,7 +133,8 @@ void read_soup(const std::string& path, ReadReport* report_out, Finish finish) {
     bytes.clear();
     bytes.shrink_to_fit();
     if ((format.ext == ".obj" || (format.ext == ".stl" && !check.binary)) && check.text_faces > soup.starts.size())
-      report.degenerate_faces_dropped += check.text_faces - soup.starts.size();  // OpenMesh drops faces with < 3 distinct corners
+      report.degenerate_faces_dropped +=
+          check.text_faces - soup.starts.size();  // OpenMesh drops faces with < 3 distinct corners
     refine_positions(&soup, check);
     finish(soup, &report);
   }
@@ -170,10 +175,14 @@ void write_mesh(const TriMesh& mesh, const std::string& path, const WriteOptions
   const LiveMesh live = live_elements(mesh);
   write_file_atomically(path, [&](const std::string& tmp) {
     Sink out(path, tmp);
-    if (format.ext == ".ply") write_ply(out, mesh, live, options);
-    else if (format.ext == ".obj") write_obj(out, mesh, live);
-    else if (format.ext == ".off") write_off(out, mesh, live);
-    else write_stl(out, mesh, live, options.binary);
+    if (format.ext == ".ply")
+      write_ply(out, mesh, live, options);
+    else if (format.ext == ".obj")
+      write_obj(out, mesh, live);
+    else if (format.ext == ".off")
+      write_off(out, mesh, live);
+    else
+      write_stl(out, mesh, live, options.binary);
     out.close();
   });
 }

@@ -18,11 +18,11 @@ namespace meshsimp {
 
 // What the reader repaired. All zero for a clean file.
 struct ReadReport {
-  std::size_t polygons_triangulated = 0;    // faces with more than 3 corners, fan-split
-  std::size_t degenerate_faces_dropped = 0; // repeated corner index (zero-area by index)
-  std::size_t duplicate_faces_dropped = 0;  // same corner set as an earlier face
-  std::size_t faces_reoriented = 0;         // flipped to agree with their neighbours (see read_mesh)
-  std::size_t nonmanifold_faces_split = 0;  // faces OpenMesh could only add with copied vertices
+  std::size_t polygons_triangulated = 0;     // faces with more than 3 corners, fan-split
+  std::size_t degenerate_faces_dropped = 0;  // repeated corner index (zero-area by index)
+  std::size_t duplicate_faces_dropped = 0;   // same corner set as an earlier face
+  std::size_t faces_reoriented = 0;          // flipped to agree with their neighbours (see read_mesh)
+  std::size_t nonmanifold_faces_split = 0;   // faces OpenMesh could only add with copied vertices
   std::size_t unreferenced_vertices_removed = 0;
 };
 

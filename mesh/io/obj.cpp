@@ -42,7 +42,8 @@ Precheck check_obj(const std::string& path, const std::string& bytes) {
         const std::string v = corner.substr(0, corner.find('/'));
         const bool negative = !v.empty() && v[0] == '-';
         std::uint64_t index = 0;
-        const std::string at = path + ": line " + std::to_string(line_no) + ": face corner '" + shown_token(corner) + "'";
+        const std::string at =
+            path + ": line " + std::to_string(line_no) + ": face corner '" + shown_token(corner) + "'";
         if (!token_to_u64(negative ? v.substr(1) : v, &index)) throw InputError(at + " is not a vertex index");
         if (index == 0) throw InputError(at + ": vertex index 0 (OBJ indices count from 1)");
         if (negative && index > out.positions.size())
@@ -59,7 +60,8 @@ Precheck check_obj(const std::string& path, const std::string& bytes) {
       for (int c = 0; c < 3; ++c)
         if (c >= static_cast<int>(w.size()) || !token_to_double(w[c], &p[c]))
           throw InputError(path + ": line " + std::to_string(line_no) + ": vertex " +
-                           std::to_string(out.positions.size()) + " (counting from 0) has no three numeric coordinates");
+                           std::to_string(out.positions.size()) +
+                           " (counting from 0) has no three numeric coordinates");
       if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
         throw_non_finite(path, out.positions.size(), p);
       out.positions.push_back(p);
@@ -68,8 +70,7 @@ Precheck check_obj(const std::string& path, const std::string& bytes) {
   if (max_index > out.positions.size())
     throw InputError(path + ": line " + std::to_string(max_index_line) + ": face refers to vertex " +
                      std::to_string(max_index - 1) + " (counting from 0; " + std::to_string(max_index) +
-                     " in the file) but the file has only " +
-                     std::to_string(out.positions.size()) + " vertices");
+                     " in the file) but the file has only " + std::to_string(out.positions.size()) + " vertices");
   return out;
 }
 

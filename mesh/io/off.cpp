@@ -75,7 +75,8 @@ Precheck check_off(const std::string& path, const std::string& bytes) {
     Vec3 p;
     for (int c = 0; c < 3; ++c)
       if (c >= static_cast<int>(w.size()) || !token_to_double(w[c], &p[c]))
-        throw InputError(path + ": vertex " + std::to_string(i) + " (counting from 0) has no three numeric coordinates");
+        throw InputError(path + ": vertex " + std::to_string(i) +
+                         " (counting from 0) has no three numeric coordinates");
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) throw_non_finite(path, i, p);
     out.positions[i] = p;
   }

@@ -33,8 +33,10 @@ class OpenMeshLogRouter : public std::streambuf {
     return c;
   }
   std::streamsize xsputn(const char* text, std::streamsize n) override {
-    if (capture) capture->append(text, static_cast<std::size_t>(n));
-    else if (pass_to_) pass_to_->write(text, n);
+    if (capture)
+      capture->append(text, static_cast<std::size_t>(n));
+    else if (pass_to_)
+      pass_to_->write(text, n);
     return n;
   }
 

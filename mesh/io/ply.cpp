@@ -95,9 +95,11 @@ void check_ply_body_size(const std::string& path, std::uint64_t body, ply::Encod
     // The last ASCII value needs no separator after it.
     needed = saturating_add(needed, element_min);
     if (needed > body + 1) {
-      const std::string what = e.name == "vertex" ? "vertices" : e.name == "face" ? "faces" : "'" + e.name + "' elements";
-      throw InputError(path + ": header declares " + std::to_string(e.count) + " " + what +
-                       " but the file has only " + std::to_string(body) + " bytes after the header");
+      const std::string what = e.name == "vertex" ? "vertices"
+                               : e.name == "face" ? "faces"
+                                                  : "'" + e.name + "' elements";
+      throw InputError(path + ": header declares " + std::to_string(e.count) + " " + what + " but the file has only " +
+                       std::to_string(body) + " bytes after the header");
     }
   }
 }
@@ -146,7 +148,8 @@ Precheck check_ply(const std::string& path, const std::string& bytes) {
   // One corner index of face `f`, checked against the vertex count.
   auto add_corner = [&](std::uint64_t f, double index, const std::string& token) {
     if (index < 0)
-      throw InputError(path + ": face " + std::to_string(f) + " (counting from 0) has a negative vertex index " + token);
+      throw InputError(path + ": face " + std::to_string(f) + " (counting from 0) has a negative vertex index " +
+                       token);
     if (index != std::floor(index))
       throw InputError(path + ": face " + std::to_string(f) + " (counting from 0): vertex index '" + token +
                        "' is not an integer");
@@ -201,7 +204,8 @@ Precheck check_ply(const std::string& path, const std::string& bytes) {
               if (!corners) continue;
               double index = 0;
               if (!token_to_double(token, &index))
-                throw InputError(path + ": face " + std::to_string(r) + ": vertex index '" + token + "' is not a number");
+                throw InputError(path + ": face " + std::to_string(r) + ": vertex index '" + token +
+                                 "' is not a number");
               add_corner(r, index, token);
             }
           } else if (is_vertex) {

@@ -8,13 +8,16 @@ using io::host_is_little_endian;
 using io::read_raw;
 
 bool scalar_type(const std::string& name, int* size, bool* is_float, bool* is_signed) {
-  static const struct { const char* name; int size; bool fl; bool sg; } types[] = {
-      {"char", 1, false, true},    {"int8", 1, false, true},     {"uchar", 1, false, false},
-      {"uint8", 1, false, false},  {"short", 2, false, true},    {"int16", 2, false, true},
-      {"ushort", 2, false, false}, {"uint16", 2, false, false},  {"int", 4, false, true},
-      {"int32", 4, false, true},   {"uint", 4, false, false},    {"uint32", 4, false, false},
-      {"float", 4, true, true},    {"float32", 4, true, true},   {"double", 8, true, true},
-      {"float64", 8, true, true}};
+  static const struct {
+    const char* name;
+    int size;
+    bool fl;
+    bool sg;
+  } types[] = {
+      {"char", 1, false, true},  {"int8", 1, false, true},   {"uchar", 1, false, false},  {"uint8", 1, false, false},
+      {"short", 2, false, true}, {"int16", 2, false, true},  {"ushort", 2, false, false}, {"uint16", 2, false, false},
+      {"int", 4, false, true},   {"int32", 4, false, true},  {"uint", 4, false, false},   {"uint32", 4, false, false},
+      {"float", 4, true, true},  {"float32", 4, true, true}, {"double", 8, true, true},   {"float64", 8, true, true}};
   for (const auto& ty : types)
     if (name == ty.name) {
       *size = ty.size;
@@ -26,10 +29,14 @@ bool scalar_type(const std::string& name, int* size, bool* is_float, bool* is_si
 }
 
 bool parse_encoding(const std::string& name, Encoding* encoding) {
-  if (name == "ascii") *encoding = Encoding::kAscii;
-  else if (name == "binary_little_endian") *encoding = Encoding::kBinaryLE;
-  else if (name == "binary_big_endian") *encoding = Encoding::kBinaryBE;
-  else return false;
+  if (name == "ascii")
+    *encoding = Encoding::kAscii;
+  else if (name == "binary_little_endian")
+    *encoding = Encoding::kBinaryLE;
+  else if (name == "binary_big_endian")
+    *encoding = Encoding::kBinaryBE;
+  else
+    return false;
   return true;
 }
 
@@ -40,10 +47,18 @@ bool needs_swap(Encoding encoding) {
 double decode_scalar(const char* p, int size, bool is_float, bool is_signed, bool swap) {
   if (is_float) return size == 4 ? static_cast<double>(read_raw<float>(p, swap)) : read_raw<double>(p, swap);
   switch (size) {
-    case 1: return is_signed ? static_cast<double>(static_cast<signed char>(*p)) : static_cast<double>(static_cast<unsigned char>(*p));
-    case 2: return is_signed ? static_cast<double>(read_raw<std::int16_t>(p, swap)) : static_cast<double>(read_raw<std::uint16_t>(p, swap));
-    case 4: return is_signed ? static_cast<double>(read_raw<std::int32_t>(p, swap)) : static_cast<double>(read_raw<std::uint32_t>(p, swap));
-    default: return is_signed ? static_cast<double>(read_raw<std::int64_t>(p, swap)) : static_cast<double>(read_raw<std::uint64_t>(p, swap));
+    case 1:
+      return is_signed ? static_cast<double>(static_cast<signed char>(*p))
+                       : static_cast<double>(static_cast<unsigned char>(*p));
+    case 2:
+      return is_signed ? static_cast<double>(read_raw<std::int16_t>(p, swap))
+                       : static_cast<double>(read_raw<std::uint16_t>(p, swap));
+    case 4:
+      return is_signed ? static_cast<double>(read_raw<std::int32_t>(p, swap))
+                       : static_cast<double>(read_raw<std::uint32_t>(p, swap));
+    default:
+      return is_signed ? static_cast<double>(read_raw<std::int64_t>(p, swap))
+                       : static_cast<double>(read_raw<std::uint64_t>(p, swap));
   }
 }
 

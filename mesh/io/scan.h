@@ -51,15 +51,15 @@ T read_raw(const char* p, bool swap) {
 
 // Result of our pass: positions in double when we could take them.
 struct Precheck {
-  std::vector<Vec3> positions;        // empty: keep OpenMesh's
-  bool positions_are_float = false;   // declared float: compare exactly
-  std::size_t text_faces = 0;         // OBJ: number of 'f' lines, ASCII STL: facets; to count faces OpenMesh dropped
+  std::vector<Vec3> positions;       // empty: keep OpenMesh's
+  bool positions_are_float = false;  // declared float: compare exactly
+  std::size_t text_faces = 0;        // OBJ: number of 'f' lines, ASCII STL: facets; to count faces OpenMesh dropped
   // PLY: the faces too (every corner checked against the vertex count); the
   // PLY soup is built from this pass, not by OpenMesh (see read_mesh).
   bool have_faces = false;
   std::vector<int> corners;
   std::vector<std::size_t> starts;
-  bool binary = false;                // STL: binary
+  bool binary = false;                          // STL: binary
   std::vector<std::size_t> material_libraries;  // OBJ: offsets of `mtllib` keywords (see read_soup)
 };
 

@@ -212,7 +212,8 @@ void refine_positions(SoupImporter* soup, const Precheck& check) {
       // float ulp of theirs (decimal->double->float may round differently
       // from decimal->float in the last bit).
       const float rounded = static_cast<float>(ours);
-      if (rounded != static_cast<float>(theirs) && std::nextafter(rounded, static_cast<float>(theirs)) != static_cast<float>(theirs))
+      if (rounded != static_cast<float>(theirs) &&
+          std::nextafter(rounded, static_cast<float>(theirs)) != static_cast<float>(theirs))
         return;
     }
   for (std::size_t i = 0; i < check.positions.size(); ++i) soup->points[i] = check.positions[i];

@@ -39,7 +39,8 @@ Precheck check_stl(const std::string& path, const std::string& bytes) {
       if (w.empty()) continue;
       const std::string at = path + ": line " + std::to_string(line_no) + ": ";
       if (w[0] == "facet") {
-        if (in_facet) throw InputError(at + "'facet' before the 'endfacet' of the facet at line " + std::to_string(facet_line));
+        if (in_facet)
+          throw InputError(at + "'facet' before the 'endfacet' of the facet at line " + std::to_string(facet_line));
         in_facet = true;
         facet_line = line_no;
         corners = 0;

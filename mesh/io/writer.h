@@ -58,8 +58,8 @@ class Sink {
 
 // Live vertices and faces, with vertex indices renumbered over live vertices.
 struct LiveMesh {
-  std::vector<int> vertices;                // handle idx of each written vertex
-  std::vector<std::array<int, 3>> faces;   // written indices
+  std::vector<int> vertices;              // handle idx of each written vertex
+  std::vector<std::array<int, 3>> faces;  // written indices
 };
 
 LiveMesh live_elements(const TriMesh& mesh);

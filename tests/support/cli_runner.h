@@ -36,7 +36,8 @@ inline bool file_exists(const std::string& path) { return std::ifstream(path).go
 // `args` is appended to the binary path as is (quote paths yourself).
 inline RunResult run_meshsimp(const std::string& args) {
   const std::string out = scratch_path("stdout"), err = scratch_path("stderr");
-  const std::string command = "'" + std::string(MESHSIMP_BINARY) + "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
+  const std::string command =
+      "'" + std::string(MESHSIMP_BINARY) + "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
   const int status = std::system(command.c_str());
   RunResult r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
