@@ -186,14 +186,21 @@ def report(args, load):
     # (nothing to simplify: islands of single triangles).
     compared = {k: c for k, c in cells.items() if "default" in c and "cgal-lt" in c and reached(c["default"])
                 and reached(c["cgal-lt"]) and float(c["cgal-lt"]["rms"]) > 1e-9 * float(c["cgal-lt"]["diagonal"])}
+    loads = [float(r["load1"]) for r in rows if r.get("load1")]
+    cpu = platform.machine()
+    try:
+        cpu = next(l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
     lines = ["# Engine benchmark: presets against CGAL and meshoptimizer", "",
              "Written by `python3 bench/engine_bench.py` (%s). Machine: %s, %d cores, Python %s; "
-             "1-minute load average at the start: %.2f. Times are wall seconds of the whole command "
+             "1-minute load average when the runs started: %s (a load above 2 on 2 cores inflates every time; "
+             "the ratios compare tools run back to back under the same load). Times are wall seconds of the whole command "
              "(reading and writing included) as ratios to CGAL Lindstrom-Turk's in the same cell; errors from "
              "`meshsimp measure ORIGINAL OUTPUT` (Metro's sampling, docs/measure.md): `rms` is the two-sided "
              "sqrt((rms_AB^2 + rms_BA^2)/2), `haus` the larger maximum."
-             % (" ".join(sys.argv[1:]) or "no options", platform.processor() or platform.machine(),
-                os.cpu_count(), platform.python_version(), load), "",
+             % (" ".join(sys.argv[1:]) or "no options", cpu, os.cpu_count(), platform.python_version(),
+                "%.2f to %.2f" % (min(loads), max(loads)) if loads else "%.2f" % load), "",
              "Presets: `default` = `meshsimp simplify` with no options (smqe, `--qem-until 3 --fit 8`); "
              "`fast` = `--metric qem` (qem collapses, then the fitting pass); `qem`, `amqe`, `smqe` = the plain "
              "metrics (`--qem-until 0 --fit 0`). Peers: bench/README.md.", ""]
