@@ -32,6 +32,15 @@ void vertex_samples(const TriMesh& mesh, std::vector<Vec3>& points, std::vector<
   }
 }
 
+// An original surface with its index and reverse samples, as simplify() passes them.
+struct Original {
+  explicit Original(TriMesh m) : mesh(std::move(m)), index(mesh) { vertex_samples(mesh, points, weights); }
+  TriMesh mesh;
+  SurfaceIndex index;
+  std::vector<Vec3> points;
+  std::vector<double> weights;
+};
+
 double max_turn_deg(const TriMesh& before, const TriMesh& after) {
   double worst = 0;
   for (auto f : before.faces()) {
@@ -44,17 +53,13 @@ double max_turn_deg(const TriMesh& before, const TriMesh& after) {
 TEST(FitToSurface, CoarseSphereMovesOntoTheFineOne) {
   // The level-1 icosphere's vertices lie on the unit sphere and its faces
   // inside it: the best fit pushes every vertex out, past the sphere.
-  const TriMesh fine = test::icosphere(4);
-  const SurfaceIndex original(fine);
-  std::vector<Vec3> points;
-  std::vector<double> weights;
-  vertex_samples(fine, points, weights);
+  const Original fine(test::icosphere(4));
   TriMesh coarse = test::icosphere(1);
   const TriMesh start = coarse;
-  const double before = measure_distance(fine, coarse).rms;
+  const double before = measure_distance(fine.mesh, coarse).rms;
 
-  const FitResult r = fit_to_surface(coarse, original, points, weights, FitOptions{});
-  const double after = measure_distance(fine, coarse).rms;
+  const FitResult r = fit_to_surface(coarse, fine.index, fine.points, fine.weights, FitOptions{});
+  const double after = measure_distance(fine.mesh, coarse).rms;
 
   EXPECT_LT(r.energy_after, 0.5 * r.energy_before);
   EXPECT_LT(after, 0.75 * before) << "two-sided rms " << before << " -> " << after;
@@ -66,29 +71,21 @@ TEST(FitToSurface, CoarseSphereMovesOntoTheFineOne) {
 
 TEST(FitToSurface, ExactFitStaysPut) {
   // A grid already on the plane it samples: no solve can lower a zero energy.
-  const TriMesh plane = test::grid(8);
-  const SurfaceIndex original(plane);
-  std::vector<Vec3> points;
-  std::vector<double> weights;
-  vertex_samples(plane, points, weights);
-  TriMesh mesh = plane;
-  const FitResult r = fit_to_surface(mesh, original, points, weights, FitOptions{});
+  const Original plane(test::grid(8));
+  TriMesh mesh = plane.mesh;
+  const FitResult r = fit_to_surface(mesh, plane.index, plane.points, plane.weights, FitOptions{});
   EXPECT_EQ(r.energy_before, 0.0);
-  EXPECT_EQ(test::positions(mesh), test::positions(plane));
+  EXPECT_EQ(test::positions(mesh), test::positions(plane.mesh));
 }
 
 TEST(FitToSurface, FrozenVerticesNeverMove) {
-  const TriMesh fine = test::icosphere(4);
-  const SurfaceIndex original(fine);
-  std::vector<Vec3> points;
-  std::vector<double> weights;
-  vertex_samples(fine, points, weights);
+  const Original fine(test::icosphere(4));
   TriMesh coarse = test::icosphere(1);
   const TriMesh start = coarse;
   FitOptions o;
   o.frozen.assign(coarse.n_vertices(), 0);
   for (std::size_t i = 0; i < o.frozen.size(); i += 2) o.frozen[i] = 1;
-  fit_to_surface(coarse, original, points, weights, o);
+  fit_to_surface(coarse, fine.index, fine.points, fine.weights, o);
   std::size_t moved = 0;
   for (auto v : coarse.vertices()) {
     if (o.frozen[v.idx()])
@@ -100,16 +97,12 @@ TEST(FitToSurface, FrozenVerticesNeverMove) {
 }
 
 TEST(FitToSurface, ThreadCountChangesNoBit) {
-  const TriMesh fine = test::icosphere(4);
-  const SurfaceIndex original(fine);
-  std::vector<Vec3> points;
-  std::vector<double> weights;
-  vertex_samples(fine, points, weights);
+  const Original fine(test::icosphere(4));
   std::vector<std::vector<Vec3>> results;
   for (int threads : {1, 2, 4}) {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
     TriMesh coarse = test::icosphere(2);
-    fit_to_surface(coarse, original, points, weights, FitOptions{});
+    fit_to_surface(coarse, fine.index, fine.points, fine.weights, FitOptions{});
     results.push_back(test::positions(coarse));
   }
   EXPECT_EQ(results[0], results[1]);
