@@ -204,6 +204,8 @@ def report(args, load):
              "Presets: `default` = `meshsimp simplify` with no options (smqe, `--qem-until 3 --fit 8`); "
              "`fast` = `--metric qem` (qem collapses, then the fitting pass); `qem`, `amqe`, `smqe` = the plain "
              "metrics (`--qem-until 0 --fit 0`). Peers: bench/README.md.", ""]
+    if args.note:
+        lines += ["Note on this run: " + args.note, ""]
     # Summary: ratios to CGAL LT and to the best peer.
     lines += ["## Summary over %d of %d cells" % (len(compared), len(cells)), "",
               "Cells where our default or CGAL LT stopped more than 2%% off the target (non-manifold inputs, "
@@ -272,6 +274,7 @@ def main():
     p.add_argument("--report", default=os.path.join(ROOT, "docs", "RESULTS-engine.md"))
     p.add_argument("--merge", action="store_true", help="keep the rows of an existing CSV, run only the missing ones")
     p.add_argument("--report-only", action="store_true")
+    p.add_argument("--note", help="a sentence for the report's header (how the run went)")
     args = p.parse_args()
     if not os.path.isdir(args.meshes_dir):
         print("engine_bench: no meshes at %s (../shared is not on a user's machine): nothing to do" % args.meshes_dir)
