@@ -154,7 +154,6 @@ class Simplifier {
   std::unique_ptr<SurfaceIndex> owned_original_;
   const SurfaceIndex* original_ = nullptr;  // options.reference or owned_original_
   std::size_t original_faces_ = 0;
-  std::size_t original_faces_count_ = 0;  // set for every metric (original_faces_ only for distance metrics)
   double original_area_ = 0;
   int level_ = 0;
   std::vector<FaceLattice> lattices_;
@@ -293,7 +292,6 @@ int Simplifier::level_for(std::size_t faces) const {
 }
 
 void Simplifier::init_distance_terms() {
-  original_faces_ = original_faces_count_;
   build_reference();
   for (int k = 0; k <= opt_.max_subdivision; ++k) lattices_.push_back(make_face_lattice(k));
   vertex_d2_.assign(mesh_.n_vertices(), 0.0);              // every vertex lies on its own surface
@@ -795,7 +793,7 @@ double Simplifier::fit(OpenMesh::VPropHandleT<std::uint8_t> frozen_prop) {
   FitOptions fo;
   fo.iterations = opt_.fit_iterations;
   int level = 0;
-  while (level < 3 && mesh_.n_faces() * (std::size_t(4) << (2 * level)) <= original_faces_count_) ++level;
+  while (level < 3 && mesh_.n_faces() * (std::size_t(4) << (2 * level)) <= original_faces_) ++level;
   fo.level = std::max(level, 1);
   if (frozen_prop.is_valid()) {
     fo.frozen.resize(mesh_.n_vertices());
@@ -818,7 +816,7 @@ SimplifyResult Simplifier::run() {
   frozen_ = opt_.frozen;
   vertices_ = mesh_.n_vertices();
   faces_ = mesh_.n_faces();
-  original_faces_count_ = mesh_.n_faces();
+  original_faces_ = mesh_.n_faces();  // every metric: the levels of the fit and of AMQE/SMQE
 
   init_quadrics();
   for (FH f : mesh_.faces()) original_area_ += mesh_.calc_face_area(f);
