@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What every meshsimp command shares: exit codes, progress on stderr, output
 // path checks and JSON reports.
 #pragma once

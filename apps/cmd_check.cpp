@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // meshsimp check IN [--reference ORIGINAL]: audits a mesh file as written
 // (non-manifold edges and vertices, orientation, degenerate faces, boundary
 // loops, components, faces flipped against the reference surface,

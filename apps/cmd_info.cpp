@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // meshsimp info IN: what the reader repaired and the mesh's counts.
 #include <cstdio>
 #include <iostream>

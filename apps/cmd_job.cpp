@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // meshsimp job partition|simplify|stitch|finish|status|script: the out-of-core
 // pipeline's stages as separate commands (docs/pipeline.md), and a Slurm
 // array script driving them (docs/cluster.md).

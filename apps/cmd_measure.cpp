@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // meshsimp measure A B: Metro-style two-sided distance between two meshes,
 // printed for people (default) or as JSON, optionally with B written out
 // coloured by its per-vertex distance to A.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // meshsimp simplify IN OUT: read, simplify in core, write, optionally measure.
 #include <tbb/global_control.h>
 

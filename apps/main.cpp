@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // meshsimp: accurate mesh simplification (AMQE/SMQE edge collapse) and
 // Metro-style measurement. One binary, one subcommand per task.
 #include <exception>

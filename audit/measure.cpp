@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "audit/measure.h"
 
 #include <tbb/blocked_range.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Metro-style two-sided distance between two surfaces (Cignoni, Rocchini,
 // Scopigno 1998): sample the vertices, edges and faces of each mesh, find the
 // exact closest point on the other through a SurfaceIndex, and summarise.

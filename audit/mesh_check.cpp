@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "audit/mesh_check.h"
 
 #include <tbb/parallel_for.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Output audit (`meshsimp check`): topology and geometry defects of a
 // triangle soup as written in a file, i.e. before read_mesh reorients faces or
 // cuts non-manifold edges apart (see read_triangle_soup).

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Comparison report: meshsimp (qem, amqe, smqe) against the Debian peers on
 the scans/ and cad/ meshes of ../shared/meshes at a sweep of vertex counts,
 the thesis's chapter 5 experiments, renders, and docs/COMPARE.md.

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Core engine benchmark: meshsimp (qem, amqe, smqe) against peer simplifiers.
 
 Run through bench/core_bench.sh (which installs/builds the peers first).

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Core engine benchmark: meshsimp simplify --metric {qem,amqe,smqe} against
 # meshoptimizer, CGAL (Garland-Heckbert, Lindstrom-Turk), OpenMesh and MeshLab
 # on bunny, horse, fandisk, kitten and dragon_res2 at 10%, 2% and 1% of the

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Engine benchmark (issue 14): our presets against CGAL and meshoptimizer.
 
 Every scan, CAD and island mesh of ../shared/meshes/MANIFEST.tsv at 10, 2

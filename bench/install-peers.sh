@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Install what bench/peers, bench/core_bench.sh and bench/compare need (Debian 12).
 # Idempotent: installs only the packages that are missing. The python3-* packages
 # are for bench/compare's plots (matplotlib) and renders (VTK under Xvfb); they

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Benchmark input generator (not part of meshsimp): reads a triangle PLY
 // (ASCII or binary little-endian, optionally gzip; float/double x y z and
 // any other scalar vertex properties; faces as a uchar/int list), applies

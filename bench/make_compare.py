@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """bench/out/compare/{sweep,thesis}.csv (+ .json, thesis_info.json, renders)
 -> docs/COMPARE.md and the error-curve PNGs in docs/img/compare/.
 Called by bench/compare (step `report`); needs Debian's python3-matplotlib.

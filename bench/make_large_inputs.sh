@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Makes the pipeline benchmark's large inputs from the real dragon_vrip scan
 # (871k triangles) under a scratch directory (never committed):
 #   dragon_s1.ply        1 round of 1:4 Loop subdivision   ~3.5M triangles

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Turn bench/out/core_bench.csv (+ .json metadata) into docs/RESULTS.md.
 
     python3 bench/make_results.py [--csv bench/out/core_bench.csv]

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Region-stage scaling of meshsimp-mpi (docs/cluster.md, "Benchmark"): the
 # same partitioned job's region stage run as
 #   tbb      meshsimp job simplify DIR --all --threads 2   (single process, TBB)

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Out-of-core pipeline benchmark (results go into docs/RESULTS-pipeline.md by
 # hand from the log). Sections, run one at a time on a shared machine:
 #   partition  partition throughput of s1/s2 vs just reading the file

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Side-by-side renders for docs/COMPARE.md (called by bench/compare.py).
 
     xvfb-run -a /usr/bin/python3 bench/render.py SPEC.json OUT_DIR

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Benchmark helper (not part of meshsimp): is the seam visible in the error?
 // For the in-core and the pipeline result of the same input it reports the
 // distance to the original in a band around the pipeline's former seams (its

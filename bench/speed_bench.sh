@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Speed targets of the core engine: the full Stanford dragon (dragon_vrip,
 # 871,414 triangles) to 1% of its vertices with amqe (target <= 2 min) and
 # smqe (target <= 5 min) on this machine. Writes bench/out/speed.md, which

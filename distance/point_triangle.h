@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Exact closest point on a triangle (Ericson, Real-Time Collision Detection,
 // 5.1.5), in double precision. Every distance in meshsimp goes through this.
 #pragma once

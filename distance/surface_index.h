@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A static closest-point index over a fixed triangle surface: Embree's BVH
 // (rtcPointQuery) for the search, exact double-precision point-triangle
 // distances in the callback. Built once over the ORIGINAL mesh; the simplifier

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target for meshsimp::read_mesh: the input bytes are written to a
 // file on tmpfs and read under each supported name (.ply .obj .off .stl and
 // .ply.gz, the last once raw and once gzip-compressed so the PLY parser sees

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target for the collapse engine on tiny meshes. The bytes decode
 // to a mesh (vertices on a coarse 1/8 lattice, so coplanar, coincident and
 // degenerate configurations are common; faces as index triples), which goes

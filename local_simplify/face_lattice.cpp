@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "local_simplify/face_lattice.h"
 
 #include "distance/surface_index.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The sample points of a face at 1:4-subdivision level k (thesis 4.3): the
 // (2^k+1)(2^k+2)/2 lattice points of barycentric step 1/2^k (eq. 4.6), each
 // with the quadrature weight that makes

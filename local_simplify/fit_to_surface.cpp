@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The fitting pass of fit_to_surface.h, top to bottom: gather samples with
 // their closest points (parallel, read-only), assemble the normal equations
 // (sequential, fixed order), solve, keep only valid moves.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Final fitting pass: moves the vertices of a simplified mesh to minimise its
 // two-sided squared distance to the original surface (Hoppe et al. 1993,
 // "Mesh optimization", E_dist + E_spring, with the connectivity fixed).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Garland-Heckbert quadric: the sum of squared distances to a set of planes,
 // Q(x) = x^T A x + 2 b^T x + c, stored as its 10 distinct coefficients.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The collapse loop. Read simplify.h first: it states what is computed; this
 // file is the how, top to bottom: setup, candidate evaluation (read-only,
 // parallel), the queue, committing a collapse (sequential), re-evaluation.

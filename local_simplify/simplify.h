@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The collapse engine: iterative edge collapse on an OpenMesh triangle mesh,
 // ordered by one of three costs, with QEM placement.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Writing a file so that the path holds either the old content or the complete
 // new one, never a half-written file: write a temporary sibling, flush it to
 // disk, rename it over the target.

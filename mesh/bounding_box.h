@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The axis-aligned bounding box of points, and its diagonal: the scale that
 // relative errors (`--max-error 0.1%`, `measure`'s percentages) and the
 // degenerate-face threshold are taken against.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Typed exceptions at the library edge. Each message names the file (when
 // there is one) and says what is wrong, so the CLI can print it as is.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Counts a user checks before and after simplifying: what `meshsimp info` prints.
 #pragma once
 

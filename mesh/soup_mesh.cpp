@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "mesh/soup_mesh.h"
 
 namespace meshsimp {

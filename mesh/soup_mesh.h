@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Triangle soup -> OpenMesh: the one place that links faces OpenMesh refuses
 // (used by the file reader, mesh/io/soup_repair.cpp, and for region and
 // stitched meshes). Faces are added in order and a face OpenMesh cannot link

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The one mesh type every stage works on: OpenMesh's array-kernel triangle
 // mesh with double-precision points (errors are measured in double; float
 // points would put a 1e-7 relative floor under every distance).

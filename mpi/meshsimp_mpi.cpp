@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // meshsimp-mpi DIR [OUT]: the region stage of a partitioned job (made by
 // `meshsimp job partition`) over MPI ranks; with OUT, rank 0 then stitches
 // and runs the seam pass. docs/cluster.md shows how to run it.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The partitioner: splits an input mesh into spatial regions of at most
 // `region_faces` faces each and writes them into a job directory
 // (storage/job_store.h), in bounded memory.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "partition/ply_stream.h"
 
 #include <zlib.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A streaming PLY reader: parses the header, then hands out vertices and faces
 // one at a time in file order, holding only an I/O buffer. ASCII, binary
 // little- and big-endian, any scalar property types, extra elements and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The out-of-core pipeline's stages over a job directory (storage/job_store.h);
 // the `meshsimp job ...` commands and `meshsimp simplify --job` call these.
 // Every stage is resumable: it skips work whose result file exists and

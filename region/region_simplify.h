@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Simplifies one partitioned region with its boundary frozen.
 //
 // The region's own faces are the mesh; every boundary vertex (shared with

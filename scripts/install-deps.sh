@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Installs the Debian 12 packages meshsimp needs to build and test. Idempotent:
 # apt-get runs only when a package is missing. Needs root (or sudo).
 set -euo pipefail

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Installs what the fuzzing build (-DMESHSIMP_FUZZ=ON, scripts/check/fuzz.sh) and the
 # ThreadSanitizer run (scripts/check/tsan.sh) need beyond scripts/install-deps.sh:
 # clang 14 and its compiler-rt (libFuzzer, sanitizer runtimes). Debian 12.

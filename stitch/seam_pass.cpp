@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "stitch/seam_pass.h"
 
 #include "mesh/soup_mesh.h"

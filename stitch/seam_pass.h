@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The seam pass: the stitched mesh simplified to the job's global target by
 // the in-core engine, every vertex released at once (releasing only a band
 // around the seams measured worse: docs/RESULTS-pipeline.md).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "stitch/seam_reference.h"
 
 #include <algorithm>

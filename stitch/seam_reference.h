@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The surface the seam pass measures against (SimplifyOptions::reference).
 //
 // Without it the seam pass measures against the stitched mesh itself: along

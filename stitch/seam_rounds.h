@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Seam rounds: the seam pass in bounded memory.
 //
 // The stitched mesh holds every seam at the original density plus the region

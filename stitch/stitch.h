@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Stitching: merges region results into one mesh by global vertex id.
 //
 // A vertex that several results contain (a frozen seam vertex) becomes one

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "storage/hdf5_io.h"
 
 #include <fcntl.h>

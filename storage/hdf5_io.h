@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Thin typed wrappers over the HDF5 C API for the job store: one call writes a
 // whole 2-D array as a chunked, deflate-compressed, fletcher32-checksummed
 // dataset; one call reads it back. Scalar metadata goes into attributes.

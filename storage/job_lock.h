@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Advisory lock on a job directory (flock on DIR/lock), so that two meshsimp
 // processes never rewrite a job under each other. `job partition` (which
 // deletes and rewrites region files) holds it exclusively; the stages that

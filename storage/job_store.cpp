@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "storage/job_store.h"
 
 #include <dirent.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The job store: everything the out-of-core pipeline keeps on disk, in one
 // directory. Layout, datasets and versions are in docs/storage.md; in short:
 //

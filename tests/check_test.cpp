@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The output audit (audit/mesh_check.h, `meshsimp check`) on hand-built meshes:
 // a clean tetrahedron, a flipped face, a non-manifold edge and vertex, and
 // self-intersecting pairs (crossing apart, crossing at a shared vertex).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Runs the meshsimp binary: `meshsimp info` on good and malformed files.
 #include <gtest/gtest.h>
 #include <sys/stat.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `meshsimp simplify` end to end: results, reports, and every error path the
 // command line can take.
 #include <gtest/gtest.h>

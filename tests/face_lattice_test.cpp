@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The AMQE quadrature (thesis 4.3): lattice sizes (eq. 4.6), weights, corner
 // marks, face terms with known values, and the whole-mesh forward_error.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The fitting pass (local_simplify/fit_to_surface.h) and the collapse
 // schedule (SimplifyOptions::qem_until) on hand-built meshes: a coarse sphere
 // moves toward the fine one and its measured two-sided distance falls, an

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Hostile input: every file in tests/data/hostile/ (made by make_corpus.py)
 // either reads to the right mesh or fails with an InputError naming the file,
 // in process and through the CLI (`meshsimp info`, `meshsimp simplify`:

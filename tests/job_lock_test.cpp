@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The job directory lock (storage/job_lock.h): partition is exclusive, the
 // other stages shared; a conflict is an InputError naming the directory, and
 // the CLI refuses with exit 3 instead of rewriting a job under another process.

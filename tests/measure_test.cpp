@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Metro-style distance: exact cases (identical meshes, an offset square, a
 // mesh against a subset of itself) and determinism across thread counts.
 #include <gtest/gtest.h>

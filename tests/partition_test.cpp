@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // partition/: streaming PLY reader and the partitioner's invariants: every
 // face in exactly one region, frozen set = vertices shared by regions, halos
 // present, region size bound, same partition whatever the PLY encoding.

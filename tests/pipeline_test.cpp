@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The out-of-core pipeline end to end through the meshsimp binary: stage
 // commands equal the one-shot --job run, 1 and 2 threads give the same bytes,
 // a SIGKILLed run resumes to the same bytes, a damaged region result is

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // closest_point_on_triangle against two independent references: an exact
 // case analysis (plane projection when it falls inside, else the best of the
 // three clamped segment projections) and a dense barycentric grid that no

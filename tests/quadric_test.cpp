@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Quadric arithmetic and the minimiser with Lindstrom's SVD fallback (thesis
 // eq. 4.28): full rank (cube corner), rank 2 (crease line), rank 1 (plane),
 // rank 0, and a nearly-degenerate pair that must be treated as rank 1.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // stitch/seam_reference: the seam pass's reference surface takes the original
 // faces near the region borders once each and the stitched faces elsewhere.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // stitch/seam_rounds: the bounded seam pass cuts the stitched mesh into cells
 // within the budget, away from the old seams, and keeps a closed input closed
 // and manifold on its way to the exact target.

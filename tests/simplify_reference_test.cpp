@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // SimplifyOptions::reference: distances measured against a given surface
 // instead of the input (what the partitioned pipeline passes: region + halo).
 #include <gtest/gtest.h>

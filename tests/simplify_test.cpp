@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The collapse engine (local_simplify/simplify.h) on tiny hand-built meshes and
 // the bundled data: exact targets, valid output (manifold, no degenerate or
 // flipped face), planarity and corners of flat grids, frozen vertices, the

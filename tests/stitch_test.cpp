@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // stitch/: merging by global id is watertight (hand-made regions and real
 // region results), seam positions are checked, region simplification keeps
 // frozen vertices exactly, the soup builder keeps every face.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // storage/: HDF5 round trips, checksum and truncation detection, manifest
 // versioning, input identity.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // SurfaceIndex::closest against brute force over every triangle, on random
 // soups and a real mesh, without a hint, with a valid hint and with a wrong
 // (too small) one.

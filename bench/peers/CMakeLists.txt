@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Peer simplifiers for the core engine benchmark (bench/core_bench.sh).
 # A separate project: the product never depends on anything here.
 #   bench/peers/build.sh   (configures into bench/out/peers-build)

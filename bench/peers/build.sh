@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Build the peer CLIs into bench/out/peers-build (separate from the product).
 #   bench/peers/build.sh            # Release build, 2 jobs
 set -euo pipefail

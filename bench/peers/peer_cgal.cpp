@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // peer_cgal_gh / peer_cgal_lt IN OUT TARGET_VERTICES
 // CGAL 5.5 Surface_mesh_simplification::edge_collapse on a Surface_mesh with
 //   PEER_CGAL_GH: GarlandHeckbert_plane_policies (classic Garland-Heckbert QEM)

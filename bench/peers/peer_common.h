@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shared helpers for the peer CLIs: argument parsing and polygon-soup I/O.
 #pragma once
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>

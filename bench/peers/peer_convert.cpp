@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // peer_convert IN OUT: rewrite a mesh file as a plain triangle soup in the
 // format of OUT's extension (binary PLY for .ply), keeping every vertex and
 // face as they are (no welding, no repair; polygons fan-triangulated).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // peer_info FILE -> prints "file_vertices referenced_vertices faces".
 #include "peer_common.h"
 

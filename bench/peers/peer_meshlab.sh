@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # peer_meshlab.sh IN OUT TARGET_VERTICES
 # MeshLab 2020.09 "Simplification: Quadric Edge Collapse Decimation" through
 # meshlabserver under xvfb-run, with bench/meshlab/qec.mlx (TargetFaceNum

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // peer_meshopt IN OUT TARGET_VERTICES
 // meshoptimizer 0.18 meshopt_simplify (topology-preserving edge collapse,
 // default options = 0) driven to a vertex count. meshopt takes an index-count

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // peer_openmesh IN OUT TARGET_VERTICES
 // OpenMesh 9 Decimater as a typical user sets it up: ModQuadric as the
 // priority module (no error bound) plus ModNormalFlipping (binary: forbids

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "mesh/io/file_bytes.h"
 
 #include <sys/stat.h>

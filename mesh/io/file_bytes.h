@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The bytes of a mesh file: its format by extension, loading, gunzip.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // One checker and one writer per format (mesh/io/ply.cpp, off.cpp, obj.cpp,
 // stl.cpp). A checker is the structural pass over the whole file's bytes
 // (see mesh/io/mesh_io.cpp): it throws InputError for what cannot be read

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Mesh input/output.
 //
 // Reading: the whole file is loaded into memory (gunzipped when it ends in

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Reading and writing meshes. Formats by extension: .ply (ASCII or binary,
 // also .ply.gz), .obj, .off, .stl (ASCII or binary), gzip for any of them.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // OFF: the structural check, which also decodes every record (ASCII OFF is
 // not handed to OpenMesh: see the end of check_off), and the writer.
 #include "mesh/io/formats.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // OpenMesh's readers as a source of polygon soups, and its log kept off the console.
 #pragma once
 

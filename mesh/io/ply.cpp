@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // PLY: the structural check, which also decodes every record (the PLY soup
 // is built from it, not by OpenMesh: see read_soup), and the writer.
 #include "mesh/io/formats.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "mesh/io/ply_decoder.h"
 
 #include "mesh/io/scan.h"

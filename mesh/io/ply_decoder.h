@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The PLY header's vocabulary and its binary scalars: one decoder for the
 // in-core reader (mesh/io/ply.cpp, which checks a file held in memory) and
 // the streaming partitioner (partition/ply_stream.cpp, which reads through

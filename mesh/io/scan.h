@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Token and byte scanning shared by the format checkers (mesh/io/*_format.cpp),
 // and what a check hands back to the reader (Precheck).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The reader's soup made a mesh: polygons fan-split, degenerate and duplicate
 // triangles dropped, windings made consistent, non-manifold spots cut.
 #pragma once

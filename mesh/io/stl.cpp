@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // STL, ASCII or binary: the structural check (OpenMesh parses the file after
 // it) and the writer.
 #include "mesh/io/formats.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What every format writer shares: a checked output file and the live
 // (not deleted) elements of a mesh, renumbered.
 #pragma once

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Output validity audit of benchmark results (issue 5): runs
 `meshsimp check OUTPUT --reference INPUT --json` on every output listed in a
 benchmark JSON (bench/out/compare/sweep.json from bench/compare, or

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Cross-check `meshsimp measure` against MeshLab's "Hausdorff Distance" filter.
 
     scripts/check/crosscheck_meshlab.py [--build DIR] [--out DIR] [--tolerance PCT]

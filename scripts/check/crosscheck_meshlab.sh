@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Cross-check `meshsimp measure` against MeshLab's "Hausdorff Distance" filter
 # (meshlabserver, MeshLab 2020.09) with Metro's sample composition, on bunny,
 # horse, fandisk and dragon_vrip_res3 (../shared/meshes) simplified by

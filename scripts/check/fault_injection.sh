@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Fault injection on partitioned jobs (issue 5): kills, byte flips, full disk.
 #
 #   bash scripts/check/fault_injection.sh                 # 24 kills, 12 flips, disk-full if root

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Runs every libFuzzer target in fuzz/ for FUZZ_SECONDS each, one after the
 # other (the machine's cores are shared), and writes executions, coverage and
 # findings to docs/fuzzing.md.

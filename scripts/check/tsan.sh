@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # ThreadSanitizer run of the parallel tests: builds meshsimp and the test
 # suite with clang 14 -fsanitize=thread in build-tsan/ and runs the tests that
 # exercise several threads (thread-count determinism of simplify, measure and

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # ctest cluster.mpi_runner: `mpirun --oversubscribe -np 3 meshsimp-mpi` on
 # fandisk (9 regions) writes the same bytes as the single-process
 # `meshsimp simplify --job`; a run whose rank 1 is SIGKILLed mid-way through

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The Slurm array script of `meshsimp job script slurm` on fandisk (9 regions,
 # 4 array tasks) against the single-process `meshsimp simplify --job` bytes.
 #   --sbatch   a real single-node Slurm: starts munged, slurmctld and slurmd

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Runs the meshsimp binary from a test and captures its exit code and output.
 #pragma once
 

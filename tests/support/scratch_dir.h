@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A fresh directory under the test temp dir (gtest's TempDir: $TEST_TMPDIR or
 // /tmp), removed with everything in it when the object goes.
 #pragma once

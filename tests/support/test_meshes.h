@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Hand-built meshes and mesh checks shared by the tests. Everything here is exact (integer or simple rational
 // coordinates where possible) so the tests can pin behaviour bit for bit.
 #pragma once

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Writes the hostile-input corpus (tests/data/hostile/*) read by
 tests/hostile_input_test.cpp. Every file is generated here, by hand-written
 rules (no third-party content), and kept small (the largest is a few KB);
