@@ -157,6 +157,12 @@ if(MESHSIMP_BUILD_TESTS)
                    ${PROJECT_SOURCE_DIR}/tests/layering/upward_include.cpp)
   set_tests_properties(Layering.UpwardIncludeDoesNotCompile PROPERTIES
     PASS_REGULAR_EXPRESSION "surface_index.h.*(No such file|not found)")
+  # Every source file carries the SPDX line (LICENSE); the second test feeds
+  # the check a file without it, so the first one can fail.
+  add_test(NAME License.SpdxLineInEverySource COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check/spdx.sh ${PROJECT_SOURCE_DIR})
+  file(WRITE ${CMAKE_BINARY_DIR}/spdx_missing/unlicensed.cpp "int main() { return 0; }\n")
+  add_test(NAME License.SpdxCheckNamesAFileWithoutIt COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check/spdx.sh ${CMAKE_BINARY_DIR}/spdx_missing)
+  set_tests_properties(License.SpdxCheckNamesAFileWithoutIt PROPERTIES PASS_REGULAR_EXPRESSION "unlicensed.cpp: no 'SPDX")
   # A short fault-injection run (docs/robustness.md): random SIGKILLs over the
   # stages, byte flips in job files, disk full when root; bench runs 24 kills.
   add_test(NAME FaultInjection.Quick COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check/fault_injection.sh)
