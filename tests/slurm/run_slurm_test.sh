@@ -38,7 +38,7 @@ case "$mode" in
     bash "$tmp/job.sbatch" finish >"$tmp/finish.log" 2>&1 || { cat "$tmp/finish.log"; fail "finish step"; } ;;
   --sbatch)
     for tool in munged slurmctld slurmd sbatch squeue; do
-      command -v "$tool" >/dev/null || { echo "SKIP: $tool not installed (apt install munge slurmctld slurmd slurm-client)"; exit 77; }
+      command -v "$tool" >/dev/null || { echo "SKIP: $tool not installed (bash scripts/install-deps.sh --with-slurm installs Slurm and munge)"; exit 77; }
     done
     [ "$(id -u)" = 0 ] || { echo "SKIP: starting Slurm daemons needs root"; exit 77; }
     s="$tmp/slurm"; mkdir -p "$s/state" "$s/spool" "$s/log"; chmod 700 "$s"
