@@ -6,9 +6,11 @@
 #include <new>
 
 #include "apps/cli.h"
+#include "mesh/openmesh_log.h"
 
 int main(int argc, char** argv) {
   using namespace meshsimp;
+  route_openmesh_log();  // before any thread: OpenMesh's log never reaches the console
   CLI::App app{"meshsimp " MESHSIMP_VERSION
                ": accurate triangle-mesh simplification and two-sided distance measurement.\n"
                "Exit codes: 0 ok, 1 internal error, 2 usage error, 3 bad input file, 4 output not written."};

@@ -1,11 +1,13 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "mesh/soup_mesh.h"
 
+#include "mesh/openmesh_log.h"
+
 namespace meshsimp {
 
 FaceCopies add_face_with_copies(TriMesh& mesh, const OpenMesh::VertexHandle v[3]) {
   FaceCopies out;
-  if (mesh.add_face(v[0], v[1], v[2]).is_valid()) return out;
+  if (add_face_quietly(mesh, v[0], v[1], v[2]).is_valid()) return out;
   out.split = true;
   static const int subsets[] = {1, 2, 4, 3, 6, 5, 7};  // bit k: use a copy of corner k
   for (int subset : subsets) {
@@ -21,7 +23,7 @@ FaceCopies add_face_with_copies(TriMesh& mesh, const OpenMesh::VertexHandle v[3]
         w[k] = v[k];
       }
     }
-    if (mesh.add_face(w[0], w[1], w[2]).is_valid()) {
+    if (add_face_quietly(mesh, w[0], w[1], w[2]).is_valid()) {
       out.used = subset;
       break;
     }

@@ -31,6 +31,7 @@
 
 #include "apps/cli.h"
 #include "mesh/errors.h"
+#include "mesh/openmesh_log.h"
 #include "pipeline/pipeline.h"
 
 namespace {
@@ -274,6 +275,7 @@ int run_worker(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  meshsimp::route_openmesh_log();  // before any thread: OpenMesh's log never reaches the console
   int provided = 0;
   // Only the main thread calls MPI; rank 0's worker thread does not.
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);

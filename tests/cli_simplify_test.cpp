@@ -5,6 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <fstream>
+
 #include "mesh/io/mesh_io.h"
 #include "tests/support/cli_runner.h"
 
@@ -107,6 +109,59 @@ TEST(CliSimplify, UnwritableOutputExitsWithFour) {
   const RunResult r = run_meshsimp("simplify " + q(kBeethoven) + " /nonexistent-dir/out.ply --ratio 0.5 --quiet");
   EXPECT_EQ(r.code, 4) << r.err;
   EXPECT_NE(r.err.find("/nonexistent-dir/out.ply"), std::string::npos) << r.err;
+}
+
+// A 24 x 24 grid of squares, two triangles each, with a fin (a third face)
+// on every third square's diagonal: non-manifold edges all over, as in the
+// scans that made every stage print OpenMesh's "complex edge" (issue 12).
+void write_finned_grid(const std::string& path) {
+  const int n = 24;
+  std::string vertices, faces;
+  int nv = 0, nf = 0;
+  auto vertex = [&](double x, double y, double z) {
+    vertices += std::to_string(x) + " " + std::to_string(y) + " " + std::to_string(z) + "\n";
+    return nv++;
+  };
+  auto face = [&](int a, int b, int c) {
+    faces += "3 " + std::to_string(a) + " " + std::to_string(b) + " " + std::to_string(c) + "\n";
+    ++nf;
+  };
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) vertex(i, j, 0.1 * ((i * 7 + j * 3) % 5));
+  auto at = [&](int i, int j) { return j * (n + 1) + i; };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      face(at(i, j), at(i + 1, j), at(i + 1, j + 1));
+      face(at(i, j), at(i + 1, j + 1), at(i, j + 1));
+      if ((i + j) % 3 == 0) face(at(i, j), at(i + 1, j + 1), vertex(i + 0.5, j + 0.5, 2));
+    }
+  std::ofstream(path) << "ply\nformat ascii 1.0\nelement vertex " << nv
+                      << "\nproperty double x\nproperty double y\nproperty double z\nelement face " << nf
+                      << "\nproperty list uchar int vertex_indices\nend_header\n"
+                      << vertices << faces;
+}
+
+TEST(CliSimplify, QuietJobOnANonManifoldMeshPrintsNothing) {
+  const std::string in = scratch_path("finned.ply"), out = scratch_path("finned-out.ply"),
+                    job = scratch_path("finned.job");
+  write_finned_grid(in);
+  std::system(("rm -rf " + q(job)).c_str());
+  std::remove(out.c_str());
+  // The input has non-manifold edges (the reader splits them).
+  const RunResult info = run_meshsimp("info " + q(in) + " --json");
+  ASSERT_EQ(info.code, 0) << info.err;
+  EXPECT_GT(nlohmann::json::parse(info.out)["read_repairs"]["nonmanifold_faces_split"].get<int>(), 100);
+  // In core and through the job stages (partition, regions, stitch, finish).
+  for (const std::string extra : {std::string(""), " --job " + q(job) + " --region-faces 200"}) {
+    const RunResult r = run_meshsimp("simplify " + q(in) + " " + q(out) + " --ratio 0.3 --quiet --overwrite" + extra);
+    EXPECT_EQ(r.code, 0) << extra << ": " << r.err.substr(0, 400);
+    EXPECT_EQ(r.out, "") << extra;
+    EXPECT_EQ(r.err, "") << extra << ": " << r.err.size() << " bytes, starting " << r.err.substr(0, 200);
+    EXPECT_TRUE(file_exists(out)) << extra;
+  }
+  std::system(("rm -rf " + q(job)).c_str());
+  std::remove(in.c_str());
+  std::remove(out.c_str());
 }
 
 TEST(CliSimplify, HelpAndVersion) {

@@ -42,6 +42,7 @@
 #include "mesh/io/formats.h"
 #include "mesh/io/openmesh_import.h"
 #include "mesh/io/soup_repair.h"
+#include "mesh/openmesh_log.h"
 
 namespace meshsimp {
 
@@ -68,8 +69,8 @@ struct MemoryBuf : std::streambuf {
   }
 };
 
-// Loads, checks and parses `path` into a soup and hands it to `finish`
-// (under the OpenMesh log capture): the shared part of read_mesh and
+// Loads, checks and parses `path` into a soup and hands it to `finish`:
+// the shared part of read_mesh and
 // read_triangle_soup.
 template <class Finish>
 void read_soup(const std::string& path, ReadReport* report_out, Finish finish) {
@@ -94,51 +95,49 @@ void read_soup(const std::string& path, ReadReport* report_out, Finish finish) {
 
   SoupImporter soup;
   ReadReport report;
-  {
-    // OpenMesh's reader and TriMesh::add_face print to omerr(); keep that off
-    // the console (our own messages say what matters).
+  if (check.have_faces) {
+    // PLY: our pass already decoded every record (OpenMesh 9's PLY reader
+    // mis-parses list properties in the vertex element and face properties
+    // before vertex_indices, reading the wrong bytes as indices).
+    soup.points.assign(check.positions.begin(), check.positions.end());
+    soup.corners = std::move(check.corners);
+    soup.starts = std::move(check.starts);
+    check.positions.clear();
+  } else {
+    // OpenMesh's reader prints to omerr(); keep that off the console (our
+    // own messages say what matters) and name its first line on failure.
+    route_openmesh_log();
     std::lock_guard<std::mutex> lock(openmesh_log_mutex());
     CaptureOpenMeshLog capture;
+    // OpenMesh's OBJ reader opens the file an `mtllib` line names (absolute,
+    // or relative to the working directory when reading from memory) and
+    // reads it to the end: `mtllib /dev/zero` never returned. We use no
+    // materials: the keyword becomes a comment before OpenMesh sees it.
+    for (const std::size_t at : check.material_libraries) bytes[at] = '#';
+    MemoryBuf buffer(bytes);
+    std::istream stream(&buffer);
+    OpenMesh::IO::Options options;
+    if (check.binary) options += OpenMesh::IO::Options::Binary;
     bool ok = false;
-    if (check.have_faces) {
-      // PLY: our pass already decoded every record (OpenMesh 9's PLY reader
-      // mis-parses list properties in the vertex element and face properties
-      // before vertex_indices, reading the wrong bytes as indices).
-      soup.points.assign(check.positions.begin(), check.positions.end());
-      soup.corners = std::move(check.corners);
-      soup.starts = std::move(check.starts);
-      check.positions.clear();
-      ok = true;
-    } else {
-      // OpenMesh's OBJ reader opens the file an `mtllib` line names (absolute,
-      // or relative to the working directory when reading from memory) and
-      // reads it to the end: `mtllib /dev/zero` never returned. We use no
-      // materials: the keyword becomes a comment before OpenMesh sees it.
-      for (const std::size_t at : check.material_libraries) bytes[at] = '#';
-      MemoryBuf buffer(bytes);
-      std::istream stream(&buffer);
-      OpenMesh::IO::Options options;
-      if (check.binary) options += OpenMesh::IO::Options::Binary;
-      try {
-        ok = OpenMesh::IO::IOManager().read(stream, format.ext, soup, options);
-      } catch (const std::bad_alloc&) {
-        throw;
-      } catch (const std::exception& e) {
-        throw InputError(path + ": OpenMesh's reader failed: " + e.what());
-      }
+    try {
+      ok = OpenMesh::IO::IOManager().read(stream, format.ext, soup, options);
+    } catch (const std::bad_alloc&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw InputError(path + ": OpenMesh's reader failed: " + e.what());
     }
     if (!ok) {
       const std::string why = first_line(capture.text());
       throw InputError(path + ": OpenMesh could not read the file" + (why.empty() ? "" : ": " + why));
     }
-    bytes.clear();
-    bytes.shrink_to_fit();
-    if ((format.ext == ".obj" || (format.ext == ".stl" && !check.binary)) && check.text_faces > soup.starts.size())
-      report.degenerate_faces_dropped +=
-          check.text_faces - soup.starts.size();  // OpenMesh drops faces with < 3 distinct corners
-    refine_positions(&soup, check);
-    finish(soup, &report);
   }
+  bytes.clear();
+  bytes.shrink_to_fit();
+  if ((format.ext == ".obj" || (format.ext == ".stl" && !check.binary)) && check.text_faces > soup.starts.size())
+    report.degenerate_faces_dropped +=
+        check.text_faces - soup.starts.size();  // OpenMesh drops faces with < 3 distinct corners
+  refine_positions(&soup, check);
+  finish(soup, &report);
   if (report_out) *report_out = report;
 }
 

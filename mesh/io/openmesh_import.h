@@ -1,9 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
-// OpenMesh's readers as a source of polygon soups, and its log kept off the console.
+// OpenMesh's readers as a source of polygon soups (its log: mesh/openmesh_log.h).
 #pragma once
 
 #include <cstddef>
-#include <mutex>
 #include <string>
 #include <vector>
 
@@ -86,22 +85,6 @@ class SoupImporter : public OpenMesh::IO::BaseImporter {
   std::size_t n_vertices() const override { return points.size(); }
   std::size_t n_faces() const override { return starts.size(); }
   std::size_t n_edges() const override { return 0; }
-};
-
-// OpenMesh reports problems on its global omerr()/omlog() streams (to
-// std::cerr by default). While reading we redirect them into a buffer; the
-// mutex makes concurrent read_mesh calls safe with respect to that.
-std::mutex& openmesh_log_mutex();
-
-// Keeps OpenMesh's log text while alive. Hold openmesh_log_mutex().
-class CaptureOpenMeshLog {
- public:
-  CaptureOpenMeshLog();
-  ~CaptureOpenMeshLog();
-  std::string text();
-
- private:
-  std::string captured_;
 };
 
 // The first non-blank line of a log text, trimmed.

@@ -10,6 +10,7 @@
 
 #include "mesh/bounding_box.h"
 #include "mesh/errors.h"
+#include "mesh/openmesh_log.h"
 #include "mesh/soup_mesh.h"
 
 namespace meshsimp::io {
@@ -196,9 +197,10 @@ TriMesh build_mesh(const std::string& path, const SoupImporter& soup, ReadReport
   for (const auto vh : mesh.vertices())
     if (!mesh.is_isolated(vh)) index[vh.idx()] = compact.add_vertex(mesh.point(vh)).idx();
   for (const auto fh : mesh.faces()) {
-    std::vector<OpenMesh::VertexHandle> corners;
-    for (const auto fv : mesh.fv_range(fh)) corners.push_back(OpenMesh::VertexHandle(index[fv.idx()]));
-    compact.add_face(corners);
+    OpenMesh::VertexHandle corners[3];
+    int k = 0;
+    for (const auto fv : mesh.fv_range(fh)) corners[k++] = OpenMesh::VertexHandle(index[fv.idx()]);
+    add_face_quietly(compact, corners[0], corners[1], corners[2]);
   }
   return compact;
 }

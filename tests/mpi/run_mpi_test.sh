@@ -4,7 +4,8 @@
 # fandisk (9 regions) writes the same bytes as the single-process
 # `meshsimp simplify --job`; a run whose rank 1 is SIGKILLed mid-way through
 # the region stage, rerun, finishes with the same bytes and keeps the regions
-# finished before the kill; a directory that is not a job is exit code 3.
+# finished before the kill; -q on a non-manifold mesh prints nothing; a
+# directory that is not a job is exit code 3.
 # Usage: run_mpi_test.sh MESHSIMP MESHSIMP_MPI MPIEXEC DATA_DIR. Exit 77 = skipped.
 set -uo pipefail
 meshsimp=$1 mpi_bin=$2 mpiexec=${3:-} data=$4
@@ -69,6 +70,34 @@ r = json.load(open(sys.argv[1]))["regions"]; kept, n = int(sys.argv[2]), int(sys
 print("rerun: already_done", r["already_done"], "computed", r["computed"])
 assert r["already_done"] == kept and r["computed"] == n - kept, r
 PY
+
+echo "== --quiet on a non-manifold mesh prints nothing (no OpenMesh, HDF5 or MPI text)"
+python3 - "$tmp/fins.ply" <<'PY' || fail "fins generator"
+import sys
+# A 24 x 24 grid with a fin (a third face) on every third square's diagonal:
+# non-manifold edges in every region, as in the scans whose runs printed
+# OpenMesh's "complex edge" thousands of times (issue 12).
+n = 24; v = []; f = []
+for j in range(n + 1):
+    for i in range(n + 1):
+        v.append((i, j, 0.1 * ((i * 7 + j * 3) % 5)))
+at = lambda i, j: j * (n + 1) + i
+for j in range(n):
+    for i in range(n):
+        f.append((at(i, j), at(i + 1, j), at(i + 1, j + 1)))
+        f.append((at(i, j), at(i + 1, j + 1), at(i, j + 1)))
+        if (i + j) % 3 == 0:
+            v.append((i + 0.5, j + 0.5, 2)); f.append((at(i, j), at(i + 1, j + 1), len(v) - 1))
+with open(sys.argv[1], "w") as out:
+    out.write("ply\nformat ascii 1.0\nelement vertex %d\nproperty double x\nproperty double y\n"
+              "property double z\nelement face %d\nproperty list uchar int vertex_indices\nend_header\n" % (len(v), len(f)))
+    out.writelines("%g %g %g\n" % p for p in v)
+    out.writelines("3 %d %d %d\n" % t for t in f)
+PY
+"$meshsimp" job partition "$tmp/fins.ply" "$tmp/fjob" --ratio 0.3 --region-faces 200 -q || fail "partition fins"
+mpirun3 "$mpi_bin" "$tmp/fjob" "$tmp/fins_out.ply" --threads 1 -q >"$tmp/quiet.log" 2>&1 || { head -c 2000 "$tmp/quiet.log"; fail "quiet run exit $?"; }
+[ -s "$tmp/fins_out.ply" ] || fail "quiet run wrote no output"
+[ ! -s "$tmp/quiet.log" ] || { head -c 2000 "$tmp/quiet.log"; fail "meshsimp-mpi -q printed $(wc -l < "$tmp/quiet.log") lines"; }
 
 echo "== not a job directory"
 mkdir -p "$tmp/empty"
