@@ -10,6 +10,8 @@ endif()
 # Determinism: no contraction of a*b+c into FMA, so every machine and build
 # computes the same collapse order and writes the same bytes.
 add_compile_options(-ffp-contract=off -Wall -Wextra)
+# The stage libraries are linked into libmeshsimp.so and the Python module too.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 # Sanitizer configuration (CI's second build): ASan + UBSan on everything we
 # compile; UBSan findings abort so the test fails. Embree/TBB/OpenMesh stay
@@ -74,6 +76,27 @@ meshsimp_stage(meshsimp_region region DEPENDS meshsimp_local_simplify meshsimp_s
 meshsimp_stage(meshsimp_stitch stitch DEPENDS meshsimp_region)
 meshsimp_stage(meshsimp_pipeline pipeline DEPENDS meshsimp_stitch meshsimp_partition meshsimp_mesh_io)
 
+# The public C++ interface (docs/api.md): api/meshsimp.cpp over the stages,
+# seen through include/meshsimp/meshsimp.h and the exceptions of mesh/errors.h
+# (installed as meshsimp/errors.h), the only headers in its view. Static for
+# the Python module; shared as the installed libmeshsimp.so (meshsimp::meshsimp),
+# which carries its dependencies itself: a program links it and nothing else.
+set(api_view ${stage_views}/meshsimp_api)
+file(REMOVE_RECURSE ${api_view})
+file(MAKE_DIRECTORY ${api_view}/meshsimp)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/include/meshsimp/meshsimp.h ${api_view}/meshsimp/meshsimp.h SYMBOLIC)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/mesh/errors.h ${api_view}/meshsimp/errors.h SYMBOLIC)
+include(GNUInstallDirs)
+add_library(meshsimp_api STATIC api/meshsimp.cpp)
+add_library(meshsimp_library SHARED api/meshsimp.cpp)
+foreach(target meshsimp_api meshsimp_library)
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${api_view}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${target} PRIVATE meshsimp_pipeline meshsimp_audit)
+endforeach()
+set_target_properties(meshsimp_library PROPERTIES OUTPUT_NAME meshsimp EXPORT_NAME meshsimp
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+add_library(meshsimp::meshsimp ALIAS meshsimp_library)
+
 # The command-line plumbing shared by both executables (apps/cli.h).
 add_library(meshsimp_cli STATIC apps/cli.cpp)
 target_include_directories(meshsimp_cli PUBLIC ${stage_views}/meshsimp_cli)
@@ -93,6 +116,73 @@ if(MPI_C_FOUND)
   # The C API only: no deprecated C++ bindings from mpi.h (OpenMPI would need libmpi_cxx).
   target_compile_definitions(meshsimp-mpi PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
 endif()
+
+# The Python module (python/, docs/api.md), on when pybind11 is found: built
+# for the system interpreter, whose packages hold Debian's numpy and pybind11
+# (not for the first python3 on PATH); -DPython_EXECUTABLE=... for another.
+# Off in the sanitizer builds (python3 itself is not instrumented).
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
+set(python_default OFF)
+if(NOT MESHSIMP_SANITIZE AND NOT MESHSIMP_FUZZ)
+  find_package(pybind11 2.6 CONFIG QUIET)
+  set(python_default ${pybind11_FOUND})
+endif()
+option(MESHSIMP_PYTHON "Build the Python module (needs pybind11)" ${python_default})
+if(MESHSIMP_PYTHON)
+  find_package(pybind11 2.6 CONFIG REQUIRED)
+  # build/python/meshsimp/ is the package as installed.
+  pybind11_add_module(_meshsimp python/module.cpp)
+  target_link_libraries(_meshsimp PRIVATE meshsimp_api)
+  set_target_properties(_meshsimp PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/meshsimp)
+  configure_file(python/meshsimp/__init__.py ${PROJECT_BINARY_DIR}/python/meshsimp/__init__.py COPYONLY)
+  # Under the prefix where the interpreter looks (Debian: lib/python3.X/dist-packages).
+  execute_process(COMMAND ${Python_EXECUTABLE} -c
+    "import sys; print('lib/python%d.%d/' % sys.version_info[:2] + ('dist' if any(p.endswith('/dist-packages') for p in sys.path) else 'site') + '-packages')"
+    OUTPUT_VARIABLE python_site OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(MESHSIMP_PYTHON_INSTALL_DIR ${python_site} CACHE STRING "Python package directory, relative to the install prefix")
+  install(TARGETS _meshsimp LIBRARY DESTINATION ${MESHSIMP_PYTHON_INSTALL_DIR}/meshsimp)
+  install(FILES python/meshsimp/__init__.py DESTINATION ${MESHSIMP_PYTHON_INSTALL_DIR}/meshsimp)
+endif()
+
+# cmake --install (docs/api.md): the executables, libmeshsimp.so, the public
+# headers and the CMake package (find_package(meshsimp CONFIG): meshsimpConfig.cmake,
+# its version file, the exported target meshsimp::meshsimp).
+install(TARGETS meshsimp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(TARGET meshsimp-mpi)
+  install(TARGETS meshsimp-mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+install(TARGETS meshsimp_library EXPORT meshsimpTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(FILES include/meshsimp/meshsimp.h mesh/errors.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/meshsimp)
+install(FILES LICENSE data/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+set(package_dir ${CMAKE_INSTALL_LIBDIR}/cmake/meshsimp)
+install(EXPORT meshsimpTargets NAMESPACE meshsimp:: DESTINATION ${package_dir})
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/meshsimpConfig.cmake.in meshsimpConfig.cmake INSTALL_DESTINATION ${package_dir})
+write_basic_package_version_file(meshsimpConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/meshsimpConfig.cmake ${PROJECT_BINARY_DIR}/meshsimpConfigVersion.cmake
+        DESTINATION ${package_dir})
+
+# The Debian package: `cpack -G DEB` in the build directory writes
+# meshsimp_<version>_amd64.deb of the install above under /usr; Depends come
+# from the shared libraries the binaries link (dpkg-shlibdeps), plus the
+# interpreter and numpy of the Python module.
+set(CPACK_PACKAGE_NAME meshsimp)
+set(CPACK_PACKAGE_CONTACT "meshsimp maintainers")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "accurate out-of-core triangle-mesh simplification (AMQE/SMQE) and measurement")
+set(CPACK_RESOURCE_FILE_LICENSE ${PROJECT_SOURCE_DIR}/LICENSE)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+if(MESHSIMP_PYTHON)
+  math(EXPR python_next "${Python_VERSION_MINOR} + 1")
+  set(CPACK_DEBIAN_PACKAGE_DEPENDS
+      "python3 (>= ${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}), python3 (<< ${Python_VERSION_MAJOR}.${python_next}), python3-numpy")
+endif()
+include(CPack)
 
 # Helper tools of the benchmarks (bench/README.md); not needed to build or test.
 option(MESHSIMP_BUILD_BENCH_TOOLS "Build bench/loop_subdivide and bench/seam_error" OFF)
@@ -163,6 +253,23 @@ if(MESHSIMP_BUILD_TESTS)
   file(WRITE ${CMAKE_BINARY_DIR}/spdx_missing/unlicensed.cpp "int main() { return 0; }\n")
   add_test(NAME License.SpdxCheckNamesAFileWithoutIt COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check/spdx.sh ${CMAKE_BINARY_DIR}/spdx_missing)
   set_tests_properties(License.SpdxCheckNamesAFileWithoutIt PROPERTIES PASS_REGULAR_EXPRESSION "unlicensed.cpp: no 'SPDX")
+  # The installed tree as a program uses it (docs/api.md): cmake --install into
+  # a scratch prefix, tests/consumer configured with find_package(meshsimp),
+  # built and run; its output against the installed command's. Not in the
+  # sanitizer builds (the consumer would need their runtime).
+  if(NOT MESHSIMP_SANITIZE AND NOT MESHSIMP_FUZZ)
+    add_test(NAME install.cxx_consumer COMMAND bash ${PROJECT_SOURCE_DIR}/tests/consumer/run_consumer_test.sh
+             ${CMAKE_COMMAND} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}/tests/data)
+    set_tests_properties(install.cxx_consumer PROPERTIES TIMEOUT 600)
+  endif()
+  if(MESHSIMP_PYTHON)
+    add_test(NAME python.pytest COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
+    set_tests_properties(python.pytest PROPERTIES TIMEOUT 600 ENVIRONMENT
+      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;MESHSIMP_BINARY=$<TARGET_FILE:meshsimp>;MESHSIMP_SOURCE=${PROJECT_SOURCE_DIR}")
+    add_test(NAME python.pip_install COMMAND bash ${PROJECT_SOURCE_DIR}/python/tests/pip_install_test.sh
+             ${Python_EXECUTABLE} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+    set_tests_properties(python.pip_install PROPERTIES TIMEOUT 600)
+  endif()
   # A short fault-injection run (docs/robustness.md): random SIGKILLs over the
   # stages, byte flips in job files, disk full when root; bench runs 24 kills.
   add_test(NAME FaultInjection.Quick COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check/fault_injection.sh)

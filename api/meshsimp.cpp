@@ -1,0 +1,220 @@
+// SPDX-License-Identifier: Apache-2.0
+// The public facade (include/meshsimp/meshsimp.h) over the stages: the same
+// calls, in the same order, as apps/cmd_simplify.cpp and apps/cmd_measure.cpp,
+// so a program gets the command's results.
+#include "meshsimp/meshsimp.h"
+
+#include <tbb/global_control.h>
+
+#include <memory>
+
+#include "audit/measure.h"
+#include "local_simplify/simplify.h"
+#include "mesh/bounding_box.h"
+#include "mesh/io/mesh_io.h"
+#include "mesh/io/soup_repair.h"
+#include "mesh/soup_mesh.h"
+#include "pipeline/pipeline.h"
+#include "storage/job_store.h"
+
+namespace meshsimp {
+
+namespace {
+
+const char* const kArrays = "mesh arrays";  // stands for the file name in error messages
+
+void check_arrays(const Mesh& mesh) {
+  if (mesh.positions.size() % 3 != 0)
+    throw InputError(std::string(kArrays) + ": " + std::to_string(mesh.positions.size()) +
+                     " position values, not 3 per vertex");
+  if (mesh.triangles.size() % 3 != 0)
+    throw InputError(std::string(kArrays) + ": " + std::to_string(mesh.triangles.size()) +
+                     " triangle indices, not 3 per triangle");
+  const std::size_t nv = mesh.vertex_count();
+  for (std::size_t k = 0; k < mesh.triangles.size(); ++k)
+    if (mesh.triangles[k] >= nv)
+      throw InputError(std::string(kArrays) + ": triangle " + std::to_string(k / 3) + " (counting from 0) refers to vertex " +
+                       std::to_string(mesh.triangles[k]) + " but the mesh has only " + std::to_string(nv) +
+                       " vertices");
+}
+
+// The reader's checks and repairs (mesh/io/soup_repair.h) on arrays instead
+// of a file: a mesh from read() comes back as the TriMesh read_mesh built.
+TriMesh to_trimesh(const Mesh& mesh, ReadReport* report) {
+  check_arrays(mesh);
+  io::SoupImporter soup;
+  soup.points.reserve(mesh.vertex_count());
+  for (std::size_t i = 0; i < mesh.positions.size(); i += 3)
+    soup.points.emplace_back(mesh.positions[i], mesh.positions[i + 1], mesh.positions[i + 2]);
+  soup.corners.assign(mesh.triangles.begin(), mesh.triangles.end());
+  soup.starts.reserve(mesh.face_count());
+  for (std::size_t f = 0; f < mesh.face_count(); ++f) soup.starts.push_back(3 * f);
+  if (soup.starts.empty()) throw InputError(std::string(kArrays) + ": no triangles");
+  return io::build_mesh(kArrays, soup, report);
+}
+
+Mesh to_arrays(const TriMesh& mesh) {
+  Mesh out;
+  out.positions.reserve(3 * mesh.n_vertices());
+  for (const auto v : mesh.vertices())
+    for (int k = 0; k < 3; ++k) out.positions.push_back(mesh.point(v)[k]);
+  out.triangles.reserve(3 * mesh.n_faces());
+  for (const auto f : mesh.faces())
+    for (const auto v : mesh.fv_range(f)) out.triangles.push_back(static_cast<std::uint32_t>(v.idx()));
+  return out;
+}
+
+Repairs to_repairs(const ReadReport& r) {
+  return {r.polygons_triangulated, r.degenerate_faces_dropped, r.duplicate_faces_dropped,
+          r.faces_reoriented,      r.nonmanifold_faces_split,  r.unreferenced_vertices_removed};
+}
+
+Distance to_distance(const MeshDistance& d) {
+  Distance out;
+  out.hausdorff = d.hausdorff;
+  out.rms = d.rms;
+  out.max_rms = d.max_rms;
+  out.mean = d.mean;
+  out.bbox_diagonal = d.bbox_diagonal;
+  out.quadratic_error = d.quadratic_error;
+  out.forward_max = d.forward.max;
+  out.forward_rms = d.forward.rms;
+  out.forward_mean = d.forward.mean;
+  out.backward_max = d.backward.max;
+  out.backward_rms = d.backward.rms;
+  out.backward_mean = d.backward.mean;
+  return out;
+}
+
+// The ranges the command line checks (apps/cmd_simplify.cpp), with its option names.
+void check_options(const Options& o) {
+  auto require = [](bool ok, const std::string& what) {
+    if (!ok) throw OptionError(what);
+  };
+  require(o.vertices > 0 || o.faces > 0 || o.ratio > 0 || !o.max_error.empty(),
+          "no stop condition: set vertices, faces, ratio or max_error");
+  require(o.ratio >= 0 && o.ratio <= 1, "ratio " + std::to_string(o.ratio) + " is not in (0, 1]");
+  require(o.optimize_placement >= 0 && o.optimize_placement <= 100, "optimize_placement is not in [0, 100]");
+  require(o.fit >= 0 && o.fit <= 20, "fit is not in [0, 20]");
+  require(o.qem_until >= 0 && o.qem_until <= 1e6, "qem_until is not in [0, 1e6]");
+  require(o.min_subdivision >= 0 && o.min_subdivision <= 6, "min_subdivision is not in [0, 6]");
+  require(o.max_subdivision >= 0 && o.max_subdivision <= 6, "max_subdivision is not in [0, 6]");
+  require(o.threads >= 0 && o.threads <= 1024, "threads is not in [0, 1024]");
+  parse_metric(o.metric);  // throws OptionError naming the metric
+}
+
+std::unique_ptr<tbb::global_control> limit_threads(int threads) {
+  if (threads <= 0) return nullptr;
+  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
+}
+
+// run_in_core of apps/cmd_simplify.cpp without the printing.
+Report simplify_in_place(TriMesh& mesh, const Options& o) {
+  check_options(o);
+  const auto threads = limit_threads(o.threads);
+  const TriMesh original = o.measure ? mesh : TriMesh();
+  SimplifyOptions options;
+  options.metric = parse_metric(o.metric);
+  options.target_vertices = o.vertices;
+  options.target_faces = o.faces;
+  options.target_ratio = o.ratio;
+  options.max_error = resolve_max_error(o.max_error, bounding_box(mesh).diagonal());
+  options.optimize_placement = o.optimize_placement;
+  options.min_subdivision = o.min_subdivision;
+  options.max_subdivision = o.max_subdivision;
+  options.fit_iterations = o.fit;
+  options.qem_until = o.qem_until;
+  options.progress = o.progress;
+  const SimplifyResult r = meshsimp::simplify(mesh, options);
+  if (o.progress) o.progress(1.0);  // the engine's last call may be short of 1 (a stop before the target)
+  Report report;
+  report.input_vertices = r.input_vertices;
+  report.input_faces = r.input_faces;
+  report.vertices = r.vertices;
+  report.faces = r.faces;
+  report.collapses = r.collapses;
+  report.rejected_candidates = r.rejected_candidates;
+  report.estimated_rms = r.estimated_rms;
+  report.stop_reason = r.stop_reason;
+  report.seconds = r.seconds;
+  report.fit_seconds = r.fit_seconds;
+  if (o.measure) report.distance = to_distance(measure_distance(original, mesh));
+  return report;
+}
+
+}  // namespace
+
+const char* version() { return MESHSIMP_VERSION; }
+
+Mesh read(const std::string& path, Repairs* repairs) {
+  ReadReport report;
+  const Mesh mesh = to_arrays(read_mesh(path, &report));
+  if (repairs) *repairs = to_repairs(report);
+  return mesh;
+}
+
+void write(const Mesh& mesh, const std::string& path) {
+  check_arrays(mesh);
+  // As given: no reorientation; only a face OpenMesh cannot link gets copied corners.
+  write_mesh(plain_mesh(build_soup_mesh(mesh.positions, mesh.triangles)), path);
+}
+
+Simplified simplify(const Mesh& mesh, const Options& options) {
+  ReadReport read_report;
+  TriMesh working = to_trimesh(mesh, &read_report);
+  Simplified out;
+  out.report = simplify_in_place(working, options);
+  out.report.repairs = to_repairs(read_report);
+  out.mesh = to_arrays(working);
+  return out;
+}
+
+Report simplify_file(const std::string& input, const std::string& output, const Options& options) {
+  ReadReport read_report;
+  TriMesh mesh = read_mesh(input, &read_report);
+  Report report = simplify_in_place(mesh, options);
+  report.repairs = to_repairs(read_report);
+  write_mesh(mesh, output);
+  return report;
+}
+
+Distance measure(const Mesh& a, const Mesh& b, std::size_t samples, std::uint64_t seed) {
+  ReadReport ra, rb;
+  const TriMesh mesh_a = to_trimesh(a, &ra), mesh_b = to_trimesh(b, &rb);
+  MeasureOptions options;
+  options.samples = samples;
+  options.seed = seed;
+  return to_distance(measure_distance(mesh_a, mesh_b, options));
+}
+
+JobReport run_job(const std::string& input, const std::string& job_dir, const std::string& output,
+                  const Options& options, std::size_t region_faces) {
+  check_options(options);
+  if (options.measure) throw OptionError("measure is not available out of core (measure the output afterwards)");
+  const auto threads = limit_threads(options.threads);
+  JobOptions o;
+  o.region_faces = region_faces;
+  o.metric = options.metric;
+  o.ratio = options.ratio;
+  o.target_vertices = options.vertices;
+  o.target_faces = options.faces;
+  o.max_error = options.max_error;
+  o.optimize_placement = options.optimize_placement;
+  o.min_subdivision = options.min_subdivision;
+  o.max_subdivision = options.max_subdivision;
+  const ProgressFn progress = options.progress;
+  const PipelineRun run = run_pipeline(input, job_dir, output, o, [&](const std::string&) { return progress; });
+  JobReport report;
+  report.input_vertices = run.partition.manifest.input_vertices;
+  report.input_faces = run.partition.manifest.input_faces;
+  report.vertices = run.finish.vertices;
+  report.faces = run.finish.faces;
+  report.regions = run.partition.manifest.region_count;
+  report.regions_computed = run.regions.computed;
+  report.regions_already_done = run.regions.already_done;
+  report.estimated_rms = run.finish.seam.estimated_rms;
+  report.stop_reason = run.finish.seam.stop_reason;
+  return report;
+}
+
+}  // namespace meshsimp
