@@ -13,6 +13,7 @@
 #include "mesh/bounding_box.h"
 #include "mesh/io/mesh_io.h"
 #include "mesh/io/soup_repair.h"
+#include "mesh/openmesh_log.h"
 #include "mesh/soup_mesh.h"
 #include "pipeline/pipeline.h"
 #include "storage/job_store.h"
@@ -147,6 +148,7 @@ Report simplify_in_place(TriMesh& mesh, const Options& o) {
 const char* version() { return MESHSIMP_VERSION; }
 
 Mesh read(const std::string& path, Repairs* repairs) {
+  route_openmesh_log();  // as main() does: OpenMesh's log off the console
   ReadReport report;
   const Mesh mesh = to_arrays(read_mesh(path, &report));
   if (repairs) *repairs = to_repairs(report);
@@ -154,12 +156,14 @@ Mesh read(const std::string& path, Repairs* repairs) {
 }
 
 void write(const Mesh& mesh, const std::string& path) {
+  route_openmesh_log();  // as main() does: OpenMesh's log off the console
   check_arrays(mesh);
   // As given: no reorientation; only a face OpenMesh cannot link gets copied corners.
   write_mesh(plain_mesh(build_soup_mesh(mesh.positions, mesh.triangles)), path);
 }
 
 Simplified simplify(const Mesh& mesh, const Options& options) {
+  route_openmesh_log();  // as main() does: OpenMesh's log off the console
   ReadReport read_report;
   TriMesh working = to_trimesh(mesh, &read_report);
   Simplified out;
@@ -170,6 +174,7 @@ Simplified simplify(const Mesh& mesh, const Options& options) {
 }
 
 Report simplify_file(const std::string& input, const std::string& output, const Options& options) {
+  route_openmesh_log();  // as main() does: OpenMesh's log off the console
   ReadReport read_report;
   TriMesh mesh = read_mesh(input, &read_report);
   Report report = simplify_in_place(mesh, options);
@@ -179,6 +184,7 @@ Report simplify_file(const std::string& input, const std::string& output, const 
 }
 
 Distance measure(const Mesh& a, const Mesh& b, std::size_t samples, std::uint64_t seed) {
+  route_openmesh_log();  // as main() does: OpenMesh's log off the console
   ReadReport ra, rb;
   const TriMesh mesh_a = to_trimesh(a, &ra), mesh_b = to_trimesh(b, &rb);
   MeasureOptions options;
@@ -189,6 +195,7 @@ Distance measure(const Mesh& a, const Mesh& b, std::size_t samples, std::uint64_
 
 JobReport run_job(const std::string& input, const std::string& job_dir, const std::string& output,
                   const Options& options, std::size_t region_faces) {
+  route_openmesh_log();  // as main() does: OpenMesh's log off the console
   check_options(options);
   if (options.measure) throw OptionError("measure is not available out of core (measure the output afterwards)");
   const auto threads = limit_threads(options.threads);
