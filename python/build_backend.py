@@ -6,12 +6,13 @@ Configures the repository's CMake build for the interpreter running pip
 zips the package build/python/meshsimp/ into a wheel. Needs nothing from
 PyPI. `--config-settings build-dir=DIR` reuses a configured build directory
 (the ctest python.pip_install passes the suite's own); the default is a
-fresh one under the system's temporary directory.
+fresh one under the system's temporary directory, removed after.
 """
 import base64
 import hashlib
 import os
 import re
+import shutil
 import subprocess
 import sys
 import sysconfig
@@ -51,9 +52,17 @@ def _metadata(version):
 
 
 def build_wheel(wheel_directory, config_settings=None, metadata_directory=None):
-    settings = config_settings or {}
-    build_dir = settings.get("build-dir") or tempfile.mkdtemp(prefix="meshsimp_wheel_")
-    package = _build(os.path.abspath(build_dir))
+    build_dir = (config_settings or {}).get("build-dir")
+    if build_dir:
+        return _wheel(wheel_directory, _build(os.path.abspath(build_dir)))
+    build_dir = tempfile.mkdtemp(prefix="meshsimp_wheel_")
+    try:
+        return _wheel(wheel_directory, _build(build_dir))
+    finally:
+        shutil.rmtree(build_dir, ignore_errors=True)
+
+
+def _wheel(wheel_directory, package):
     version = _version()
     name = "meshsimp-%s-%s.whl" % (version, _tag())
     dist_info = "meshsimp-%s.dist-info" % version
