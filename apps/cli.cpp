@@ -59,6 +59,11 @@ void note(bool quiet, const std::string& message) {
 void check_output_path(const std::string& path, bool overwrite, const std::vector<std::string>& inputs) {
   struct stat out_stat {};
   const bool exists = ::stat(path.c_str(), &out_stat) == 0;
+  // A dangling symbolic link exists too: writing through it needs --overwrite.
+  if (!exists && ::lstat(path.c_str(), &out_stat) == 0) {
+    if (!overwrite) throw OutputError(path + ": already exists (a dangling symbolic link); pass --overwrite to write through it");
+    return;
+  }
   if (!exists) {
     // Fail before the work, not after it: the folder must exist and be writable.
     const std::size_t slash = path.find_last_of('/');
@@ -77,10 +82,12 @@ void check_output_path(const std::string& path, bool overwrite, const std::vecto
 
 void write_json(const std::string& path, const nlohmann::json& report) {
   write_file_atomically(path, [&](const std::string& tmp) {
+    errno = 0;
     std::ofstream out(tmp);
     out << report.dump(2) << '\n';
     out.close();
-    if (!out) throw OutputError(path + ": cannot write report");
+    // The reason (errno) matters: a missing folder, permissions, a full disk.
+    if (!out) throw OutputError(path + ": cannot write report: " + std::strerror(errno ? errno : EIO));
   });
 }
 

@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   const Manifest manifest = read_manifest(argv[2]);
   std::vector<Vec3> seam;
   for (std::size_t r = 0; r < manifest.region_count; ++r) {
-    const RegionData region = read_region(region_path(argv[2], r));
+    const RegionData region = read_region(region_path(argv[2], r), job_key(manifest), r);
     for (std::size_t i = 0; i < region.ids.size(); ++i)
       if (region.roles[i] == kBoundary)
         seam.emplace_back(region.positions[3 * i], region.positions[3 * i + 1], region.positions[3 * i + 2]);

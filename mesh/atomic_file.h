@@ -9,6 +9,8 @@
 
 namespace meshsimp {
 
+// The temporary sibling is PATH.tmp-PID-N (unique per writer); a symbolic
+// link at `path` is written through (its target is replaced, the link stays).
 // `write` receives the temporary path and fills it. On any exception the
 // temporary file is removed and the exception (or an OutputError naming `path`
 // for failures of the flush or rename) propagates.

@@ -163,7 +163,7 @@ int run_rank0(const Args& a, int size) {
     if (m.state != "partitioned")
       throw InputError(a.dir + ": the partition did not finish; run `meshsimp job partition` first");
     for (std::size_t r = 0; r < m.region_count; ++r)
-      if (!curve_is_valid(result_path(a.dir, r), m.input.hash)) d.queue.push_back(static_cast<std::int64_t>(r));
+      if (!curve_is_valid(result_path(a.dir, r), job_key(m), r)) d.queue.push_back(static_cast<std::int64_t>(r));
     already_done = m.region_count - d.queue.size();
     d.total = d.queue.size();
     cli::note(a.quiet, a.dir + ": " + std::to_string(d.total) + " of " + std::to_string(m.region_count) +

@@ -581,7 +581,7 @@ void write_region_files(const std::string& dir, const std::string& scratch, cons
     summary.halo_faces += region.halo.size() / 3;
     summary.largest_region = std::max(summary.largest_region, region.triangles.size() / 3);
     summary.smallest_region = std::min(summary.smallest_region, region.triangles.size() / 3);
-    write_region(region_path(dir, r), region);
+    write_region(region_path(dir, r), region, options.job_key, r);
     progress(options, 0.7 + 0.3 * static_cast<double>(r + 1) / static_cast<double>(regions));
   }
 }

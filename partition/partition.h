@@ -44,6 +44,7 @@ struct PartitionOptions {
   std::size_t region_faces = 125000;  // the default, chosen by bench/pipeline_bench.sh regionsize
   double halo_width = 4;              // in mean input edge lengths; 0 = no halo
   std::size_t cache_bytes = 64u << 20;
+  std::uint64_t job_key = 0;  // written into every region file (storage/job_store.h)
   std::function<void(double)> progress;  // fraction of the work done
 };
 

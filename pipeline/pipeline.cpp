@@ -8,10 +8,13 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <mutex>
@@ -57,6 +60,25 @@ Manifest read_partitioned(const std::string& dir) {
   return m;
 }
 
+// Region file r of the job, or StoreCorrupt saying which stage rebuilds it.
+RegionData load_region(const std::string& dir, const Manifest& m, std::size_t r) {
+  try {
+    return read_region(region_path(dir, r), job_key(m), r);
+  } catch (const StoreCorrupt& e) {
+    throw StoreCorrupt(std::string(e.what()) + "; the partition is damaged: re-run `meshsimp job partition " +
+                       m.input.path + " " + dir + "` (it partitions again)");
+  }
+}
+
+// The job's input may not be overwritten by its output (then the job could
+// never resume): the same file (device and inode) is refused, --overwrite or not.
+void refuse_job_input_as_output(const Manifest& m, const std::string& output) {
+  struct stat in {}, out {};
+  if (::stat(output.c_str(), &out) == 0 && ::stat(m.input.path.c_str(), &in) == 0 && in.st_dev == out.st_dev &&
+      in.st_ino == out.st_ino)
+    throw OutputError(output + ": is the job's input (" + m.input.path + "); refusing to overwrite it");
+}
+
 SimplifyOptions engine_options(const JobOptions& o) {
   SimplifyOptions e;
   e.metric = parse_metric(o.metric);
@@ -83,10 +105,11 @@ double keep_fraction(const Manifest& m) {
 
 void write_text_atomically(const std::string& path, const std::string& text) {
   write_file_atomically(path, [&](const std::string& tmp) {
+    errno = 0;
     std::ofstream out(tmp);
     out << text << '\n';
     out.close();
-    if (!out) throw OutputError(path + ": cannot write");
+    if (!out) throw OutputError(path + ": cannot write: " + std::strerror(errno ? errno : EIO));
   });
 }
 
@@ -105,7 +128,8 @@ PartitionStage job_partition(const std::string& input, const std::string& dir, c
                              const ProgressFn& progress, const NoteFn& note) {
   const auto start = std::chrono::steady_clock::now();
   PartitionStage stage;
-  make_job_directory(dir);  // the lock file lives in it
+  resolve_max_error(options.max_error, 1);  // a bad --max-error is refused before any work (OptionError)
+  make_job_directory(dir);                  // the lock file lives in it
   const JobLock lock(dir, JobLock::Mode::exclusive);
   say(note, "identifying " + input);
   const InputIdentity id = identify_input(input);
@@ -123,7 +147,7 @@ PartitionStage job_partition(const std::string& input, const std::string& dir, c
       bool intact = true;
       for (std::size_t r = 0; r < old.region_count && intact; ++r) {
         try {
-          read_region(region_path(dir, r));
+          read_region(region_path(dir, r), job_key(old), r);
         } catch (const StoreCorrupt& e) {
           say(note, std::string(e.what()) + "; partitioning again");
           intact = false;
@@ -140,12 +164,16 @@ PartitionStage job_partition(const std::string& input, const std::string& dir, c
   Manifest m;
   m.meshsimp_version = MESHSIMP_VERSION;
   m.input = id;
+  // Absolute, so that `job finish` run from elsewhere still recognises the
+  // input it must not overwrite.
+  m.input.path = std::filesystem::absolute(input).lexically_normal().string();
   m.options = options;
   m.state = "partitioning";
   write_manifest(dir, m);
   PartitionOptions po;
   po.region_faces = options.region_faces;
   po.halo_width = options.halo_width;
+  po.job_key = job_key(m);
   po.progress = progress;
   // Files of an earlier (interrupted or damaged) partition are stale now.
   remove_files_in(dir + "/regions");
@@ -170,17 +198,21 @@ RegionsStage job_simplify_regions(const std::string& dir, const std::vector<std:
   const auto start = std::chrono::steady_clock::now();
   const JobLock lock(dir, JobLock::Mode::shared);
   const Manifest m = read_partitioned(dir);
+  const std::uint64_t key = job_key(m);
   std::vector<std::size_t> todo;
   RegionsStage stage;
   std::vector<std::size_t> wanted = regions;
   if (wanted.empty())
     for (std::size_t r = 0; r < m.region_count; ++r) wanted.push_back(r);
+  // `--region 2 --region 2` is region 2 once, not two threads writing one file.
+  std::sort(wanted.begin(), wanted.end());
+  wanted.erase(std::unique(wanted.begin(), wanted.end()), wanted.end());
   for (std::size_t r : wanted) {
     if (r >= m.region_count)
       throw OptionError("--region " + std::to_string(r) + ": the job has regions 0.." +
                         std::to_string(m.region_count - 1));
     const std::string path = result_path(dir, r);
-    if (curve_is_valid(path, m.input.hash)) {
+    if (curve_is_valid(path, key, r)) {
       ++stage.already_done;
       continue;
     }
@@ -207,16 +239,14 @@ RegionsStage job_simplify_regions(const std::string& dir, const std::vector<std:
       [&](std::size_t i) {
         const std::size_t r = todo[i];
         try {
-          const RegionData region = read_region(region_path(dir, r));
+          const RegionData region = load_region(dir, m, r);
           const RegionCurve curve = region_curve(region, ro);
-          write_curve(result_path(dir, r), curve, m.input.hash);
+          write_curve(result_path(dir, r), curve, key, r);
           std::remove(error_path(dir, r).c_str());
         } catch (const OutputError&) {
           throw;  // disk full or unwritable: stop the stage, keep finished regions
         } catch (const std::exception& e) {
-          std::string why = e.what();
-          if (dynamic_cast<const StoreCorrupt*>(&e))
-            why += " (the partition is damaged: re-run `meshsimp job partition`)";
+          const std::string why = e.what();
           try {
             write_text_atomically(error_path(dir, r), why);
           } catch (const std::exception&) {}
@@ -238,9 +268,10 @@ StitchStage job_stitch(const std::string& dir, const NoteFn& note) {
   const auto start = std::chrono::steady_clock::now();
   const JobLock lock(dir, JobLock::Mode::shared);
   const Manifest m = read_partitioned(dir);
+  const std::uint64_t key = job_key(m);
   StitchStage stage;
-  if (piece_is_valid(stitched_path(dir), m.input.hash)) {
-    const MeshPiece s = read_piece(stitched_path(dir), m.input.hash);
+  if (piece_is_valid(stitched_path(dir), key)) {
+    const MeshPiece s = read_piece(stitched_path(dir), key);
     stage.reused = true;
     stage.vertices = s.vertex_count();
     stage.faces = s.face_count();
@@ -249,7 +280,7 @@ StitchStage job_stitch(const std::string& dir, const NoteFn& note) {
   }
   std::vector<std::size_t> missing;
   for (std::size_t r = 0; r < m.region_count; ++r)
-    if (!curve_is_valid(result_path(dir, r), m.input.hash)) missing.push_back(r);
+    if (!curve_is_valid(result_path(dir, r), key, r)) missing.push_back(r);
   if (!missing.empty()) {
     std::string list;
     for (std::size_t i = 0; i < missing.size() && i < 10; ++i) list += (i ? ", " : "") + std::to_string(missing[i]);
@@ -263,7 +294,7 @@ StitchStage job_stitch(const std::string& dir, const NoteFn& note) {
   std::vector<CurveSamples> samples(m.region_count);
   std::size_t free_total = 0;
   for (std::size_t r = 0; r < m.region_count; ++r) {
-    const RegionCurve c = read_curve(result_path(dir, r), m.input.hash);
+    const RegionCurve c = read_curve(result_path(dir, r), key, r);
     samples[r] = sample_curve(c.costs);
     free_total += c.free_vertices;
   }
@@ -278,14 +309,14 @@ StitchStage job_stitch(const std::string& dir, const NoteFn& note) {
   tbb::parallel_for(
       std::size_t(0), static_cast<std::size_t>(m.region_count),
       [&](std::size_t r) {
-        const RegionData region = read_region(region_path(dir, r));
-        const RegionCurve curve = read_curve(result_path(dir, r), m.input.hash);
+        const RegionData region = load_region(dir, m, r);
+        const RegionCurve curve = read_curve(result_path(dir, r), key, r);
         pieces[r] = replay_region(region, curve, std::min(k[r], curve.size()));
       },
       tbb::simple_partitioner());
   MeshPiece s = stitch_pieces(m.region_count, [&](std::size_t r) { return std::move(pieces[r]); });
   pieces.clear();
-  write_piece(stitched_path(dir), s, m.input.hash);
+  write_piece(stitched_path(dir), s, key);
   stage.vertices = s.vertex_count();
   stage.faces = s.face_count();
   for (auto f : s.frozen) stage.seam_vertices += f;
@@ -328,7 +359,7 @@ SeamReference original_seam_band(const std::string& dir, const Manifest& m, cons
   // stitched rings.
   const double q = std::max(1.0, interior_edge_length(s) / m.mean_edge);  // stitched edge in original rings
   if (reference_rings < 0) reference_rings = static_cast<int>(std::clamp(std::ceil(3 * q), 2.0, 256.0));
-  const auto load = [&](std::size_t r) { return read_region(region_path(dir, r)); };
+  const auto load = [&](std::size_t r) { return load_region(dir, m, r); };
   reference_rings = seam_band_rings(m.region_count, load, reference_rings, 2 * m.options.region_faces);
   *stitched_rings = std::clamp(static_cast<int>(reference_rings / (1.5 * q)), 0, 2);
   say(note, "measuring the seam pass against the original faces within " + std::to_string(reference_rings) +
@@ -410,9 +441,15 @@ FinishStage job_finish(const std::string& dir, const std::string& output, const 
   const auto start = std::chrono::steady_clock::now();
   const JobLock lock(dir, JobLock::Mode::shared);
   const Manifest m = read_partitioned(dir);
-  if (!piece_is_valid(stitched_path(dir), m.input.hash))
-    throw InputError(dir + ": not stitched yet (or stitched.h5 is damaged); run `meshsimp job stitch " + dir + "`");
-  MeshPiece s = read_piece(stitched_path(dir), m.input.hash);
+  refuse_job_input_as_output(m, output);
+  MeshPiece s;
+  try {
+    s = read_piece(stitched_path(dir), job_key(m));
+  } catch (const StoreCorrupt& e) {
+    throw InputError(file_exists(stitched_path(dir))
+                         ? std::string(e.what()) + "; run `meshsimp job stitch " + dir + "` again"
+                         : dir + ": not stitched yet; run `meshsimp job stitch " + dir + "`");
+  }
   FinishStage stage;
   const SimplifyOptions engine = finish_engine_options(m, progress);
   int stitched_rings = 0;
@@ -453,8 +490,9 @@ JobStatus job_status(const std::string& dir) {
     st.stage = "partitioning";
     return st;
   }
+  const std::uint64_t key = job_key(st.manifest);
   for (std::size_t r = 0; r < st.regions; ++r) {
-    if (curve_is_valid(result_path(dir, r), st.manifest.input.hash)) {
+    if (curve_is_valid(result_path(dir, r), key, r)) {
       ++st.done;
       continue;
     }
@@ -464,7 +502,7 @@ JobStatus job_status(const std::string& dir) {
       st.errors.push_back("region " + std::to_string(r) + ": " + read_text(error_path(dir, r)));
     }
   }
-  st.stitched = piece_is_valid(stitched_path(dir), st.manifest.input.hash);
+  st.stitched = piece_is_valid(stitched_path(dir), key);
   st.stage = st.stitched ? "finishing" : st.done == st.regions ? "stitching" : "simplifying";
   return st;
 }

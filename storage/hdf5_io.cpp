@@ -6,12 +6,16 @@
 #include <sys/statvfs.h>
 #include <unistd.h>
 
+#include <sys/stat.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <mutex>
 
 #include "mesh/errors.h"
+#include "storage/content_hash.h"
 
 namespace meshsimp {
 
@@ -86,6 +90,52 @@ hid_t file_type<std::uint8_t>() {
   return H5T_STD_U8LE;
 }
 
+// The checksum trailer: magic, then the image's content hash, little-endian.
+constexpr char kTrailerMagic[8] = {'M', 'S', 'H', 'S', 'T', 'O', 'R', 'E'};
+constexpr std::size_t kTrailerSize = 16;
+
+void append_trailer(std::vector<char>& image) {
+  const std::uint64_t hash = content_hash(image.data(), image.size());
+  image.insert(image.end(), kTrailerMagic, kTrailerMagic + 8);
+  for (int b = 0; b < 8; ++b) image.push_back(static_cast<char>((hash >> (8 * b)) & 0xff));
+}
+
+std::vector<char> read_whole_file(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw StoreCorrupt(path + ": cannot open: " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw StoreCorrupt(path + ": not a regular file");
+  }
+  std::vector<char> data(static_cast<std::size_t>(st.st_size));
+  std::size_t done = 0;
+  while (done < data.size()) {
+    const ssize_t n = ::read(fd, data.data() + done, data.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = n < 0 ? errno : 0;
+      ::close(fd);
+      throw StoreCorrupt(path + ": cannot read" + (err ? std::string(": ") + std::strerror(err) : " (truncated)"));
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  ::close(fd);
+  return data;
+}
+
+// The image without its trailer, or StoreCorrupt when the trailer is missing
+// or the hash does not match.
+void verify_trailer(const std::string& path, std::vector<char>& data) {
+  if (data.size() < kTrailerSize || std::memcmp(data.data() + data.size() - kTrailerSize, kTrailerMagic, 8) != 0)
+    throw StoreCorrupt(path + ": damaged or not a job file of this meshsimp (no checksum trailer)");
+  std::uint64_t stored = 0;
+  for (int b = 7; b >= 0; --b) stored = (stored << 8) | static_cast<unsigned char>(data[data.size() - 8 + b]);
+  data.resize(data.size() - kTrailerSize);
+  if (content_hash(data.data(), data.size()) != stored)
+    throw StoreCorrupt(path + ": damaged (its checksum does not match its contents)");
+}
+
 struct Closer {
   hid_t id;
   herr_t (*fn)(hid_t);
@@ -138,6 +188,25 @@ H5File H5File::create(const std::string& path) {
 
 H5File H5File::open(const std::string& path) {
   quiet_hdf5();
+  std::vector<char> image = read_whole_file(path);
+  verify_trailer(path, image);
+  std::lock_guard<std::mutex> lock(h5_mutex());
+  // The core driver opens the image from memory (H5Pset_file_image copies
+  // it). The name must not exist, or HDF5 refuses ("file already exists"),
+  // and must be unique among open files: nothing can exist below /dev/null.
+  static std::atomic<unsigned long long> opened{0};
+  const std::string name = "/dev/null/meshsimp-image-" + std::to_string(++opened);
+  Closer fapl{H5Pcreate(H5P_FILE_ACCESS), H5Pclose};
+  if (fapl.id < 0 || H5Pset_fapl_core(fapl.id, 1 << 20, 0) < 0 ||
+      H5Pset_file_image(fapl.id, image.data(), image.size()) < 0)
+    throw StoreCorrupt(path + ": cannot set up HDF5 to read the file");
+  const hid_t id = H5Fopen(name.c_str(), H5F_ACC_RDONLY, fapl.id);
+  if (id < 0) throw StoreCorrupt(path + ": not an HDF5 file");
+  return H5File(id, path, false);
+}
+
+H5File H5File::open_unverified(const std::string& path) {
+  quiet_hdf5();
   std::lock_guard<std::mutex> lock(h5_mutex());
   const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (id < 0) throw StoreCorrupt(path + ": missing, truncated or not an HDF5 file");
@@ -165,6 +234,7 @@ void H5File::close() {
     if (!ok) throw StoreCorrupt(path_ + ": error closing the file");
   }
   if (!writable_) return;
+  append_trailer(image);
   const int fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (fd < 0) throw OutputError(path_ + ": cannot create: " + std::strerror(errno));
   std::size_t done = 0;

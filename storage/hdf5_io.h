@@ -3,10 +3,19 @@
 // whole 2-D array as a chunked, deflate-compressed, fletcher32-checksummed
 // dataset; one call reads it back. Scalar metadata goes into attributes.
 //
-// Every failure throws: StoreCorrupt when an existing file cannot be read or a
-// checksum fails (the caller recomputes the file), OutputError when a file
-// cannot be written (disk full, permissions). HDF5's own error-stack printing
-// is switched off; our messages name the file and the dataset.
+// Every file carries a checksum over its whole image (a 16-byte trailer after
+// the HDF5 image: the magic "MSHSTORE" and storage/content_hash.h's hash of
+// the image), verified before HDF5 parses a byte of it: HDF5's own checksums
+// (fletcher32 on chunks) leave the metadata unprotected, and a flipped bit in
+// a datatype or an attribute read back as a plausible wrong value. A file is
+// read whole into memory, verified, and opened from that memory, so what is
+// parsed is what was verified.
+//
+// Every failure throws: StoreCorrupt when an existing file cannot be read or
+// fails its checksum (the caller recomputes the file or says which stage to
+// re-run), OutputError when a file cannot be written (disk full,
+// permissions). HDF5's own error-stack printing is switched off; our
+// messages name the file and the dataset.
 //
 // HDF5 calls from several threads are serialised by one process-wide mutex
 // (the library lock of a thread-safe build does the same; the mutex also
@@ -19,20 +28,27 @@
 #include <string>
 #include <vector>
 
+#include "mesh/errors.h"
+
 namespace meshsimp {
 
 // A store file that exists but cannot be trusted: truncated, not HDF5, a
-// checksum mismatch, a missing dataset or attribute, inconsistent sizes.
-struct StoreCorrupt : std::runtime_error {
-  using std::runtime_error::runtime_error;
+// checksum mismatch, a missing dataset or attribute, inconsistent sizes, a
+// file of another slot or job. An InputError (exit 3) when it reaches the user.
+struct StoreCorrupt : InputError {
+  using InputError::InputError;
 };
 
 class H5File {
  public:
   // Creates (truncates) `path` for writing. Throws OutputError.
   static H5File create(const std::string& path);
-  // Opens an existing file read-only. Throws StoreCorrupt (also for a missing file).
+  // Opens an existing file read-only after verifying its checksum trailer.
+  // Throws StoreCorrupt (also for a missing file).
   static H5File open(const std::string& path);
+  // Opens a file of the old layout (no trailer, job format version <= 3),
+  // unverified: only to read its format version for the refusal message.
+  static H5File open_unverified(const std::string& path);
   H5File(H5File&&) noexcept;
   H5File& operator=(H5File&&) noexcept;
   ~H5File();

@@ -10,6 +10,7 @@
 #include <cstring>
 
 #include "mesh/errors.h"
+#include "storage/job_store.h"
 
 namespace meshsimp {
 
@@ -18,9 +19,28 @@ JobLock::JobLock(const std::string& dir, Mode mode) {
   if (mode == Mode::shared && ::stat((dir + "/manifest.h5").c_str(), &st) != 0) return;
   const std::string path = dir + "/lock";
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+  if (fd_ < 0 && (errno == EACCES || errno == EROFS) && mode == Mode::shared) {
+    // A read-only job directory can still be stitched from or finished:
+    // flock works on a read-only descriptor. Without a lock file, none can
+    // be made, so no partition can run there either.
+    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd_ < 0 && errno == ENOENT) return;
+  }
   if (fd_ < 0) throw OutputError(path + ": cannot create the job lock file: " + std::strerror(errno));
-  if (::flock(fd_, (mode == Mode::exclusive ? LOCK_EX : LOCK_SH) | LOCK_NB) == 0) return;
-  const int err = errno;
+  // Alone in the directory (an exclusive lock granted), the temporary files
+  // of killed runs are removed; a shared lock is then taken in its place.
+  int err = 0;
+  if (::flock(fd_, LOCK_EX | LOCK_NB) == 0) {
+    remove_temporary_files(dir);
+    if (mode == Mode::exclusive || ::flock(fd_, LOCK_SH | LOCK_NB) == 0) return;
+    err = errno;
+  } else {
+    err = errno;
+    if (mode == Mode::shared && err == EWOULDBLOCK) {
+      if (::flock(fd_, LOCK_SH | LOCK_NB) == 0) return;
+      err = errno;
+    }
+  }
   ::close(fd_);
   fd_ = -1;
   if (err == EWOULDBLOCK)

@@ -18,7 +18,10 @@ class JobLock {
   // Throws InputError naming the directory when another process holds the
   // lock in a conflicting mode (it does not wait), OutputError when the lock
   // file cannot be created. A shared lock on a directory without a manifest
-  // is a no-op (reading the manifest then fails with its own message).
+  // is a no-op (reading the manifest then fails with its own message), and
+  // so is one on a read-only directory without a lock file. Whoever gets
+  // the directory to itself removes the temporary files killed runs left
+  // (remove_temporary_files).
   JobLock(const std::string& dir, Mode mode);
   ~JobLock();
   JobLock(const JobLock&) = delete;

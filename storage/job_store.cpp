@@ -11,9 +11,11 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
+#include "storage/content_hash.h"
 
 namespace meshsimp {
 
@@ -48,6 +50,21 @@ void check_sizes(const std::string& path, bool ok, const char* what) {
   if (!ok) throw StoreCorrupt(path + ": inconsistent " + what);
 }
 
+// The attributes that tie a file to its job and slot.
+void set_slot(H5File& f, std::uint64_t key, std::size_t index) {
+  f.set_attr("job", hex64(key));
+  if (index != SIZE_MAX) f.set_attr("region", static_cast<std::uint64_t>(index));
+}
+
+void check_slot(const H5File& f, const char* kind, std::uint64_t key, std::size_t index) {
+  if (f.attr_string("kind") != kind) throw StoreCorrupt(f.path() + ": not a " + kind + " file");
+  if (f.attr_string("job") != hex64(key))
+    throw StoreCorrupt(f.path() + ": belongs to another job (another input or other options)");
+  if (index != SIZE_MAX && f.attr_u64("region") != index)
+    throw StoreCorrupt(f.path() + ": is the file of region " + std::to_string(f.attr_u64("region")) + ", not of region " +
+                       std::to_string(index));
+}
+
 }  // namespace
 
 std::string hex64(std::uint64_t value) {
@@ -61,33 +78,28 @@ InputIdentity identify_input(const std::string& path) {
   if (fd < 0) throw InputError(path + ": cannot open: " + std::strerror(errno));
   InputIdentity id;
   id.path = path;
-  std::uint64_t h = 0xcbf29ce484222325ull;
+  ContentHash h;
   std::vector<unsigned char> buf(4 << 20);
-  std::size_t carry = 0;  // bytes of an incomplete word at the start of buf
   for (;;) {
-    const ssize_t n = ::read(fd, buf.data() + carry, buf.size() - carry);
+    const ssize_t n = ::read(fd, buf.data(), buf.size());
+    if (n < 0 && errno == EINTR) continue;
     if (n < 0) {
       const int e = errno;
       ::close(fd);
       throw InputError(path + ": cannot read: " + std::strerror(e));
     }
-    id.size += static_cast<std::uint64_t>(n);
-    const std::size_t have = carry + static_cast<std::size_t>(n);
-    const std::size_t words = n == 0 ? (have + 7) / 8 : have / 8;  // at EOF the tail is zero-padded
-    if (n == 0) std::memset(buf.data() + have, 0, words * 8 - have);
-    for (std::size_t w = 0; w < words; ++w) {
-      std::uint64_t x = 0;
-      for (int b = 7; b >= 0; --b) x = (x << 8) | buf[w * 8 + b];  // little-endian on every host
-      h = (h ^ x) * 0x100000001b3ull;
-      h ^= h >> 29;
-    }
     if (n == 0) break;
-    carry = have - words * 8;
-    std::memmove(buf.data(), buf.data() + words * 8, carry);
+    h.add(buf.data(), static_cast<std::size_t>(n));
+    id.size += static_cast<std::uint64_t>(n);
   }
   ::close(fd);
-  id.hash = (h ^ id.size) * 0x100000001b3ull;
+  id.hash = h.value();
   return id;
+}
+
+std::uint64_t job_key(const Manifest& m) {
+  const std::string text = hex64(m.input.hash) + " " + m.options.to_json().dump();
+  return content_hash(text.data(), text.size());
 }
 
 nlohmann::json JobOptions::to_json() const {
@@ -154,8 +166,10 @@ void refuse_foreign_directory(const std::string& dir) {
   if (!std::filesystem::is_directory(dir, ec) || manifest_exists(dir)) return;
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
     const std::string name = entry.path().filename().string();
-    const bool ours = name == "lock" || ((name == "regions" || name == "results") && entry.is_directory() &&
-                                         std::filesystem::is_empty(entry.path(), ec));
+    // A run killed during its first manifest write also leaves manifest.h5.tmp-*.
+    const bool ours = name == "lock" || name.rfind("manifest.h5.tmp-", 0) == 0 ||
+                      ((name == "regions" || name == "results") && entry.is_directory() &&
+                       std::filesystem::is_empty(entry.path(), ec));
     if (!ours)
       throw InputError(dir + ": not a meshsimp job directory (no manifest.h5, and it holds '" + name +
                        "'); give a new or empty directory");
@@ -197,15 +211,32 @@ Manifest read_manifest(const std::string& dir) {
   if (!manifest_exists(dir))
     throw InputError(dir + ": not a meshsimp job directory (no manifest.h5); run `meshsimp job partition IN " + dir +
                      "` first");
+  const auto other_version = [&](std::uint64_t version) {
+    return InputError(dir + ": job directory has format version " + std::to_string(version) +
+                      ", this meshsimp reads version " + std::to_string(kJobFormatVersion) +
+                      "; re-run the job in a new directory");
+  };
+  std::unique_ptr<H5File> file;
   try {
-    const H5File f = H5File::open(path);
+    file = std::make_unique<H5File>(H5File::open(path));
+  } catch (const StoreCorrupt& damaged) {
+    // Versions up to 3 had no checksum trailer: name the version when the
+    // file reads as one of those, rather than calling it damaged.
+    std::uint64_t version = kJobFormatVersion;
+    try {
+      const H5File old = H5File::open_unverified(path);
+      if (old.attr_string("format") == "meshsimp-job") version = old.attr_u64("format_version");
+    } catch (const StoreCorrupt&) {}
+    if (version < kJobFormatVersion) throw other_version(version);
+    throw InputError(std::string(damaged.what()) +
+                     "; the job manifest is damaged: re-run `meshsimp job partition` into a new directory");
+  }
+  try {
+    const H5File& f = *file;
     if (f.attr_string("format") != "meshsimp-job") throw StoreCorrupt(path + ": not a meshsimp job manifest");
     Manifest m;
     m.format_version = f.attr_u64("format_version");
-    if (m.format_version != kJobFormatVersion)
-      throw InputError(dir + ": job directory has format version " + std::to_string(m.format_version) +
-                       ", this meshsimp reads version " + std::to_string(kJobFormatVersion) +
-                       "; re-run the job in a new directory");
+    if (m.format_version != kJobFormatVersion) throw other_version(m.format_version);
     m.meshsimp_version = f.attr_string("meshsimp_version");
     m.input.path = f.attr_string("input_path");
     m.input.size = f.attr_u64("input_size");
@@ -226,9 +257,10 @@ Manifest read_manifest(const std::string& dir) {
   }
 }
 
-void write_region(const std::string& path, const RegionData& r) {
+void write_region(const std::string& path, const RegionData& r, std::uint64_t key, std::size_t index) {
   write_h5_atomically(path, [&](H5File& f) {
     f.set_attr("kind", std::string("region"));
+    set_slot(f, key, index);
     f.write("positions", r.positions, 3);
     f.write("ids", r.ids, 1);
     f.write("roles", r.roles, 1);
@@ -237,9 +269,9 @@ void write_region(const std::string& path, const RegionData& r) {
   });
 }
 
-RegionData read_region(const std::string& path) {
+RegionData read_region(const std::string& path, std::uint64_t key, std::size_t index) {
   const H5File f = H5File::open(path);
-  if (f.attr_string("kind") != "region") throw StoreCorrupt(path + ": not a region file");
+  check_slot(f, "region", key, index);
   RegionData r;
   r.positions = f.read<double>("positions", 3);
   r.ids = f.read<std::uint64_t>("ids", 1);
@@ -253,10 +285,10 @@ RegionData read_region(const std::string& path) {
   return r;
 }
 
-void write_piece(const std::string& path, const MeshPiece& p, std::uint64_t input_hash) {
+void write_piece(const std::string& path, const MeshPiece& p, std::uint64_t key) {
   write_h5_atomically(path, [&](H5File& f) {
     f.set_attr("kind", std::string("piece"));
-    f.set_attr("input_hash", hex64(input_hash));
+    set_slot(f, key, SIZE_MAX);
     f.set_attr("stats", p.stats.dump());
     f.write("positions", p.positions, 3);
     f.write("ids", p.ids, 1);
@@ -265,10 +297,9 @@ void write_piece(const std::string& path, const MeshPiece& p, std::uint64_t inpu
   });
 }
 
-MeshPiece read_piece(const std::string& path, std::uint64_t input_hash) {
+MeshPiece read_piece(const std::string& path, std::uint64_t key) {
   const H5File f = H5File::open(path);
-  if (f.attr_string("kind") != "piece") throw StoreCorrupt(path + ": not a result file");
-  if (f.attr_string("input_hash") != hex64(input_hash)) throw StoreCorrupt(path + ": belongs to another input");
+  check_slot(f, "piece", key, SIZE_MAX);
   MeshPiece p;
   try {
     p.stats = nlohmann::json::parse(f.attr_string("stats"));
@@ -285,11 +316,11 @@ MeshPiece read_piece(const std::string& path, std::uint64_t input_hash) {
   return p;
 }
 
-bool piece_is_valid(const std::string& path, std::uint64_t input_hash) {
+bool piece_is_valid(const std::string& path, std::uint64_t key) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) return false;
   try {
-    read_piece(path, input_hash);
+    read_piece(path, key);
     return true;
   } catch (const StoreCorrupt&) {
     return false;
@@ -300,10 +331,10 @@ bool piece_is_valid(const std::string& path, std::uint64_t input_hash) {
 
 namespace meshsimp {
 
-void write_curve(const std::string& path, const RegionCurve& c, std::uint64_t input_hash) {
+void write_curve(const std::string& path, const RegionCurve& c, std::uint64_t key, std::size_t index) {
   write_h5_atomically(path, [&](H5File& f) {
     f.set_attr("kind", std::string("curve"));
-    f.set_attr("input_hash", hex64(input_hash));
+    set_slot(f, key, index);
     f.set_attr("free_vertices", c.free_vertices);
     f.set_attr("stats", c.stats.dump());
     f.write("removed", c.removed, 1);
@@ -313,10 +344,9 @@ void write_curve(const std::string& path, const RegionCurve& c, std::uint64_t in
   });
 }
 
-RegionCurve read_curve(const std::string& path, std::uint64_t input_hash) {
+RegionCurve read_curve(const std::string& path, std::uint64_t key, std::size_t index) {
   const H5File f = H5File::open(path);
-  if (f.attr_string("kind") != "curve") throw StoreCorrupt(path + ": not a region curve file");
-  if (f.attr_string("input_hash") != hex64(input_hash)) throw StoreCorrupt(path + ": belongs to another input");
+  check_slot(f, "curve", key, index);
   RegionCurve c;
   c.free_vertices = f.attr_u64("free_vertices");
   try {
@@ -333,14 +363,26 @@ RegionCurve read_curve(const std::string& path, std::uint64_t input_hash) {
   return c;
 }
 
-bool curve_is_valid(const std::string& path, std::uint64_t input_hash) {
+bool curve_is_valid(const std::string& path, std::uint64_t key, std::size_t index) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) return false;
   try {
-    read_curve(path, input_hash);
+    read_curve(path, key, index);
     return true;
   } catch (const StoreCorrupt&) {
     return false;
+  }
+}
+
+void remove_temporary_files(const std::string& dir) {
+  for (const std::string& d : {dir, dir + "/regions", dir + "/results"}) {
+    DIR* handle = ::opendir(d.c_str());
+    if (!handle) continue;
+    std::vector<std::string> names;
+    while (const dirent* e = ::readdir(handle))
+      if (std::strstr(e->d_name, ".tmp-")) names.push_back(e->d_name);
+    ::closedir(handle);
+    for (const std::string& n : names) std::remove((d + "/" + n).c_str());
   }
 }
 

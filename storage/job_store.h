@@ -11,8 +11,10 @@
 // Every file is written under a temporary name and renamed into place, so a
 // kill leaves either the old state or the complete new file. Nothing but the
 // partition step writes the manifest, so processes working on different
-// regions never write the same file. Reads verify fletcher32 checksums; a
-// file that fails is reported as StoreCorrupt and recomputed by the caller.
+// regions never write the same file. Every file carries a checksum over its
+// whole image (storage/hdf5_io.h) and names its job and slot (region index);
+// a file that fails either is reported as StoreCorrupt and recomputed by the
+// caller, or the caller says which stage to re-run.
 #pragma once
 
 #include <array>
@@ -29,7 +31,7 @@ namespace meshsimp {
 
 // Bumped whenever a file of the store changes meaning; a job directory of
 // another version is refused, never half-read (the versions: docs/storage.md).
-constexpr std::uint64_t kJobFormatVersion = 3;
+constexpr std::uint64_t kJobFormatVersion = 4;
 
 // An input file by size and content hash. The hash is a 64-bit FNV-1a variant
 // over the file's raw bytes taken 8 at a time (plus an xor-shift per word):
@@ -81,6 +83,12 @@ struct Manifest {
   double bbox_diagonal = 0, mean_edge = 0;
 };
 
+// What ties a file to its job: the input's hash and the job's options,
+// hashed together. Region, result and stitched files carry it (and region
+// and result files their region index), so a file of another job, another
+// input or another slot is refused as damaged instead of read.
+std::uint64_t job_key(const Manifest& manifest);
+
 // Paths inside a job directory.
 std::string manifest_path(const std::string& dir);
 std::string region_path(const std::string& dir, std::size_t region);
@@ -94,6 +102,10 @@ void make_job_directory(const std::string& dir);
 // Removes the files in `dir` (names starting with '.' are kept; errors are
 // ignored: what is left is overwritten or removed by the next attempt).
 void remove_files_in(const std::string& dir);
+// Removes NAME.tmp-* files (mesh/atomic_file.h) in DIR, DIR/regions and
+// DIR/results: what killed runs leave. Only safe while no other process
+// writes in DIR (JobLock calls it when it has the directory to itself).
+void remove_temporary_files(const std::string& dir);
 void write_manifest(const std::string& dir, const Manifest& manifest);
 bool manifest_exists(const std::string& dir);
 // Throws InputError (with what to do) for a missing manifest, a damaged one,
@@ -117,8 +129,9 @@ struct RegionData {
   std::vector<std::uint32_t> triangles, halo;  // 3 per face
   std::size_t vertex_count() const { return ids.size(); }
 };
-void write_region(const std::string& path, const RegionData& region);
-RegionData read_region(const std::string& path);  // throws StoreCorrupt
+void write_region(const std::string& path, const RegionData& region, std::uint64_t job_key, std::size_t index);
+// Throws StoreCorrupt, also for a region file of another job or index.
+RegionData read_region(const std::string& path, std::uint64_t job_key, std::size_t index);
 
 // A simplified piece of the mesh (a region result, or the stitched mesh):
 // vertices keep their global ids, `frozen` marks the seam vertices.
@@ -131,12 +144,12 @@ struct MeshPiece {
   std::size_t vertex_count() const { return ids.size(); }
   std::size_t face_count() const { return triangles.size() / 3; }
 };
-// `input_hash` ties the file to its job: a piece of another input is refused.
-void write_piece(const std::string& path, const MeshPiece& piece, std::uint64_t input_hash);
-MeshPiece read_piece(const std::string& path, std::uint64_t input_hash);  // throws StoreCorrupt
+// `job_key` ties the file to its job: a piece of another job is refused.
+void write_piece(const std::string& path, const MeshPiece& piece, std::uint64_t job_key);
+MeshPiece read_piece(const std::string& path, std::uint64_t job_key);  // throws StoreCorrupt
 
-// True when `path` exists and reads back completely with valid checksums.
-bool piece_is_valid(const std::string& path, std::uint64_t input_hash);
+// True when `path` exists and reads back completely with a valid checksum.
+bool piece_is_valid(const std::string& path, std::uint64_t job_key);
 
 // A region's collapse sequence as the engine committed it (its audit trail),
 // run past the region's share of the target: the region's error-vs-count
@@ -150,8 +163,9 @@ struct RegionCurve {
   nlohmann::json stats;
   std::size_t size() const { return costs.size(); }
 };
-void write_curve(const std::string& path, const RegionCurve& curve, std::uint64_t input_hash);
-RegionCurve read_curve(const std::string& path, std::uint64_t input_hash);  // throws StoreCorrupt
-bool curve_is_valid(const std::string& path, std::uint64_t input_hash);
+void write_curve(const std::string& path, const RegionCurve& curve, std::uint64_t job_key, std::size_t index);
+// Throws StoreCorrupt, also for the curve of another job or region.
+RegionCurve read_curve(const std::string& path, std::uint64_t job_key, std::size_t index);
+bool curve_is_valid(const std::string& path, std::uint64_t job_key, std::size_t index);
 
 }  // namespace meshsimp

@@ -42,7 +42,7 @@ struct Loaded {
 };
 Loaded load_regions(const std::string& dir, std::size_t count) {
   Loaded l;
-  for (std::size_t r = 0; r < count; ++r) l.regions.push_back(read_region(region_path(dir, r)));
+  for (std::size_t r = 0; r < count; ++r) l.regions.push_back(read_region(region_path(dir, r), 0, r));
   return l;
 }
 
@@ -247,7 +247,7 @@ TEST(Partition, OneRegionWhenItFits) {
   const PartitionSummary s = partition_mesh(kData + "/bun_zipper_res4.ply", dir, o);
   EXPECT_EQ(s.regions, 1u);
   EXPECT_EQ(s.boundary_vertices, 0u);
-  const RegionData r = read_region(region_path(dir, 0));
+  const RegionData r = read_region(region_path(dir, 0), 0, 0);
   EXPECT_TRUE(r.halo.empty());
 }
 

@@ -102,7 +102,7 @@ TEST(SeamRounds, PipelineWithRoundsStaysClosedManifoldAndHitsTheTarget) {
   EXPECT_EQ(mesh.n_vertices(), 648u);  // round(0.1 x 6,475)
   for (auto e : mesh.edges()) ASSERT_FALSE(mesh.is_boundary(e)) << "crack at edge " << e.idx();
   // The stitched mesh and the round's result are manifold: no soup splits.
-  const MeshPiece stitched = read_piece(dir + "/stitched.h5", run.partition.manifest.input.hash);
+  const MeshPiece stitched = read_piece(dir + "/stitched.h5", job_key(run.partition.manifest));
   EXPECT_EQ(build_soup_mesh(stitched.positions, stitched.triangles).split_faces, 0u);
   std::system(("rm -rf '" + dir + "' '" + out + "'").c_str());
 }

@@ -92,7 +92,7 @@ TEST(Stitch, SimplifiedRegionsOfAClosedMeshCloseUp) {
   std::vector<MeshPiece> pieces;
   std::size_t frozen_total = 0;
   for (std::size_t r = 0; r < s.regions; ++r) {
-    const RegionData region = read_region(region_path(dir, r));
+    const RegionData region = read_region(region_path(dir, r), 0, r);
     MeshPiece p = simplify_region(region, ro);
     // Every boundary vertex is still there, at its original position.
     std::map<std::uint64_t, std::size_t> at;
@@ -173,7 +173,7 @@ TEST(TargetSplit, ReplayEqualsTheEngineStoppedThere) {
   PartitionOptions po;
   po.region_faces = 3000;
   partition_mesh(kData + "/bun_zipper_res4.ply", dir, po);
-  const RegionData region = read_region(region_path(dir, 0));
+  const RegionData region = read_region(region_path(dir, 0), 0, 0);
   RegionSimplifyOptions ro;
   ro.engine.metric = Metric::amqe;
   ro.keep_fraction = 0.4;

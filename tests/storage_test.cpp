@@ -2,6 +2,7 @@
 // storage/: HDF5 round trips, checksum and truncation detection, manifest
 // versioning, input identity.
 #include <gtest/gtest.h>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -42,8 +43,8 @@ RegionData sample_region(std::size_t n) {
 TEST(Storage, RegionRoundTripIsExact) {
   const std::string dir = temp_dir("region");
   const RegionData r = sample_region(50000);  // several chunks
-  write_region(region_path(dir, 3), r);
-  const RegionData back = read_region(region_path(dir, 3));
+  write_region(region_path(dir, 3), r, 42, 3);
+  const RegionData back = read_region(region_path(dir, 3), 42, 3);
   EXPECT_EQ(back.positions, r.positions);
   EXPECT_EQ(back.ids, r.ids);
   EXPECT_EQ(back.roles, r.roles);
@@ -55,8 +56,8 @@ TEST(Storage, EmptyDatasetsRoundTrip) {
   const std::string dir = temp_dir("empty");
   RegionData r = sample_region(3);
   r.halo.clear();
-  write_region(region_path(dir, 0), r);
-  EXPECT_TRUE(read_region(region_path(dir, 0)).halo.empty());
+  write_region(region_path(dir, 0), r, 42, 0);
+  EXPECT_TRUE(read_region(region_path(dir, 0), 42, 0).halo.empty());
 }
 
 TEST(Storage, PieceRoundTripAndInputBinding) {
@@ -82,7 +83,7 @@ TEST(Storage, PieceRoundTripAndInputBinding) {
 TEST(Storage, FlippedByteInDataIsDetectedByTheChecksum) {
   const std::string dir = temp_dir("flip");
   const std::string path = region_path(dir, 0);
-  write_region(path, sample_region(20000));
+  write_region(path, sample_region(20000), 42, 0);
   std::string bytes = slurp(path);
   // Flip bytes spread over the file's data area; whichever chunk or metadata
   // block each hits, the read must fail, never return altered numbers.
@@ -93,7 +94,7 @@ TEST(Storage, FlippedByteInDataIsDetectedByTheChecksum) {
     spit(path, bad);
     ++trials;
     try {
-      const RegionData r = read_region(path);
+      const RegionData r = read_region(path, 42, 0);
       const RegionData good = sample_region(20000);
       EXPECT_TRUE(r.positions == good.positions && r.ids == good.ids && r.triangles == good.triangles)
           << "corruption at byte " << at << " went unnoticed";
@@ -152,6 +153,151 @@ TEST(Storage, ManifestRoundTripAndVersionCheck) {
     EXPECT_NE(std::string(e.what()).find("format version"), std::string::npos) << e.what();
   }
   EXPECT_THROW(read_manifest(dir + "/nonexistent"), InputError);
+}
+
+// Issue 13: a file belongs to one slot of one job. A region file or result
+// copied over another region's, or taken from another job, is refused.
+TEST(Storage, FilesAreTiedToTheirJobAndRegion) {
+  const std::string dir = temp_dir("slot");
+  write_region(region_path(dir, 1), sample_region(10), 42, 1);
+  ASSERT_EQ(std::system(("cp '" + region_path(dir, 1) + "' '" + region_path(dir, 0) + "'").c_str()), 0);
+  try {
+    read_region(region_path(dir, 0), 42, 0);
+    FAIL() << "region 1's file was read as region 0";
+  } catch (const StoreCorrupt& e) {
+    EXPECT_NE(std::string(e.what()).find("is the file of region 1, not of region 0"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(read_region(region_path(dir, 1), 43, 1), StoreCorrupt);  // another job's
+  RegionCurve c;
+  c.removed = {1};
+  c.kept = {2};
+  c.positions = {0, 0, 0};
+  c.costs = {0.5};
+  write_curve(result_path(dir, 1), c, 42, 1);
+  EXPECT_TRUE(curve_is_valid(result_path(dir, 1), 42, 1));
+  EXPECT_FALSE(curve_is_valid(result_path(dir, 1), 42, 0));
+  EXPECT_FALSE(curve_is_valid(result_path(dir, 1), 43, 1));
+  // The key follows the input and every option.
+  Manifest m;
+  m.input.hash = 7;
+  const std::uint64_t key = job_key(m);
+  m.options.ratio = 0.5;
+  EXPECT_NE(job_key(m), key);
+  m.options.ratio = 0;
+  m.input.hash = 8;
+  EXPECT_NE(job_key(m), key);
+}
+
+// Issue 13, item 1: HDF5's fletcher32 covers chunk data only, so a flipped
+// bit in a datatype, a dataspace or an attribute read back as a wrong value
+// (an output at the origin, a region missing) with exit 0. Every single-bit
+// flip anywhere in a file of each kind must now fail the read or read back
+// what was written.
+// One flipped bit per byte (bit at % 8, so every bit position is hit), in
+// place: the file keeps its size, as on a bad disk.
+template <class Read, class Same>
+void every_bit_flip_is_caught(const std::string& path, Read read, Same same, const char* what) {
+  const std::string bytes = slurp(path);
+  const int fd = ::open(path.c_str(), O_WRONLY);
+  ASSERT_GE(fd, 0) << path;
+  std::size_t caught = 0, silent = 0;
+  for (std::size_t at = 0; at < bytes.size(); ++at) {
+    const char bad = static_cast<char>(bytes[at] ^ (1 << (at % 8)));
+    ASSERT_EQ(::pwrite(fd, &bad, 1, static_cast<off_t>(at)), 1);
+    try {
+      if (!same(read())) ++silent;
+    } catch (const InputError&) {  // StoreCorrupt, or the manifest's InputError
+      ++caught;
+    }
+    ASSERT_EQ(::pwrite(fd, &bytes[at], 1, static_cast<off_t>(at)), 1);
+  }
+  ::close(fd);
+  EXPECT_EQ(silent, 0u) << what << ": " << silent << " of " << bytes.size() << " flips read back wrong values";
+  EXPECT_EQ(caught, bytes.size()) << what;  // the whole-image checksum sees every one
+  EXPECT_TRUE(same(read())) << what;       // and the restored file reads again
+}
+
+TEST(Storage, EverySingleBitFlipInEveryKindOfFileIsDetected) {
+  const std::string dir = temp_dir("bits");
+  const RegionData region = sample_region(6);
+  write_region(region_path(dir, 2), region, 42, 2);
+  every_bit_flip_is_caught(
+      region_path(dir, 2), [&] { return read_region(region_path(dir, 2), 42, 2); },
+      [&](const RegionData& r) {
+        return r.positions == region.positions && r.ids == region.ids && r.roles == region.roles &&
+               r.triangles == region.triangles && r.halo == region.halo;
+      },
+      "region file");
+
+  RegionCurve curve;
+  curve.removed = {3, 4};
+  curve.kept = {1, 2};
+  curve.positions = {0.5, 1, 2, 3, 4, 5};
+  curve.costs = {0.25, 0.75};
+  curve.free_vertices = 4;
+  curve.stats = {{"collapses", 2}};
+  write_curve(result_path(dir, 2), curve, 42, 2);
+  every_bit_flip_is_caught(
+      result_path(dir, 2), [&] { return read_curve(result_path(dir, 2), 42, 2); },
+      [&](const RegionCurve& c) {
+        return c.removed == curve.removed && c.kept == curve.kept && c.positions == curve.positions &&
+               c.costs == curve.costs && c.free_vertices == curve.free_vertices && c.stats == curve.stats;
+      },
+      "result file");
+
+  MeshPiece piece;
+  piece.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  piece.ids = {5, 9, 11};
+  piece.frozen = {1, 0, 1};
+  piece.triangles = {0, 1, 2};
+  write_piece(stitched_path(dir), piece, 42);
+  every_bit_flip_is_caught(
+      stitched_path(dir), [&] { return read_piece(stitched_path(dir), 42); },
+      [&](const MeshPiece& p) {
+        return p.positions == piece.positions && p.ids == piece.ids && p.frozen == piece.frozen &&
+               p.triangles == piece.triangles;
+      },
+      "stitched file");
+
+  Manifest m;
+  m.meshsimp_version = "test";
+  m.input = {"in.ply", 1234, 0xfeedfacecafebeefull};
+  m.options.ratio = 0.2;
+  m.state = "partitioned";
+  m.region_count = 6;
+  m.input_vertices = 1889;
+  m.input_faces = 3851;
+  m.bbox_diagonal = 0.2;
+  m.mean_edge = 0.004;
+  write_manifest(dir, m);
+  every_bit_flip_is_caught(
+      manifest_path(dir), [&] { return read_manifest(dir); },
+      [&](const Manifest& b) {
+        return b.format_version == m.format_version && b.input.path == m.input.path && b.input.size == m.input.size &&
+               b.input.hash == m.input.hash && b.options == m.options && b.state == m.state &&
+               b.region_count == m.region_count && b.input_vertices == m.input_vertices &&
+               b.input_faces == m.input_faces && b.bbox_diagonal == m.bbox_diagonal && b.mean_edge == m.mean_edge;
+      },
+      "manifest");
+}
+
+// Version 3 and older had no checksum trailer: refused by version, not as damaged.
+TEST(Storage, ManifestOfTheOldLayoutIsRefusedByVersion) {
+  const std::string dir = temp_dir("v3");
+  Manifest m;
+  m.format_version = 3;
+  m.state = "partitioned";
+  write_manifest(dir, m);
+  const std::string bytes = slurp(manifest_path(dir));
+  spit(manifest_path(dir), bytes.substr(0, bytes.size() - 16));  // the HDF5 image alone: the old layout
+  try {
+    read_manifest(dir);
+    FAIL() << "an old manifest was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("job directory has format version 3, this meshsimp reads version 4"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Storage, InputIdentityFollowsContent) {

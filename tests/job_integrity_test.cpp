@@ -1,0 +1,185 @@
+// SPDX-License-Identifier: Apache-2.0
+// The job directory against damage and misuse (issue 13), through the
+// meshsimp binary: flipped metadata bits, files moved between slots, the
+// job's input as its output, a repeated --region, leftovers of killed runs,
+// symbolic links as outputs. Each test failed on 48528d1.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+#include "tests/support/cli_runner.h"
+
+namespace {
+
+using meshsimp::test::file_exists;
+using meshsimp::test::RunResult;
+using meshsimp::test::slurp;
+
+const std::string kData = MESHSIMP_TEST_DATA;
+// bun_zipper_res4 (948 faces) in 300-face regions: 4 regions, a second a job.
+const std::string kOptions = "--ratio 0.3 --region-faces 300";
+
+std::string scratch(const std::string& name) { return meshsimp::test::scratch_path("integrity_" + name); }
+RunResult run(const std::string& args) { return meshsimp::test::run_meshsimp(args); }
+void sh(const std::string& command) { ASSERT_EQ(std::system(command.c_str()), 0) << command; }
+void spit(const std::string& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
+
+// A finished job of a private copy of the input (some tests point the output at it).
+struct Job {
+  std::string input, dir, out;
+};
+Job finished_job(const std::string& name) {
+  Job j{scratch(name + ".ply"), scratch(name + ".job"), scratch(name + "_out.ply")};
+  std::system(("rm -rf '" + j.dir + "' '" + j.out + "'").c_str());
+  sh("cp '" + kData + "/bun_zipper_res4.ply' '" + j.input + "'");
+  const RunResult r = run("simplify '" + j.input + "' '" + j.out + "' " + kOptions + " --job '" + j.dir + "' -q");
+  EXPECT_EQ(r.code, 0) << r.err;
+  return j;
+}
+
+void flip_bit(const std::string& path, std::size_t byte, int bit) {
+  std::string bytes = slurp(path);
+  ASSERT_LT(byte, bytes.size()) << path;
+  bytes[byte] = static_cast<char>(bytes[byte] ^ (1 << bit));
+  spit(path, bytes);
+}
+
+// Item 1: the issue's repro flipped bit 3 of byte 1678 of stitched.h5 (the
+// positions' datatype): `job finish` wrote every vertex at the origin, exit 0.
+TEST(JobIntegrity, FlippedMetadataBitIsAnErrorNamingTheFileAndTheStage) {
+  const Job j = finished_job("meta");
+  const std::string reference = slurp(j.out);
+  flip_bit(j.dir + "/stitched.h5", 1678, 3);
+  RunResult r = run("job status '" + j.dir + "'");
+  EXPECT_NE(r.out.find("stitched no"), std::string::npos) << r.out;
+  r = run("job finish '" + j.dir + "' '" + j.out + "' --overwrite -q");
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("stitched.h5: damaged"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("meshsimp job stitch"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(j.out), reference) << "the old output is kept";
+  // Resuming recomputes the stitched mesh: the same bytes again.
+  r = run("simplify '" + j.input + "' '" + j.out + "' " + kOptions + " --job '" + j.dir + "' --overwrite -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(slurp(j.out), reference);
+  // The manifest (region_count, input_vertices, options were editable): exit 3, never a wrong output.
+  flip_bit(j.dir + "/manifest.h5", 1000, 5);
+  r = run("job finish '" + j.dir + "' '" + j.out + "' --overwrite -q");
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("manifest.h5: damaged"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("meshsimp job partition"), std::string::npos) << r.err;
+}
+
+// Item 2: result_00001.h5 over result_00000.h5 was exit 1 while `job status`
+// said all done; region_00001.h5 over region_00000.h5 gave another output, exit 0.
+TEST(JobIntegrity, FilesCopiedIntoAnotherSlotAreRefused) {
+  const Job j = finished_job("slot");
+  const std::string reference = slurp(j.out);
+  sh("cp '" + j.dir + "/results/result_00001.h5' '" + j.dir + "/results/result_00000.h5'");
+  RunResult r = run("job status '" + j.dir + "'");
+  EXPECT_NE(r.out.find("regions 3/4 done, 1 damaged"), std::string::npos) << r.out;
+  r = run("job simplify '" + j.dir + "' --all");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("1 simplified, 3 already done"), std::string::npos) << r.err;
+
+  sh("cp '" + j.dir + "/regions/region_00001.h5' '" + j.dir + "/regions/region_00000.h5'");
+  sh("rm -f '" + j.dir + "/results/result_00000.h5' '" + j.dir + "/stitched.h5'");
+  r = run("job simplify '" + j.dir + "' --region 0");
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("region_00000.h5: is the file of region 1, not of region 0"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("meshsimp job partition"), std::string::npos) << r.err;
+  // The one-shot command partitions again and gives the same bytes.
+  r = run("simplify '" + j.input + "' '" + j.out + "' " + kOptions + " --job '" + j.dir + "' --overwrite");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("partitioning again"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(j.out), reference);
+}
+
+// Item 9: `job finish DIR IN --overwrite` replaced the job's own input.
+TEST(JobIntegrity, FinishRefusesToOverwriteTheJobsInput) {
+  const Job j = finished_job("own_input");
+  const std::string input = slurp(j.input);
+  for (const std::string& flag : {"", " --overwrite"}) {
+    const RunResult r = run("job finish '" + j.dir + "' '" + j.input + "'" + flag + " -q");
+    EXPECT_EQ(r.code, 4) << r.err;
+    EXPECT_EQ(slurp(j.input), input);
+  }
+  // Also through another name for the same file, and from another directory.
+  const std::string link = scratch("own_input_link.ply");
+  std::remove(link.c_str());
+  sh("ln '" + j.input + "' '" + link + "'");
+  const RunResult r = run("job finish '" + j.dir + "' '" + link + "' --overwrite -q");
+  EXPECT_EQ(r.code, 4) << r.err;
+  EXPECT_NE(r.err.find("is the job's input"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(j.input), input);
+}
+
+// Item 10: `--region 2 --region 2` ran two threads on one temporary file.
+TEST(JobIntegrity, RepeatedRegionIsComputedOnce) {
+  const Job j = finished_job("repeat");
+  const std::string report = scratch("repeat.json");
+  std::remove(report.c_str());
+  sh("rm '" + j.dir + "/results/result_00002.h5'");
+  const RunResult r =
+      run("job simplify '" + j.dir + "' --region 2 --region 2 --threads 2 -q --report '" + report + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(slurp(report).find("\"regions\": 1,"), std::string::npos) << slurp(report);
+  EXPECT_NE(slurp(report).find("\"computed\": 1,"), std::string::npos) << slurp(report);
+}
+
+// Friction: temporary files of killed runs were left for ever, and a
+// directory killed during its first manifest write was "not a meshsimp job
+// directory"; `--max-error abc` was accepted.
+TEST(JobIntegrity, LeftoversOfKilledRunsAreRemovedAndAccepted) {
+  const Job j = finished_job("leftovers");
+  for (const std::string& f : {"/manifest.h5.tmp-99999", "/stitched.h5.tmp-99999-3",
+                               "/results/result_00001.h5.tmp-99999", "/regions/region_00001.h5.tmp-99999-1"})
+    spit(j.dir + f, "partial");
+  RunResult r = run("job stitch '" + j.dir + "' -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(file_exists(j.dir + "/manifest.h5.tmp-99999"));
+  EXPECT_FALSE(file_exists(j.dir + "/stitched.h5.tmp-99999-3"));
+  EXPECT_FALSE(file_exists(j.dir + "/results/result_00001.h5.tmp-99999"));
+  EXPECT_FALSE(file_exists(j.dir + "/regions/region_00001.h5.tmp-99999-1"));
+
+  const std::string fresh = scratch("killed_first_write.job");
+  std::system(("rm -rf '" + fresh + "'").c_str());
+  sh("mkdir -p '" + fresh + "/regions' '" + fresh + "/results' && touch '" + fresh + "/lock' '" + fresh +
+     "/manifest.h5.tmp-4242'");
+  r = run("job partition '" + j.input + "' '" + fresh + "' " + kOptions + " -q");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(file_exists(fresh + "/manifest.h5.tmp-4242"));
+
+  const std::string bad = scratch("max_error_abc.job");
+  std::system(("rm -rf '" + bad + "'").c_str());
+  r = run("job partition '" + j.input + "' '" + bad + "' --max-error abc -q");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--max-error: not a number: 'abc'"), std::string::npos) << r.err;
+  EXPECT_FALSE(file_exists(bad)) << "refused before any work";
+}
+
+// Friction: a symbolic link as the output was replaced by a plain file, a
+// dangling one even without --overwrite.
+TEST(JobIntegrity, SymbolicLinkOutputIsWrittenThrough) {
+  const Job j = finished_job("symlink");
+  const std::string target = scratch("symlink_target.ply"), link = scratch("symlink_link.ply");
+  std::remove(target.c_str());
+  std::remove(link.c_str());
+  sh("ln -s '" + target + "' '" + link + "'");
+  RunResult r = run("job finish '" + j.dir + "' '" + link + "' -q");
+  EXPECT_EQ(r.code, 4) << "a dangling link is an existing name: " << r.err;
+  EXPECT_NE(r.err.find("dangling symbolic link"), std::string::npos) << r.err;
+  EXPECT_FALSE(file_exists(target));
+  r = run("job finish '" + j.dir + "' '" + link + "' --overwrite -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  struct stat st {};
+  ASSERT_EQ(::lstat(link.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISLNK(st.st_mode)) << "the link was replaced";
+  EXPECT_EQ(slurp(target), slurp(j.out));
+}
+
+}  // namespace
