@@ -205,7 +205,7 @@ if(MESHSIMP_BUILD_TESTS)
   file(GLOB test_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/*_test.cpp)
   add_executable(meshsimp_tests ${test_sources})
   target_include_directories(meshsimp_tests PRIVATE ${PROJECT_SOURCE_DIR})  # tests/support/
-  target_link_libraries(meshsimp_tests PRIVATE meshsimp_pipeline meshsimp_audit GTest::gtest_main)
+  target_link_libraries(meshsimp_tests PRIVATE meshsimp_api meshsimp_pipeline meshsimp_audit GTest::gtest_main)
   target_compile_definitions(meshsimp_tests PRIVATE
     MESHSIMP_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
     MESHSIMP_BINARY="$<TARGET_FILE:meshsimp>")

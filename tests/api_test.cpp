@@ -1,0 +1,125 @@
+// SPDX-License-Identifier: Apache-2.0
+// The public facade (include/meshsimp/meshsimp.h, api/meshsimp.cpp): the
+// command's results from arrays and files, and its errors as typed exceptions.
+#include "meshsimp/meshsimp.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <iterator>
+#include <limits>
+
+#include "tests/support/scratch_dir.h"
+
+namespace meshsimp {
+namespace {
+
+const std::string kData = MESHSIMP_TEST_DATA;
+
+std::string bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// An octahedron: 6 vertices, 8 outward faces.
+Mesh octahedron() {
+  return {{1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1},
+          {0, 2, 4, 2, 1, 4, 1, 3, 4, 3, 0, 4, 2, 0, 5, 1, 2, 5, 3, 1, 5, 0, 3, 5}};
+}
+
+TEST(Api, ArraysFromReadGiveTheFileRunsBytes) {
+  test::ScratchDir dir;
+  Options options;
+  options.vertices = 150;
+  options.measure = true;
+  const Report from_file = simplify_file(kData + "/bun_zipper_res4.ply", dir.file("file.ply"), options);
+  const Simplified from_arrays = simplify(read(kData + "/bun_zipper_res4.ply"), options);
+  write(from_arrays.mesh, dir.file("arrays.ply"));
+  EXPECT_EQ(bytes(dir.file("arrays.ply")), bytes(dir.file("file.ply")));
+  EXPECT_EQ(from_arrays.mesh.vertex_count(), 150u);
+  EXPECT_EQ(from_arrays.report.vertices, 150u);
+  EXPECT_EQ(from_arrays.report.collapses, from_file.collapses);
+  ASSERT_TRUE(from_arrays.report.distance && from_file.distance);
+  EXPECT_EQ(from_arrays.report.distance->hausdorff, from_file.distance->hausdorff);
+  EXPECT_GT(from_file.distance->hausdorff, 0);
+}
+
+TEST(Api, ArraysGetTheReadersChecksAndRepairs) {
+  Options options;
+  options.ratio = 0.5;
+  Mesh bad = octahedron();
+  bad.triangles[5] = 6;
+  EXPECT_THROW(simplify(bad, options), InputError);
+  bad = octahedron();
+  bad.positions[4] = std::numeric_limits<double>::quiet_NaN();
+  try {
+    simplify(bad, options);
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("mesh arrays: vertex 1"), std::string::npos) << e.what();
+  }
+  bad = octahedron();
+  bad.triangles.pop_back();
+  EXPECT_THROW(simplify(bad, options), InputError);
+  // A repeated face is dropped and counted, as in a file.
+  Mesh repeated = octahedron();
+  repeated.triangles.insert(repeated.triangles.end(), {0, 2, 4});
+  const Simplified out = simplify(repeated, options);
+  EXPECT_EQ(out.report.repairs.duplicate_faces_dropped, 1u);
+  EXPECT_EQ(out.report.input_faces, 8u);
+}
+
+TEST(Api, ImpossibleOptionsAreOptionErrors) {
+  Options none;
+  EXPECT_THROW(simplify(octahedron(), none), OptionError);
+  Options metric;
+  metric.ratio = 0.5;
+  metric.metric = "fast";
+  EXPECT_THROW(simplify(octahedron(), metric), OptionError);
+  Options fit;
+  fit.ratio = 0.5;
+  fit.fit = 21;
+  EXPECT_THROW(simplify(octahedron(), fit), OptionError);
+  Options ratio;
+  ratio.ratio = 1.5;
+  EXPECT_THROW(simplify(octahedron(), ratio), OptionError);
+}
+
+TEST(Api, ProgressRisesToOne) {
+  Options options;
+  options.vertices = 150;
+  std::vector<double> seen;
+  options.progress = [&seen](double f) { seen.push_back(f); };
+  simplify(read(kData + "/bun_zipper_res4.ply"), options);
+  ASSERT_GE(seen.size(), 2u);
+  EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+  EXPECT_EQ(seen.back(), 1.0);
+}
+
+TEST(Api, MeasureOfAMeshAgainstItselfIsZero) {
+  const Mesh bunny = read(kData + "/bun_zipper_res4.ply");
+  const Distance d = measure(bunny, bunny);
+  EXPECT_LT(d.hausdorff, 1e-12 * d.bbox_diagonal);
+  EXPECT_GT(d.bbox_diagonal, 0);
+}
+
+TEST(Api, WriteErrorsAreOutputErrors) {
+  test::ScratchDir dir;
+  EXPECT_THROW(write(octahedron(), dir.file("missing/out.ply")), OutputError);
+  EXPECT_THROW(write(octahedron(), dir.file("out.xyz")), OutputError);
+  EXPECT_THROW(read(dir.file("none.ply")), InputError);
+}
+
+TEST(Api, RunJobReachesTheTarget) {
+  test::ScratchDir dir;
+  Options options;
+  options.ratio = 0.1;
+  const JobReport r = run_job(kData + "/fandisk.off", dir.file("job"), dir.file("out.ply"), options, 1500);
+  EXPECT_GT(r.regions, 1u);
+  EXPECT_EQ(r.regions_computed, r.regions);
+  EXPECT_EQ(read(dir.file("out.ply")).vertex_count(), r.vertices);
+  EXPECT_LE(r.vertices, r.input_vertices / 10 + 1);
+}
+
+}  // namespace
+}  // namespace meshsimp
