@@ -18,6 +18,7 @@
 #include "mesh/bounding_box.h"
 #include "mesh/errors.h"
 #include "mesh/io/mesh_io.h"
+#include "mesh/io/scan.h"
 #include "partition/ply_stream.h"
 #include "storage/job_store.h"
 
@@ -262,12 +263,15 @@ ScratchInput write_scratch_input(const std::string& input, const std::string& ve
       PlyStream ply(input);
       nv = ply.vertex_count();
       if (nv >= (1ull << 32) - 1) throw InputError(input + ": more than 2^32 - 2 vertices are not supported");
-      referenced.assign((nv + 63) / 64, 0);
+      // Grown with the vertices read, not sized from the header: a
+      // compressed file's count is only as good as its records.
+      referenced.reserve(std::min<std::uint64_t>((nv + 63) / 64, 1 << 20));
       const std::uint64_t total = nv + ply.face_count();
       Writer vertices(vertices_path, 4 << 20);
       std::vector<std::uint32_t> polygon;
       ply.read(
           [&](std::uint64_t i, const Vec3& p) {
+            if ((i & 63) == 0) referenced.push_back(0);
             vertices.put(&p, sizeof p);
             if ((i & 0xfffff) == 0) progress(options, 0.3 * static_cast<double>(i) / total);
           },
@@ -317,6 +321,16 @@ ScratchInput write_scratch_input(const std::string& input, const std::string& ve
     faces.close();
   }
   if (nf == 0) throw InputError(input + ": no usable faces (all faces are degenerate)");
+  {
+    // The in-core reader's floor (mesh/io/soup_repair.cpp), on the faces' corners.
+    const double extent = (box.hi - box.lo).max();
+    if (extent > 0 && extent < io::kMinExtent) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%g", extent);
+      throw InputError(input + ": the mesh is too small: largest bounding-box extent " + buf +
+                       "; meshsimp supports extents from 1e-18 (scale the mesh)");
+    }
+  }
   summary.file_vertices = nv;
   summary.input_vertices = bit_count(referenced);
   referenced = {};

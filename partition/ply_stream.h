@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 // A streaming PLY reader: parses the header, then hands out vertices and faces
-// one at a time in file order, holding only an I/O buffer. ASCII, binary
-// little- and big-endian, any scalar property types, extra elements and
-// properties skipped; gzip-compressed files are read transparently (zlib's
-// gzread passes uncompressed files through unchanged).
+// one at a time in file order, holding only an I/O buffer. The decoding and
+// every check are the in-core reader's (mesh/io/ply_decoder.h): ASCII,
+// binary little- and big-endian, any scalar property types, `face` polygons
+// and `tristrips` strips, extra elements and properties skipped, .ply.gz
+// inflated on the fly.
 //
 // The vertex element must come before the face element (every PLY writer we
 // know does this); a file the other way round is rejected, since streaming it
@@ -30,9 +31,10 @@ class PlyStream {
 
   // Reads the body once, in file order: on_vertex(index, position) for every
   // vertex, then on_face(index, corners, corner_count) for every face (any
-  // polygon size; the corners pointer is valid during the call). Throws
-  // InputError for a truncated or malformed body, a non-finite coordinate or
-  // a corner index out of range.
+  // polygon size; a strip's triangles one by one; the corners pointer is
+  // valid during the call). Throws InputError for a truncated or malformed
+  // body, a non-finite or out-of-range coordinate or a corner index out of
+  // range.
   void read(const std::function<void(std::uint64_t, const Vec3&)>& on_vertex,
             const std::function<void(std::uint64_t, const std::uint32_t*, std::size_t)>& on_face);
 

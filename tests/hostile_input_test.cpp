@@ -29,6 +29,8 @@
 #include "mesh/errors.h"
 #include "mesh/io/mesh_io.h"
 #include "mesh/mesh_stats.h"
+#include "partition/partition.h"
+#include "partition/ply_stream.h"
 #include "tests/support/cli_runner.h"
 #include "tests/support/test_meshes.h"
 
@@ -225,6 +227,28 @@ const std::vector<Case>& corpus() {
       {"float_list_count.ply", "has an unknown or unusable type"},
       {"unknown_format.ply", "PLY header names unknown format 'utf16'"},
       {"extra_vertex_props.ply", nullptr, 3, 1},
+      // one PLY decoder for both readers (issue 13 items 4, 5, 11, 12)
+      {"no_final_newline.ply", nullptr, 4, 4},
+      {"float_index_ascii.ply", "face 0 (counting from 0): vertex index '1.5' is not an integer"},
+      {"huge_1e25_ascii.ply", "vertex 1 (counting from 0) has a coordinate beyond 1e18 (1e+25, 0, 0)"},
+      {"duplicate_face_element.ply", "PLY header declares the element 'face' twice"},
+      {"duplicate_vertex_element.ply", "PLY header declares the element 'vertex' twice"},
+      {"duplicate_property_x.ply", "PLY header declares the property 'x' twice in the element 'vertex'"},
+      {"gzip_bomb_zeros.ply.gz", "gzip data inflates to more than 200 times its compressed size"},
+      // tristrips (issue 12)
+      {"tristrips.ply", nullptr, 4, 4},
+      {"tristrips_degenerate.ply", nullptr, 4, 4},
+      {"tristrips_out_of_range.ply", "strip 0 (counting from 0) refers to vertex 9 but the file has only 4 vertices"},
+      {"tristrips_negative.ply", "strip 0 (counting from 0) has a negative vertex index -2"},
+      // valid text files that were refused or misread (issue 13's friction list)
+      {"obj_continuation.obj", nullptr, 4, 4},
+      {"obj_trailing_comment.obj", nullptr, 4, 4},
+      {"obj_cr_only.obj", nullptr, 4, 4},
+      {"off_split_tokens.off", nullptr, 4, 4},
+      {"off_one_line.off", nullptr, 4, 4},
+      {"off_cr_only.off", nullptr, 4, 4},
+      {"stl_uppercase.stl", nullptr, 4, 4},
+      {"ply_cr_only.ply", nullptr, 4, 4},
   };
   return cases;
 }
@@ -343,6 +367,76 @@ TEST(HostileInput, CliSimplifyExitsThreeOrWritesAFiniteMesh) {
     }
   }
   std::remove(out.c_str());
+}
+
+// The same corpus through the streaming reader (`job partition`, and any
+// PLY above --in-core-limit): every PLY file is read or refused as in core,
+// through the one decoder, with the same message; only the checks that run
+// on the whole mesh after decoding have the partitioner's own words, and
+// faces before vertices cannot be streamed (documented).
+TEST(HostileInput, StreamedPlyCorpusAgreesWithInCore) {
+  const std::string dir = scratch("streamed_job");
+  std::size_t streamed = 0;
+  for (const Case& c : corpus()) {
+    const std::string name = c.file;
+    if (!is_ply_path(name)) continue;
+    ++streamed;
+    SCOPED_TRACE(name);
+    const std::string path = kHostile + name;
+    std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "/regions' '" + dir + "/results'").c_str());
+    PartitionOptions options;
+    options.region_faces = 2;
+    try {
+      const PartitionSummary s = partition_mesh(path, dir, options);
+      EXPECT_EQ(c.error, nullptr) << "the streamed reader accepted it";
+      EXPECT_TRUE(s.streamed);  // (counts differ: in core, non-manifold vertices are copied)
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind(path + ": ", 0), 0u) << what;
+      if (name == "face_before_vertex.ply") {
+        EXPECT_NE(what.find("not supported by the streaming reader"), std::string::npos) << what;
+        continue;
+      }
+      ASSERT_NE(c.error, nullptr) << "streamed refused what in core reads: " << what;
+      const std::string expected = c.error;
+      if (expected.find("no faces read") != std::string::npos)  // in core counts what it read
+        EXPECT_NE(what.find("not a mesh file (no faces)"), std::string::npos) << what;
+      else if (expected.find("no usable faces") != std::string::npos)
+        EXPECT_NE(what.find("no usable faces"), std::string::npos) << what;
+      else
+        EXPECT_NE(what.find(expected), std::string::npos) << what;
+    }
+  }
+  EXPECT_GT(streamed, 40u);
+  std::system(("rm -rf '" + dir + "'").c_str());
+}
+
+// Files that never end or never start: refused at once, in core and streamed
+// (a FIFO without a writer hung for ever; /dev/zero read until out of memory).
+TEST(HostileInput, NonRegularFilesAreRefused) {
+  const std::string fifo = scratch("fifo.ply"), zero = scratch("zero.ply"), zero_obj = scratch("zero.obj");
+  std::remove(fifo.c_str());
+  std::remove(zero.c_str());
+  std::remove(zero_obj.c_str());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  ASSERT_EQ(::symlink("/dev/zero", zero.c_str()), 0);
+  ASSERT_EQ(::symlink("/dev/zero", zero_obj.c_str()), 0);
+  for (const auto& [path, kind] : {std::pair<std::string, std::string>{fifo, "a FIFO"},
+                                   {zero, "a character device"}, {zero_obj, "a character device"}}) {
+    SCOPED_TRACE(path);
+    const BinaryRun info = run_binary({"info", path}, 30);
+    EXPECT_EQ(info.code, 3) << info.err;
+    EXPECT_NE(info.err.find(path + ": not a regular file (" + kind + ")"), std::string::npos) << info.err;
+    if (is_ply_path(path)) {
+      const BinaryRun job = run_binary({"job", "partition", path, scratch("nonregular_job"), "--ratio", "0.5"}, 30);
+      EXPECT_EQ(job.code, 3) << job.err;
+      EXPECT_NE(job.err.find("not a regular file"), std::string::npos) << job.err;
+      std::system(("rm -rf '" + scratch("nonregular_job") + "'").c_str());
+    }
+  }
+  std::remove(fifo.c_str());
+  std::remove(zero.c_str());
+  std::remove(zero_obj.c_str());
 }
 
 TEST(HostileInput, LyingHeadersFailFastWithoutAllocatingTheClaim) {

@@ -48,10 +48,23 @@ bool parse_format(const std::string& path, bool allow_gz, Format* format, std::s
   return ext == ".ply" || ext == ".obj" || ext == ".off" || ext == ".stl";
 }
 
-std::string load_file(const std::string& path) {
+std::uint64_t regular_file_size(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) throw InputError(path + ": cannot open: " + std::strerror(errno));
   if (S_ISDIR(st.st_mode)) throw InputError(path + ": cannot open: is a directory");
+  // A FIFO without a writer blocks for ever, /dev/zero never ends.
+  if (!S_ISREG(st.st_mode))
+    throw InputError(path + ": not a regular file (" +
+                     (S_ISFIFO(st.st_mode)  ? "a FIFO"
+                      : S_ISCHR(st.st_mode) ? "a character device"
+                      : S_ISBLK(st.st_mode) ? "a block device"
+                                            : "a socket") +
+                     "); meshsimp reads mesh files only");
+  return static_cast<std::uint64_t>(st.st_size);
+}
+
+std::string load_file(const std::string& path) {
+  regular_file_size(path);
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) throw InputError(path + ": cannot open: " + std::strerror(errno));
   std::string bytes;
@@ -63,6 +76,11 @@ std::string load_file(const std::string& path) {
   std::fclose(f);
   if (failed) throw InputError(path + ": cannot read: " + std::strerror(read_errno));
   return bytes;
+}
+
+std::string bomb_message(std::uint64_t compressed_bytes) {
+  return "gzip data inflates to more than " + std::to_string(kMaxInflateRatio) + " times its compressed size (" +
+         std::to_string(compressed_bytes) + " bytes); no mesh compresses like that";
 }
 
 std::string gunzip(const std::string& path, const std::string& in) {
@@ -81,6 +99,10 @@ std::string gunzip(const std::string& path, const std::string& in) {
     zs.avail_out = static_cast<uInt>(buffer.size());
     rc = inflate(&zs, Z_NO_FLUSH);
     out.append(buffer.data(), buffer.size() - zs.avail_out);
+    if (out.size() > kBombFloor && out.size() > kMaxInflateRatio * in.size()) {
+      inflateEnd(&zs);
+      throw InputError(path + ": " + bomb_message(in.size()));
+    }
     if (rc == Z_STREAM_END) {
       if (zs.avail_in == 0) break;
       inflateReset(&zs);  // concatenated gzip members (gzip -c a >> b)

@@ -13,7 +13,8 @@
 
 namespace meshsimp::io {
 
-Precheck check_ply(const std::string& path, const std::string& bytes);
+// PLY reads the file itself (mesh/io/ply_decoder.h), front to back.
+Precheck check_ply(const std::string& path);
 Precheck check_off(const std::string& path, const std::string& bytes);
 Precheck check_obj(const std::string& path, const std::string& bytes);
 Precheck check_stl(const std::string& path, const std::string& bytes);

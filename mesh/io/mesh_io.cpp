@@ -78,20 +78,23 @@ void read_soup(const std::string& path, ReadReport* report_out, Finish finish) {
   std::string shown;
   if (!parse_format(path, true, &format, &shown))
     throw InputError(path + ": unsupported extension '" + shown + "' " + kSupported);
-  std::string bytes = load_file(path);
-  if (format.gz) bytes = gunzip(path, bytes);
-  if (bytes.empty()) throw InputError(path + ": empty file");
-
   Precheck check;
-  if (format.ext == ".ply")
-    check = check_ply(path, bytes);
-  else if (format.ext == ".off")
-    check = check_off(path, bytes);
-  else if (format.ext == ".obj")
-    check = check_obj(path, bytes);
-  else
-    check = check_stl(path, bytes);
-  check_coordinate_range(path, check.positions);  // before OpenMesh: it reads OFF/OBJ as float
+  std::string bytes;
+  if (format.ext == ".ply") {
+    check = check_ply(path);  // streams the file (inflating it) through the shared decoder
+  } else {
+    bytes = load_file(path);
+    if (format.gz) bytes = gunzip(path, bytes);
+    if (bytes.empty()) throw InputError(path + ": empty file");
+    normalize_text(format.ext, &bytes);
+    if (format.ext == ".off")
+      check = check_off(path, bytes);
+    else if (format.ext == ".obj")
+      check = check_obj(path, bytes);
+    else
+      check = check_stl(path, bytes);
+    check_coordinate_range(path, check.positions);  // before OpenMesh: it reads OFF/OBJ as float
+  }
 
   SoupImporter soup;
   ReadReport report;

@@ -4,6 +4,7 @@
 #include "mesh/io/formats.h"
 
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -13,11 +14,12 @@ namespace meshsimp::io {
 
 Precheck check_off(const std::string& path, const std::string& bytes) {
   // Content lines with comments stripped.
-  std::size_t pos = 0;
+  std::size_t pos = 0, line_begin = 0;
   auto next_line = [&](std::vector<std::string>* words) {
     while (pos < bytes.size()) {
       std::size_t eol = bytes.find('\n', pos);
       if (eol == std::string::npos) eol = bytes.size();
+      line_begin = pos;
       std::string line = bytes.substr(pos, eol - pos);
       pos = std::min(bytes.size(), eol + 1);
       const std::size_t hash = line.find('#');
@@ -38,8 +40,8 @@ Precheck check_off(const std::string& path, const std::string& bytes) {
     throw InputError(path + ": not an OFF file (unknown header keyword '" + keyword + "')");
   if (prefix.find_first_of("4n") != std::string::npos)
     throw InputError(path + ": OFF variant '" + keyword + "' (not 3-dimensional) is not supported");
-  std::vector<std::string> counts(w.begin() + 1, w.end());
-  const bool binary = !counts.empty() && counts[0] == "BINARY";
+  const std::size_t header_line_start = line_begin, header_line_end = pos;
+  const bool binary = w.size() > 1 && w[1] == "BINARY";
   if (binary) {
     // Binary OFF: counts follow as three 32-bit integers; check the size only.
     const std::size_t header_end = pos;
@@ -57,52 +59,142 @@ Precheck check_off(const std::string& path, const std::string& bytes) {
     // be checked either. Rare in practice.
     throw InputError(path + ": binary OFF is not supported (convert it to PLY or ASCII OFF)");
   }
-  if (counts.empty() && !next_line(&counts)) throw InputError(path + ": OFF header has no vertex/face counts");
+  // The counts and records as a stream of tokens (comments stripped): a
+  // record may continue on the next lines (writers wrap long lines; some put
+  // a whole small file on one line). What follows a record that began a line
+  // is skipped when it is the record's extras: the rest of a vertex line of
+  // COFF/NOFF/STOFF (colours, normals, texture coordinates), up to four face
+  // colour values.
+  const std::size_t n = bytes.size();
+  std::size_t cur = pos;
+  bool at_line_start = true;
+  std::string token;
+  auto next_token = [&](bool* first_on_line) {
+    bool fresh = at_line_start;
+    for (;;) {
+      while (cur < n && bytes[cur] != '\n' && is_space(bytes[cur])) ++cur;
+      if (cur >= n) return false;
+      if (bytes[cur] == '\n') {
+        ++cur, fresh = true;
+        continue;
+      }
+      if (bytes[cur] == '#') {
+        while (cur < n && bytes[cur] != '\n') ++cur;
+        continue;
+      }
+      break;
+    }
+    const std::size_t start = cur;
+    while (cur < n && !is_space(bytes[cur]) && bytes[cur] != '#') ++cur;
+    token.assign(bytes, start, cur - start);
+    at_line_start = false;
+    if (first_on_line) *first_on_line = fresh;
+    return true;
+  };
+  // Tokens left on the current line (not consumed).
+  auto left_on_line = [&]() {
+    std::size_t k = cur, count = 0;
+    for (;;) {
+      while (k < n && bytes[k] != '\n' && is_space(bytes[k])) ++k;
+      if (k >= n || bytes[k] == '\n' || bytes[k] == '#') return count;
+      ++count;
+      while (k < n && !is_space(bytes[k]) && bytes[k] != '#') ++k;
+    }
+  };
+  auto skip_line = [&]() {
+    while (cur < n && bytes[cur] != '\n') ++cur;
+  };
+  const bool vertex_extras = !prefix.empty();
+  auto end_record = [&](bool started_line, std::size_t most_extras) {
+    if (started_line && left_on_line() <= most_extras) skip_line();
+  };
+  // The header line's counts, or the next line's; the edge count only when
+  // on the same line as the face count.
+  std::vector<std::string> counts(w.begin() + 1, w.end());
   std::uint64_t nv = 0, nf = 0;
-  if (counts.size() < 2 || !token_to_u64(counts[0], &nv) || !token_to_u64(counts[1], &nf))
-    throw InputError(path + ": OFF header has no valid vertex and face counts");
-  const std::uint64_t body = bytes.size() - pos;
-  // Each vertex line holds at least three numbers ("0 0 0\n"), each face line
-  // at least its corner count.
+  if (counts.size() >= 2) {
+    if (!token_to_u64(counts[0], &nv) || !token_to_u64(counts[1], &nf))
+      throw InputError(path + ": OFF header has no valid vertex and face counts");
+    // Values after the three counts on the header line are the body's.
+    std::size_t consumed = std::min<std::size_t>(3, counts.size());
+    if (counts.size() > 3) {
+      // Back up to the fourth token of the header line.
+      std::size_t k = header_line_start;
+      for (std::size_t t = 0; t < 1 + consumed; ++t) {
+        while (k < n && is_space(bytes[k])) ++k;
+        while (k < n && !is_space(bytes[k])) ++k;
+      }
+      cur = k;
+      at_line_start = false;
+    }
+  } else {
+    if (!counts.empty()) {
+      // One count on the header line: the other follows.
+      cur = header_line_end;
+      if (!token_to_u64(counts[0], &nv) || !next_token(nullptr) || !token_to_u64(token, &nf))
+        throw InputError(path + ": OFF header has no valid vertex and face counts");
+    } else {
+      bool first = false;
+      if (!next_token(&first)) throw InputError(path + ": OFF header has no vertex/face counts");
+      if (!token_to_u64(token, &nv) || !next_token(nullptr) || !token_to_u64(token, &nf))
+        throw InputError(path + ": OFF header has no valid vertex and face counts");
+    }
+    if (left_on_line() >= 1) next_token(nullptr);  // the edge count
+  }
+  std::size_t body_start = cur;
+  if (left_on_line() == 0) {
+    while (body_start < n && bytes[body_start] != '\n') ++body_start;
+    body_start = std::min(n, body_start + 1);
+  }
+  const std::uint64_t body = n - body_start;
+  // Each vertex holds at least three numbers ("0 0 0\n"), each face at least
+  // its corner count.
   if (saturating_add(saturating_mul(nv, 6), saturating_mul(nf, 2)) > body + 1)
     throw InputError(path + ": header declares " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
                      " faces but the file has only " + std::to_string(body) + " bytes after the header");
   Precheck out;
   out.positions.resize(nv);
   for (std::uint64_t i = 0; i < nv; ++i) {
-    if (!next_line(&w))
+    bool started_line = false;
+    if (!next_token(&started_line))
       throw InputError(path + ": file is truncated: header declares " + std::to_string(nv) + " vertices, found " +
                        std::to_string(i));
     Vec3 p;
     for (int c = 0; c < 3; ++c)
-      if (c >= static_cast<int>(w.size()) || !token_to_double(w[c], &p[c]))
+      if ((c > 0 && !next_token(nullptr)) || !token_to_double(token, &p[c]))
         throw InputError(path + ": vertex " + std::to_string(i) +
                          " (counting from 0) has no three numeric coordinates");
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) throw_non_finite(path, i, p);
     out.positions[i] = p;
+    if (vertex_extras) end_record(started_line, std::numeric_limits<std::size_t>::max());
   }
   for (std::uint64_t i = 0; i < nf; ++i) {
-    if (!next_line(&w))
+    bool started_line = false;
+    if (!next_token(&started_line))
       throw InputError(path + ": file is truncated: header declares " + std::to_string(nf) + " faces, found " +
                        std::to_string(i));
-    std::uint64_t n = 0;
-    if (!token_to_u64(w[0], &n))
-      throw InputError(path + ": face " + std::to_string(i) + ": '" + w[0] + "' is not a corner count");
-    if (n + 1 > w.size())
-      throw InputError(path + ": face " + std::to_string(i) + " declares " + std::to_string(n) + " corners but lists " +
-                       std::to_string(w.size() - 1));
+    std::uint64_t corners = 0;
+    if (!token_to_u64(token, &corners))
+      throw InputError(path + ": face " + std::to_string(i) + ": '" + token + "' is not a corner count");
+    if (corners > (n - cur) / 2 + 1)
+      throw InputError(path + ": face " + std::to_string(i) + " declares " + std::to_string(corners) +
+                       " corners but lists " + std::to_string(left_on_line()));
     out.starts.push_back(out.corners.size());
-    for (std::uint64_t j = 1; j <= n; ++j) {
-      if (w[j][0] == '-')
-        throw InputError(path + ": face " + std::to_string(i) + " has a negative vertex index " + w[j]);
+    for (std::uint64_t j = 0; j < corners; ++j) {
+      if (!next_token(nullptr))
+        throw InputError(path + ": face " + std::to_string(i) + " declares " + std::to_string(corners) +
+                         " corners but lists " + std::to_string(j));
+      if (token[0] == '-')
+        throw InputError(path + ": face " + std::to_string(i) + " has a negative vertex index " + token);
       std::uint64_t index = 0;
-      if (!token_to_u64(w[j], &index))
-        throw InputError(path + ": face " + std::to_string(i) + ": vertex index '" + w[j] + "' is not an integer");
+      if (!token_to_u64(token, &index))
+        throw InputError(path + ": face " + std::to_string(i) + ": vertex index '" + token + "' is not an integer");
       if (index >= nv)
-        throw InputError(path + ": face " + std::to_string(i) + " (counting from 0) refers to vertex " + w[j] +
+        throw InputError(path + ": face " + std::to_string(i) + " (counting from 0) refers to vertex " + token +
                          " but the file has only " + std::to_string(nv) + " vertices");
       out.corners.push_back(static_cast<int>(index));
     }
+    end_record(started_line, 4);
   }
   // ASCII OFF: the soup is built from this pass, not by OpenMesh, whose
   // reader reads tokens across lines and can take a colour or a stray number

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "mesh/io/scan.h"
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -9,8 +10,51 @@
 #include <sstream>
 
 #include "mesh/errors.h"
+#include "mesh/io/file_bytes.h"
 
 namespace meshsimp::io {
+
+void normalize_text(const std::string& ext, std::string* bytes) {
+  std::string& b = *bytes;
+  const std::size_t n = b.size();
+  if (ext == ".stl" && n >= 84) {
+    // Binary STL (its size matches its count) is never rewritten.
+    const std::uint64_t count = read_raw<std::uint32_t>(b.data() + 80, !host_is_little_endian());
+    if (84 + 50 * count == n) return;
+  }
+  // Old Mac files end lines with CR alone; a file with any LF keeps its CRs
+  // (OpenMesh's OBJ keyword ends at a CR: "f\r1 2 3" is a face).
+  if (b.find('\n') == std::string::npos)
+    for (char& c : b)
+      if (c == '\r') c = '\n';
+  if (ext == ".obj") {
+    bool comment = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (b[i] == '\n') {
+        comment = false;
+      } else if (comment) {
+        b[i] = ' ';
+      } else if (b[i] == '#') {
+        // A whole-line comment stays (OpenMesh skips it); after data it goes.
+        std::size_t k = i;
+        while (k > 0 && b[k - 1] != '\n' && is_space(b[k - 1])) --k;
+        if (k > 0 && b[k - 1] != '\n') b[i] = ' ', comment = true;
+      } else if (b[i] == '\\') {
+        // "\\" then only white space to the end of the line: the line goes on.
+        std::size_t k = i + 1;
+        while (k < n && b[k] != '\n' && is_space(b[k])) ++k;
+        if (k < n && b[k] == '\n')
+          for (std::size_t j = i; j <= k; ++j) b[j] = ' ';
+      }
+    }
+  }
+  if (ext == ".stl") {
+    std::size_t s = 0;
+    while (s < n && is_space(b[s])) ++s;
+    if (n - s >= 5 && lowercase(b.substr(s, 5)) == "solid" && b.compare(s, 5, "solid") != 0)
+      for (char& c : b) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  }
+}
 
 bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v'; }
 
@@ -45,12 +89,14 @@ std::string describe_point(const Vec3 p) {
                    describe_point(p));
 }
 
+void check_coordinate_range(const std::string& path, std::size_t index, const Vec3& p) {
+  for (int c = 0; c < 3; ++c)
+    if (std::abs(p[c]) > kMaxCoordinate)
+      throw InputError(path + ": vertex " + std::to_string(index) + " (counting from 0) has a coordinate beyond 1e18 " +
+                       describe_point(p) + "; meshsimp supports |x|, |y|, |z| <= 1e18 (scale the mesh)");
+}
 void check_coordinate_range(const std::string& path, const std::vector<Vec3>& points) {
-  for (std::size_t i = 0; i < points.size(); ++i)
-    for (int c = 0; c < 3; ++c)
-      if (std::abs(points[i][c]) > kMaxCoordinate)
-        throw InputError(path + ": vertex " + std::to_string(i) + " (counting from 0) has a coordinate beyond 1e18 " +
-                         describe_point(points[i]) + "; meshsimp supports |x|, |y|, |z| <= 1e18 (scale the mesh)");
+  for (std::size_t i = 0; i < points.size(); ++i) check_coordinate_range(path, i, points[i]);
 }
 
 std::uint64_t saturating_mul(std::uint64_t a, std::uint64_t b) {

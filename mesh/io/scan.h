@@ -15,6 +15,13 @@
 namespace meshsimp::io {
 
 bool is_space(char c);
+// Text formats (ext ".obj", ".off", ".stl"): line ends and syntax that
+// OpenMesh or the checks would misread, rewritten in place to the same
+// length (offsets stay): CR line ends of a file without LF (old Mac) become LF; OBJ
+// backslash line continuations and comments after data ("f 1 2 3 # note")
+// become spaces; an ASCII STL in upper case ("SOLID", "FACET") becomes lower
+// case. A binary STL is left alone.
+void normalize_text(const std::string& ext, std::string* bytes);
 // Parses a whole token as a double (accepts nan/inf so they can be reported).
 bool token_to_double(const std::string& token, double* value);
 bool token_to_u64(const std::string& token, std::uint64_t* value);
@@ -34,6 +41,7 @@ std::string describe_point(const Vec3 p);
 constexpr double kMaxCoordinate = 1e18;
 constexpr double kMinExtent = 1e-18;
 void check_coordinate_range(const std::string& path, const std::vector<Vec3>& points);
+void check_coordinate_range(const std::string& path, std::size_t index, const Vec3& p);
 
 std::uint64_t saturating_mul(std::uint64_t a, std::uint64_t b);
 std::uint64_t saturating_add(std::uint64_t a, std::uint64_t b);

@@ -44,6 +44,7 @@ for t in $targets; do
   mkdir -p "$dir/corpus" "$dir/artifacts"
   seeds=("fuzz/corpus/$t")
   [ "$t" = read_mesh_fuzzer ] && seeds+=("tests/data/hostile")
+  [ "$t" = ply_decoder_fuzzer ] && seeds+=("tests/data/hostile")
   before=$(ls "$dir/artifacts" | wc -l)
   log="$dir/run.log"
   # -malloc_limit_mb: a 4 KB input must never make the reader allocate 256 MB

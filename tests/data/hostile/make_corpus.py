@@ -262,6 +262,40 @@ def main():
                      for v in [(0, 0, 0), (1, 0, 0), (0, 1, 0)])
           + struct.pack("<B3If", 3, 0, 1, 2, 0.5))
 
+    # ---- issue 13: one PLY decoder for both readers (the streamed path too)
+    tet = ply_ascii(TET_V, TET_F)
+    write("no_final_newline.ply", tet.rstrip("\n"))                         # valid: the last token ends the file
+    write("float_index_ascii.ply", tet.replace("3 0 2 1", "3 0 2 1.5"))    # in core refused it, streamed truncated it
+    write("huge_1e25_ascii.ply", ply_ascii([(0, 0, 0), ("1e25", 0, 0), (0, 1, 0), (0, 0, 1)], TET_F, vtype="double"))
+    write("duplicate_face_element.ply", tet.replace("end_header", "element face 1\nproperty list uchar int vertex_indices\nend_header") + "3 0 1 2\n")
+    write("duplicate_vertex_element.ply", tet.replace("element face", "element vertex 1\nproperty float x\nproperty float y\n"
+                                                     "property float z\nelement face").replace("0 0 1\n3", "0 0 1\n5 5 5\n3", 1))
+    write("duplicate_property_x.ply", tet.replace("property float z", "property float z\nproperty float x"))
+    # decompression bomb: a header for 2^21 float vertices, then 24 MiB of zeros (~24 KB compressed)
+    bomb = ply_binary([], [], nv=2 ** 21, nf=1) + b"\0" * (24 << 20)
+    write("gzip_bomb_zeros.ply.gz", gzip.compress(bomb, 9, mtime=0))
+    # tristrips (issue 12): the tetrahedron as one strip with a restart, and
+    # strips whose repeated indices only turn them (degenerate, dropped)
+    strips = ("ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+              "element tristrips 1\nproperty list int int vertex_indices\nend_header\n"
+              + "".join("%s %s %s\n" % v for v in TET_V))
+    write("tristrips.ply", strips + "9 0 2 1 3 -1 1 3 0 2\n")
+    write("tristrips_degenerate.ply", strips.replace("tristrips 1", "tristrips 2") + "4 0 2 1 3\n6 1 1 1 3 0 2\n")
+    write("tristrips_out_of_range.ply", strips + "4 0 2 1 9\n")
+    write("tristrips_negative.ply", strips + "4 0 2 -2 1\n")
+
+    # ---- valid text files the readers refused or misread (issue 13's friction list)
+    tet_obj = obj(TET_V, [tuple(i + 1 for i in f) for f in TET_F])
+    write("obj_continuation.obj", tet_obj.replace("v 1 0 0\n", "v 1 \\\n  0 0\n").replace("f 1 3 2\n", "f 1 \\\n3 2\n"))
+    write("obj_trailing_comment.obj", tet_obj.replace("f 1 3 2\n", "f 1 3 2 # the base\n").replace("v 0 0 1\n", "v 0 0 1 # apex\n"))
+    write("obj_cr_only.obj", tet_obj.replace("\n", "\r"))
+    tet_off = off(TET_V, TET_F)
+    write("off_split_tokens.off", "OFF\n4\n4 0\n0 0\n0\n1 0 0 0 1\n0\n0 0 1\n3\n0 2 1\n3 0 1 3\n3 0 3\n2\n3 1 2 3\n")
+    write("off_one_line.off", " ".join(tet_off.split()) + "\n")
+    write("off_cr_only.off", tet_off.replace("\n", "\r"))
+    write("stl_uppercase.stl", stl_ascii(tet_tris()).upper())
+    write("ply_cr_only.ply", tet.replace("\n", "\r"))
+
     # Fuzzer findings, kept as found (bench/fuzz.sh artifacts).
     # A COFF whose colour columns and stray numbers made OpenMesh's token
     # reader take a huge corner count (256 MB allocation); now our pass parses
