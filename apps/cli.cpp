@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -12,6 +14,7 @@
 
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
+#include "mesh/io/file_bytes.h"
 #include "mesh/io/mesh_io.h"
 
 namespace meshsimp::cli {
@@ -80,11 +83,77 @@ void check_output_path(const std::string& path, bool overwrite, const std::vecto
   if (!overwrite) throw OutputError(path + ": already exists; pass --overwrite to replace it");
 }
 
+namespace {
+
+// The number a option's text spells, if it is one (CLI11 converts later).
+bool option_number(const std::string& text, double* value) {
+  if (text.empty()) return false;
+  char* end = nullptr;
+  *value = std::strtod(text.c_str(), &end);
+  return end == text.c_str() + text.size();
+}
+
+std::string shown_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+}  // namespace
+
+CLI::Validator finite_range(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        double v = 0;
+        if (!option_number(text, &v)) return "";  // not a number: CLI11's conversion says so
+        if (!std::isfinite(v) || v < lo || v > hi)
+          return "Value " + text + " not in range [" + shown_number(lo) + " - " + shown_number(hi) + "]";
+        return "";
+      },
+      "FLOAT in [" + shown_number(lo) + " - " + shown_number(hi) + "]");
+}
+
+CLI::Validator ratio_range() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        double v = 0;
+        if (!option_number(text, &v)) return "";
+        if (!(v > 0 && v <= 1)) return "Value " + text + " not in range (0, 1]";
+        return "";
+      },
+      "FLOAT in (0, 1]");
+}
+
+CLI::Validator count_range(std::uint64_t lo, std::uint64_t hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        const std::string range = "[" + std::to_string(lo) + " - " + std::to_string(hi) + "]";
+        bool digits = !text.empty() && text.size() <= 19;
+        for (char c : text) digits = digits && c >= '0' && c <= '9';
+        if (!digits) return "Value " + text + " is not a whole number in " + range;
+        const std::uint64_t v = std::stoull(text);
+        if (v < lo || v > hi) return "Value " + text + " not in range " + range;
+        return "";
+      },
+      "UINT in [" + std::to_string(lo) + " - " + std::to_string(hi) + "]");
+}
+
+void check_output_format(const std::string& path) {
+  io::Format format;
+  std::string shown;
+  if (!io::parse_format(path, false, &format, &shown))
+    throw OutputError(path + ": unsupported extension '" + shown + "' (supported: .ply .obj .off .stl)");
+}
+
+std::string json_text(const nlohmann::json& json, int indent) {
+  return json.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
 void write_json(const std::string& path, const nlohmann::json& report) {
   write_file_atomically(path, [&](const std::string& tmp) {
     errno = 0;
     std::ofstream out(tmp);
-    out << report.dump(2) << '\n';
+    out << json_text(report) << '\n';
     out.close();
     // The reason (errno) matters: a missing folder, permissions, a full disk.
     if (!out) throw OutputError(path + ": cannot write report: " + std::strerror(errno ? errno : EIO));
@@ -94,7 +163,7 @@ void write_json(const std::string& path, const nlohmann::json& report) {
 void print_result(const nlohmann::json& result, bool json, const std::function<void()>& print_human,
                   const std::string& report, bool quiet) {
   if (json)
-    std::cout << result.dump(2) << '\n';
+    std::cout << json_text(result) << '\n';
   else
     print_human();
   std::cout.flush();

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <exception>
 #include <functional>
 #include <string>
@@ -57,6 +58,26 @@ void note(bool quiet, const std::string& message);
 // Throws OutputError unless `path` may be written: it must not exist (unless
 // overwrite) and must not be one of the inputs.
 void check_output_path(const std::string& path, bool overwrite, const std::vector<std::string>& inputs = {});
+
+// Option values checked as text, before CLI11 converts them (exit 2 with
+// the range): NaN passes every CLI::Range (each comparison with it is
+// false), and "-5" converts to a huge unsigned count.
+CLI::Validator finite_range(double lo, double hi);               // lo <= x <= hi, x finite
+CLI::Validator ratio_range();                                     // 0 < x <= 1
+CLI::Validator count_range(std::uint64_t lo, std::uint64_t hi);  // digits only, lo..hi
+
+// Vertex and face counts: up to 2^40 (beyond any mesh; 1e11 used to run until killed).
+constexpr std::uint64_t kMaxCount = std::uint64_t(1) << 40;
+// --max-error's text: a number >= 0 or N% (apps/cmd_simplify.cpp).
+CLI::Validator max_error_text();
+
+// Throws OutputError unless `path` ends in an extension meshsimp writes:
+// checked before the work (out.xyz used to fail after it).
+void check_output_format(const std::string& path);
+
+// `json` as text. File names need not be UTF-8 (a Latin-1 "caf\xe9.ply"):
+// bytes that are not are written as U+FFFD instead of throwing.
+std::string json_text(const nlohmann::json& json, int indent = 2);
 
 // Writes `report` (pretty, sorted keys, trailing newline) atomically.
 void write_json(const std::string& path, const nlohmann::json& report);

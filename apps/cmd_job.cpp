@@ -14,6 +14,7 @@
 
 #include "apps/cli.h"
 #include "mesh/errors.h"
+#include "mesh/io/file_bytes.h"
 #include "pipeline/pipeline.h"
 
 namespace meshsimp::cli {
@@ -198,22 +199,24 @@ CLI::App* bind_partition(CLI::App* job, JobArgs& a) {
   part->add_option("dir", a.dir, "Job directory (created; an existing one must be of the same input and options)")
       ->required();
   part->add_option("--region-faces", a.options.region_faces, "At most this many faces per region")
-      ->check(CLI::Range(std::size_t(1), std::size_t(1) << 31))
+      ->check(count_range(1, std::uint64_t(1) << 31))
       ->capture_default_str();
   part->add_option("--halo", a.options.halo_width, "Halo width around each region, in mean edge lengths")
-      ->check(CLI::Range(0.0, 1000.0))
+      ->check(finite_range(0.0, 1000.0))
       ->capture_default_str();
   part->add_option("--strip", a.options.strip_rings,
                    "Frozen rings inside each region border, kept at full resolution for the seam pass")
       ->check(CLI::Range(0, 100))
       ->capture_default_str();
   auto* targets = part->add_option_group("target", "Global stop condition (at least one)");
-  targets->add_option("--vertices", a.options.target_vertices, "Target vertex count");
-  targets->add_option("--faces", a.options.target_faces, "Target face count");
+  targets->add_option("--vertices", a.options.target_vertices, "Target vertex count")
+      ->check(count_range(0, kMaxCount));
+  targets->add_option("--faces", a.options.target_faces, "Target face count")->check(count_range(0, kMaxCount));
   targets->add_option("--ratio", a.options.ratio, "Target vertex count as a fraction of the input, in (0, 1]")
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(ratio_range());
   targets->add_option("--max-error", a.options.max_error,
-                      "Stop before the running RMS estimate exceeds this (model units, or N% of the bbox diagonal)");
+                      "Stop before the running RMS estimate exceeds this (model units, or N% of the bbox diagonal)")
+      ->check(max_error_text());
   targets->require_option(1, 0);
   part->add_option("--metric", a.options.metric, "Collapse cost: qem, amqe or smqe")
       ->check(CLI::IsMember({"qem", "amqe", "smqe"}))
@@ -235,7 +238,7 @@ CLI::App* bind_simplify(CLI::App* job, JobArgs& a) {
   CLI::App* simp = job->add_subcommand("simplify", "Simplify regions of DIR (skips finished ones)");
   simp->add_option("dir", a.dir, "Job directory")->required();
   auto* which = simp->add_option_group("which", "Regions to simplify");
-  which->add_option("--region", a.regions, "Region index (repeatable)");
+  which->add_option("--region", a.regions, "Region index (repeatable)")->check(count_range(0, std::uint64_t(1) << 31));
   which->add_flag("--all", a.all, "All regions");
   which->require_option(1);
   simp->add_option("--threads", a.threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
@@ -285,7 +288,7 @@ CLI::App* bind_slurm_script(CLI::App* job, JobArgs& a) {
   slurm->add_option("dir", a.dir, "Partitioned job directory, on a filesystem all nodes share")->required();
   slurm->add_option("--output", a.output, "Output mesh the finish job writes (default DIR/result.ply)");
   slurm->add_option("--array-size", a.array_size, "Array tasks, each a batch of regions (default: one per region)")
-      ->check(CLI::Range(std::size_t(1), std::size_t(1) << 20));
+      ->check(count_range(1, std::uint64_t(1) << 20));
   slurm->add_option("--time", a.time, "sbatch --time of each task, e.g. 01:00:00");
   slurm->add_option("--mem", a.mem, "sbatch --mem of each task, e.g. 8G");
   slurm->add_option("--partition", a.partition, "sbatch --partition");
@@ -297,6 +300,7 @@ CLI::App* bind_slurm_script(CLI::App* job, JobArgs& a) {
 // Running, one function per subcommand.
 int run_partition(const JobArgs& a, const NoteFn& note_fn) {
   const bool quiet = a.quiet;
+  io::regular_file_size(a.input);  // before the stage opens it (a FIFO would block it)
   auto bar = std::make_shared<Progress>("partition", quiet);
   const PartitionStage p = job_partition(a.input, a.dir, a.options, progress_of(bar), note_fn);
   bar->finish();
@@ -338,6 +342,7 @@ int run_stitch(const JobArgs& a, const NoteFn& note_fn) {
 
 int run_finish(const JobArgs& a, const NoteFn& note_fn) {
   const bool quiet = a.quiet;
+  check_output_format(a.output);
   check_output_path(a.output, a.overwrite);
   auto bar = std::make_shared<Progress>("seam pass", quiet);
   const FinishStage f = job_finish(a.dir, a.output, progress_of(bar), note_fn, a.reference_rings, a.seam_rounds);
@@ -371,7 +376,7 @@ int run_status(const JobArgs& a) {
       {"errors", st.errors},
       {"stitched", st.stitched}};
   if (a.json) {
-    std::cout << j.dump(2) << '\n';
+    std::cout << json_text(j) << '\n';
   } else {
     std::printf("job %s\n  input   %s (%llu bytes, hash %s)\n  stage   %s\n  regions %zu/%zu done", a.dir.c_str(),
                 st.manifest.input.path.c_str(), static_cast<unsigned long long>(st.manifest.input.size),

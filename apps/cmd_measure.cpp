@@ -9,6 +9,7 @@
 #include <cctype>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <memory>
 
 #include "apps/cli.h"
@@ -115,8 +116,10 @@ Runner register_measure(CLI::App& app) {
   cmd->add_option("b", args->b, "Mesh B")->required();
   cmd->add_option("--samples", args->samples,
                   "Samples per direction, composed as Metro does: all vertices, edges at the square root of the "
-                  "face density, faces (default: 10 x the larger face count)");
+                  "face density, faces (default: 10 x the larger face count)")
+      ->check(count_range(0, 1000000000));
   cmd->add_option("--seed", args->seed, "Seed of the face-sample jitter (results are deterministic per seed)")
+      ->check(count_range(0, std::numeric_limits<std::uint64_t>::max() / 2))
       ->capture_default_str();
   cmd->add_flag("--json", args->json, "Print the result as JSON on stdout instead of the table");
   cmd->add_option("--report", args->report, "Also write the JSON result to this file");

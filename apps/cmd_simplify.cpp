@@ -13,6 +13,7 @@
 #include "local_simplify/simplify.h"
 #include "mesh/bounding_box.h"
 #include "mesh/errors.h"
+#include "mesh/io/file_bytes.h"
 #include "mesh/io/mesh_io.h"
 #include "partition/ply_stream.h"
 #include "pipeline/pipeline.h"
@@ -64,17 +65,35 @@ std::uint64_t declared_ply_faces(const std::string& path) {
   return faces;
 }
 
+}  // namespace
+
+CLI::Validator max_error_text() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        try {
+          resolve_max_error(text, 1.0);
+        } catch (const std::exception& e) {
+          return e.what();
+        }
+        return "";
+      },
+      "VALUE or N%");
+}
+
+namespace {
+
 void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
   cmd->add_option("input", a.input, "Input mesh (.ply .obj .off .stl, optionally .gz)")->required();
   cmd->add_option("output", a.output, "Output mesh; format by extension")->required();
   auto* targets = cmd->add_option_group("target", "Stop condition (at least one; the first reached stops)");
-  targets->add_option("--vertices", a.vertices, "Target vertex count");
-  targets->add_option("--faces", a.faces, "Target face count");
+  targets->add_option("--vertices", a.vertices, "Target vertex count")->check(count_range(0, kMaxCount));
+  targets->add_option("--faces", a.faces, "Target face count")->check(count_range(0, kMaxCount));
   targets->add_option("--ratio", a.ratio, "Target vertex count as a fraction of the input, in (0, 1]")
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(ratio_range());
   targets->add_option(
       "--max-error", a.max_error,
-      "Stop before the metric's running RMS estimate exceeds this (model units, or N% of the bbox diagonal)");
+      "Stop before the metric's running RMS estimate exceeds this (model units, or N% of the bbox diagonal)")
+      ->check(max_error_text());
   targets->require_option(1, 0);
   cmd->add_option("--metric", a.metric, "Collapse cost: qem, amqe or smqe")
       ->check(CLI::IsMember({"qem", "amqe", "smqe"}))
@@ -90,7 +109,7 @@ void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
   cmd->add_option("--qem-until", a.qem_until,
                   "Order collapses by qem until this multiple of the target vertex count, then by --metric "
                   "(the thesis's schedule; 0 = --metric throughout)")
-      ->check(CLI::Range(0.0, 1e6))
+      ->check(finite_range(0.0, 1e6))
       ->capture_default_str();
   cmd->add_option("--min-subdivision", a.min_subdivision, "Lowest 1:4 sampling level of a face")
       ->check(CLI::Range(0, 6))
@@ -106,11 +125,12 @@ void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
   cmd->add_option("--job", a.job,
                   "Run out of core in this job directory (resumes an interrupted run; docs/pipeline.md)");
   cmd->add_option("--region-faces", a.region_faces, "Out of core: at most this many faces per region")
-      ->check(CLI::Range(std::size_t(1), std::size_t(1) << 31))
+      ->check(count_range(1, std::uint64_t(1) << 31))
       ->capture_default_str();
   cmd->add_option("--in-core-limit", a.in_core_limit,
                   "PLY inputs with more faces run out of core without --job, in the job directory OUT.job "
                   "(resumed if a run was killed, removed after success); 0 = always in core")
+      ->check(count_range(0, kMaxCount))
       ->capture_default_str();
 }
 
@@ -183,6 +203,8 @@ int run_simplify(const SimplifyArgs& a) {
   std::unique_ptr<tbb::global_control> threads;
   if (a.threads > 0)
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, a.threads);
+  check_output_format(a.output);
+  io::regular_file_size(a.input);  // before the job stages open it (a FIFO would block them)
   check_output_path(a.output, a.overwrite, {a.input});
   if (!a.report.empty()) check_output_path(a.report, a.overwrite, {a.input, a.output});
   if (!a.job.empty()) return run_with_job(a, a.job);

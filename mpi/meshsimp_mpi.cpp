@@ -259,7 +259,7 @@ int run_worker(const Args& a) {
   RegionOutcome last;  // region -1: the first request carries no result
   int code = cli::kOk;
   for (;;) {
-    const std::string message = last.to_json().dump();
+    const std::string message = last.to_json().dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     MPI_Send(message.data(), static_cast<int>(message.size()), MPI_CHAR, 0, kTagRequest, MPI_COMM_WORLD);
     std::int64_t r = -1;
     MPI_Request request;

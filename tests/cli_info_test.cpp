@@ -71,6 +71,15 @@ TEST(CliInfo, ReportFileRefusesOverwrite) {
   std::remove(report.c_str());
 }
 
+// --samples is a count: -1 wrapped to 2^64 - 1 and 1e11 ran until killed.
+TEST(CliMeasure, SampleCountOutOfRangeIsAUsageError) {
+  const std::string mesh = "'" + kData + "/bun_zipper_res4.ply'";
+  for (const std::string samples : {"-1", "1e11", "nan", "100000000000"}) {
+    const RunResult r = run_meshsimp("measure " + mesh + " " + mesh + " --samples " + samples + " -q");
+    EXPECT_EQ(r.code, 2) << samples << ": " << r.err;
+  }
+}
+
 TEST(CliInfo, HelpAndUsage) {
   RunResult r = run_meshsimp("info --help");
   EXPECT_EQ(r.code, 0);

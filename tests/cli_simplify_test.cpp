@@ -85,12 +85,73 @@ TEST(CliSimplify, UsageErrorsExitWithTwo) {
         "simplify " + in + " " + o + " --ratio 1.5",  // out of range
         "simplify " + in + " " + o + " --ratio 0.5 --metric foo", "simplify " + in + " " + o + " --max-error abc",
         "simplify " + in + " " + o + " --ratio 0.5 --bogus",
+        // NaN passed every range check; unsigned counts wrapped (issue 13 items 7, 8)
+        "simplify " + in + " " + o + " --ratio nan", "simplify " + in + " " + o + " --ratio 0",
+        "simplify " + in + " " + o + " --ratio inf", "simplify " + in + " " + o + " --vertices -5",
+        "simplify " + in + " " + o + " --faces -1", "simplify " + in + " " + o + " --vertices 1e11",
+        "simplify " + in + " " + o + " --ratio 0.5 --qem-until nan",
+        "simplify " + in + " " + o + " --ratio 0.5 --in-core-limit -1",
+        "simplify " + in + " " + o + " --max-error nan", "simplify " + in + " " + o + " --max-error 1x",
         "simplify " + in,  // missing output
         std::string("frobnicate")}) {
     const RunResult r = run_meshsimp(args);
     EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
     EXPECT_FALSE(file_exists(out)) << args;
   }
+}
+
+// A bad job option is refused before the job directory is touched: a NaN
+// halo used to write the manifest first (and poison the directory).
+TEST(CliSimplify, BadJobOptionsExitTwoBeforeWritingAnything) {
+  const std::string dir = scratch_path("bad-options.job");
+  for (const std::string args : {"--ratio nan", "--ratio 0.5 --halo nan", "--ratio 0.5 --halo -1", "--max-error abc",
+                                 "--vertices -5", "--ratio 0.5 --region-faces -3", "--ratio 0"}) {
+    std::system(("rm -rf " + q(dir)).c_str());
+    const RunResult r = run_meshsimp("job partition " + q(kBeethoven) + " " + q(dir) + " " + args + " -q");
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
+    EXPECT_FALSE(file_exists(dir)) << args << ": the job directory was created";
+  }
+  const RunResult region = run_meshsimp("job simplify " + q(dir) + " --region -1");
+  EXPECT_EQ(region.code, 2) << region.err;
+}
+
+// The output's extension is checked before the input is read (out.xyz
+// failed after the whole simplification).
+TEST(CliSimplify, UnsupportedOutputExtensionFailsBeforeReading) {
+  const std::string missing = std::string(MESHSIMP_TEST_DATA) + "/missing.ply", out = scratch_path("out.xyz");
+  for (const std::string extra : {std::string(""), " --job " + q(scratch_path("xyz.job"))}) {
+    const RunResult r = run_meshsimp("simplify " + q(missing) + " " + q(out) + " --ratio 0.5 -q" + extra);
+    EXPECT_EQ(r.code, 4) << extra << ": " << r.err;
+    EXPECT_NE(r.err.find(out + ": unsupported extension '.xyz'"), std::string::npos) << r.err;
+    EXPECT_FALSE(file_exists(scratch_path("xyz.job")));
+  }
+}
+
+// File names need not be UTF-8: every JSON path writes them (as U+FFFD)
+// instead of failing with nlohmann's type_error.316 (issue 13 item 6).
+TEST(CliSimplify, NonUtf8FileNamesInEveryJsonPath) {
+  const std::string name = scratch_path("caf\xe9"), in = name + ".ply", out = name + "-out.ply",
+                    report = name + ".json", job = name + ".job";
+  std::system(("cp " + q(std::string(MESHSIMP_TEST_DATA) + "/bun_zipper_res4.ply") + " " + q(in) + " && rm -rf " +
+               q(job) + " " + q(out) + " " + q(report))
+                  .c_str());
+  const std::vector<std::string> commands = {
+      "info " + q(in) + " --json",
+      "check " + q(in) + " --json",
+      "measure " + q(in) + " " + q(in) + " --json -q",
+      "simplify " + q(in) + " " + q(out) + " --ratio 0.5 -q --overwrite --report " + q(report),
+      "job partition " + q(in) + " " + q(job) + " --ratio 0.5 -q --overwrite --report " + q(report),
+      "job status " + q(job) + " --json"};
+  for (const std::string& command : commands) {
+    const RunResult r = run_meshsimp(command);
+    EXPECT_EQ(r.code, 0) << command << "\n" << r.err;
+    if (command.find("--json") != std::string::npos) {
+      EXPECT_NO_THROW(nlohmann::json::parse(r.out)) << command << "\n" << r.out.substr(0, 300);
+    } else {
+      EXPECT_NO_THROW(nlohmann::json::parse(slurp(report))) << command;
+    }
+  }
+  std::system(("rm -rf " + q(job) + " " + q(in) + " " + q(out) + " " + q(report)).c_str());
 }
 
 TEST(CliSimplify, BadInputExitsWithThreeAndWritesNothing) {
