@@ -249,6 +249,7 @@ const std::vector<Case>& corpus() {
       {"off_cr_only.off", nullptr, 4, 4},
       {"stl_uppercase.stl", nullptr, 4, 4},
       {"ply_cr_only.ply", nullptr, 4, 4},
+      {"empty_element_huge_count.ply.gz", nullptr, 4, 4},
   };
   return cases;
 }

@@ -442,6 +442,9 @@ std::uint64_t read_body(const std::string& path, const Header& h, Input& input, 
     const Element& e = h.elements[ei];
     const bool is_vertex = ei == h.vertex, is_face = ei == h.face, is_strip = ei == h.strips;
     const int list = is_face ? h.face_list : is_strip ? h.strip_list : -1;
+    // Records without properties hold no bytes: nothing to read (a
+    // compressed file's count of them is unchecked; looping would hang).
+    if (e.properties.empty()) continue;
     for (std::uint64_t r = 0; r < e.count; ++r) {
       Vec3 p(0, 0, 0);
       for (std::size_t k = 0; k < e.properties.size(); ++k) {

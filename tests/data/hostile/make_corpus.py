@@ -295,6 +295,9 @@ def main():
     write("off_cr_only.off", tet_off.replace("\n", "\r"))
     write("stl_uppercase.stl", stl_ascii(tet_tris()).upper())
     write("ply_cr_only.ply", tet.replace("\n", "\r"))
+    # 10^18 records of an element without properties, compressed (no file size
+    # to check the count against): they hold no bytes, nothing may loop over them
+    write("empty_element_huge_count.ply.gz", gzip.compress(tet.replace("element vertex", "element junk 1000000000000000000\nelement vertex").encode(), 9, mtime=0))
 
     # Fuzzer findings, kept as found (bench/fuzz.sh artifacts).
     # A COFF whose colour columns and stray numbers made OpenMesh's token
