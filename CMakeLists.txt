@@ -279,7 +279,7 @@ if(MESHSIMP_BUILD_TESTS)
   # stages, byte flips in job files, disk full when root; bench runs 24 kills.
   add_test(NAME FaultInjection.Quick COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check/fault_injection.sh)
   set_tests_properties(FaultInjection.Quick PROPERTIES
-    ENVIRONMENT "BIN=$<TARGET_FILE:meshsimp>;INPUT=${PROJECT_SOURCE_DIR}/tests/data/fandisk.off;KILLS=4;FLIPS=3"
+    ENVIRONMENT "BIN=$<TARGET_FILE:meshsimp>;INPUT=${PROJECT_SOURCE_DIR}/tests/data/fandisk.off;KILLS=4;FLIPS=3;BITFLIPS=40"
     TIMEOUT 900)
 endif()
 

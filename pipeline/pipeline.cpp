@@ -413,13 +413,32 @@ void run_seam_rounds(MeshPiece& s, const SeamReference& band, const Manifest& m,
 TriMesh finish_mesh(const MeshPiece& s, SeamReference band, int stitched_rings, SimplifyOptions engine,
                     std::size_t budget, int max_seam_rounds, const NoteFn& note, FinishStage* stage) {
   if (s.face_count() > budget && max_seam_rounds > 0) {
-    // The rounds reached the target (or stopped making progress); no in-core pass.
-    say(note, "the simplified mesh has " + std::to_string(s.face_count()) +
-                  " faces, more than the region budget; keeping the seam rounds' result");
-    stage->seam.input_vertices = stage->seam.vertices = s.vertex_count();
-    stage->seam.input_faces = stage->seam.faces = s.face_count();
-    stage->seam.stop_reason = "seam rounds";
-    return plain_mesh(build_soup_mesh(s.positions, s.triangles));
+    const std::size_t short_by =
+        collapses_needed(s.vertex_count(), s.face_count(), engine.target_vertices, engine.target_faces, false);
+    if (short_by == 0) {
+      // The rounds reached the count target (or only --max-error was given); no in-core pass.
+      say(note, "the simplified mesh has " + std::to_string(s.face_count()) +
+                    " faces, more than the region budget; keeping the seam rounds' result");
+      stage->seam.input_vertices = stage->seam.vertices = s.vertex_count();
+      stage->seam.input_faces = stage->seam.faces = s.face_count();
+      stage->seam.stop_reason = "seam rounds";
+      return plain_mesh(build_soup_mesh(s.positions, s.triangles));
+    }
+    // The rounds stopped short of the target: small regions leave too many
+    // seams frozen (bun_zipper_res3 at 20%, 300-face regions: 514 vertices
+    // for 377). Within twice the larger of the budget and the target, the
+    // in-core pass finishes: its memory follows the output's size, which this
+    // stage holds anyway. Beyond that the region size cannot work: refused,
+    // never a silent miss.
+    const std::size_t target_faces = engine.target_faces > 0 ? engine.target_faces : 2 * engine.target_vertices;
+    if (s.face_count() > 2 * std::max(budget, target_faces))
+      throw OptionError("--region-faces " + std::to_string(budget) +
+                        " is too small for this job: the seam rounds stopped at " + std::to_string(s.vertex_count()) +
+                        " vertices, " + std::to_string(s.face_count()) +
+                        " faces, short of the target; partition again into a new directory with --region-faces " +
+                        std::to_string(target_faces) + " or more");
+    say(note, "the seam rounds stopped " + std::to_string(short_by) +
+                  " collapses short of the target; the seam pass finishes in core");
   }
   std::unique_ptr<SurfaceIndex> reference;
   if (stage->reference_rings > 0) {

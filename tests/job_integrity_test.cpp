@@ -182,4 +182,26 @@ TEST(JobIntegrity, SymbolicLinkOutputIsWrittenThrough) {
   EXPECT_EQ(slurp(target), slurp(j.out));
 }
 
+// Item 14: small regions left the target silently missed ("stopped: seam
+// rounds", exit 0): bun_zipper_res4 at 20% (target 91 vertices) gave 177
+// vertices at --region-faces 60 and 266 at 20. Now the in-core pass finishes
+// what the rounds left (within twice the budget or target), or the size is refused.
+TEST(JobIntegrity, SmallRegionsReachTheTargetOrAreRefused) {
+  const std::string input = kData + "/bun_zipper_res4.ply";
+  const std::string dir = scratch("small60.job"), out = scratch("small60.ply");
+  std::system(("rm -rf '" + dir + "' '" + out + "'").c_str());
+  RunResult r = run("simplify '" + input + "' '" + out + "' --ratio 0.2 --region-faces 60 --job '" + dir + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // The seam pass finishes in core (to 108 vertices, where this tiny holed
+  // mesh has no valid collapse left), not "stopped: seam rounds" at 177.
+  EXPECT_NE(r.err.find("the seam pass finishes in core"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("seam pass stopped: seam rounds"), std::string::npos) << r.err;
+  const std::string tiny = scratch("small20.job"), tiny_out = scratch("small20.ply");
+  std::system(("rm -rf '" + tiny + "' '" + tiny_out + "'").c_str());
+  r = run("simplify '" + input + "' '" + tiny_out + "' --ratio 0.2 --region-faces 20 --job '" + tiny + "' -q");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--region-faces 20 is too small for this job"), std::string::npos) << r.err;
+  EXPECT_FALSE(file_exists(tiny_out));
+}
+
 }  // namespace

@@ -18,6 +18,14 @@
 # 3. Disk full: the job directory on a tmpfs of half a job's size (root only): the run must
 #    fail with exit 4 and "No space left on device", then resume to the
 #    reference bytes once the directory is moved to a roomy disk.
+# 4. Bit flips (issue 13): BITFLIPS single-bit flips, each in a copy of a
+#    finished small job (BITFLIP_INPUT, BITFLIP_OPTIONS): a file chosen
+#    uniformly among every job file (manifest, regions, results, stitched),
+#    a bit uniformly in it. `job finish` must exit 0 with the reference bytes
+#    or exit 3 naming the flipped file; the resumed `simplify --job` must
+#    give the reference bytes (or exit 3 naming the manifest, which nothing
+#    can rebuild). Any other outcome counts: a different output with exit 0
+#    is a silent difference, any other exit code a wrong error.
 # Prints one line per trial and a summary; exits 1 on any failure.
 # Environment: BIN (default build/meshsimp), INPUT (default
 # tests/data/fandisk.off), OPTIONS, SEED, WORK (default a mktemp dir).
@@ -28,6 +36,9 @@ INPUT=${INPUT:-$PWD/tests/data/fandisk.off}
 OPTIONS=${OPTIONS:---ratio 0.1 --region-faces 1500 --threads 2}
 KILLS=${KILLS:-24}
 FLIPS=${FLIPS:-12}
+BITFLIPS=${BITFLIPS:-2000}
+BITFLIP_INPUT=${BITFLIP_INPUT:-$PWD/tests/data/bun_zipper_res4.ply}
+BITFLIP_OPTIONS=${BITFLIP_OPTIONS:---ratio 0.3 --region-faces 300 --threads 1}
 SEED=${SEED:-20261215}
 WORK=${WORK:-$(mktemp -d /tmp/meshsimp-faults.XXXXXX)}
 RANDOM=$SEED
@@ -157,6 +168,51 @@ if [ "$(id -u)" -eq 0 ] && command -v mount >/dev/null; then
   fi
 fi
 
-echo "fault injection: $KILLS kill trials ($killed kills), $FLIPS flip trials ($detected detected, $harmless harmless), disk full: $disk; $failures failure(s); work dir $WORK" >&2
+# 4. Single-bit flips in every kind of job file.
+bits_ref="$WORK/bits_reference.ply" bits_job="$WORK/bits_job"
+bit_caught=0 bit_identical=0 bit_silent=0 bit_wrong=0
+bits_run() {  # bits_run DIR OUT: the resumed one-shot command
+  # shellcheck disable=SC2086
+  "$BIN" simplify "$BITFLIP_INPUT" "$2" $BITFLIP_OPTIONS --job "$1" --overwrite --quiet
+}
+if [ "$BITFLIPS" -gt 0 ]; then
+  bits_run "$bits_job" "$bits_ref" || { echo "bit-flip reference run failed" >&2; exit 1; }
+  mapfile -t bit_files < <(cd "$bits_job" && find . -name '*.h5' | sed 's|^\./||' | sort)
+fi
+for ((i = 1; i <= BITFLIPS; i++)); do
+  dir="$WORK/bit_$i"
+  rm -rf "$dir"
+  cp -r "$bits_job" "$dir"
+  rel=${bit_files[$((RANDOM % ${#bit_files[@]}))]}
+  f="$dir/$rel" name=${rel##*/}
+  size=$(stat -c %s "$f")
+  off=$(( (RANDOM * 32768 + RANDOM) % size )) bit=$((RANDOM % 8))
+  byte=$(od -An -tu1 -j "$off" -N1 "$f" | tr -d ' ')
+  # shellcheck disable=SC2059
+  printf "\\x$(printf %02x $((byte ^ (1 << bit))))" | dd of="$f" bs=1 seek="$off" conv=notrunc status=none
+  where="flip $i: $rel byte $off bit $bit"
+  "$BIN" job finish "$dir" "$dir/finish.ply" --quiet 2>"$dir/finish.err"
+  rc=$?
+  if [ $rc -eq 0 ] && cmp -s "$dir/finish.ply" "$bits_ref"; then
+    bit_identical=$((bit_identical + 1))
+  elif [ $rc -eq 0 ]; then
+    bit_silent=$((bit_silent + 1)) && fail "$where: job finish exit 0 with a different output"
+  elif [ $rc -eq 3 ] && grep -q "$name" "$dir/finish.err"; then
+    bit_caught=$((bit_caught + 1))
+  else
+    bit_wrong=$((bit_wrong + 1)) && fail "$where: job finish exit $rc: $(tail -1 "$dir/finish.err")"
+  fi
+  bits_run "$dir" "$dir/resumed.ply" 2>"$dir/resume.err"
+  rc=$?
+  if [ $rc -eq 0 ] && ! cmp -s "$dir/resumed.ply" "$bits_ref"; then
+    bit_silent=$((bit_silent + 1)) && fail "$where: resumed run exit 0 with a different output"
+  elif [ $rc -ne 0 ] && ! { [ $rc -eq 3 ] && [ "$name" = manifest.h5 ] && grep -q "$name" "$dir/resume.err"; }; then
+    bit_wrong=$((bit_wrong + 1)) && fail "$where: resumed run exit $rc: $(tail -1 "$dir/resume.err")"
+  fi
+  rm -rf "$dir"
+done
+[ "$BITFLIPS" -gt 0 ] && echo "bit flips: $BITFLIPS single-bit flips over ${#bit_files[@]} files of $BITFLIP_INPUT ($BITFLIP_OPTIONS): job finish: $bit_caught exit 3 naming the file, $bit_identical identical output; $bit_silent silent differences, $bit_wrong wrong errors (finish or resume)" >&2
+
+echo "fault injection: $KILLS kill trials ($killed kills), $FLIPS flip trials ($detected detected, $harmless harmless), $BITFLIPS bit flips ($bit_silent silent, $bit_wrong wrong errors), disk full: $disk; $failures failure(s); work dir $WORK" >&2
 [ $failures -eq 0 ] && rm -rf "$WORK"
 [ $failures -eq 0 ]
