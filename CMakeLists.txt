@@ -232,18 +232,18 @@ if(MESHSIMP_BUILD_TESTS)
   endif()
   # `meshsimp measure` against MeshLab's Hausdorff filter with Metro's sample
   # composition (docs/measure.md): max, mean and RMS of both directions within
-  # 1% on fandisk and bones simplified to 10% and 2% (by plain smqe, so the
-  # outputs stay those the tolerance was checked on when the engine's
-  # defaults change: a sampled max inside a face is only as close as the
-  # nearest sample, docs/measure.md). Skipped (77) without
-  # meshlabserver / xvfb-run. 50 x the face count keeps MeshLab's Monte Carlo
-  # noise well under the tolerance on these small meshes.
+  # 1% on fandisk and bones simplified to 10% and 2%. The simplified meshes are
+  # fixed files (tests/data/meshlab_pairs, made by plain smqe at 6d6f61d): a
+  # sampled max is only as close as the nearest sample (docs/measure.md), so
+  # a new engine output can move it by 1.4% (bones 10% by qem) while mean and
+  # RMS stay within 0.4%. Skipped (77) without meshlabserver / xvfb-run. 50 x
+  # the face count keeps MeshLab's Monte Carlo noise well under the tolerance.
   add_test(NAME measure.meshlab_agreement
            COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check/crosscheck_meshlab.py
                    --build $<TARGET_FILE_DIR:meshsimp> --out ${CMAKE_BINARY_DIR}/measure_meshlab_test
                    --no-default-models --model bones=${PROJECT_SOURCE_DIR}/tests/data/bones.off
                    --model fandisk=${PROJECT_SOURCE_DIR}/tests/data/fandisk.off
-                   --targets 10,2 --samples-factor 50 "--simplify-args=--metric smqe --qem-until 0 --fit 0")
+                   --targets 10,2 --samples-factor 50 --fixed-outputs ${PROJECT_SOURCE_DIR}/tests/data/meshlab_pairs)
   set_tests_properties(measure.meshlab_agreement PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
   # The layering holds (docs/architecture.md): with the mesh/ stage's header
   # view, a header of distance/ is not found.

@@ -152,7 +152,10 @@ def main():
     ap.add_argument("--no-default-models", action="store_true")
     ap.add_argument("--targets", default="10,2,1", help="percent of A's vertices (default 10,2,1)")
     ap.add_argument("--simplify-args", default="",
-                    help="extra arguments for `meshsimp simplify` making B (the ctest pins its outputs with them)")
+                    help="extra arguments for `meshsimp simplify` making B")
+    ap.add_argument("--fixed-outputs", metavar="DIR",
+                    help="take B from DIR/<name>_<t>pct.ply where it exists instead of simplifying: the ctest pins "
+                         "the outputs its tolerance was checked on, whatever the engine does now")
     args = ap.parse_args()
 
     for tool in ("meshlabserver", "xvfb-run"):
@@ -184,7 +187,12 @@ def main():
         for t in targets:
             n = max(4, int(round(va * t / 100.0)))
             b = os.path.join(args.out, "%s_%gpct.ply" % (name, t))
-            run([meshsimp, "simplify", a, b, "--vertices", str(n), "--quiet", "--overwrite"] + args.simplify_args.split())
+            fixed = os.path.join(args.fixed_outputs or "", os.path.basename(b))
+            if args.fixed_outputs and os.path.exists(fixed):
+                shutil.copyfile(fixed, b)
+            else:
+                run([meshsimp, "simplify", a, b, "--vertices", str(n), "--quiet", "--overwrite"] +
+                    args.simplify_args.split())
             rows += measure_pair(args, meshsimp, a, b, args.out, "%s_%gpct" % (name, t))
             for r in rows[-2:]:
                 r.update({"model": name, "target": "%g%% (%d v)" % (t, n)})
