@@ -21,10 +21,11 @@ namespace meshsimp::cli {
 // Exit codes, documented in README.md and `meshsimp --help`.
 enum ExitCode : int {
   kOk = 0,
-  kInternalError = 1,  // a bug: please report it
-  kUsageError = 2,     // bad command line (unknown option, missing argument, bad value)
-  kInputError = 3,     // an input file is unreadable or not a usable mesh
-  kOutputError = 4,    // an output cannot be written, or exists and --overwrite was not given
+  kInternalError = 1,     // a bug: please report it
+  kUsageError = 2,        // bad command line (unknown option, missing argument, bad value)
+  kInputError = 3,        // an input file is unreadable or not a usable mesh
+  kOutputError = 4,       // an output cannot be written, or exists and --overwrite was not given
+  kTargetNotReached = 5,  // simplify --strict: no valid collapse was left above the target (output written)
 };
 
 // A command adds its subcommand to `app` and returns the function that runs it

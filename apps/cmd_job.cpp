@@ -170,7 +170,7 @@ nlohmann::json finish_json(const FinishStage& f) {
           {"vertices", f.vertices},
           {"faces", f.faces},
           {"collapses", f.seam.collapses},
-          {"stop_reason", f.seam.stop_reason},
+          {"stop_reason", stop_reason_name(f.seam.stop)},
           {"estimated_rms", f.seam.estimated_rms},
           {"seconds", f.seconds},
           {"reference",
@@ -348,7 +348,7 @@ int run_finish(const JobArgs& a, const NoteFn& note_fn) {
   const FinishStage f = job_finish(a.dir, a.output, progress_of(bar), note_fn, a.reference_rings, a.seam_rounds);
   bar->finish();
   note(quiet, "wrote " + a.output + ": " + std::to_string(f.vertices) + " vertices, " + std::to_string(f.faces) +
-                  " faces (seam pass stopped: " + f.seam.stop_reason + ")");
+                  " faces (seam pass stopped: " + stop_reason_name(f.seam.stop) + ")");
   finish_report(a, {{"command", "job finish"}, {"dir", a.dir}, {"output", a.output}, {"finish", finish_json(f)}});
   return kOk;
 }

@@ -35,7 +35,7 @@ struct SimplifyArgs {
   // 0.81x at 3 and 4; each fitting solve costs about as much as measuring.
   int fit = 8;
   double qem_until = 3;
-  bool quiet = false, overwrite = false, measure = false;
+  bool quiet = false, overwrite = false, measure = false, strict = false;
   std::string job;                    // --job DIR: out-of-core pipeline
   std::size_t region_faces = 125000;  // its region size (chosen by bench: docs/RESULTS-pipeline.md)
   // PLY inputs with more faces go through the pipeline without --job (in
@@ -122,6 +122,8 @@ void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
   cmd->add_flag("--measure", a.measure, "Measure the two-sided distance to the input and print it");
   cmd->add_flag("--overwrite", a.overwrite, "Replace OUT (and the report) if they exist");
   cmd->add_flag("-q,--quiet", a.quiet, "No progress on stderr");
+  cmd->add_flag("--strict", a.strict,
+                "Exit with code 5 when the run stops above its target (the output is still written)");
   cmd->add_option("--job", a.job,
                   "Run out of core in this job directory (resumes an interrupted run; docs/pipeline.md)");
   cmd->add_option("--region-faces", a.region_faces, "Out of core: at most this many faces per region")
@@ -158,7 +160,24 @@ int run_in_core(const SimplifyArgs& a) {
   progress.finish();
   note(a.quiet, "simplified " + std::to_string(result.input_vertices) + " -> " + std::to_string(result.vertices) +
                     " vertices, " + std::to_string(result.input_faces) + " -> " + std::to_string(result.faces) +
-                    " faces in " + std::to_string(result.seconds) + " s (stopped: " + result.stop_reason + ")");
+                    " faces in " + std::to_string(result.seconds) + " s (stopped: " + stop_reason_name(result.stop) +
+                    ")");
+  const bool reached = target_reached(result.stop);
+  nlohmann::json refused = nlohmann::json::object();
+  std::string refused_text;
+  for (std::size_t k = 1; k < kRefusalKinds; ++k) {
+    refused[refusal_name(static_cast<Refusal>(k))] = result.refused[k];
+    if (result.refused[k] > 0)
+      refused_text += std::string(refused_text.empty() ? "" : ", ") + refusal_name(static_cast<Refusal>(k)) + " " +
+                      std::to_string(result.refused[k]);
+  }
+  // Said even with --quiet: a job script must be able to see it (and --strict fails on it).
+  if (!reached)
+    std::fprintf(stderr,
+                 "meshsimp: warning: %s: target not reached, stopped at %zu vertices, %zu faces: %s; the %s edges "
+                 "left were refused by: %s\n",
+                 a.input.c_str(), result.vertices, result.faces, stop_reason_name(result.stop),
+                 std::to_string(mesh.n_edges()).c_str(), refused_text.empty() ? "none" : refused_text.c_str());
   write_mesh(mesh, a.output);
 
   nlohmann::json report = {
@@ -174,7 +193,9 @@ int run_in_core(const SimplifyArgs& a) {
       {"collapses", result.collapses},
       {"rejected_candidates", result.rejected_candidates},
       {"estimated_rms", result.estimated_rms},
-      {"stop_reason", result.stop_reason},
+      {"stop_reason", stop_reason_name(result.stop)},
+      {"target_reached", reached},
+      {"refused", refused},
       {"seconds", result.seconds},
       {"repairs", read_report_json(read_report)}};
   if (a.measure) {
@@ -194,7 +215,7 @@ int run_in_core(const SimplifyArgs& a) {
                           {"quadratic_error", d.quadratic_error}};
   }
   if (!a.report.empty()) write_json(a.report, report);
-  return kOk;
+  return !reached && a.strict ? kTargetNotReached : kOk;
 }
 
 // Out of core with --job, or without it when a PLY input is above
@@ -272,7 +293,7 @@ int run_with_job(const SimplifyArgs& a, const std::string& job) {
   note(a.quiet, "wrote " + a.output + ": " + std::to_string(run.finish.vertices) + " vertices, " +
                     std::to_string(run.finish.faces) + " faces (" +
                     std::to_string(run.partition.manifest.region_count) +
-                    " regions, seam pass stopped: " + run.finish.seam.stop_reason + ")");
+                    " regions, seam pass stopped: " + stop_reason_name(run.finish.seam.stop) + ")");
   if (!a.report.empty())
     write_json(a.report,
                {{"command", "simplify"},
@@ -295,7 +316,7 @@ int run_with_job(const SimplifyArgs& a, const std::string& job) {
                  {{"vertices", run.stitch.vertices},
                   {"faces", run.stitch.faces},
                   {"seam_vertices", run.stitch.seam_vertices}}},
-                {"stop_reason", run.finish.seam.stop_reason},
+                {"stop_reason", stop_reason_name(run.finish.seam.stop)},
                 {"estimated_rms", run.finish.seam.estimated_rms}});
   return kOk;
 }

@@ -13,7 +13,8 @@ int main(int argc, char** argv) {
   route_openmesh_log();  // before any thread: OpenMesh's log never reaches the console
   CLI::App app{"meshsimp " MESHSIMP_VERSION
                ": accurate triangle-mesh simplification and two-sided distance measurement.\n"
-               "Exit codes: 0 ok, 1 internal error, 2 usage error, 3 bad input file, 4 output not written."};
+               "Exit codes: 0 ok, 1 internal error, 2 usage error, 3 bad input file, 4 output not written,\n"
+               "5 target not reached (simplify --strict)."};
   app.set_version_flag("--version", "meshsimp " MESHSIMP_VERSION);
   app.require_subcommand(1);
   const cli::Runner simplify = cli::register_simplify(app);

@@ -40,6 +40,44 @@ const char* metric_name(Metric metric) {
   return "?";
 }
 
+const char* stop_reason_name(StopReason reason) {
+  switch (reason) {
+    case StopReason::not_run:
+      return "not run";
+    case StopReason::target_vertices:
+      return "target vertices";
+    case StopReason::target_faces:
+      return "target faces";
+    case StopReason::max_error:
+      return "max error";
+    case StopReason::no_valid_collapse:
+      return "no valid collapse left";
+  }
+  return "?";
+}
+
+const char* refusal_name(Refusal refusal) {
+  switch (refusal) {
+    case Refusal::none:
+      return "none";
+    case Refusal::frozen:
+      return "frozen";
+    case Refusal::link_condition:
+      return "link condition";
+    case Refusal::frozen_border:
+      return "frozen border";
+    case Refusal::degenerate:
+      return "degenerate face";
+    case Refusal::flip:
+      return "face flip";
+    case Refusal::folds_original:
+      return "folds over the original";
+    case Refusal::not_finite:
+      return "cost not finite";
+  }
+  return "?";
+}
+
 namespace {
 
 using VH = TriMesh::VertexHandle;
@@ -57,7 +95,8 @@ struct PostFace {
 
 struct Candidate {
   bool valid = false;
-  HH halfedge;  // collapse from -> to (from is removed)
+  Refusal refusal = Refusal::link_condition;  // why not, when !valid
+  HH halfedge;                                // collapse from -> to (from is removed)
   Vec3 position{0, 0, 0};
   double position_d2 = 0;  // squared distance of `position` to the original
   double cost = 0;
@@ -102,7 +141,7 @@ class Simplifier {
   bool link_condition_ok(HH h) const;
   bool joins_frozen(HH h) const;
   void post_kernel(HH h, std::vector<PostFace>& post, std::vector<FH>& pre) const;
-  bool post_kernel_valid(const std::vector<PostFace>& post, const Vec3& p) const;
+  Refusal post_kernel_refusal(const std::vector<PostFace>& post, const Vec3& p) const;
   Vec3 corner_position(const PostFace& f, int k, const Vec3& p) const {
     return k == f.moved ? p : mesh_.point(f.corners[k]);
   }
@@ -127,7 +166,9 @@ class Simplifier {
   void evaluate_and_queue(std::vector<EH>& edges);
   void mark_dirty(std::vector<EH>& edges);
   bool pop_clean(QueueEntry& top);
+  void recompute_face_terms();
   void refresh_all();
+  void refresh_level();
   void commit(const Candidate& c);
   double fit(OpenMesh::VPropHandleT<std::uint8_t> frozen_prop);
   double running_rms(double d_forward, double d_reverse, double d_area) const;
@@ -398,7 +439,7 @@ void Simplifier::post_kernel(HH h, std::vector<PostFace>& post, std::vector<FH>&
     }
 }
 
-bool Simplifier::post_kernel_valid(const std::vector<PostFace>& post, const Vec3& p) const {
+Refusal Simplifier::post_kernel_refusal(const std::vector<PostFace>& post, const Vec3& p) const {
   const double min_cos = std::cos(opt_.max_normal_angle_deg * M_PI / 180.0);
   for (const PostFace& f : post) {
     const Vec3 &a = mesh_.point(f.corners[0]), &b = mesh_.point(f.corners[1]), &c = mesh_.point(f.corners[2]);
@@ -408,10 +449,10 @@ bool Simplifier::post_kernel_valid(const std::vector<PostFace>& post, const Vec3
     // Degenerate: twice the area tiny against the squared edge lengths.
     const Vec3 x0 = corner_position(f, 0, p), x1 = corner_position(f, 1, p), x2 = corner_position(f, 2, p);
     const double edges2 = (x1 - x0).sqrnorm() + (x2 - x1).sqrnorm() + (x0 - x2).sqrnorm();
-    if (!(la > 1e-6 * edges2)) return false;
-    if (lb > 0 && OpenMesh::dot(before, after) < min_cos * la * lb) return false;
+    if (!(la > 1e-6 * edges2)) return Refusal::degenerate;
+    if (lb > 0 && OpenMesh::dot(before, after) < min_cos * la * lb) return Refusal::flip;
   }
-  return true;
+  return Refusal::none;
 }
 
 double Simplifier::face_term(const std::array<Vec3, 3>& x, const std::array<double, 3>& d2) const {
@@ -480,14 +521,20 @@ Vec3 Simplifier::refine_position(const std::vector<PostFace>& post, Vec3 p) cons
 // ring the reverse samples may move to.
 void Simplifier::ring_faces(const std::vector<PostFace>& post, const std::vector<FH>& pre,
                             std::vector<FH>& ring) const {
+  // Sorted lists, not linear searches: around a vertex of valence n the ring
+  // has O(n) faces, and n^2 membership tests made high-valence fans quadratic.
+  thread_local std::vector<FH> pre_sorted;
+  pre_sorted.assign(pre.begin(), pre.end());
+  std::sort(pre_sorted.begin(), pre_sorted.end());
   ring.clear();
   for (const PostFace& f : post)
     for (int k = 0; k < 3; ++k) {
       if (k == f.moved) continue;
       for (FH g : mesh_.vf_range(f.corners[k]))
-        if (std::find(pre.begin(), pre.end(), g) == pre.end() && std::find(ring.begin(), ring.end(), g) == ring.end())
-          ring.push_back(g);
+        if (!std::binary_search(pre_sorted.begin(), pre_sorted.end(), g)) ring.push_back(g);
     }
+  std::sort(ring.begin(), ring.end());
+  ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
 }
 
 template <class Visit>
@@ -542,10 +589,14 @@ void Simplifier::attribute_samples(const std::vector<PostFace>& post, const std:
 Candidate Simplifier::evaluate(EH e) const {
   Candidate c;
   if (mesh_.status(e).deleted()) return c;
+  auto refuse = [&c](Refusal why) {
+    c.refusal = why;
+    return c;
+  };
   const HH h0 = mesh_.halfedge_handle(e, 0), h1 = mesh_.halfedge_handle(e, 1);
   const VH a = mesh_.from_vertex_handle(h0), b = mesh_.to_vertex_handle(h0);
   const bool frozen_a = !frozen_.empty() && frozen_[a.idx()], frozen_b = !frozen_.empty() && frozen_[b.idx()];
-  if (frozen_a && frozen_b) return c;
+  if (frozen_a && frozen_b) return refuse(Refusal::frozen);
   // Direction: the removed vertex is `from`. A frozen endpoint must be kept.
   HH h;
   if (frozen_a)
@@ -554,8 +605,8 @@ Candidate Simplifier::evaluate(EH e) const {
     h = link_condition_ok(h0) ? h0 : HH();
   else
     h = link_condition_ok(h0) ? h0 : (link_condition_ok(h1) ? h1 : HH());
-  if (!h.is_valid()) return c;
-  if ((frozen_a || frozen_b) && joins_frozen(h)) return c;
+  if (!h.is_valid()) return refuse(Refusal::link_condition);
+  if ((frozen_a || frozen_b) && joins_frozen(h)) return refuse(Refusal::frozen_border);
 
   const Quadric q = quadric_[a.idx()] + quadric_[b.idx()];
   Vec3 p = frozen_a   ? mesh_.point(a)
@@ -578,22 +629,22 @@ Candidate Simplifier::evaluate(EH e) const {
   }
 
   if (metric_ == Metric::qem) {
-    if (!post_kernel_valid(post, p)) return c;
+    if (const Refusal why = post_kernel_refusal(post, p); why != Refusal::none) return refuse(why);
     c.cost = q(p) - quadric_[a.idx()](mesh_.point(a)) - quadric_[b.idx()](mesh_.point(b));
   } else {
     double p_d2 = 0, area = 0;
     double forward = forward_cost(p, &p_d2, &area);
-    bool valid = !std::isnan(forward) && post_kernel_valid(post, p);
+    Refusal why = std::isnan(forward) ? Refusal::folds_original : post_kernel_refusal(post, p);
     if (opt_.optimize_placement > 0 && !frozen_a && !frozen_b) {
       const Vec3 refined = refine_position(post, p);
       double r_d2 = 0, r_area = 0;
-      if (post_kernel_valid(post, refined)) {
+      if (post_kernel_refusal(post, refined) == Refusal::none) {
         const double r_forward = forward_cost(refined, &r_d2, &r_area);
-        if (!std::isnan(r_forward) && (!valid || r_forward < forward))
-          p = refined, p_d2 = r_d2, area = r_area, forward = r_forward, valid = true;
+        if (!std::isnan(r_forward) && (why != Refusal::none || r_forward < forward))
+          p = refined, p_d2 = r_d2, area = r_area, forward = r_forward, why = Refusal::none;
       }
     }
-    if (!valid) return c;
+    if (why != Refusal::none) return refuse(why);
     c.position_d2 = p_d2;
     c.delta_forward = forward - pre_forward;
     c.delta_area = area - pre_area;
@@ -607,8 +658,9 @@ Candidate Simplifier::evaluate(EH e) const {
       c.cost += delta;
     }
   }
-  if (!std::isfinite(c.cost)) return c;
+  if (!std::isfinite(c.cost)) return refuse(Refusal::not_finite);
   c.valid = true;
+  c.refusal = Refusal::none;
   c.halfedge = h;
   c.position = p;
   return c;
@@ -679,28 +731,41 @@ bool Simplifier::pop_clean(QueueEntry& top) {
   }
 }
 
-// A new subdivision level changes every face term: recompute them all, then
-// every candidate.
+// Every face term at the current level, in parallel; the total in face order.
+void Simplifier::recompute_face_terms() {
+  std::vector<FH> faces(mesh_.faces_sbegin(), mesh_.faces_end());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.size(), 64),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                        const FH f = faces[i];
+                        std::array<Vec3, 3> x;
+                        std::array<double, 3> d2;
+                        int k = 0;
+                        for (VH v : mesh_.fv_range(f)) x[k] = mesh_.point(v), d2[k] = vertex_d2_[v.idx()], ++k;
+                        face_error_[f.idx()] = face_term(x, d2);
+                      }
+                    });
+  total_forward_ = 0;
+  for (FH f : faces) total_forward_ += face_error_[f.idx()];
+}
+
+// A new metric: every candidate is evaluated now (the old keys are another
+// metric's costs, not comparable).
 void Simplifier::refresh_all() {
-  if (distance_metric_) {
-    std::vector<FH> faces(mesh_.faces_sbegin(), mesh_.faces_end());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.size(), 64),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                        for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                          const FH f = faces[i];
-                          std::array<Vec3, 3> x;
-                          std::array<double, 3> d2;
-                          int k = 0;
-                          for (VH v : mesh_.fv_range(f)) x[k] = mesh_.point(v), d2[k] = vertex_d2_[v.idx()], ++k;
-                          face_error_[f.idx()] = face_term(x, d2);
-                        }
-                      });
-    total_forward_ = 0;
-    for (FH f : faces) total_forward_ += face_error_[f.idx()];
-  }
+  if (distance_metric_) recompute_face_terms();
   queue_ = {};
   std::vector<EH> edges(mesh_.edges_sbegin(), mesh_.edges_end());
   evaluate_and_queue(edges);
+}
+
+// A new subdivision level changes every face term a little: recompute them,
+// then treat every edge as dirty. Its old key is a cost of the same metric at
+// the coarser level, so the lazy order stays close to the eager one while
+// only the edges that reach the top are evaluated again (most never do).
+void Simplifier::refresh_level() {
+  recompute_face_terms();
+  std::vector<EH> edges(mesh_.edges_sbegin(), mesh_.edges_end());
+  mark_dirty(edges);
 }
 
 double Simplifier::running_rms(double d_forward, double d_reverse, double d_area) const {
@@ -786,16 +851,20 @@ void Simplifier::commit(const Candidate& c) {
   mark_dirty(edges);
 }
 
-// After the collapses: the fitting pass over the garbage-collected mesh, its
-// lattice level from the face ratio like AMQE's (clamped to [1, 3]: level 3
-// already puts about one sample per original face at 1/64 of the faces).
+// After the collapses: the fitting pass over the garbage-collected mesh. Its
+// lattice is one level finer than AMQE's rule (floor(log4(F_o / F_s)) + 1,
+// clamped to [2, 3]): the fit moves vertices by what the forward samples
+// see, and AMQE's level leaves about one sample per 2-4 original faces.
+// Measured at 10% (level 1 -> 2): two-sided RMS -3% on horse, kitten and
+// beethoven, -2% bunny, +1% fandisk; at 2% (2 -> 3) -1 to -2% on horse,
+// kitten, bunny; at 1% level 4 gained nothing over 3.
 double Simplifier::fit(OpenMesh::VPropHandleT<std::uint8_t> frozen_prop) {
   const auto start = std::chrono::steady_clock::now();
   FitOptions fo;
   fo.iterations = opt_.fit_iterations;
-  int level = 0;
-  while (level < 3 && mesh_.n_faces() * (std::size_t(4) << (2 * level)) <= original_faces_) ++level;
-  fo.level = std::max(level, 1);
+  int level = 1;
+  while (level < 3 && mesh_.n_faces() * (std::size_t(1) << (2 * level)) <= original_faces_) ++level;
+  fo.level = std::max(level, 2);
   if (frozen_prop.is_valid()) {
     fo.frozen.resize(mesh_.n_vertices());
     for (VH v : mesh_.vertices()) fo.frozen[v.idx()] = mesh_.property(frozen_prop, v);
@@ -849,31 +918,35 @@ SimplifyResult Simplifier::run() {
   refresh_all();
 
   const std::size_t span = vertices_ > target_v ? vertices_ - target_v : 1;
-  result.stop_reason = "no valid collapse left";
+  result.stop = StopReason::no_valid_collapse;
   while (true) {
     if (target_v > 0 && vertices_ <= target_v) {
-      result.stop_reason = "target vertices";
+      result.stop = StopReason::target_vertices;
       break;
     }
     if (opt_.target_faces > 0 && faces_ <= opt_.target_faces) {
-      result.stop_reason = "target faces";
+      result.stop = StopReason::target_faces;
       break;
     }
     QueueEntry top;
     if (!pop_clean(top)) break;
     const Candidate& c = candidate_[top.edge];
     if (!c.valid) continue;
+    // A refusal at the top keeps the edge out of the queue until its
+    // neighbourhood changes (mark_dirty evaluates unqueued edges again).
     if (!mesh_.is_collapse_ok(c.halfedge)) {  // OpenMesh's own check, as a second opinion
       ++rejected_;
+      candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::link_condition;
       continue;
     }
     if (metric_ == Metric::qem && folds_original(c)) {
       ++rejected_;
+      candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::folds_original;
       continue;
     }
     if (std::isfinite(opt_.max_error) && running_rms(c.delta_forward + (metric_ == Metric::qem ? c.cost : 0),
                                                      c.delta_reverse, c.delta_area) > opt_.max_error) {
-      result.stop_reason = "max error";
+      result.stop = StopReason::max_error;
       break;
     }
     commit(Candidate(c));
@@ -882,12 +955,16 @@ SimplifyResult Simplifier::run() {
       switch_to_accurate();
     } else if (distance_metric_ && level_for(faces_) != level_) {
       level_ = level_for(faces_);
-      refresh_all();
+      refresh_level();
     }
     if (opt_.progress && (result.collapses & 255) == 0)
       opt_.progress(static_cast<double>(result.input_vertices - vertices_) / span);
   }
   result.estimated_rms = running_rms(0, 0, 0);
+  // Why the edges left could not collapse: every live edge's last refusal
+  // (an edge still in the queue when a target stopped the run is not counted).
+  for (EH e : mesh_.edges())
+    if (!candidate_[e.idx()].valid) ++result.refused[static_cast<std::size_t>(candidate_[e.idx()].refusal)];
   OpenMesh::VPropHandleT<std::uint8_t> frozen_prop;
   if (opt_.fit_iterations > 0 && !frozen_.empty()) {
     mesh_.add_property(frozen_prop);
@@ -910,3 +987,5 @@ SimplifyResult simplify(TriMesh& mesh, const SimplifyOptions& options) {
 }
 
 }  // namespace meshsimp
+static_assert(static_cast<std::size_t>(meshsimp::Refusal::not_finite) + 1 == meshsimp::kRefusalKinds,
+              "one count per rule");

@@ -61,6 +61,7 @@
 // result does not depend on the thread count.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -133,13 +134,40 @@ struct SimplifyOptions {
   std::function<void(const CollapseRecord&)> audit;
 };
 
+// The validity rules, each a reason to refuse a collapse (see "Validity" above).
+enum class Refusal {
+  none,
+  frozen,          // both endpoints frozen
+  link_condition,  // the link condition or a degeneracy it misses (too low valence, last faces of an island)
+  frozen_border,   // would join two frozen vertices by a new edge
+  degenerate,      // a face of the post-kernel would have (almost) no area
+  flip,            // a face would turn by more than max_normal_angle_deg
+  folds_original,  // a face would lie folded over the original surface
+  not_finite,      // the cost is not a finite number
+};
+constexpr std::size_t kRefusalKinds = 8;
+const char* refusal_name(Refusal refusal);  // "link condition", ...
+
+// Why the collapse loop ended: a stop condition of SimplifyOptions was
+// reached, or no edge was left that the validity rules allow to collapse.
+enum class StopReason { not_run, target_vertices, target_faces, max_error, no_valid_collapse };
+const char* stop_reason_name(StopReason reason);  // "target vertices", ...
+// Whether `reason` is one of the targets the caller asked for.
+inline bool target_reached(StopReason reason) {
+  return reason == StopReason::target_vertices || reason == StopReason::target_faces || reason == StopReason::max_error;
+}
+
 struct SimplifyResult {
   std::size_t input_vertices = 0, input_faces = 0;
   std::size_t vertices = 0, faces = 0;
   std::size_t collapses = 0;
   std::size_t rejected_candidates = 0;  // popped but invalid (flip, link condition, ...)
   double estimated_rms = 0;             // the metric's running estimate at the end
-  std::string stop_reason;              // "target vertices", "max error", "no valid collapse", ...
+  StopReason stop = StopReason::not_run;
+  // At the end, the live edges that could not collapse, by the rule that
+  // refused them (index: Refusal). When the run stopped with no valid
+  // collapse left, these say which rules kept it above its target.
+  std::array<std::size_t, kRefusalKinds> refused{};
   double seconds = 0;
   double fit_seconds = 0;  // part of `seconds` spent in the fitting pass
 };

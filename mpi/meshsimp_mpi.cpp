@@ -232,7 +232,7 @@ int run_rank0(const Args& a, int size) {
         report["finish"] = {{"vertices", f.vertices},
                             {"faces", f.faces},
                             {"collapses", f.seam.collapses},
-                            {"stop_reason", f.seam.stop_reason},
+                            {"stop_reason", stop_reason_name(f.seam.stop)},
                             {"seconds", f.seconds}};
         cli::note(a.quiet, "wrote " + a.output + ": " + std::to_string(f.vertices) + " vertices, " +
                                std::to_string(f.faces) + " faces");

@@ -421,7 +421,7 @@ TriMesh finish_mesh(const MeshPiece& s, SeamReference band, int stitched_rings, 
                     " faces, more than the region budget; keeping the seam rounds' result");
       stage->seam.input_vertices = stage->seam.vertices = s.vertex_count();
       stage->seam.input_faces = stage->seam.faces = s.face_count();
-      stage->seam.stop_reason = "seam rounds";
+      // stage->seam.stop stays not_run: the in-core seam pass did not run.
       return plain_mesh(build_soup_mesh(s.positions, s.triangles));
     }
     // The rounds stopped short of the target: small regions leave too many

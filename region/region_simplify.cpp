@@ -116,7 +116,6 @@ RegionCurve region_curve(const RegionData& region, const RegionSimplifyOptions& 
                                 ? static_cast<std::size_t>(std::llround(options.keep_fraction / 2 * r.free_vertices))
                                 : 0;
   SimplifyResult result;
-  result.stop_reason = "nothing to do";
   const bool count_target = options.keep_fraction > 0 && options.keep_fraction < 1;
   if (r.free_vertices > 0 && (count_target || std::isfinite(options.max_error))) {
     // With no count target the engine still needs one: everything free may go.
@@ -129,7 +128,7 @@ RegionCurve region_curve(const RegionData& region, const RegionSimplifyOptions& 
                  {"free_vertices", r.free_vertices},
                  {"collapses", result.collapses},
                  {"estimated_rms", result.estimated_rms},
-                 {"stop_reason", result.stop_reason},
+                 {"stop_reason", stop_reason_name(result.stop)},
                  {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}};
   return curve;
 }

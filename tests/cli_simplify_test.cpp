@@ -3,6 +3,8 @@
 // command line can take.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include <nlohmann/json.hpp>
 
 #include <fstream>
@@ -33,6 +35,33 @@ TEST(CliSimplify, WritesTheTargetAndAReport) {
   EXPECT_EQ(json["stop_reason"], "target vertices");
   std::remove(out.c_str());
   std::remove(report.c_str());
+}
+
+// A tetrahedron cannot lose a vertex: the run says so even with --quiet, the
+// report names the rule, and --strict turns it into exit code 5.
+TEST(CliSimplify, AMissedTargetIsReportedAndStrictFailsOnIt) {
+  const std::string in = scratch_path("tetra.off"), out = scratch_path("tetra-out.off"),
+                    report = scratch_path("tetra.json");
+  {
+    std::ofstream f(in);
+    f << "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  }
+  const RunResult lax =
+      run_meshsimp("simplify " + q(in) + " " + q(out) + " --vertices 2 -q --overwrite --report " + q(report));
+  ASSERT_EQ(lax.code, 0) << lax.err;
+  EXPECT_NE(lax.err.find("target not reached"), std::string::npos) << lax.err;
+  EXPECT_NE(lax.err.find("link condition 6"), std::string::npos) << lax.err;
+  const auto json = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(json["target_reached"], false);
+  EXPECT_EQ(json["stop_reason"], "no valid collapse left");
+  EXPECT_EQ(json["refused"]["link condition"], 6);
+  const RunResult strict = run_meshsimp("simplify " + q(in) + " " + q(out) + " --vertices 2 -q --overwrite --strict");
+  EXPECT_EQ(strict.code, 5) << strict.err;
+  EXPECT_EQ(read_mesh(out).n_vertices(), 4u);  // written all the same
+  const RunResult reached = run_meshsimp("simplify " + q(in) + " " + q(out) + " --vertices 4 -q --overwrite --strict");
+  EXPECT_EQ(reached.code, 0) << reached.err;
+  EXPECT_TRUE(reached.err.empty()) << reached.err;
+  for (const std::string& p : {in, out, report}) std::remove(p.c_str());
 }
 
 TEST(CliSimplify, SameBytesForOneAndTwoThreads) {

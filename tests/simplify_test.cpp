@@ -81,7 +81,7 @@ void expect_exact_and_valid(TriMesh& mesh, const SimplifyOptions& o, const std::
   const SurfaceIndex index(original ? *original : mesh);
   const int input_duplicates = test::duplicate_faces(original ? *original : mesh);
   const SimplifyResult r = simplify(mesh, o);
-  EXPECT_EQ(r.stop_reason, "target vertices") << what;
+  EXPECT_EQ(r.stop, StopReason::target_vertices) << what;
   EXPECT_EQ(r.vertices, o.target_vertices) << what;
   EXPECT_EQ(mesh.n_vertices(), o.target_vertices) << what;
   EXPECT_EQ(mesh.n_faces(), r.faces) << what;
@@ -123,7 +123,26 @@ TEST(Simplify, ATetrahedronCannotLoseAnyVertex) {
     EXPECT_EQ(r.vertices, 4u) << metric_name(m);
     EXPECT_EQ(r.faces, 4u) << metric_name(m);
     EXPECT_EQ(r.collapses, 0u);
-    EXPECT_EQ(r.stop_reason, "no valid collapse left");
+    EXPECT_EQ(r.stop, StopReason::no_valid_collapse);
+    EXPECT_FALSE(target_reached(r.stop));
+    // Each of the 6 edges would fold two faces onto each other.
+    EXPECT_EQ(r.refused[static_cast<std::size_t>(Refusal::link_condition)], 6u) << metric_name(m);
+    std::size_t total = 0;
+    for (std::size_t n : r.refused) total += n;
+    EXPECT_EQ(total, 6u) << metric_name(m);
+  }
+}
+
+TEST(Simplify, EveryEdgeBetweenFrozenVerticesIsRefusedAsFrozen) {
+  for (Metric m : kMetrics) {
+    TriMesh mesh = test::icosphere(0);  // 12 vertices, 30 edges
+    SimplifyOptions o = options(m, 3);
+    o.frozen.assign(mesh.n_vertices(), 1);
+    const SimplifyResult r = simplify(mesh, o);
+    EXPECT_EQ(r.collapses, 0u) << metric_name(m);
+    EXPECT_EQ(r.stop, StopReason::no_valid_collapse);
+    EXPECT_EQ(r.refused[static_cast<std::size_t>(Refusal::frozen)], 30u) << metric_name(m);
+    EXPECT_STREQ(refusal_name(Refusal::frozen), "frozen");
   }
 }
 
@@ -417,14 +436,14 @@ TEST(Simplify, FaceTarget) {
     o.metric = m;
     o.target_faces = 100;
     SimplifyResult r = simplify(sphere, o);
-    EXPECT_EQ(r.stop_reason, "target faces");
+    EXPECT_EQ(r.stop, StopReason::target_faces);
     EXPECT_EQ(r.faces, 100u);
     EXPECT_EQ(sphere.n_faces(), 100u);
     EXPECT_EQ(r.vertices, 52u);     // V = F/2 + 2
     TriMesh grid = test::grid(10);  // 200 faces; boundary collapses remove 1
     o.target_faces = 51;
     r = simplify(grid, o);
-    EXPECT_EQ(r.stop_reason, "target faces");
+    EXPECT_EQ(r.stop, StopReason::target_faces);
     EXPECT_TRUE(r.faces == 51u || r.faces == 50u) << r.faces;
     EXPECT_EQ(grid.n_faces(), r.faces);
   }
@@ -437,7 +456,7 @@ TEST(Simplify, RatioTarget) {
     o.metric = m;
     o.target_ratio = 0.1;
     SimplifyResult r = simplify(sphere, o);
-    EXPECT_EQ(r.stop_reason, "target vertices");
+    EXPECT_EQ(r.stop, StopReason::target_vertices);
     EXPECT_EQ(r.vertices, 16u);  // round(16.2)
     // The larger of ratio and vertex target wins.
     TriMesh again = test::icosphere(2);
@@ -472,7 +491,7 @@ TEST(Simplify, MaxErrorStopsEarlyWithinTheBound) {
       o.audit = [&](const CollapseRecord& c) { traces.back().push_back(c); };
       const SimplifyResult r = simplify(mesh, o);
       const std::string what = std::string(metric_name(m)) + " max_error " + std::to_string(bound);
-      EXPECT_EQ(r.stop_reason, "max error") << what;
+      EXPECT_EQ(r.stop, StopReason::max_error) << what;
       EXPECT_LE(r.estimated_rms, bound) << what;
       EXPECT_GT(r.vertices, 8u) << what;
       EXPECT_LT(r.vertices, 162u) << what;
@@ -572,7 +591,7 @@ void check_golden(const std::string& name, const TriMesh& input, const SimplifyO
     std::ofstream out(golden_path(name));
     ASSERT_TRUE(out) << "cannot write " << golden_path(name);
     out << "# meshsimp golden audit trace: " << name << " (" << metric_name(o.metric) << ", " << r.input_vertices
-        << " -> " << r.vertices << " vertices, stop: " << r.stop_reason << ")\n";
+        << " -> " << r.vertices << " vertices, stop: " << stop_reason_name(r.stop) << ")\n";
     out << "# removed kept x y z cost\n";
     char line[256];
     for (const CollapseRecord& c : trace) {
