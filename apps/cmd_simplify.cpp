@@ -171,8 +171,9 @@ int run_in_core(const SimplifyArgs& a) {
       refused_text += std::string(refused_text.empty() ? "" : ", ") + refusal_name(static_cast<Refusal>(k)) + " " +
                       std::to_string(result.refused[k]);
   }
-  // Said even with --quiet: a job script must be able to see it (and --strict fails on it).
-  if (!reached)
+  // A warning, so --quiet (only errors) leaves it out; a job script sees it in
+  // the report's target_reached, or as exit code 5 with --strict.
+  if (!reached && !a.quiet)
     std::fprintf(stderr,
                  "meshsimp: warning: %s: target not reached, stopped at %zu vertices, %zu faces: %s; the %s edges "
                  "left were refused by: %s\n",

@@ -37,8 +37,8 @@ TEST(CliSimplify, WritesTheTargetAndAReport) {
   std::remove(report.c_str());
 }
 
-// A tetrahedron cannot lose a vertex: the run says so even with --quiet, the
-// report names the rule, and --strict turns it into exit code 5.
+// A tetrahedron cannot lose a vertex: the run says so (a warning: not with
+// --quiet), the report names the rule, and --strict turns it into exit code 5.
 TEST(CliSimplify, AMissedTargetIsReportedAndStrictFailsOnIt) {
   const std::string in = scratch_path("tetra.off"), out = scratch_path("tetra-out.off"),
                     report = scratch_path("tetra.json");
@@ -47,7 +47,7 @@ TEST(CliSimplify, AMissedTargetIsReportedAndStrictFailsOnIt) {
     f << "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
   }
   const RunResult lax =
-      run_meshsimp("simplify " + q(in) + " " + q(out) + " --vertices 2 -q --overwrite --report " + q(report));
+      run_meshsimp("simplify " + q(in) + " " + q(out) + " --vertices 2 --overwrite --report " + q(report));
   ASSERT_EQ(lax.code, 0) << lax.err;
   EXPECT_NE(lax.err.find("target not reached"), std::string::npos) << lax.err;
   EXPECT_NE(lax.err.find("link condition 6"), std::string::npos) << lax.err;
@@ -57,6 +57,7 @@ TEST(CliSimplify, AMissedTargetIsReportedAndStrictFailsOnIt) {
   EXPECT_EQ(json["refused"]["link condition"], 6);
   const RunResult strict = run_meshsimp("simplify " + q(in) + " " + q(out) + " --vertices 2 -q --overwrite --strict");
   EXPECT_EQ(strict.code, 5) << strict.err;
+  EXPECT_TRUE(strict.err.empty()) << "--quiet printed: " << strict.err;
   EXPECT_EQ(read_mesh(out).n_vertices(), 4u);  // written all the same
   const RunResult reached = run_meshsimp("simplify " + q(in) + " " + q(out) + " --vertices 4 -q --overwrite --strict");
   EXPECT_EQ(reached.code, 0) << reached.err;
