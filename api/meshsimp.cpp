@@ -136,7 +136,7 @@ Report simplify_in_place(TriMesh& mesh, const Options& o) {
   report.collapses = r.collapses;
   report.rejected_candidates = r.rejected_candidates;
   report.estimated_rms = r.estimated_rms;
-  report.stop_reason = r.stop_reason;
+  report.stop_reason = stop_reason_name(r.stop);
   report.seconds = r.seconds;
   report.fit_seconds = r.fit_seconds;
   if (o.measure) report.distance = to_distance(measure_distance(original, mesh));
@@ -220,7 +220,7 @@ JobReport run_job(const std::string& input, const std::string& job_dir, const st
   report.regions_computed = run.regions.computed;
   report.regions_already_done = run.regions.already_done;
   report.estimated_rms = run.finish.seam.estimated_rms;
-  report.stop_reason = run.finish.seam.stop_reason;
+  report.stop_reason = stop_reason_name(run.finish.seam.stop);
   return report;
 }
 
