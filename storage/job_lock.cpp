@@ -13,6 +13,25 @@
 #include "storage/job_store.h"
 
 namespace meshsimp {
+namespace {
+
+// A shared stage holds the exclusive lock for the moment it sweeps temporary
+// files (below), and flock's exclusive-to-shared conversion is not atomic:
+// side-by-side shared stages (MPI ranks, array tasks) meet those moments, so
+// a shared lock retries for up to 3 s before it reports a conflict. A
+// partition holds its exclusive lock far longer than that.
+constexpr int kSharedLockAttempts = 300;
+constexpr useconds_t kSharedLockWaitMicroseconds = 10000;
+
+int take_shared(int fd) {  // 0, or the errno of the last attempt
+  for (int attempt = 0;; ++attempt) {
+    if (::flock(fd, LOCK_SH | LOCK_NB) == 0) return 0;
+    if (errno != EWOULDBLOCK || attempt + 1 == kSharedLockAttempts) return errno;
+    ::usleep(kSharedLockWaitMicroseconds);
+  }
+}
+
+}  // namespace
 
 JobLock::JobLock(const std::string& dir, Mode mode) {
   struct stat st {};
@@ -32,14 +51,10 @@ JobLock::JobLock(const std::string& dir, Mode mode) {
   int err = 0;
   if (::flock(fd_, LOCK_EX | LOCK_NB) == 0) {
     remove_temporary_files(dir);
-    if (mode == Mode::exclusive || ::flock(fd_, LOCK_SH | LOCK_NB) == 0) return;
-    err = errno;
+    if (mode == Mode::exclusive || (err = take_shared(fd_)) == 0) return;
   } else {
     err = errno;
-    if (mode == Mode::shared && err == EWOULDBLOCK) {
-      if (::flock(fd_, LOCK_SH | LOCK_NB) == 0) return;
-      err = errno;
-    }
+    if (mode == Mode::shared && err == EWOULDBLOCK && (err = take_shared(fd_)) == 0) return;
   }
   ::close(fd_);
   fd_ = -1;

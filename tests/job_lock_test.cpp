@@ -4,12 +4,17 @@
 // the CLI refuses with exit 3 instead of rewriting a job under another process.
 #include "storage/job_lock.h"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <fstream>
 #include <string>
+#include <thread>
 
 #include "mesh/errors.h"
 #include "tests/support/cli_runner.h"
@@ -48,6 +53,22 @@ TEST(JobLock, ExclusiveExcludesEveryoneSharedExcludesOnlyExclusive) {
     }
   }
   const JobLock again(dir, JobLock::Mode::exclusive);  // released by the destructors
+}
+
+// Another shared stage sweeping the directory holds the exclusive lock for a
+// moment: a shared lock waits for it instead of failing (cluster.mpi_runner
+// failed now and then with "another meshsimp process is partitioning").
+TEST(JobLock, SharedLockWaitsOutABriefExclusiveHolder) {
+  const std::string dir = job_dir("lock_brief");
+  const int other = ::open((dir + "/lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+  ASSERT_GE(other, 0);
+  ASSERT_EQ(::flock(other, LOCK_EX | LOCK_NB), 0);  // its own open file: another holder
+  std::thread release([other] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    ::close(other);
+  });
+  EXPECT_NO_THROW(JobLock(dir, JobLock::Mode::shared));
+  release.join();
 }
 
 TEST(JobLock, SharedLockOnANonJobDirectoryLeavesNoFile) {
