@@ -90,7 +90,24 @@ using HH = TriMesh::HalfedgeHandle;
 struct PostFace {
   FH face;
   std::array<VH, 3> corners;
+  std::array<HH, 3> sides;  // sides[k] runs from corner k to corner k + 1
   int moved = -1;
+};
+
+// A lattice sample inside a segment (an edge of the current mesh, or a spoke
+// of a post-kernel from the new position to a corner): its squared distance
+// to the original surface and the closest original triangle.
+struct EdgeSample {
+  double d2;
+  std::uint32_t triangle;
+};
+
+// The samples inside one side of a face, as seen from the side's first
+// corner: at(s) is the sample s steps (of 1/n) from it, 0 < s < n.
+struct SideSamples {
+  const EdgeSample* first = nullptr;  // nullptr: query the side's samples
+  bool reversed = false;              // stored from the side's other end
+  const EdgeSample& at(int s, int n) const { return reversed ? first[n - 1 - s] : first[s - 1]; }
 };
 
 struct Candidate {
@@ -148,7 +165,17 @@ class Simplifier {
   double corner_d2(const PostFace& f, int k, double p_d2) const {
     return k == f.moved ? p_d2 : vertex_d2_[f.corners[k].idx()];
   }
-  double face_term(const std::array<Vec3, 3>& x, const std::array<double, 3>& d2) const;
+  // The face term of a current face, its side samples from edge_samples_.
+  double face_term(FH f) const;
+  // Area x lattice quadrature of d^2 over triangle x, corner distances d2,
+  // side samples from `sides` where given (queried otherwise); inner samples'
+  // facing against their closest original triangles into `facing`.
+  double lattice_term(const std::array<Vec3, 3>& x, const std::array<double, 3>& d2,
+                      const std::array<SideSamples, 3>& sides, Facing* facing) const;
+  // The n - 1 lattice samples inside segment a -> b (n = 2^level), from a.
+  void sample_segment(const Vec3& a, double a_d2, const Vec3& b, double b_d2, EdgeSample* out) const;
+  void sample_edge(EH e);
+  SideSamples edge_side(HH h) const;
   // Sum of the post-kernel's face terms; NaN when a face would be folded
   // over (most of its samples' closest original triangles face the other way).
   double post_forward(const std::vector<PostFace>& post, const Vec3& p, double p_d2, double* area) const;
@@ -200,6 +227,10 @@ class Simplifier {
   int level_ = 0;
   std::vector<FaceLattice> lattices_;
   std::vector<double> vertex_d2_, face_error_, face_area_;
+  // Each live edge's 2^level - 1 inner lattice samples, from the from-vertex of
+  // its halfedge 0. A post-kernel face's outer side (between its two unmoved
+  // corners) is such an edge: every candidate reads them instead of querying.
+  std::vector<EdgeSample> edge_samples_;
   double total_forward_ = 0, total_area_ = 0, total_quadric_ = 0;
 
   // SMQE reverse samples: the original vertices, each attributed to a face.
@@ -427,6 +458,7 @@ void Simplifier::post_kernel(HH h, std::vector<PostFace>& post, std::vector<FH>&
       for (int k = 0; k < 3; ++k, fh = mesh_.next_halfedge_handle(fh)) {
         const VH c = mesh_.from_vertex_handle(fh);
         pf.corners[k] = c;
+        pf.sides[k] = fh;
         if (c == v0) has0 = true, pf.moved = k;
         if (c == v1) has1 = true, pf.moved = k;
       }
@@ -455,17 +487,132 @@ Refusal Simplifier::post_kernel_refusal(const std::vector<PostFace>& post, const
   return Refusal::none;
 }
 
-double Simplifier::face_term(const std::array<Vec3, 3>& x, const std::array<double, 3>& d2) const {
-  return face_error(lattices_[level_], x, d2, *original_);
+void Simplifier::sample_segment(const Vec3& a, double a_d2, const Vec3& b, double b_d2, EdgeSample* out) const {
+  const int n = 1 << level_;
+  const double da = std::sqrt(a_d2), db = std::sqrt(b_d2);
+  bool have_previous = false;
+  Vec3 previous(0, 0, 0);
+  for (int s = 1; s < n; ++s) {
+    const double t = double(s) / n;
+    const Vec3 point = (1 - t) * a + t * b;
+    // The ends' nearest points and the previous sample's bound the distance.
+    double hint = std::min((point - a).norm() + da, (point - b).norm() + db);
+    if (have_previous) hint = std::min(hint, (point - previous).norm());
+    const SurfacePoint q = original_->closest(point, hint);
+    out[s - 1] = {q.distance2, q.triangle};
+    previous = q.point, have_previous = true;
+  }
 }
 
+void Simplifier::sample_edge(EH e) {
+  const int n = 1 << level_;
+  if (n == 1) return;
+  const HH h = mesh_.halfedge_handle(e, 0);
+  const VH a = mesh_.from_vertex_handle(h), b = mesh_.to_vertex_handle(h);
+  sample_segment(mesh_.point(a), vertex_d2_[a.idx()], mesh_.point(b), vertex_d2_[b.idx()],
+                 &edge_samples_[static_cast<std::size_t>(e.idx()) * (n - 1)]);
+}
+
+SideSamples Simplifier::edge_side(HH h) const {
+  const int n = 1 << level_;
+  if (n == 1) return {};
+  const EH e = mesh_.edge_handle(h);
+  return {&edge_samples_[static_cast<std::size_t>(e.idx()) * (n - 1)], h != mesh_.halfedge_handle(e, 0)};
+}
+
+double Simplifier::lattice_term(const std::array<Vec3, 3>& x, const std::array<double, 3>& d2,
+                                const std::array<SideSamples, 3>& sides, Facing* facing) const {
+  const FaceLattice& lattice = lattices_[level_];
+  const int n = 1 << level_;
+  const Vec3 normal = triangle_normal(x[0], x[1], x[2]);
+  const double area = 0.5 * normal.norm();
+  if (!(area > 0)) return 0;
+  const std::array<double, 3> d{std::sqrt(d2[0]), std::sqrt(d2[1]), std::sqrt(d2[2])};
+  double sum = 0;
+  bool have_previous = false;
+  Vec3 previous(0, 0, 0);  // closest original point of the previous queried sample
+  for (std::size_t i = 0; i < lattice.weight.size(); ++i) {
+    double value;
+    if (lattice.corner[i] >= 0) {
+      value = d2[lattice.corner[i]];
+    } else {
+      const auto& w = lattice.barycentric[i];
+      // Side k (corner k -> k + 1) holds the points without corner k + 2.
+      const int k = w[2] == 0 ? 0 : w[0] == 0 ? 1 : w[1] == 0 ? 2 : -1;
+      EdgeSample sample;
+      if (k >= 0 && sides[k].first) {
+        sample = sides[k].at(static_cast<int>(std::lround(w[(k + 1) % 3] * n)), n);
+      } else {
+        const Vec3 point = w[0] * x[0] + w[1] * x[1] + w[2] * x[2];
+        double hint = std::numeric_limits<double>::infinity();
+        for (int c = 0; c < 3; ++c) hint = std::min(hint, (point - x[c]).norm() + d[c]);
+        if (have_previous) hint = std::min(hint, (point - previous).norm());
+        const SurfacePoint q = original_->closest(point, hint);
+        sample = {q.distance2, q.triangle};
+        previous = q.point, have_previous = true;
+      }
+      value = sample.d2;
+      if (facing) {
+        const double side = OpenMesh::dot(normal, original_->unit_normal(sample.triangle));
+        (side >= 0 ? facing->agree : facing->disagree) += lattice.weight[i];
+      }
+    }
+    sum += lattice.weight[i] * value;
+  }
+  return area * sum;
+}
+
+double Simplifier::face_term(FH f) const {
+  std::array<Vec3, 3> x;
+  std::array<double, 3> d2;
+  std::array<SideSamples, 3> sides;
+  HH h = mesh_.halfedge_handle(f);
+  for (int k = 0; k < 3; ++k, h = mesh_.next_halfedge_handle(h)) {
+    const VH v = mesh_.from_vertex_handle(h);
+    x[k] = mesh_.point(v), d2[k] = vertex_d2_[v.idx()], sides[k] = edge_side(h);
+  }
+  return lattice_term(x, d2, sides, nullptr);
+}
+
+// The post-kernel's faces share their spokes (new position -> unmoved
+// corner): each spoke's samples are computed once, and each face's outer side
+// is an edge of the mesh as it is, read from edge_samples_. At level 1 this
+// is one query per face instead of three, at level 2 six instead of twelve.
 double Simplifier::post_forward(const std::vector<PostFace>& post, const Vec3& p, double p_d2, double* area) const {
+  const int n = 1 << level_;
+  thread_local std::vector<std::pair<int, std::size_t>> spoke_of;  // corner vertex -> offset in spoke_samples
+  thread_local std::vector<EdgeSample> spoke_samples;
+  spoke_of.clear();
+  spoke_samples.clear();
+  if (n > 1) {
+    for (const PostFace& f : post)
+      for (int k = 0; k < 3; ++k)
+        if (k != f.moved) spoke_of.push_back({f.corners[k].idx(), 0});
+    std::sort(spoke_of.begin(), spoke_of.end());
+    spoke_of.erase(std::unique(spoke_of.begin(), spoke_of.end()), spoke_of.end());
+    spoke_samples.resize(spoke_of.size() * (n - 1));
+    for (std::size_t i = 0; i < spoke_of.size(); ++i) {
+      spoke_of[i].second = i * (n - 1);
+      const VH o(spoke_of[i].first);
+      sample_segment(p, p_d2, mesh_.point(o), vertex_d2_[o.idx()], &spoke_samples[spoke_of[i].second]);
+    }
+  }
+  auto spoke = [&](VH o, bool reversed) {
+    const auto it = std::lower_bound(spoke_of.begin(), spoke_of.end(), std::pair<int, std::size_t>{o.idx(), 0});
+    return SideSamples{&spoke_samples[it->second], reversed};
+  };
   double sum = 0, a = 0;
   for (const PostFace& f : post) {
     const std::array<Vec3, 3> x{corner_position(f, 0, p), corner_position(f, 1, p), corner_position(f, 2, p)};
+    std::array<SideSamples, 3> sides;
+    if (n > 1) {
+      const int m = f.moved, next = (m + 1) % 3, prev = (m + 2) % 3;
+      sides[m] = spoke(f.corners[next], false);    // from the new position
+      sides[prev] = spoke(f.corners[prev], true);  // toward the new position
+      sides[next] = edge_side(f.sides[next]);      // the outer side, unmoved
+    }
     Facing facing;
-    sum += face_error(lattices_[level_], x, {corner_d2(f, 0, p_d2), corner_d2(f, 1, p_d2), corner_d2(f, 2, p_d2)},
-                      *original_, &facing);
+    sum += lattice_term(x, {corner_d2(f, 0, p_d2), corner_d2(f, 1, p_d2), corner_d2(f, 2, p_d2)}, sides, &facing);
     if (facing.disagree > facing.agree) return std::numeric_limits<double>::quiet_NaN();
     a += 0.5 * triangle_normal(x[0], x[1], x[2]).norm();
   }
@@ -731,19 +878,21 @@ bool Simplifier::pop_clean(QueueEntry& top) {
   }
 }
 
-// Every face term at the current level, in parallel; the total in face order.
+// Every edge's samples and face term at the current level, in parallel; the
+// total in face order.
 void Simplifier::recompute_face_terms() {
+  const std::size_t steps = (std::size_t(1) << level_) - 1;
+  edge_samples_.assign(mesh_.n_edges() * steps, EdgeSample{0, 0});
+  std::vector<EH> edges(mesh_.edges_sbegin(), mesh_.edges_end());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, edges.size(), 64),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t i = r.begin(); i != r.end(); ++i) sample_edge(edges[i]);
+                    });
   std::vector<FH> faces(mesh_.faces_sbegin(), mesh_.faces_end());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.size(), 64),
                     [&](const tbb::blocked_range<std::size_t>& r) {
-                      for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                        const FH f = faces[i];
-                        std::array<Vec3, 3> x;
-                        std::array<double, 3> d2;
-                        int k = 0;
-                        for (VH v : mesh_.fv_range(f)) x[k] = mesh_.point(v), d2[k] = vertex_d2_[v.idx()], ++k;
-                        face_error_[f.idx()] = face_term(x, d2);
-                      }
+                      for (std::size_t i = r.begin(); i != r.end(); ++i)
+                        face_error_[faces[i].idx()] = face_term(faces[i]);
                     });
   total_forward_ = 0;
   for (FH f : faces) total_forward_ += face_error_[f.idx()];
@@ -820,12 +969,12 @@ void Simplifier::commit(const Candidate& c) {
   faces_ -= removed_faces;
   if (distance_metric_) {
     vertex_d2_[kept.idx()] = c.position_d2;
+    for (EH e : mesh_.ve_range(kept)) sample_edge(e);
     for (FH f : mesh_.vf_range(kept)) {
       std::array<Vec3, 3> x;
-      std::array<double, 3> d2;
       int k = 0;
-      for (VH v : mesh_.fv_range(f)) x[k] = mesh_.point(v), d2[k] = vertex_d2_[v.idx()], ++k;
-      face_error_[f.idx()] = face_term(x, d2);
+      for (VH v : mesh_.fv_range(f)) x[k++] = mesh_.point(v);
+      face_error_[f.idx()] = face_term(f);
       face_area_[f.idx()] = 0.5 * triangle_normal(x[0], x[1], x[2]).norm();
       total_forward_ += face_error_[f.idx()];
       total_area_ += face_area_[f.idx()];
