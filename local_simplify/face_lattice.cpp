@@ -3,6 +3,7 @@
 
 #include "distance/surface_index.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -35,34 +36,42 @@ FaceLattice make_face_lattice(int level) {
 }
 
 double face_error(const FaceLattice& lattice, const std::array<Vec3, 3>& x, const std::array<double, 3>& d2,
-                  const SurfaceIndex& original, Facing* facing) {
+                  const SurfaceIndex& original, Facing* facing, const std::array<SideSamples, 3>* sides) {
   const Vec3 normal = OpenMesh::cross(x[1] - x[0], x[2] - x[0]);
   const double area = 0.5 * normal.norm();
   if (!(area > 0)) return 0;
+  const int n = 1 << lattice.level;
   const std::array<double, 3> d{std::sqrt(d2[0]), std::sqrt(d2[1]), std::sqrt(d2[2])};
   double sum = 0;
   bool have_previous = false;
-  Vec3 previous(0, 0, 0);  // closest original point of the previous lattice point
+  Vec3 previous(0, 0, 0);  // closest original point of the previous queried sample
   for (std::size_t i = 0; i < lattice.weight.size(); ++i) {
     double value;
     if (lattice.corner[i] >= 0) {
       value = d2[lattice.corner[i]];
     } else {
       const auto& w = lattice.barycentric[i];
-      const Vec3 point = w[0] * x[0] + w[1] * x[1] + w[2] * x[2];
-      // Known points of the original surface bound the sample's distance: each
-      // corner's nearest point, and the previous (neighbouring) sample's.
-      double hint = std::numeric_limits<double>::infinity();
-      for (int k = 0; k < 3; ++k) hint = std::min(hint, (point - x[k]).norm() + d[k]);
-      if (have_previous) hint = std::min(hint, (point - previous).norm());
-      const SurfacePoint q = original.closest(point, hint);
-      value = q.distance2;
-      previous = q.point;
+      // Side k (corner k -> k + 1) holds the points without corner k + 2.
+      const int k = w[2] == 0 ? 0 : w[0] == 0 ? 1 : w[1] == 0 ? 2 : -1;
+      EdgeSample sample;
+      if (sides && k >= 0 && (*sides)[k].first) {
+        sample = (*sides)[k].at(static_cast<int>(std::lround(w[(k + 1) % 3] * n)), n);
+      } else {
+        const Vec3 point = w[0] * x[0] + w[1] * x[1] + w[2] * x[2];
+        // Known points of the original surface bound the sample's distance: each
+        // corner's nearest point, and the previous queried sample's.
+        double hint = std::numeric_limits<double>::infinity();
+        for (int c = 0; c < 3; ++c) hint = std::min(hint, (point - x[c]).norm() + d[c]);
+        if (have_previous) hint = std::min(hint, (point - previous).norm());
+        const SurfacePoint q = original.closest(point, hint);
+        sample = {q.distance2, q.triangle};
+        previous = q.point, have_previous = true;
+      }
+      value = sample.d2;
       if (facing) {
-        const double side = OpenMesh::dot(normal, original.unit_normal(q.triangle));
+        const double side = OpenMesh::dot(normal, original.unit_normal(sample.triangle));
         (side >= 0 ? facing->agree : facing->disagree) += lattice.weight[i];
       }
-      have_previous = true;
     }
     sum += lattice.weight[i] * value;
   }

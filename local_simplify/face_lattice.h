@@ -9,6 +9,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <vector>
 
 #include "mesh/triangle_mesh.h"
@@ -37,8 +38,28 @@ class SurfaceIndex;
 struct Facing {
   double agree = 0, disagree = 0;
 };
+
+// A lattice sample inside a segment (a mesh edge, or a spoke of a
+// post-kernel from the new position to a corner) whose distance is already
+// known: its squared distance to the original and the closest triangle.
+struct EdgeSample {
+  double d2;
+  std::uint32_t triangle;
+};
+
+// The known samples inside one side of a face, as seen from the side's first
+// corner: at(s) is the sample s steps (of 1/n) from it, 0 < s < n.
+struct SideSamples {
+  const EdgeSample* first = nullptr;  // nullptr: the side's samples are queried
+  bool reversed = false;              // stored from the side's other end
+  const EdgeSample& at(int s, int n) const { return reversed ? first[n - 1 - s] : first[s - 1]; }
+};
+
+// `sides`, if given: side k (corner k -> k + 1) takes its inner samples from
+// (*sides)[k] where that is set, instead of querying them.
 double face_error(const FaceLattice& lattice, const std::array<Vec3, 3>& x, const std::array<double, 3>& d2,
-                  const SurfaceIndex& original, Facing* facing = nullptr);
+                  const SurfaceIndex& original, Facing* facing = nullptr,
+                  const std::array<SideSamples, 3>* sides = nullptr);
 
 // AMQE of a whole mesh against the original surface (thesis eq. 4.1):
 // sum of face terms D, total area A, and D / A, at the given subdivision level.

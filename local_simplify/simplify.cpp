@@ -94,22 +94,6 @@ struct PostFace {
   int moved = -1;
 };
 
-// A lattice sample inside a segment (an edge of the current mesh, or a spoke
-// of a post-kernel from the new position to a corner): its squared distance
-// to the original surface and the closest original triangle.
-struct EdgeSample {
-  double d2;
-  std::uint32_t triangle;
-};
-
-// The samples inside one side of a face, as seen from the side's first
-// corner: at(s) is the sample s steps (of 1/n) from it, 0 < s < n.
-struct SideSamples {
-  const EdgeSample* first = nullptr;  // nullptr: query the side's samples
-  bool reversed = false;              // stored from the side's other end
-  const EdgeSample& at(int s, int n) const { return reversed ? first[n - 1 - s] : first[s - 1]; }
-};
-
 struct Candidate {
   bool valid = false;
   Refusal refusal = Refusal::link_condition;  // why not, when !valid
@@ -167,11 +151,6 @@ class Simplifier {
   }
   // The face term of a current face, its side samples from edge_samples_.
   double face_term(FH f) const;
-  // Area x lattice quadrature of d^2 over triangle x, corner distances d2,
-  // side samples from `sides` where given (queried otherwise); inner samples'
-  // facing against their closest original triangles into `facing`.
-  double lattice_term(const std::array<Vec3, 3>& x, const std::array<double, 3>& d2,
-                      const std::array<SideSamples, 3>& sides, Facing* facing) const;
   // The n - 1 lattice samples inside segment a -> b (n = 2^level), from a.
   void sample_segment(const Vec3& a, double a_d2, const Vec3& b, double b_d2, EdgeSample* out) const;
   void sample_edge(EH e);
@@ -520,48 +499,6 @@ SideSamples Simplifier::edge_side(HH h) const {
   return {&edge_samples_[static_cast<std::size_t>(e.idx()) * (n - 1)], h != mesh_.halfedge_handle(e, 0)};
 }
 
-double Simplifier::lattice_term(const std::array<Vec3, 3>& x, const std::array<double, 3>& d2,
-                                const std::array<SideSamples, 3>& sides, Facing* facing) const {
-  const FaceLattice& lattice = lattices_[level_];
-  const int n = 1 << level_;
-  const Vec3 normal = triangle_normal(x[0], x[1], x[2]);
-  const double area = 0.5 * normal.norm();
-  if (!(area > 0)) return 0;
-  const std::array<double, 3> d{std::sqrt(d2[0]), std::sqrt(d2[1]), std::sqrt(d2[2])};
-  double sum = 0;
-  bool have_previous = false;
-  Vec3 previous(0, 0, 0);  // closest original point of the previous queried sample
-  for (std::size_t i = 0; i < lattice.weight.size(); ++i) {
-    double value;
-    if (lattice.corner[i] >= 0) {
-      value = d2[lattice.corner[i]];
-    } else {
-      const auto& w = lattice.barycentric[i];
-      // Side k (corner k -> k + 1) holds the points without corner k + 2.
-      const int k = w[2] == 0 ? 0 : w[0] == 0 ? 1 : w[1] == 0 ? 2 : -1;
-      EdgeSample sample;
-      if (k >= 0 && sides[k].first) {
-        sample = sides[k].at(static_cast<int>(std::lround(w[(k + 1) % 3] * n)), n);
-      } else {
-        const Vec3 point = w[0] * x[0] + w[1] * x[1] + w[2] * x[2];
-        double hint = std::numeric_limits<double>::infinity();
-        for (int c = 0; c < 3; ++c) hint = std::min(hint, (point - x[c]).norm() + d[c]);
-        if (have_previous) hint = std::min(hint, (point - previous).norm());
-        const SurfacePoint q = original_->closest(point, hint);
-        sample = {q.distance2, q.triangle};
-        previous = q.point, have_previous = true;
-      }
-      value = sample.d2;
-      if (facing) {
-        const double side = OpenMesh::dot(normal, original_->unit_normal(sample.triangle));
-        (side >= 0 ? facing->agree : facing->disagree) += lattice.weight[i];
-      }
-    }
-    sum += lattice.weight[i] * value;
-  }
-  return area * sum;
-}
-
 double Simplifier::face_term(FH f) const {
   std::array<Vec3, 3> x;
   std::array<double, 3> d2;
@@ -571,7 +508,7 @@ double Simplifier::face_term(FH f) const {
     const VH v = mesh_.from_vertex_handle(h);
     x[k] = mesh_.point(v), d2[k] = vertex_d2_[v.idx()], sides[k] = edge_side(h);
   }
-  return lattice_term(x, d2, sides, nullptr);
+  return face_error(lattices_[level_], x, d2, *original_, nullptr, &sides);
 }
 
 // The post-kernel's faces share their spokes (new position -> unmoved
@@ -612,7 +549,8 @@ double Simplifier::post_forward(const std::vector<PostFace>& post, const Vec3& p
       sides[next] = edge_side(f.sides[next]);      // the outer side, unmoved
     }
     Facing facing;
-    sum += lattice_term(x, {corner_d2(f, 0, p_d2), corner_d2(f, 1, p_d2), corner_d2(f, 2, p_d2)}, sides, &facing);
+    sum += face_error(lattices_[level_], x, {corner_d2(f, 0, p_d2), corner_d2(f, 1, p_d2), corner_d2(f, 2, p_d2)},
+                      *original_, &facing, &sides);
     if (facing.disagree > facing.agree) return std::numeric_limits<double>::quiet_NaN();
     a += 0.5 * triangle_normal(x[0], x[1], x[2]).norm();
   }
