@@ -36,11 +36,11 @@ bool triangle_meets(const Box& b, const double* p0, const double* p1, const doub
   return true;
 }
 
-// A cell's region: own faces, cut-border vertices kBoundary, and (with
-// `reference`; a replay does not need it) the reference faces near it as halo.
+// A cell's region: own faces, cut-border vertices kBoundary, and the
+// reference faces near it as halo.
 RegionData cell_region(const MeshPiece& s, const SeamReference& band, const std::vector<std::uint32_t>& faces,
                        const std::vector<std::uint32_t>& cell_of_face, const std::vector<std::uint8_t>& shared,
-                       std::uint32_t cell, double margin, bool reference) {
+                       std::uint32_t cell, double margin) {
   RegionData r;
   std::vector<std::uint32_t> local(s.vertex_count(), UINT32_MAX);
   Box box = empty_box();
@@ -60,7 +60,6 @@ RegionData cell_region(const MeshPiece& s, const SeamReference& band, const std:
       r.triangles.push_back(vertex(v, shared[v] ? kBoundary : kInterior));
       grow(box, &s.positions[3 * v]);
     }
-  if (!reference) return r;
   for (int k = 0; k < 3; ++k) box[k] -= margin, box[k + 3] += margin;
   for (std::size_t f = 0; f < s.face_count(); ++f) {
     if (cell_of_face[f] == cell) continue;
@@ -204,12 +203,12 @@ MeshPiece seam_round(const MeshPiece& s, const SeamReference& band, const SeamRo
   if (needed != SIZE_MAX && free_total > 0)
     ro.keep_fraction = std::clamp(1.0 - static_cast<double>(needed) / static_cast<double>(free_total), 1e-9, 1.0);
 
-  auto region = [&](std::size_t c, bool reference) {
-    return cell_region(s, band, cells[c], cell_of_face, shared, static_cast<std::uint32_t>(c), margin, reference);
+  auto region = [&](std::size_t c) {
+    return cell_region(s, band, cells[c], cell_of_face, shared, static_cast<std::uint32_t>(c), margin);
   };
   std::vector<RegionCurve> curves(cells.size());
   tbb::parallel_for(
-      std::size_t(0), cells.size(), [&](std::size_t c) { curves[c] = region_curve(region(c, true), ro); },
+      std::size_t(0), cells.size(), [&](std::size_t c) { curves[c] = region_curve(region(c), ro); },
       tbb::simple_partitioner());
   std::vector<CurveSamples> samples(cells.size());
   for (std::size_t c = 0; c < cells.size(); ++c) samples[c] = sample_curve(curves[c].costs, 1);
@@ -219,7 +218,12 @@ MeshPiece seam_round(const MeshPiece& s, const SeamReference& band, const SeamRo
   tbb::parallel_for(
       std::size_t(0), cells.size(),
       [&](std::size_t c) {
-        pieces[c] = replay_region(region(c, false), curves[c], std::min(k[c], curves[c].size()));
+        // The replay needs the very region the curve was recorded on, halo
+        // included: the halo's vertices are isolated in the region's mesh,
+        // and OpenMesh's garbage collection fills their slots from the end,
+        // so without them the copies made at non-manifold spots get other
+        // indices than the curve's (exit 1 "region curve does not match").
+        pieces[c] = replay_region(region(c), curves[c], std::min(k[c], curves[c].size()));
         curves[c] = RegionCurve{};
       },
       tbb::simple_partitioner());

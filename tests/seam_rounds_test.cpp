@@ -107,5 +107,27 @@ TEST(SeamRounds, PipelineWithRoundsStaysClosedManifoldAndHitsTheTarget) {
   std::system(("rm -rf '" + dir + "' '" + out + "'").c_str());
 }
 
+// bun_zipper_res4 (non-manifold: the soup builder copies vertices) in regions
+// of 100 faces: the seam round's cells hold copies, whose indices must be the
+// same when a cell's curve is recorded (halo included) and when it is
+// replayed. They were not: exit 1 "region curve does not match its region
+// (collapse 0)".
+TEST(SeamRounds, NonManifoldCellsReplayTheirRecordedCurves) {
+  const std::string dir = ::testing::TempDir() + "meshsimp_rounds_nm_" + std::to_string(::getpid());
+  const std::string out = dir + ".ply";
+  std::system(("rm -rf '" + dir + "'").c_str());
+  JobOptions o;
+  o.ratio = 0.2;
+  o.region_faces = 100;
+  const PipelineRun run = run_pipeline(kData + "/bun_zipper_res4.ply", dir, out, o);
+  ASSERT_FALSE(run.finish.rounds.empty());
+  const TriMesh mesh = read_mesh(out);
+  // The target is round(0.2 x 453) = 91; the non-manifold spots stop the
+  // engine at 99 today (issue 12), in core too.
+  EXPECT_GE(mesh.n_vertices(), 91u);
+  EXPECT_LE(mesh.n_vertices(), 99u);
+  std::system(("rm -rf '" + dir + "' '" + out + "'").c_str());
+}
+
 }  // namespace
 }  // namespace meshsimp
