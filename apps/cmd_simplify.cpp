@@ -136,6 +136,29 @@ void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
       ->capture_default_str();
 }
 
+// The per-rule refusal counts for the report; a missed target is a warning
+// (so --quiet, only errors, leaves it out): a job script sees it in the
+// report's target_reached, or as exit code 5 with --strict.
+nlohmann::json refusals(const SimplifyArgs& a, const SimplifyResult& result, bool reached) {
+  nlohmann::json refused = nlohmann::json::object();
+  std::string text;
+  std::size_t edges = 0;
+  for (std::size_t k = 1; k < kRefusalKinds; ++k) {
+    refused[refusal_name(static_cast<Refusal>(k))] = result.refused[k];
+    edges += result.refused[k];
+    if (result.refused[k] > 0)
+      text += std::string(text.empty() ? "" : ", ") + refusal_name(static_cast<Refusal>(k)) + " " +
+              std::to_string(result.refused[k]);
+  }
+  if (!reached && !a.quiet)
+    std::fprintf(stderr,
+                 "meshsimp: warning: %s: target not reached, stopped at %zu vertices, %zu faces: %s; the %zu edges "
+                 "left were refused by: %s\n",
+                 a.input.c_str(), result.vertices, result.faces, stop_reason_name(result.stop), edges,
+                 text.empty() ? "none" : text.c_str());
+  return refused;
+}
+
 // In core: read, simplify, write, optionally measure; the JSON report.
 int run_in_core(const SimplifyArgs& a) {
   note(a.quiet, "reading " + a.input);
@@ -163,22 +186,7 @@ int run_in_core(const SimplifyArgs& a) {
                     " faces in " + std::to_string(result.seconds) + " s (stopped: " + stop_reason_name(result.stop) +
                     ")");
   const bool reached = target_reached(result.stop);
-  nlohmann::json refused = nlohmann::json::object();
-  std::string refused_text;
-  for (std::size_t k = 1; k < kRefusalKinds; ++k) {
-    refused[refusal_name(static_cast<Refusal>(k))] = result.refused[k];
-    if (result.refused[k] > 0)
-      refused_text += std::string(refused_text.empty() ? "" : ", ") + refusal_name(static_cast<Refusal>(k)) + " " +
-                      std::to_string(result.refused[k]);
-  }
-  // A warning, so --quiet (only errors) leaves it out; a job script sees it in
-  // the report's target_reached, or as exit code 5 with --strict.
-  if (!reached && !a.quiet)
-    std::fprintf(stderr,
-                 "meshsimp: warning: %s: target not reached, stopped at %zu vertices, %zu faces: %s; the %s edges "
-                 "left were refused by: %s\n",
-                 a.input.c_str(), result.vertices, result.faces, stop_reason_name(result.stop),
-                 std::to_string(mesh.n_edges()).c_str(), refused_text.empty() ? "none" : refused_text.c_str());
+  const nlohmann::json refused = refusals(a, result, reached);
   write_mesh(mesh, a.output);
 
   nlohmann::json report = {
@@ -291,6 +299,8 @@ int run_with_job(const SimplifyArgs& a, const std::string& job) {
   const PipelineRun run =
       run_pipeline(a.input, job, a.output, o, stage_progress, [&](const std::string& s) { note(a.quiet, s); });
   for (auto& bar : bars) bar->finish();
+  const bool reached = run.finish.target_reached;
+  const nlohmann::json refused = refusals(a, run.finish.seam, reached);
   note(a.quiet, "wrote " + a.output + ": " + std::to_string(run.finish.vertices) + " vertices, " +
                     std::to_string(run.finish.faces) + " faces (" +
                     std::to_string(run.partition.manifest.region_count) +
@@ -318,8 +328,10 @@ int run_with_job(const SimplifyArgs& a, const std::string& job) {
                   {"faces", run.stitch.faces},
                   {"seam_vertices", run.stitch.seam_vertices}}},
                 {"stop_reason", stop_reason_name(run.finish.seam.stop)},
+                {"target_reached", reached},
+                {"refused", refused},
                 {"estimated_rms", run.finish.seam.estimated_rms}});
-  return kOk;
+  return !reached && a.strict ? kTargetNotReached : kOk;
 }
 
 }  // namespace

@@ -422,6 +422,7 @@ TriMesh finish_mesh(const MeshPiece& s, SeamReference band, int stitched_rings, 
       stage->seam.input_vertices = stage->seam.vertices = s.vertex_count();
       stage->seam.input_faces = stage->seam.faces = s.face_count();
       // stage->seam.stop stays not_run: the in-core seam pass did not run.
+      stage->target_reached = true;
       return plain_mesh(build_soup_mesh(s.positions, s.triangles));
     }
     // The rounds stopped short of the target: small regions leave too many
@@ -450,7 +451,9 @@ TriMesh finish_mesh(const MeshPiece& s, SeamReference band, int stitched_rings, 
   }
   say(note,
       "seam pass on " + std::to_string(s.vertex_count()) + " vertices, " + std::to_string(s.face_count()) + " faces");
-  return seam_pass(s, engine, &stage->seam);
+  TriMesh mesh = seam_pass(s, engine, &stage->seam);
+  stage->target_reached = target_reached(stage->seam.stop);
+  return mesh;
 }
 
 }  // namespace

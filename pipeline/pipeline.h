@@ -61,6 +61,9 @@ StitchStage job_stitch(const std::string& dir, const NoteFn& note = {});
 
 struct FinishStage {
   SimplifyResult seam;
+  // The job's target was met: by the seam pass, or already by the seam rounds
+  // (then the seam pass does not run and seam.stop stays not_run).
+  bool target_reached = false;
   std::size_t vertices = 0, faces = 0;
   int reference_rings = 0;                                     // original rings measured against (0 = none)
   std::size_t reference_original = 0, reference_stitched = 0;  // faces of the reference

@@ -3,11 +3,10 @@
 // command line can take.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
-
-#include <fstream>
 
 #include "mesh/io/mesh_io.h"
 #include "tests/support/cli_runner.h"
@@ -62,6 +61,33 @@ TEST(CliSimplify, AMissedTargetIsReportedAndStrictFailsOnIt) {
   const RunResult reached = run_meshsimp("simplify " + q(in) + " " + q(out) + " --vertices 4 -q --overwrite --strict");
   EXPECT_EQ(reached.code, 0) << reached.err;
   EXPECT_TRUE(reached.err.empty()) << reached.err;
+  for (const std::string& p : {in, out, report}) std::remove(p.c_str());
+}
+
+// The same out of core: the job's report and exit code say it too.
+TEST(CliSimplify, AMissedTargetOutOfCoreIsReportedAndStrictFailsOnIt) {
+  const std::string in = scratch_path("tetra-job.off"), out = scratch_path("tetra-job-out.off"),
+                    report = scratch_path("tetra-job.json"), job = scratch_path("tetra.job");
+  {
+    std::ofstream f(in);
+    f << "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  }
+  const RunResult strict = run_meshsimp("simplify " + q(in) + " " + q(out) + " --vertices 2 -q --strict --job " +
+                                        q(job) + " --report " + q(report));
+  EXPECT_EQ(strict.code, 5) << strict.err;
+  EXPECT_TRUE(strict.err.empty()) << "--quiet printed: " << strict.err;
+  const auto json = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(json["target_reached"], false);
+  EXPECT_EQ(json["refused"]["link condition"], 6);
+  EXPECT_EQ(read_mesh(out).n_vertices(), 4u);
+  std::remove(report.c_str());
+  std::remove(out.c_str());
+  const RunResult reached = run_meshsimp("simplify " + q(in) + " " + q(out) + " --vertices 4 -q --strict --job " +
+                                         q(job + "2") + " --report " + q(report));
+  EXPECT_EQ(reached.code, 0) << reached.err;
+  EXPECT_EQ(nlohmann::json::parse(slurp(report))["target_reached"], true);
+  std::filesystem::remove_all(job);
+  std::filesystem::remove_all(job + "2");
   for (const std::string& p : {in, out, report}) std::remove(p.c_str());
 }
 
