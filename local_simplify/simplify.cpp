@@ -209,7 +209,10 @@ class Simplifier {
   // Each live edge's 2^level - 1 inner lattice samples, from the from-vertex of
   // its halfedge 0. A post-kernel face's outer side (between its two unmoved
   // corners) is such an edge: every candidate reads them instead of querying.
+  // Stored by slot (edge_slot_): only the edges live when the level was set
+  // get one (collapses only remove edges), not every edge of the input.
   std::vector<EdgeSample> edge_samples_;
+  std::vector<std::uint32_t> edge_slot_;
   double total_forward_ = 0, total_area_ = 0, total_quadric_ = 0;
 
   // SMQE reverse samples: the original vertices, each attributed to a face.
@@ -489,14 +492,14 @@ void Simplifier::sample_edge(EH e) {
   const HH h = mesh_.halfedge_handle(e, 0);
   const VH a = mesh_.from_vertex_handle(h), b = mesh_.to_vertex_handle(h);
   sample_segment(mesh_.point(a), vertex_d2_[a.idx()], mesh_.point(b), vertex_d2_[b.idx()],
-                 &edge_samples_[static_cast<std::size_t>(e.idx()) * (n - 1)]);
+                 &edge_samples_[static_cast<std::size_t>(edge_slot_[e.idx()]) * (n - 1)]);
 }
 
 SideSamples Simplifier::edge_side(HH h) const {
   const int n = 1 << level_;
   if (n == 1) return {};
   const EH e = mesh_.edge_handle(h);
-  return {&edge_samples_[static_cast<std::size_t>(e.idx()) * (n - 1)], h != mesh_.halfedge_handle(e, 0)};
+  return {&edge_samples_[static_cast<std::size_t>(edge_slot_[e.idx()]) * (n - 1)], h != mesh_.halfedge_handle(e, 0)};
 }
 
 double Simplifier::face_term(FH f) const {
@@ -820,8 +823,10 @@ bool Simplifier::pop_clean(QueueEntry& top) {
 // total in face order.
 void Simplifier::recompute_face_terms() {
   const std::size_t steps = (std::size_t(1) << level_) - 1;
-  edge_samples_.assign(mesh_.n_edges() * steps, EdgeSample{0, 0});
   std::vector<EH> edges(mesh_.edges_sbegin(), mesh_.edges_end());
+  edge_slot_.assign(mesh_.n_edges(), UINT32_MAX);
+  for (std::size_t i = 0; i < edges.size(); ++i) edge_slot_[edges[i].idx()] = static_cast<std::uint32_t>(i);
+  edge_samples_.assign(edges.size() * steps, EdgeSample{0, 0});
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, edges.size(), 64),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t i = r.begin(); i != r.end(); ++i) sample_edge(edges[i]);
