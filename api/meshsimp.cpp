@@ -70,6 +70,12 @@ Repairs to_repairs(const ReadReport& r) {
           r.faces_reoriented,      r.nonmanifold_faces_split,  r.unreferenced_vertices_removed};
 }
 
+std::map<std::string, std::size_t> refusal_counts(const SimplifyResult& r) {
+  std::map<std::string, std::size_t> counts;
+  for (std::size_t k = 1; k < kRefusalKinds; ++k) counts[refusal_name(static_cast<Refusal>(k))] = r.refused[k];
+  return counts;
+}
+
 Distance to_distance(const MeshDistance& d) {
   Distance out;
   out.hausdorff = d.hausdorff;
@@ -137,6 +143,8 @@ Report simplify_in_place(TriMesh& mesh, const Options& o) {
   report.rejected_candidates = r.rejected_candidates;
   report.estimated_rms = r.estimated_rms;
   report.stop_reason = stop_reason_name(r.stop);
+  report.target_reached = target_reached(r.stop);
+  report.refused = refusal_counts(r);
   report.seconds = r.seconds;
   report.fit_seconds = r.fit_seconds;
   if (o.measure) report.distance = to_distance(measure_distance(original, mesh));
@@ -221,6 +229,8 @@ JobReport run_job(const std::string& input, const std::string& job_dir, const st
   report.regions_already_done = run.regions.already_done;
   report.estimated_rms = run.finish.seam.estimated_rms;
   report.stop_reason = stop_reason_name(run.finish.seam.stop);
+  report.target_reached = run.finish.target_reached;
+  report.refused = refusal_counts(run.finish.seam);
   return report;
 }
 

@@ -86,7 +86,8 @@ py::dict report_dict(const meshsimp::Report& r, const meshsimp::Options& o) {
              "optimize_placement"_a = o.optimize_placement, "qem_until"_a = o.qem_until, "fit"_a = o.fit,
              "fit_seconds"_a = r.fit_seconds, "collapses"_a = r.collapses,
              "rejected_candidates"_a = r.rejected_candidates, "estimated_rms"_a = r.estimated_rms,
-             "stop_reason"_a = r.stop_reason, "seconds"_a = r.seconds, "repairs"_a = repairs_dict(r.repairs),
+             "stop_reason"_a = r.stop_reason, "target_reached"_a = r.target_reached, "refused"_a = r.refused,
+             "seconds"_a = r.seconds, "repairs"_a = repairs_dict(r.repairs),
              "version"_a = meshsimp::version());
   if (r.distance) d["distance"] = distance_dict(*r.distance);
   return d;
@@ -201,6 +202,7 @@ PYBIND11_MODULE(_meshsimp, m) {
     return py::dict("input"_a = py::dict("vertices"_a = r.input_vertices, "faces"_a = r.input_faces),
                     "output"_a = py::dict("vertices"_a = r.vertices, "faces"_a = r.faces), "regions"_a = r.regions,
                     "regions_computed"_a = r.regions_computed, "regions_already_done"_a = r.regions_already_done,
-                    "estimated_rms"_a = r.estimated_rms, "stop_reason"_a = r.stop_reason);
+                    "estimated_rms"_a = r.estimated_rms, "stop_reason"_a = r.stop_reason,
+                    "target_reached"_a = r.target_reached, "refused"_a = r.refused);
   });
 }

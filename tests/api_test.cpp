@@ -119,6 +119,22 @@ TEST(Api, RunJobReachesTheTarget) {
   EXPECT_EQ(r.regions_computed, r.regions);
   EXPECT_EQ(read(dir.file("out.ply")).vertex_count(), r.vertices);
   EXPECT_LE(r.vertices, r.input_vertices / 10 + 1);
+  EXPECT_TRUE(r.target_reached);
+}
+
+// A tetrahedron cannot lose a vertex: the report says so, rule by rule.
+TEST(Api, AMissedTargetIsReportedWithItsRefusals) {
+  Mesh tetra;
+  tetra.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+  tetra.triangles = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3};
+  Options options;
+  options.vertices = 2;
+  const Simplified s = simplify(tetra, options);
+  EXPECT_FALSE(s.report.target_reached);
+  EXPECT_EQ(s.report.refused.at("link condition"), 6u);
+  EXPECT_EQ(s.report.refused.at("face flip"), 0u);
+  options.vertices = 4;
+  EXPECT_TRUE(simplify(tetra, options).report.target_reached);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -74,6 +75,11 @@ struct Report {
   std::size_t collapses = 0, rejected_candidates = 0;
   double estimated_rms = 0;
   std::string stop_reason;
+  // false: the run stopped above its target (`meshsimp simplify --strict`
+  // exits 5); `refused` then counts the edges left by the rule that refused
+  // them (rule name -> count, every rule listed).
+  bool target_reached = false;
+  std::map<std::string, std::size_t> refused;
   double seconds = 0, fit_seconds = 0;
   Repairs repairs;
   std::optional<Distance> distance;  // with Options::measure
@@ -102,7 +108,9 @@ struct JobReport {
   std::size_t input_vertices = 0, input_faces = 0, vertices = 0, faces = 0, regions = 0;
   std::size_t regions_computed = 0, regions_already_done = 0;
   double estimated_rms = 0;
-  std::string stop_reason;
+  std::string stop_reason;  // of the seam pass ("not run" when the seam rounds met the target)
+  bool target_reached = false;
+  std::map<std::string, std::size_t> refused;  // as in Report, for the seam pass
 };
 JobReport run_job(const std::string& input, const std::string& job_dir, const std::string& output,
                   const Options& options, std::size_t region_faces = 125000);

@@ -77,7 +77,8 @@ def test_simplify_gives_the_cli_bytes_and_report(tmp_path):
     expected = json.loads(cli_report.read_text())
     for key in ("input", "output"):
         assert report[key] == {k: v for k, v in expected[key].items() if k != "path"}, key
-    for key in ("collapses", "rejected_candidates", "estimated_rms", "stop_reason", "metric", "fit"):
+    for key in ("collapses", "rejected_candidates", "estimated_rms", "stop_reason", "target_reached", "refused",
+                "metric", "fit"):
         assert report[key] == expected[key], key
     for key in ("hausdorff", "rms", "mean", "max_rms", "bbox_diagonal", "quadratic_error"):
         assert report["distance"][key] == expected["distance"][key], key
