@@ -46,6 +46,7 @@ const std::string& reference() {
   static const std::string bytes = [] {
     const std::string dir = scratch("ref_job"), out = scratch("ref.ply");
     clean(dir);
+    clean(out);  // a process with the same pid may have left one (seen in a full ctest run)
     const RunResult r =
         run("simplify '" + kInput + "' '" + out + "' " + kOptions + " --job '" + dir + "' --threads 1 -q");
     EXPECT_EQ(r.code, 0) << r.err;
