@@ -10,6 +10,7 @@
 
 #include "audit/measure.h"
 #include "local_simplify/simplify.h"
+#include "local_simplify/simplify_attributes.h"
 #include "mesh/bounding_box.h"
 #include "mesh/io/mesh_io.h"
 #include "mesh/io/soup_repair.h"
@@ -116,7 +117,8 @@ std::unique_ptr<tbb::global_control> limit_threads(int threads) {
 }
 
 // run_in_core of apps/cmd_simplify.cpp without the printing.
-Report simplify_in_place(TriMesh& mesh, const Options& o) {
+Report simplify_in_place(TriMesh& mesh, const Options& o, const MeshAttributes& attributes = {},
+                         MeshAttributes* carried = nullptr) {
   check_options(o);
   const auto threads = limit_threads(o.threads);
   const TriMesh original = o.measure ? mesh : TriMesh();
@@ -132,7 +134,8 @@ Report simplify_in_place(TriMesh& mesh, const Options& o) {
   options.fit_iterations = o.fit;
   options.qem_until = o.qem_until;
   options.progress = o.progress;
-  const SimplifyResult r = meshsimp::simplify(mesh, options);
+  MeshAttributes none;
+  const SimplifyResult r = simplify_with_attributes(mesh, options, attributes, {}, carried ? carried : &none);
   if (o.progress) o.progress(1.0);  // the engine's last call may be short of 1 (a stop before the target)
   Report report;
   report.input_vertices = r.input_vertices;
@@ -184,10 +187,13 @@ Simplified simplify(const Mesh& mesh, const Options& options) {
 Report simplify_file(const std::string& input, const std::string& output, const Options& options) {
   route_openmesh_log();  // as main() does: OpenMesh's log off the console
   ReadReport read_report;
-  TriMesh mesh = read_mesh(input, &read_report);
-  Report report = simplify_in_place(mesh, options);
+  MeshAttributes attributes, carried;
+  TriMesh mesh = read_mesh(input, &read_report, &attributes);
+  Report report = simplify_in_place(mesh, options, attributes, &carried);
   report.repairs = to_repairs(read_report);
-  write_mesh(mesh, output);
+  WriteOptions write_options;
+  write_options.attributes = &carried;
+  write_mesh(mesh, output, write_options);
   return report;
 }
 

@@ -18,8 +18,15 @@ struct InfoArgs {
   bool json = false, quiet = false, overwrite = false;
 };
 
-nlohmann::json to_json(const std::string& input, const ReadReport& r, const MeshStats& s) {
+nlohmann::json to_json(const std::string& input, const ReadReport& r, const MeshStats& s, const MeshAttributes& a) {
   nlohmann::json j;
+  j["properties"] = nlohmann::json::array();
+  for (const VertexProperty& p : a.vertex)
+    j["properties"].push_back({{"name", p.name}, {"type", p.type}, {"kind", role_kind(p.role)}});
+  j["materials"] = a.materials;
+  j["material_libraries"] = a.material_libraries;
+  j["texture_wedges"] = a.cut() ? a.position.size() : 0;
+  j["dropped"] = a.dropped;
   j["input"] = input;
   j["read_repairs"] = read_report_json(r);
   j["vertices"] = s.vertices;
@@ -38,7 +45,7 @@ nlohmann::json to_json(const std::string& input, const ReadReport& r, const Mesh
   return j;
 }
 
-void print_human(const std::string& input, const ReadReport& r, const MeshStats& s) {
+void print_human(const std::string& input, const ReadReport& r, const MeshStats& s, const MeshAttributes& a) {
   std::printf("file:                   %s\n", input.c_str());
   std::printf("vertices:               %zu\n", s.vertices);
   std::printf("faces:                  %zu\n", s.faces);
@@ -59,6 +66,22 @@ void print_human(const std::string& input, const ReadReport& r, const MeshStats&
       "%zu unreferenced vertices removed\n",
       r.polygons_triangulated, r.degenerate_faces_dropped, r.duplicate_faces_dropped, r.faces_reoriented,
       r.nonmanifold_faces_split, r.unreferenced_vertices_removed);
+  std::string list;
+  for (const VertexProperty& p : a.vertex) list += (list.empty() ? "" : ", ") + p.name + " " + p.type + " (" + role_kind(p.role) + ")";
+  std::printf("vertex properties:      %s\n", list.empty() ? "none" : list.c_str());
+  if (!a.materials.empty() || !a.material_libraries.empty()) {
+    list.clear();
+    for (const std::string& m : a.materials) list += (list.empty() ? "" : ", ") + m;
+    std::string libraries;
+    for (const std::string& m : a.material_libraries) libraries += (libraries.empty() ? "" : ", ") + m;
+    std::printf("materials:              %s (mtllib %s)\n", list.c_str(), libraries.c_str());
+  }
+  if (a.cut()) std::printf("texture wedges:         %zu (vertices once cut at texture seams)\n", a.position.size());
+  if (!a.dropped.empty()) {
+    list.clear();
+    for (const std::string& d : a.dropped) list += (list.empty() ? "" : ", ") + d;
+    std::printf("not carried:            %s\n", list.c_str());
+  }
 }
 
 }  // namespace
@@ -80,8 +103,11 @@ Runner register_info(CLI::App& app) {
     ReadReport repairs;
     const TriMesh mesh = read_mesh(a.input, &repairs);
     const MeshStats stats = compute_stats(mesh);
+    MeshAttributes attributes;  // a second read: the counts above are the uncut mesh's
+    read_mesh(a.input, nullptr, &attributes);
     print_result(
-        to_json(a.input, repairs, stats), a.json, [&] { print_human(a.input, repairs, stats); }, a.report, a.quiet);
+        to_json(a.input, repairs, stats, attributes), a.json,
+        [&] { print_human(a.input, repairs, stats, attributes); }, a.report, a.quiet);
     return kOk;
   };
 }

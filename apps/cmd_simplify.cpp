@@ -10,6 +10,7 @@
 
 #include "apps/cli.h"
 #include "audit/measure.h"
+#include "local_simplify/simplify_attributes.h"
 #include "local_simplify/simplify.h"
 #include "mesh/bounding_box.h"
 #include "mesh/errors.h"
@@ -36,6 +37,8 @@ struct SimplifyArgs {
   int fit = 8;
   double qem_until = 3;
   bool quiet = false, overwrite = false, measure = false, strict = false;
+  bool recompute_normals = false, float_positions = false;
+  std::string ply_format = "binary";
   std::string job;                    // --job DIR: out-of-core pipeline
   std::size_t region_faces = 125000;  // its region size (chosen by bench: docs/RESULTS-pipeline.md)
   // PLY inputs with more faces go through the pipeline without --job (in
@@ -124,6 +127,12 @@ void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
   cmd->add_flag("-q,--quiet", a.quiet, "No progress on stderr");
   cmd->add_flag("--strict", a.strict,
                 "Exit with code 5 when the run stops above its target (the output is still written)");
+  cmd->add_flag("--recompute-normals", a.recompute_normals,
+                "Output normals from the output's faces instead of the input's, interpolated (inputs with normals)");
+  cmd->add_option("--ply-format", a.ply_format, "PLY output encoding")
+      ->check(CLI::IsMember({"ascii", "binary"}))
+      ->capture_default_str();
+  cmd->add_flag("--float", a.float_positions, "PLY output: coordinates as float (default double)");
   cmd->add_option("--job", a.job,
                   "Run out of core in this job directory (resumes an interrupted run; docs/pipeline.md)");
   cmd->add_option("--region-faces", a.region_faces, "Out of core: at most this many faces per region")
@@ -159,11 +168,26 @@ nlohmann::json refusals(const SimplifyArgs& a, const SimplifyResult& result, boo
   return refused;
 }
 
+// What is not carried from IN to OUT, named on stderr (unless --quiet);
+// the report's "dropped" lists the same.
+std::vector<std::string> dropped_attributes(const SimplifyArgs& a, const MeshAttributes& attributes) {
+  std::vector<std::string> dropped = attributes.dropped;
+  for (const std::string& d : unwritable_attributes(attributes, a.output)) dropped.push_back(d + " (" + a.output + " cannot hold it)");
+  if (!dropped.empty() && !a.quiet) {
+    std::string list;
+    for (const std::string& d : dropped) list += (list.empty() ? "" : ", ") + d;
+    std::fprintf(stderr, "meshsimp: warning: %s: not carried to the output: %s\n", a.input.c_str(), list.c_str());
+  }
+  return dropped;
+}
+
 // In core: read, simplify, write, optionally measure; the JSON report.
 int run_in_core(const SimplifyArgs& a) {
   note(a.quiet, "reading " + a.input);
   ReadReport read_report;
-  TriMesh mesh = read_mesh(a.input, &read_report);
+  MeshAttributes attributes;
+  TriMesh mesh = read_mesh(a.input, &read_report, &attributes);
+  const std::vector<std::string> dropped = dropped_attributes(a, attributes);
   const TriMesh original = a.measure ? mesh : TriMesh();
 
   SimplifyOptions options;
@@ -179,7 +203,11 @@ int run_in_core(const SimplifyArgs& a) {
   options.qem_until = a.qem_until;
   Progress progress("simplify (" + a.metric + ")", a.quiet);
   options.progress = [&progress](double f) { progress.update(f); };
-  const SimplifyResult result = simplify(mesh, options);
+  TransferOptions transfer;
+  transfer.recompute_normals = a.recompute_normals;
+  MeshAttributes carried;
+  if (!attributes.empty()) note(a.quiet, "carrying the attributes: texture seams kept, values from the input's closest points");
+  const SimplifyResult result = simplify_with_attributes(mesh, options, attributes, transfer, &carried);
   progress.finish();
   note(a.quiet, "simplified " + std::to_string(result.input_vertices) + " -> " + std::to_string(result.vertices) +
                     " vertices, " + std::to_string(result.input_faces) + " -> " + std::to_string(result.faces) +
@@ -187,7 +215,11 @@ int run_in_core(const SimplifyArgs& a) {
                     ")");
   const bool reached = target_reached(result.stop);
   const nlohmann::json refused = refusals(a, result, reached);
-  write_mesh(mesh, a.output);
+  WriteOptions write_options;
+  write_options.binary = a.ply_format == "binary";
+  write_options.float_positions = a.float_positions;
+  write_options.attributes = &carried;
+  write_mesh(mesh, a.output, write_options);
 
   nlohmann::json report = {
       {"command", "simplify"},
@@ -206,7 +238,8 @@ int run_in_core(const SimplifyArgs& a) {
       {"target_reached", reached},
       {"refused", refused},
       {"seconds", result.seconds},
-      {"repairs", read_report_json(read_report)}};
+      {"repairs", read_report_json(read_report)},
+      {"dropped", dropped}};
   if (a.measure) {
     note(a.quiet, "measuring the two-sided distance to the input");
     const MeshDistance d = measure_distance(original, mesh);
@@ -279,6 +312,14 @@ namespace {
 // stopped (pipeline/pipeline.h).
 int run_with_job(const SimplifyArgs& a, const std::string& job) {
   if (a.measure) throw OptionError("--measure is not available with --job (use meshsimp measure afterwards)");
+  // Out of core the output holds geometry only (docs/attributes.md): said, not silent.
+  const std::vector<std::string> dropped = attributes_in_file(a.input);
+  if (!dropped.empty() && !a.quiet) {
+    std::string list;
+    for (const std::string& d : dropped) list += (list.empty() ? "" : ", ") + d;
+    std::fprintf(stderr, "meshsimp: warning: %s: out of core, only positions and faces are carried; not carried: %s\n",
+                 a.input.c_str(), list.c_str());
+  }
   JobOptions o;
   o.region_faces = a.region_faces;
   o.metric = a.metric;
@@ -330,7 +371,8 @@ int run_with_job(const SimplifyArgs& a, const std::string& job) {
                 {"stop_reason", stop_reason_name(run.finish.seam.stop)},
                 {"target_reached", reached},
                 {"refused", refused},
-                {"estimated_rms", run.finish.seam.estimated_rms}});
+                {"estimated_rms", run.finish.seam.estimated_rms},
+                {"dropped", dropped}});
   return !reached && a.strict ? kTargetNotReached : kOk;
 }
 

@@ -32,10 +32,12 @@ TEST(Api, ArraysFromReadGiveTheFileRunsBytes) {
   Options options;
   options.vertices = 150;
   options.measure = true;
-  const Report from_file = simplify_file(kData + "/bun_zipper_res4.ply", dir.file("file.ply"), options);
+  // OFF: a file run carries the input's confidence and intensity into a
+  // PLY; arrays hold positions and faces only.
+  const Report from_file = simplify_file(kData + "/bun_zipper_res4.ply", dir.file("file.off"), options);
   const Simplified from_arrays = simplify(read(kData + "/bun_zipper_res4.ply"), options);
-  write(from_arrays.mesh, dir.file("arrays.ply"));
-  EXPECT_EQ(bytes(dir.file("arrays.ply")), bytes(dir.file("file.ply")));
+  write(from_arrays.mesh, dir.file("arrays.off"));
+  EXPECT_EQ(bytes(dir.file("arrays.off")), bytes(dir.file("file.off")));
   EXPECT_EQ(from_arrays.mesh.vertex_count(), 150u);
   EXPECT_EQ(from_arrays.report.vertices, 150u);
   EXPECT_EQ(from_arrays.report.collapses, from_file.collapses);

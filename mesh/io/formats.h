@@ -14,14 +14,16 @@
 namespace meshsimp::io {
 
 // PLY reads the file itself (mesh/io/ply_decoder.h), front to back.
-Precheck check_ply(const std::string& path);
-Precheck check_off(const std::string& path, const std::string& bytes);
+// with_attributes: the vertex element's other scalar properties into
+// Precheck::attributes, what is not carried named in its `dropped`.
+Precheck check_ply(const std::string& path, bool with_attributes = false);
+Precheck check_off(const std::string& path, const std::string& bytes, bool with_attributes = false);
 Precheck check_obj(const std::string& path, const std::string& bytes);
 Precheck check_stl(const std::string& path, const std::string& bytes);
 
 void write_ply(Sink& out, const TriMesh& mesh, const LiveMesh& live, const WriteOptions& opt);
-void write_obj(Sink& out, const TriMesh& mesh, const LiveMesh& live);
-void write_off(Sink& out, const TriMesh& mesh, const LiveMesh& live);
+void write_obj(Sink& out, const TriMesh& mesh, const LiveMesh& live, const MeshAttributes* attributes);
+void write_off(Sink& out, const TriMesh& mesh, const LiveMesh& live, const MeshAttributes* attributes);
 void write_stl(Sink& out, const TriMesh& mesh, const LiveMesh& live, bool binary);
 
 }  // namespace meshsimp::io

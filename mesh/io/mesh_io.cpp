@@ -38,9 +38,11 @@
 
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
+#include "mesh/io/attribute_soup.h"
 #include "mesh/io/file_bytes.h"
 #include "mesh/io/formats.h"
 #include "mesh/io/openmesh_import.h"
+#include "mesh/io/ply_decoder.h"
 #include "mesh/io/soup_repair.h"
 #include "mesh/openmesh_log.h"
 
@@ -73,7 +75,7 @@ struct MemoryBuf : std::streambuf {
 // the shared part of read_mesh and
 // read_triangle_soup.
 template <class Finish>
-void read_soup(const std::string& path, ReadReport* report_out, Finish finish) {
+void read_soup(const std::string& path, ReadReport* report_out, Finish finish, MeshAttributes* attributes = nullptr) {
   Format format;
   std::string shown;
   if (!parse_format(path, true, &format, &shown))
@@ -81,14 +83,14 @@ void read_soup(const std::string& path, ReadReport* report_out, Finish finish) {
   Precheck check;
   std::string bytes;
   if (format.ext == ".ply") {
-    check = check_ply(path);  // streams the file (inflating it) through the shared decoder
+    check = check_ply(path, attributes != nullptr);  // streams the file (inflating it) through the shared decoder
   } else {
     bytes = load_file(path);
     if (format.gz) bytes = gunzip(path, bytes);
     if (bytes.empty()) throw InputError(path + ": empty file");
     normalize_text(format.ext, &bytes);
     if (format.ext == ".off")
-      check = check_off(path, bytes);
+      check = check_off(path, bytes, attributes != nullptr);
     else if (format.ext == ".obj")
       check = check_obj(path, bytes);
     else
@@ -98,7 +100,13 @@ void read_soup(const std::string& path, ReadReport* report_out, Finish finish) {
 
   SoupImporter soup;
   ReadReport report;
-  if (check.have_faces) {
+  if (attributes && check.obj.any) {
+    // An OBJ with colours, vt, vn or usemtl: the soup from our pass, cut at
+    // its texture wedges (mesh/io/attribute_soup.h).
+    build_obj_wedges(check, &soup, &check.attributes);
+    check.positions.clear();
+    check.corners.clear();
+  } else if (check.have_faces) {
     // PLY: our pass already decoded every record (OpenMesh 9's PLY reader
     // mis-parses list properties in the vertex element and face properties
     // before vertex_indices, reading the wrong bytes as indices).
@@ -140,15 +148,27 @@ void read_soup(const std::string& path, ReadReport* report_out, Finish finish) {
     report.degenerate_faces_dropped +=
         check.text_faces - soup.starts.size();  // OpenMesh drops faces with < 3 distinct corners
   refine_positions(&soup, check);
+  if (attributes) *attributes = std::move(check.attributes);
   finish(soup, &report);
   if (report_out) *report_out = report;
 }
 
 }  // namespace
 
-TriMesh read_mesh(const std::string& path, ReadReport* report) {
+TriMesh read_mesh(const std::string& path, ReadReport* report, MeshAttributes* attributes) {
   TriMesh mesh;
-  read_soup(path, report, [&](const SoupImporter& soup, ReadReport* r) { mesh = build_mesh(path, soup, r); });
+  read_soup(
+      path, report,
+      [&](const SoupImporter& soup, ReadReport* r) {
+        if (!attributes) {
+          mesh = build_mesh(path, soup, r);
+          return;
+        }
+        std::vector<std::uint32_t> source;
+        mesh = build_mesh(path, soup, r, &source);
+        attributes_per_mesh_vertex(source, attributes);
+      },
+      attributes);
   return mesh;
 }
 
@@ -166,6 +186,13 @@ void write_mesh(const TriMesh& mesh, const std::string& path, const WriteOptions
   std::string shown;
   if (!parse_format(path, false, &format, &shown))
     throw OutputError(path + ": unsupported extension '" + shown + "' (supported: .ply .obj .off .stl)");
+  if (options.attributes && !options.attributes->empty()) {
+    const MeshAttributes& a = *options.attributes;
+    bool sized = a.position.empty() || a.position.size() == mesh.n_vertices();
+    sized = sized && (a.material.empty() || a.material.size() == mesh.n_vertices());
+    for (const VertexProperty& p : a.vertex) sized = sized && p.values.size() == mesh.n_vertices();
+    if (!sized) throw OutputError(path + ": attributes are not sized to the mesh's " + std::to_string(mesh.n_vertices()) + " vertices");
+  }
   const bool extras = options.vertex_colors || options.vertex_quality;
   if (extras && format.ext != ".ply")
     throw OutputError(path + ": per-vertex colours or quality can only be written to .ply");
@@ -181,13 +208,63 @@ void write_mesh(const TriMesh& mesh, const std::string& path, const WriteOptions
     if (format.ext == ".ply")
       write_ply(out, mesh, live, options);
     else if (format.ext == ".obj")
-      write_obj(out, mesh, live);
+      write_obj(out, mesh, live, options.attributes);
     else if (format.ext == ".off")
-      write_off(out, mesh, live);
+      write_off(out, mesh, live, options.attributes);
     else
       write_stl(out, mesh, live, options.binary);
     out.close();
   });
+}
+
+std::vector<std::string> attributes_in_file(const std::string& path) {
+  Format format;
+  std::string shown;
+  std::vector<std::string> out;
+  if (!parse_format(path, true, &format, &shown)) return out;
+  MeshAttributes a;
+  if (format.ext == ".ply") {
+    ply::Input input(path);
+    const ply::Header h = ply::read_header(path, input);
+    for (int e = 0; e < static_cast<int>(h.elements.size()); ++e) {
+      const ply::Element& element = h.elements[e];
+      for (int k = 0; k < static_cast<int>(element.properties.size()); ++k) {
+        if (e == h.vertex && (k == h.x || k == h.y || k == h.z)) continue;
+        if (e == h.face && k == h.face_list) continue;
+        if (e == h.strips && k == h.strip_list) continue;
+        out.push_back(element.name + " property '" + element.properties[k].name + "'");
+      }
+      if (e != h.vertex && e != h.face && e != h.strips && element.count > 0)
+        out.push_back("element '" + element.name + "' (" + std::to_string(element.count) + ")");
+    }
+    return out;
+  }
+  read_mesh(path, nullptr, &a);
+  for (const VertexProperty& p : a.vertex) out.push_back("vertex property '" + p.name + "'");
+  if (!a.material.empty() || !a.material_libraries.empty()) out.push_back("materials (usemtl/mtllib)");
+  out.insert(out.end(), a.dropped.begin(), a.dropped.end());
+  return out;
+}
+
+std::vector<std::string> unwritable_attributes(const MeshAttributes& a, const std::string& path) {
+  Format format;
+  std::string shown;
+  std::vector<std::string> out;
+  if (!parse_format(path, false, &format, &shown)) return out;
+  const std::string& ext = format.ext;
+  const bool materials = !a.material.empty() || !a.material_libraries.empty();
+  if (materials && ext != ".obj") out.push_back("materials (usemtl/mtllib)");
+  for (const VertexProperty& p : a.vertex) {
+    const AttributeRole r = p.role;
+    const bool color = r == AttributeRole::red || r == AttributeRole::green || r == AttributeRole::blue;
+    const bool normal = r == AttributeRole::normal_x || r == AttributeRole::normal_y || r == AttributeRole::normal_z;
+    const bool uv = r == AttributeRole::tex_u || r == AttributeRole::tex_v;
+    bool kept = ext == ".ply";
+    if (ext == ".obj") kept = color || normal || uv;
+    if (ext == ".off") kept = color || r == AttributeRole::alpha;
+    if (!kept) out.push_back("vertex property '" + p.name + "'");
+  }
+  return out;
 }
 
 }  // namespace meshsimp

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "mesh/attributes.h"
 #include "mesh/triangle_mesh.h"
 
 namespace meshsimp {
@@ -31,7 +32,11 @@ struct ReadReport {
 // flipped, per connected patch, toward the patch's majority winding (scans
 // often mix windings; adding them as they are would cut the surface apart).
 // Throws InputError. Never returns an empty mesh (no faces is an error).
-TriMesh read_mesh(const std::string& path, ReadReport* report = nullptr);
+// `attributes`, when given, receives the file's per-vertex properties (PLY
+// vertex scalars; OBJ colours, vt, vn, usemtl/mtllib, cut at texture wedges;
+// OFF's C/N/ST extras) per mesh vertex, and names what is not carried
+// (mesh/attributes.h). Without it the mesh is exactly the geometry-only one.
+TriMesh read_mesh(const std::string& path, ReadReport* report = nullptr, MeshAttributes* attributes = nullptr);
 
 // The file's triangles as written: the same checks and repairs as read_mesh
 // up to, not including, reorientation and linking (so the windings and
@@ -50,7 +55,21 @@ struct WriteOptions {
   // float "quality" value, each of size n_vertices() when given.
   const std::vector<std::array<unsigned char, 3>>* vertex_colors = nullptr;
   const std::vector<float>* vertex_quality = nullptr;
+  // The mesh's attributes, indexed by vertex handle (read_mesh's, carried by
+  // transfer_attributes); what the format cannot hold is left out
+  // (unwritable_attributes names it).
+  const MeshAttributes* attributes = nullptr;
+  bool float_positions = false;  // PLY: x, y, z as float instead of double
 };
+
+// Everything besides positions and faces the file holds, named as the
+// report's "dropped" names it (PLY: from the header alone, so a huge file is
+// not read; other formats: read). For the geometry-only out-of-core path.
+std::vector<std::string> attributes_in_file(const std::string& path);
+
+// What of `attributes` a file of this name cannot hold (PLY: materials; OBJ:
+// scalars and alpha; OFF: all but colours; STL: everything).
+std::vector<std::string> unwritable_attributes(const MeshAttributes& attributes, const std::string& path);
 
 // Throws OutputError. Deterministic: the same mesh gives the same bytes.
 void write_mesh(const TriMesh& mesh, const std::string& path, const WriteOptions& options = {});

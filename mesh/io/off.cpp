@@ -3,6 +3,8 @@
 // not handed to OpenMesh: see the end of check_off), and the writer.
 #include "mesh/io/formats.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -12,7 +14,7 @@
 
 namespace meshsimp::io {
 
-Precheck check_off(const std::string& path, const std::string& bytes) {
+Precheck check_off(const std::string& path, const std::string& bytes, bool with_attributes) {
   // Content lines with comments stripped.
   std::size_t pos = 0, line_begin = 0;
   auto next_line = [&](std::vector<std::string>* words) {
@@ -154,6 +156,19 @@ Precheck check_off(const std::string& path, const std::string& bytes) {
                      " faces but the file has only " + std::to_string(body) + " bytes after the header");
   Precheck out;
   out.positions.resize(nv);
+  // The vertex extras carried (Geomview's order: x y z [nx ny nz] [r g b [a]] [s t]).
+  const bool has_normal = prefix.find('N') != std::string::npos, has_color = prefix.find('C') != std::string::npos,
+             has_st = prefix.find("ST") != std::string::npos;
+  std::vector<std::array<double, 4>> colors;
+  std::vector<Vec3> normals;
+  std::vector<std::array<double, 2>> sts;
+  bool integer_colors = true;
+  int color_channels = 4;
+  auto rest_of_line = [&]() {
+    std::size_t e = cur;
+    while (e < n && bytes[e] != '\n' && bytes[e] != '#') ++e;
+    return split_words(bytes.substr(cur, e - cur));
+  };
   for (std::uint64_t i = 0; i < nv; ++i) {
     bool started_line = false;
     if (!next_token(&started_line))
@@ -166,6 +181,30 @@ Precheck check_off(const std::string& path, const std::string& bytes) {
                          " (counting from 0) has no three numeric coordinates");
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) throw_non_finite(path, i, p);
     out.positions[i] = p;
+    if (with_attributes && vertex_extras && started_line) {
+      const std::vector<std::string> extra = rest_of_line();
+      std::vector<double> x(extra.size(), 0.0);
+      for (std::size_t k = 0; k < extra.size(); ++k)
+        if (!token_to_double(extra[k], &x[k]) || !std::isfinite(x[k])) x[k] = 0;
+      std::size_t at = 0;
+      if (has_normal) {
+        normals.push_back(Vec3(at + 3 <= x.size() ? Vec3(x[0], x[1], x[2]) : Vec3(0, 0, 0)));
+        at += 3;
+      }
+      if (has_color) {
+        const std::size_t left = x.size() > at ? x.size() - at : 0;
+        const int channels = static_cast<int>(std::min<std::size_t>(4, left - (has_st && left >= 5 ? 2 : 0)));
+        color_channels = std::min(color_channels, std::max(channels, 3));
+        std::array<double, 4> c{0, 0, 0, 1};
+        for (int k = 0; k < channels && k < 4; ++k) {
+          c[k] = x[at + k];
+          if (extra[at + k].find_first_of(".eE") != std::string::npos) integer_colors = false;
+        }
+        colors.push_back(c);
+        at += static_cast<std::size_t>(std::max(channels, 0));
+      }
+      if (has_st) sts.push_back({at < x.size() ? x[at] : 0, at + 1 < x.size() ? x[at + 1] : 0});
+    }
     if (vertex_extras) end_record(started_line, std::numeric_limits<std::size_t>::max());
   }
   for (std::uint64_t i = 0; i < nf; ++i) {
@@ -196,6 +235,33 @@ Precheck check_off(const std::string& path, const std::string& bytes) {
     }
     end_record(started_line, 4);
   }
+  if (with_attributes) {
+    MeshAttributes& a = out.attributes;
+    const auto add = [&](const char* name, const char* type, AttributeRole role, auto value) {
+      VertexProperty p{name, type, role, std::vector<double>(nv)};
+      for (std::uint64_t i = 0; i < nv; ++i) p.values[i] = clamp_to_type(type, value(i));
+      a.vertex.push_back(std::move(p));
+    };
+    if (normals.size() == nv && nv > 0) {
+      add("nx", "float", AttributeRole::normal_x, [&](std::uint64_t i) { return normals[i][0]; });
+      add("ny", "float", AttributeRole::normal_y, [&](std::uint64_t i) { return normals[i][1]; });
+      add("nz", "float", AttributeRole::normal_z, [&](std::uint64_t i) { return normals[i][2]; });
+    }
+    if (colors.size() == nv && nv > 0) {
+      // Integer colours are 0..255, decimal ones 0..1 (Geomview).
+      const char* type = integer_colors ? "uchar" : "float";
+      const char* names[4] = {"red", "green", "blue", "alpha"};
+      const AttributeRole roles[4] = {AttributeRole::red, AttributeRole::green, AttributeRole::blue,
+                                      AttributeRole::alpha};
+      for (int c = 0; c < color_channels; ++c) add(names[c], type, roles[c], [&](std::uint64_t i) {
+          return colors[i][c];
+        });
+    }
+    if (sts.size() == nv && nv > 0) {
+      add("texture_u", "float", AttributeRole::tex_u, [&](std::uint64_t i) { return sts[i][0]; });
+      add("texture_v", "float", AttributeRole::tex_v, [&](std::uint64_t i) { return sts[i][1]; });
+    }
+  }
   // ASCII OFF: the soup is built from this pass, not by OpenMesh, whose
   // reader reads tokens across lines and can take a colour or a stray number
   // for a corner count (a fuzzed COFF made it allocate 256 MB).
@@ -203,13 +269,26 @@ Precheck check_off(const std::string& path, const std::string& bytes) {
   return out;
 }
 
-void write_off(Sink& out, const TriMesh& mesh, const LiveMesh& live) {
-  out.printf_line("OFF\n%zu %zu 0\n", live.vertices.size(), live.faces.size());
-  for (int v : live.vertices) {
+void write_off(Sink& out, const TriMesh& mesh, const LiveMesh& live, const MeshAttributes* attributes) {
+  // Colours as COFF (0..255, four channels); a cut mesh's copies joined.
+  const MeshAttributes* a = attributes && !attributes->empty() ? attributes : nullptr;
+  const Welded welded = weld_copies(live, a);
+  const int red = a ? a->find(AttributeRole::red) : -1, green = a ? a->find(AttributeRole::green) : -1,
+            blue = a ? a->find(AttributeRole::blue) : -1, alpha = a ? a->find(AttributeRole::alpha) : -1;
+  const bool color = red >= 0 && green >= 0 && blue >= 0;
+  out.printf_line("%sOFF\n%zu %zu 0\n", color ? "C" : "", welded.first.size(), live.faces.size());
+  for (const int first : welded.first) {
+    const int v = live.vertices[first];
     const Vec3& p = mesh.point(OpenMesh::VertexHandle(v));
-    out.printf_line("%.17g %.17g %.17g\n", p[0], p[1], p[2]);
+    out.printf_line("%.17g %.17g %.17g", p[0], p[1], p[2]);
+    if (color) {
+      const auto byte = [&](int property) { return static_cast<int>(clamp_to_type("uchar", 255 * a->unit_color(property, v))); };
+      out.printf_line(" %d %d %d %d", byte(red), byte(green), byte(blue), alpha >= 0 ? byte(alpha) : 255);
+    }
+    out.text("\n");
   }
-  for (const auto& t : live.faces) out.printf_line("3 %d %d %d\n", t[0], t[1], t[2]);
+  for (const auto& t : live.faces)
+    out.printf_line("3 %d %d %d\n", welded.position_of[t[0]], welded.position_of[t[1]], welded.position_of[t[2]]);
 }
 
 }  // namespace meshsimp::io

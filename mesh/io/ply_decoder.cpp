@@ -432,12 +432,13 @@ struct BodyReader {
 }  // namespace
 
 std::uint64_t read_body(const std::string& path, const Header& h, Input& input, const VertexFn& on_vertex,
-                        const FaceFn& on_face) {
+                        const FaceFn& on_face, const ValuesFn& on_values) {
   BodyReader b{path, h, input.state(), needs_swap(h.format), {}};
   const std::uint64_t nv = h.elements[h.vertex].count;
   int last = std::max(h.vertex, std::max(h.face, h.strips));
   std::vector<std::uint32_t> corners, strip, triangle(3);
   std::uint64_t strip_triangles = 0;
+  std::vector<double> values;
   for (int ei = 0; ei <= last; ++ei) {
     const Element& e = h.elements[ei];
     const bool is_vertex = ei == h.vertex, is_face = ei == h.face, is_strip = ei == h.strips;
@@ -445,6 +446,8 @@ std::uint64_t read_body(const std::string& path, const Header& h, Input& input, 
     // Records without properties hold no bytes: nothing to read (a
     // compressed file's count of them is unchecked; looping would hang).
     if (e.properties.empty()) continue;
+    const bool want_values = is_vertex && on_values;
+    if (want_values) values.assign(e.properties.size(), 0.0);
     for (std::uint64_t r = 0; r < e.count; ++r) {
       Vec3 p(0, 0, 0);
       for (std::size_t k = 0; k < e.properties.size(); ++k) {
@@ -452,6 +455,7 @@ std::uint64_t read_body(const std::string& path, const Header& h, Input& input, 
         if (!prop.is_list) {
           const double v = b.value(prop, false, e, r);
           if (is_vertex) {
+            if (want_values) values[k] = v;
             if (static_cast<int>(k) == h.x) p[0] = v;
             if (static_cast<int>(k) == h.y) p[1] = v;
             if (static_cast<int>(k) == h.z) p[2] = v;
@@ -498,6 +502,7 @@ std::uint64_t read_body(const std::string& path, const Header& h, Input& input, 
         if (std::abs(p[0]) > io::kMaxCoordinate || std::abs(p[1]) > io::kMaxCoordinate ||
             std::abs(p[2]) > io::kMaxCoordinate)
           io::check_coordinate_range(path, r, p);
+        if (want_values) on_values(r, values);
         on_vertex(r, p);
       } else if (is_face) {
         on_face(r, corners.data(), list >= 0 ? corners.size() : 0);

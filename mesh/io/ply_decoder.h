@@ -89,7 +89,11 @@ Header read_header(const std::string& path, Input& in);
 // last one with faces are not read. Returns the number of strip triangles.
 using VertexFn = std::function<void(std::uint64_t, const Vec3&)>;
 using FaceFn = std::function<void(std::uint64_t, const std::uint32_t*, std::size_t)>;
+// on_values, when given, receives every vertex's scalar property values
+// (one per property of the vertex element, list properties as 0), before
+// on_vertex.
+using ValuesFn = std::function<void(std::uint64_t, const std::vector<double>&)>;
 std::uint64_t read_body(const std::string& path, const Header& header, Input& in, const VertexFn& on_vertex,
-                        const FaceFn& on_face);
+                        const FaceFn& on_face, const ValuesFn& on_values = nullptr);
 
 }  // namespace meshsimp::ply

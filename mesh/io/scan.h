@@ -4,12 +4,14 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <string>
 #include <vector>
 
+#include "mesh/attributes.h"
 #include "mesh/triangle_mesh.h"
 
 namespace meshsimp::io {
@@ -70,6 +72,19 @@ struct Precheck {
   std::vector<std::size_t> starts;
   bool binary = false;                          // STL: binary
   std::vector<std::size_t> material_libraries;  // OBJ: offsets of `mtllib` keywords (see read_soup)
+  // Properties per file vertex (PLY, OFF) and what is not carried; the OBJ
+  // pass keeps its attributes below and the reader turns them into these.
+  MeshAttributes attributes;
+  // OBJ: `v x y z r g b` colours (per position), `vt`, `vn`, and per face
+  // corner (parallel to `corners`) the vt and vn index (-1: none), per face
+  // its usemtl (-1: none). Filled only when the file has any of them; the
+  // faces are then this pass's (have_faces), not OpenMesh's.
+  struct Obj {
+    bool any = false, colors_255 = false;
+    std::vector<Vec3> colors, normals;
+    std::vector<std::array<double, 2>> uvs;
+    std::vector<int> corner_uv, corner_normal, face_material;
+  } obj;
 };
 
 }  // namespace meshsimp::io

@@ -147,7 +147,8 @@ std::vector<std::array<int, 3>> soup_triangles(const std::string& path, const So
   return triangles;
 }
 
-TriMesh build_mesh(const std::string& path, const SoupImporter& soup, ReadReport* report) {
+TriMesh build_mesh(const std::string& path, const SoupImporter& soup, ReadReport* report,
+                   std::vector<std::uint32_t>* source) {
   const std::size_t nv = soup.points.size();
   std::vector<std::array<int, 3>> triangles = soup_triangles(path, soup, report);
   report->faces_reoriented = orient_consistently(triangles);
@@ -160,8 +161,12 @@ TriMesh build_mesh(const std::string& path, const SoupImporter& soup, ReadReport
   for (std::size_t i = 0; i < nv; ++i)
     if (remap[i] == 0) ++kept;
   mesh.reserve(kept, kept * 3, triangles.size());
+  std::vector<std::uint32_t> from;  // soup vertex of each mesh vertex
   for (std::size_t i = 0; i < nv; ++i)
-    if (remap[i] == 0) remap[i] = mesh.add_vertex(soup.points[i]).idx();
+    if (remap[i] == 0) {
+      remap[i] = mesh.add_vertex(soup.points[i]).idx();
+      if (source) from.push_back(static_cast<std::uint32_t>(i));
+    }
   report->unreferenced_vertices_removed = nv - kept;
   {
     BoundingBox box;
@@ -185,17 +190,29 @@ TriMesh build_mesh(const std::string& path, const SoupImporter& soup, ReadReport
     const FaceCopies added = add_face_with_copies(mesh, v);
     if (!added.split) continue;
     ++report->nonmanifold_faces_split;
-    for (int k = 0; k < 3; ++k)
+    for (int k = 0; k < 3; ++k) {
       if (added.copies[k].is_valid() && !(added.used & (1 << k))) ++spare_copies;
+      if (source && added.copies[k].is_valid() && static_cast<std::size_t>(added.copies[k].idx()) >= from.size()) {
+        from.resize(added.copies[k].idx() + 1);
+        from[added.copies[k].idx()] = from[v[k].idx()];
+      }
+    }
   }
-  if (spare_copies == 0) return mesh;
+  if (spare_copies == 0) {
+    if (source) *source = std::move(from);
+    return mesh;
+  }
   // Rebuild without the unused copies; the same faces in the same order link
   // the same way.
   TriMesh compact;
   compact.reserve(mesh.n_vertices() - spare_copies, mesh.n_edges(), mesh.n_faces());
   std::vector<int> index(mesh.n_vertices(), -1);
+  if (source) source->clear();
   for (const auto vh : mesh.vertices())
-    if (!mesh.is_isolated(vh)) index[vh.idx()] = compact.add_vertex(mesh.point(vh)).idx();
+    if (!mesh.is_isolated(vh)) {
+      index[vh.idx()] = compact.add_vertex(mesh.point(vh)).idx();
+      if (source) source->push_back(from[vh.idx()]);
+    }
   for (const auto fh : mesh.faces()) {
     OpenMesh::VertexHandle corners[3];
     int k = 0;

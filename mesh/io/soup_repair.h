@@ -27,7 +27,9 @@ std::size_t orient_consistently(std::vector<std::array<int, 3>>& triangles);
 std::vector<std::array<int, 3>> soup_triangles(const std::string& path, const SoupImporter& soup, ReadReport* report);
 
 // soup_triangles, reoriented, unreferenced vertices removed, linked by OpenMesh.
-TriMesh build_mesh(const std::string& path, const SoupImporter& soup, ReadReport* report);
+// `source`, when given, receives the soup vertex of every mesh vertex.
+TriMesh build_mesh(const std::string& path, const SoupImporter& soup, ReadReport* report,
+                   std::vector<std::uint32_t>* source = nullptr);
 
 // Replaces OpenMesh's float positions by ours when they are the same numbers.
 void refine_positions(SoupImporter* soup, const Precheck& check);

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "mesh/io/writer.h"
 
+#include <unordered_map>
+
 namespace meshsimp::io {
 
 LiveMesh live_elements(const TriMesh& mesh) {
@@ -25,6 +27,46 @@ LiveMesh live_elements(const TriMesh& mesh) {
     live.faces.push_back(t);
   }
   return live;
+}
+
+Welded weld_copies(const LiveMesh& live, const MeshAttributes* attributes) {
+  Welded w;
+  const std::size_t n = live.vertices.size();
+  w.position_of.resize(n);
+  if (!attributes || !attributes->cut()) {
+    for (std::size_t i = 0; i < n; ++i) w.position_of[i] = static_cast<int>(i);
+    w.first = w.position_of;
+    return w;
+  }
+  std::unordered_map<std::uint32_t, int> written;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto [it, fresh] =
+        written.try_emplace(attributes->position[live.vertices[i]], static_cast<int>(w.first.size()));
+    if (fresh) w.first.push_back(static_cast<int>(i));
+    w.position_of[i] = it->second;
+  }
+  return w;
+}
+
+void put_typed(Sink& out, const std::string& type, double value, bool binary) {
+  value = clamp_to_type(type, value);
+  if (!binary) {
+    if (type == "float" || type == "float32")
+      out.printf_line(" %.9g", value);
+    else if (type == "double" || type == "float64")
+      out.printf_line(" %.17g", value);
+    else
+      out.printf_line(" %.0f", value);
+    return;
+  }
+  if (type == "uchar" || type == "uint8") out.le(static_cast<std::uint8_t>(value));
+  else if (type == "char" || type == "int8") out.le(static_cast<std::int8_t>(value));
+  else if (type == "ushort" || type == "uint16") out.le(static_cast<std::uint16_t>(value));
+  else if (type == "short" || type == "int16") out.le(static_cast<std::int16_t>(value));
+  else if (type == "uint" || type == "uint32") out.le(static_cast<std::uint32_t>(value));
+  else if (type == "int" || type == "int32") out.le(static_cast<std::int32_t>(value));
+  else if (type == "float" || type == "float32") out.le(static_cast<float>(value));
+  else out.le(value);
 }
 
 }  // namespace meshsimp::io

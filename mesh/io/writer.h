@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "mesh/attributes.h"
 #include "mesh/errors.h"
 #include "mesh/io/scan.h"
 #include "mesh/triangle_mesh.h"
@@ -64,5 +65,17 @@ struct LiveMesh {
 };
 
 LiveMesh live_elements(const TriMesh& mesh);
+
+// A cut mesh's copies joined again (MeshAttributes::position): the written
+// position of each live vertex, and the live vertex each written position
+// takes its coordinates from (its first copy). Uncut: the identity.
+struct Welded {
+  std::vector<int> position_of;  // per live vertex (index into live.vertices)
+  std::vector<int> first;        // per written position: a live vertex index
+};
+Welded weld_copies(const LiveMesh& live, const MeshAttributes* attributes);
+
+// A value of PLY type `type` (uchar, float, double, ...): binary little-endian or ASCII text.
+void put_typed(Sink& out, const std::string& type, double value, bool binary);
 
 }  // namespace meshsimp::io

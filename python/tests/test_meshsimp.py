@@ -68,12 +68,14 @@ def test_trimesh_style_arrays_round_trip_through_simplify(tmp_path):
 
 
 def test_simplify_gives_the_cli_bytes_and_report(tmp_path):
-    cli_out, cli_report = tmp_path / "cli.ply", tmp_path / "cli.json"
+    # OFF: the command carries the input's confidence and intensity into a
+    # PLY; arrays hold positions and faces only.
+    cli_out, cli_report = tmp_path / "cli.off", tmp_path / "cli.json"
     cli("simplify", BUNNY_RES4, str(cli_out), "--vertices", "120", "--measure", "--quiet", "--report", str(cli_report))
     V, F, _ = meshsimp.read(BUNNY_RES4)
     V2, F2, report = meshsimp.simplify(V, F, vertices=120, measure=True)
-    meshsimp.write(tmp_path / "py.ply", V2, F2)
-    assert (tmp_path / "py.ply").read_bytes() == cli_out.read_bytes()
+    meshsimp.write(tmp_path / "py.off", V2, F2)
+    assert (tmp_path / "py.off").read_bytes() == cli_out.read_bytes()
     expected = json.loads(cli_report.read_text())
     for key in ("input", "output"):
         assert report[key] == {k: v for k, v in expected[key].items() if k != "path"}, key
@@ -82,9 +84,13 @@ def test_simplify_gives_the_cli_bytes_and_report(tmp_path):
         assert report[key] == expected[key], key
     for key in ("hausdorff", "rms", "mean", "max_rms", "bbox_diagonal", "quadratic_error"):
         assert report["distance"][key] == expected["distance"][key], key
-    # simplify_file is the command itself.
-    file_report = meshsimp.simplify_file(BUNNY_RES4, tmp_path / "file.ply", vertices=120)
-    assert (tmp_path / "file.ply").read_bytes() == cli_out.read_bytes()
+    # simplify_file is the command itself, attributes included.
+    file_report = meshsimp.simplify_file(BUNNY_RES4, tmp_path / "file.off", vertices=120)
+    assert (tmp_path / "file.off").read_bytes() == cli_out.read_bytes()
+    cli("simplify", BUNNY_RES4, str(tmp_path / "cli.ply"), "--vertices", "120", "--quiet")
+    meshsimp.simplify_file(BUNNY_RES4, tmp_path / "file.ply", vertices=120)
+    assert (tmp_path / "file.ply").read_bytes() == (tmp_path / "cli.ply").read_bytes()
+    assert b"property float confidence" in (tmp_path / "file.ply").read_bytes()
     assert file_report["output"] == report["output"]
 
 

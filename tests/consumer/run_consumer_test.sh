@@ -27,10 +27,12 @@ ldd "$example" >"$tmp/ldd.txt"
 grep -q "$tmp/prefix/.*libmeshsimp.so" "$tmp/ldd.txt" || { cat "$tmp/ldd.txt"; fail "not linked to the installed libmeshsimp.so"; }
 
 input=$data/bun_zipper_res4.ply
-"$example" "$input" "$tmp/lib.ply" >"$tmp/lib.txt" || fail "simplify_example exit $?"
+# OFF: the command carries the input's confidence and intensity into a PLY, the
+# library's arrays hold positions and faces only.
+"$example" "$input" "$tmp/lib.off" >"$tmp/lib.txt" || fail "simplify_example exit $?"
 cat "$tmp/lib.txt"
-"$tmp/prefix/bin/meshsimp" simplify "$input" "$tmp/cli.ply" --ratio 0.1 --measure -q >"$tmp/cli.txt" || fail "meshsimp exit $?"
-cmp "$tmp/lib.ply" "$tmp/cli.ply" || fail "the library's output differs from the command's"
+"$tmp/prefix/bin/meshsimp" simplify "$input" "$tmp/cli.off" --ratio 0.1 --measure -q >"$tmp/cli.txt" || fail "meshsimp exit $?"
+cmp "$tmp/lib.off" "$tmp/cli.off" || fail "the library's output differs from the command's"
 want=$(sed -n 's/^  hausdorff \([^ ]*\) (.*  rms \([^ ]*\) (.*/hausdorff \1 rms \2/p' "$tmp/cli.txt")
 [ -n "$want" ] && grep -qF "$want" "$tmp/lib.txt" || fail "the command printed '$want'"
 # A bad input: the typed exception with the reader's message naming the file.

@@ -1,0 +1,24 @@
+// SPDX-License-Identifier: Apache-2.0
+// The readers' attributes (mesh/attributes.h) through the soup to the mesh.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "mesh/attributes.h"
+#include "mesh/io/openmesh_import.h"
+#include "mesh/io/scan.h"
+
+namespace meshsimp::io {
+
+// An OBJ with attributes (check.obj.any): its soup from our pass, one soup
+// vertex per position, or per (position, vt, usemtl) when it has texture
+// coordinates or materials (the cut: out->position); colours, normals and
+// texture coordinates per soup vertex into `out`.
+void build_obj_wedges(const Precheck& check, SoupImporter* soup, MeshAttributes* out);
+
+// Properties (and wedge positions, materials) per soup vertex -> per mesh
+// vertex, `source` giving each mesh vertex's soup vertex (build_mesh).
+void attributes_per_mesh_vertex(const std::vector<std::uint32_t>& source, MeshAttributes* a);
+
+}  // namespace meshsimp::io

@@ -1,0 +1,180 @@
+// SPDX-License-Identifier: Apache-2.0
+// Reading and writing what meshes carry besides positions (mesh/attributes.h):
+// PLY vertex properties, OBJ colours / vt / vn / materials (cut at texture
+// wedges), OFF colours; what is not carried is named.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+
+#include "mesh/attributes.h"
+#include "mesh/io/mesh_io.h"
+#include "tests/support/cli_runner.h"
+#include "tests/support/scratch_dir.h"
+
+namespace meshsimp {
+namespace {
+
+void spit(const std::string& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
+
+const VertexProperty& property(const MeshAttributes& a, const std::string& name) {
+  for (const auto& p : a.vertex)
+    if (p.name == name) return p;
+  throw std::runtime_error("no property " + name);
+}
+
+// A square of four triangles around a centre vertex, with colour, normal,
+// quality and a face property nobody carries.
+const char* kColoredPly =
+    "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\n"
+    "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty float nx\nproperty float ny\n"
+    "property float nz\nproperty float quality\nelement face 4\nproperty list uchar int vertex_indices\n"
+    "property uchar flags\nend_header\n"
+    "0 0 0 0 0 0 0 0 1 0\n2 0 0 200 0 0 0 0 1 1\n2 2 0 200 200 0 0 0 1 2\n0 2 0 0 200 0 0 0 1 3\n"
+    "1 1 0 100 100 0 0 0 1 4.5\n3 0 1 4 0\n3 1 2 4 0\n3 2 3 4 0\n3 3 0 4 0\n";
+
+TEST(Attributes, PlyVertexPropertiesAreReadWithTheirTypesAndWrittenBack) {
+  test::ScratchDir dir;
+  spit(dir.file("in.ply"), kColoredPly);
+  MeshAttributes a;
+  const TriMesh mesh = read_mesh(dir.file("in.ply"), nullptr, &a);
+  ASSERT_EQ(a.vertex.size(), 7u);
+  EXPECT_EQ(property(a, "red").type, "uchar");
+  EXPECT_EQ(property(a, "red").role, AttributeRole::red);
+  EXPECT_EQ(property(a, "nz").role, AttributeRole::normal_z);
+  EXPECT_EQ(property(a, "quality").role, AttributeRole::scalar);
+  EXPECT_EQ(property(a, "quality").values[4], 4.5);
+  EXPECT_EQ(property(a, "green").values[2], 200);
+  ASSERT_EQ(a.dropped.size(), 1u);
+  EXPECT_EQ(a.dropped[0], "face property 'flags'");
+  for (const bool binary : {false, true}) {
+    WriteOptions options;
+    options.binary = binary;
+    options.attributes = &a;
+    write_mesh(mesh, dir.file("out.ply"), options);
+    MeshAttributes back;
+    read_mesh(dir.file("out.ply"), nullptr, &back);
+    ASSERT_EQ(back.vertex.size(), 7u);
+    for (std::size_t k = 0; k < 7; ++k) {
+      EXPECT_EQ(back.vertex[k].name, a.vertex[k].name);
+      EXPECT_EQ(back.vertex[k].type, a.vertex[k].type);
+      EXPECT_EQ(back.vertex[k].values, a.vertex[k].values);
+    }
+    EXPECT_TRUE(back.dropped.empty());
+  }
+}
+
+TEST(Attributes, AFileWithoutAttributesReadsAsTheGeometryOnlyMesh) {
+  test::ScratchDir dir;
+  spit(dir.file("plain.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n");
+  MeshAttributes a;
+  const TriMesh with = read_mesh(dir.file("plain.obj"), nullptr, &a);
+  const TriMesh without = read_mesh(dir.file("plain.obj"));
+  EXPECT_TRUE(a.empty());
+  ASSERT_EQ(with.n_vertices(), without.n_vertices());
+  for (const auto v : with.vertices()) EXPECT_EQ(with.point(v), without.point(v));
+}
+
+// Two triangles of two materials sharing the diagonal, which is a texture
+// seam (each side has its own vt there).
+const char* kSeamObj =
+    "mtllib square.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+    "vt 0 0\nvt 0.4 0\nvt 0.4 0.4\nvt 0.6 0.6\nvt 1 1\nvt 0.6 1\nvn 0 0 1\n"
+    "usemtl left\nf 1/1/1 2/2/1 3/3/1\nusemtl right\nf 1/6/1 3/4/1 4/5/1\n";
+
+TEST(Attributes, ObjWedgesAreCutOnReadingAndJoinedOnWriting) {
+  test::ScratchDir dir;
+  spit(dir.file("square.obj"), kSeamObj);
+  MeshAttributes a;
+  const TriMesh mesh = read_mesh(dir.file("square.obj"), nullptr, &a);
+  // Positions 1 and 3 have two texture coordinates each: 6 vertices.
+  EXPECT_EQ(mesh.n_vertices(), 6u);
+  ASSERT_TRUE(a.cut());
+  EXPECT_EQ(a.position, (std::vector<std::uint32_t>{0, 1, 2, 0, 2, 3}));
+  EXPECT_EQ(a.material, (std::vector<std::int32_t>{0, 0, 0, 1, 1, 1}));
+  EXPECT_EQ(a.materials, (std::vector<std::string>{"left", "right"}));
+  EXPECT_EQ(a.material_libraries, (std::vector<std::string>{"square.mtl"}));
+  EXPECT_EQ(property(a, "texture_u").values[3], 0.6f);
+  EXPECT_EQ(property(a, "nz").values[5], 1);
+  WriteOptions options;
+  options.attributes = &a;
+  write_mesh(mesh, dir.file("out.obj"), options);
+  const std::string text = test::slurp(dir.file("out.obj"));
+  EXPECT_EQ(text.rfind("mtllib square.mtl\n", 0), 0u) << text;
+  EXPECT_NE(text.find("usemtl left\nf 1/1/1 2/2/2 3/3/3\nusemtl right\nf 1/4/4 3/5/5 4/6/6\n"), std::string::npos)
+      << text;
+  MeshAttributes back;
+  const TriMesh again = read_mesh(dir.file("out.obj"), nullptr, &back);
+  EXPECT_EQ(again.n_vertices(), 6u);
+  EXPECT_EQ(back.position, a.position);
+  EXPECT_EQ(property(back, "texture_v").values, property(a, "texture_v").values);
+  // PLY holds no materials: named, and the texture coordinates go per corner.
+  EXPECT_EQ(unwritable_attributes(a, dir.file("out.ply")), (std::vector<std::string>{"materials (usemtl/mtllib)"}));
+  write_mesh(mesh, dir.file("out.ply"), options);
+  const std::string ply = test::slurp(dir.file("out.ply"));
+  EXPECT_NE(ply.find("element vertex 4\n"), std::string::npos);
+  EXPECT_NE(ply.find("property list uchar float texcoord\n"), std::string::npos);
+}
+
+TEST(Attributes, ObjVertexColoursBecomeCoffColours) {
+  test::ScratchDir dir;
+  spit(dir.file("c.obj"), "v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 0.5\nf 1 2 3\n");
+  MeshAttributes a;
+  const TriMesh mesh = read_mesh(dir.file("c.obj"), nullptr, &a);
+  ASSERT_TRUE(a.has_color());
+  EXPECT_EQ(property(a, "red").type, "float");
+  EXPECT_EQ(property(a, "blue").values[2], 0.5);
+  WriteOptions options;
+  options.attributes = &a;
+  write_mesh(mesh, dir.file("c.off"), options);
+  EXPECT_EQ(test::slurp(dir.file("c.off")), "COFF\n3 1 0\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n0 1 0 0 0 128 255\n3 0 1 2\n");
+  MeshAttributes back;
+  read_mesh(dir.file("c.off"), nullptr, &back);
+  ASSERT_EQ(back.vertex.size(), 4u);  // red green blue alpha
+  EXPECT_EQ(property(back, "green").type, "uchar");
+  EXPECT_EQ(property(back, "green").values[1], 255);
+  // STL holds none of them: each one named.
+  EXPECT_EQ(unwritable_attributes(a, dir.file("c.stl")).size(), 3u);
+}
+
+TEST(Attributes, InfoListsEveryPropertyWithItsType) {
+  test::ScratchDir dir;
+  spit(dir.file("in.ply"), kColoredPly);
+  const auto r = test::run_meshsimp("info '" + dir.file("in.ply") + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("red uchar (colour)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("quality float (scalar)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("not carried:            face property 'flags'"), std::string::npos) << r.out;
+}
+
+TEST(Attributes, SimplifyNamesWhatItDropsInTheWarningAndTheReport) {
+  test::ScratchDir dir;
+  spit(dir.file("in.ply"), kColoredPly);
+  const auto r = test::run_meshsimp("simplify '" + dir.file("in.ply") + "' '" + dir.file("out.stl") +
+                                    "' --vertices 4 --report '" + dir.file("r.json") + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("not carried to the output: face property 'flags', vertex property 'red'"), std::string::npos)
+      << r.err;
+  const std::string report = test::slurp(dir.file("r.json"));
+  EXPECT_NE(report.find("\"face property 'flags'\""), std::string::npos) << report;
+  EXPECT_NE(report.find("cannot hold it"), std::string::npos) << report;
+  const auto quiet = test::run_meshsimp("simplify '" + dir.file("in.ply") + "' '" + dir.file("q.stl") +
+                                        "' --vertices 4 --quiet");
+  EXPECT_EQ(quiet.err, "");
+}
+
+TEST(Attributes, OutOfCoreSaysItCarriesGeometryOnly) {
+  test::ScratchDir dir;
+  const auto r = test::run_meshsimp("simplify '" + std::string(MESHSIMP_TEST_DATA) + "/bun_zipper_res4.ply' '" +
+                                    dir.file("out.ply") + "' --ratio 0.3 --job '" + dir.file("job") + "' --report '" +
+                                    dir.file("r.json") + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("out of core, only positions and faces are carried; not carried: vertex property "
+                       "'confidence', vertex property 'intensity'"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(test::slurp(dir.file("r.json")).find("\"vertex property 'confidence'\""), std::string::npos);
+}
+
+}  // namespace
+}  // namespace meshsimp
