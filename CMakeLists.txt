@@ -39,6 +39,7 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(TinyGLTF CONFIG REQUIRED)  # glTF output: Debian's libtinygltf-dev
 
 # Library stages (docs/architecture.md). Each folder is one stage and one
 # static library, linked only to the stages below it. A stage compiles against
@@ -65,7 +66,7 @@ endfunction()
 # Bottom to top; DEPENDS names only stages listed before.
 meshsimp_stage(meshsimp_mesh mesh DEPENDS OpenMeshCore TBB::tbb)
 target_compile_definitions(meshsimp_mesh PUBLIC _USE_MATH_DEFINES MESHSIMP_VERSION="${PROJECT_VERSION}")
-meshsimp_stage(meshsimp_mesh_io mesh/io DEPENDS meshsimp_mesh PRIVATE_DEPENDS ZLIB::ZLIB)
+meshsimp_stage(meshsimp_mesh_io mesh/io DEPENDS meshsimp_mesh PRIVATE_DEPENDS ZLIB::ZLIB TinyGLTF::TinyGLTF)
 meshsimp_stage(meshsimp_distance distance DEPENDS meshsimp_mesh embree)
 meshsimp_stage(meshsimp_audit audit DEPENDS meshsimp_distance meshsimp_mesh_io)
 meshsimp_stage(meshsimp_local_simplify local_simplify DEPENDS meshsimp_distance Eigen3::Eigen)
@@ -224,6 +225,10 @@ if(MESHSIMP_BUILD_TESTS)
   add_test(NAME cluster.slurm_script_emulated COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/run_slurm_test.sh
            --emulate $<TARGET_FILE:meshsimp> ${PROJECT_SOURCE_DIR}/tests/data)
   set_tests_properties(cluster.mpi_runner cluster.slurm_script_emulated PROPERTIES SKIP_RETURN_CODE 77)
+  # The Khronos glTF validator on meshsimp's .glb/.gltf (skipped without node and npm's gltf-validator).
+  add_test(NAME gltf.validator COMMAND bash ${PROJECT_SOURCE_DIR}/tests/gltf/run_validator.sh
+           $<TARGET_FILE:meshsimp> ${PROJECT_SOURCE_DIR}/tests/data)
+  set_tests_properties(gltf.validator PROPERTIES SKIP_RETURN_CODE 77)
   if(MESHSIMP_SANITIZE)
     # OpenMPI's own start-up allocations (libmpi, its dlopen'ed components)
     # are never freed; LeakSanitizer would fail every mpirun. ASan and UBSan

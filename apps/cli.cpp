@@ -141,8 +141,9 @@ CLI::Validator count_range(std::uint64_t lo, std::uint64_t hi) {
 void check_output_format(const std::string& path) {
   io::Format format;
   std::string shown;
-  if (!io::parse_format(path, false, &format, &shown))
-    throw OutputError(path + ": unsupported extension '" + shown + "' (supported: .ply .obj .off .stl)");
+  if (!io::parse_format(path, true, &format, &shown) && !(io::parse_format(path, false, &format, &shown) && !format.gz))
+    throw OutputError(path + ": unsupported extension '" + shown +
+                      "' (supported: .ply .obj .off .stl, optionally .gz; .glb .gltf)");
 }
 
 std::string json_text(const nlohmann::json& json, int indent) {

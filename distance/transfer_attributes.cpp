@@ -83,6 +83,7 @@ MeshAttributes transfer_attributes(const TriMesh& original, const MeshAttributes
   MeshAttributes out;
   out.materials = attributes.materials;
   out.material_libraries = attributes.material_libraries;
+  out.source_directory = attributes.source_directory;
   out.dropped = attributes.dropped;
   const std::size_t n = simplified.n_vertices();
   for (const VertexProperty& p : attributes.vertex) out.vertex.push_back({p.name, p.type, p.role, std::vector<double>(n)});

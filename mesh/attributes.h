@@ -35,6 +35,7 @@ struct MeshAttributes {
   std::vector<std::int32_t> material;          // per vertex: index into `materials`, -1 none; empty: no materials
   std::vector<std::string> materials;          // usemtl names, in order of first use
   std::vector<std::string> material_libraries;  // mtllib lines' arguments, as written
+  std::string source_directory;                 // the input's directory (mtllib paths are relative to it)
   // What the file held that is not carried (e.g. "face property 'flags'"),
   // for the warning and the report's "dropped".
   std::vector<std::string> dropped;

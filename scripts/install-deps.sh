@@ -11,6 +11,7 @@ set -euo pipefail
 packages=(build-essential cmake pkg-config zlib1g-dev libeigen3-dev
           libopenmesh-dev libembree-dev libtbb-dev libhdf5-dev libgtest-dev
           nlohmann-json3-dev libcli11-dev
+          libtinygltf-dev                                               # glTF 2.0 output (docs/attributes.md)
           libopenmpi-dev openmpi-bin                                    # cluster runner (docs/cluster.md)
           python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest python3-venv)  # Python module (docs/api.md)
 for arg in "$@"; do

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "mesh/attributes.h"
@@ -174,6 +176,62 @@ TEST(Attributes, OutOfCoreSaysItCarriesGeometryOnly) {
             std::string::npos)
       << r.err;
   EXPECT_NE(test::slurp(dir.file("r.json")).find("\"vertex property 'confidence'\""), std::string::npos);
+}
+
+}  // namespace
+}  // namespace meshsimp
+
+namespace meshsimp {
+namespace {
+
+TEST(Attributes, GltfHoldsPositionsNormalsColoursTexcoordsAndOnePrimitivePerMaterial) {
+  test::ScratchDir dir;
+  spit(dir.file("square.obj"), kSeamObj);
+  spit(dir.file("square.mtl"), "newmtl left\nKd 1 0 0\nmap_Kd tex/left.png\nnewmtl right\nKd 0 0 1\n");
+  MeshAttributes a;
+  const TriMesh mesh = read_mesh(dir.file("square.obj"), nullptr, &a);
+  WriteOptions options;
+  options.attributes = &a;
+  write_mesh(mesh, dir.file("out.gltf"), options);
+  const auto json = nlohmann::json::parse(test::slurp(dir.file("out.gltf")));
+  const auto& primitives = json["meshes"][0]["primitives"];
+  ASSERT_EQ(primitives.size(), 2u);  // left, right
+  for (const char* name : {"POSITION", "NORMAL", "TEXCOORD_0"}) EXPECT_TRUE(primitives[0]["attributes"].contains(name)) << name;
+  EXPECT_FALSE(primitives[0]["attributes"].contains("COLOR_0"));
+  EXPECT_EQ(json["accessors"][0]["count"], 6);  // the cut mesh's vertices: glTF attributes are per vertex
+  EXPECT_EQ(json["materials"][0]["name"], "left");
+  EXPECT_EQ(json["images"][0]["uri"], "tex/left.png");  // the same image, relative to the output
+  EXPECT_EQ(json["materials"][1]["pbrMetallicRoughness"]["baseColorFactor"][2], 1.0);
+  EXPECT_EQ(json["buffers"][0]["uri"], "out.bin");
+  EXPECT_EQ(json["buffers"][0]["byteLength"], test::slurp(dir.file("out.bin")).size());
+  write_mesh(mesh, dir.file("out.glb"), options);
+  const std::string glb = test::slurp(dir.file("out.glb"));
+  ASSERT_GE(glb.size(), 12u);
+  EXPECT_EQ(glb.substr(0, 4), "glTF");
+  EXPECT_EQ(static_cast<unsigned char>(glb[4]), 2);  // version 2
+}
+
+TEST(Attributes, CompressedOutputReadsBackAsThePlainOne) {
+  test::ScratchDir dir;
+  spit(dir.file("in.ply"), kColoredPly);
+  MeshAttributes a;
+  const TriMesh mesh = read_mesh(dir.file("in.ply"), nullptr, &a);
+  WriteOptions options;
+  options.attributes = &a;
+  write_mesh(mesh, dir.file("out.ply"), options);
+  write_mesh(mesh, dir.file("out.ply.gz"), options);
+  EXPECT_NE(test::slurp(dir.file("out.ply")), test::slurp(dir.file("out.ply.gz")));
+  MeshAttributes plain, packed;
+  const TriMesh m1 = read_mesh(dir.file("out.ply"), nullptr, &plain);
+  const TriMesh m2 = read_mesh(dir.file("out.ply.gz"), nullptr, &packed);
+  ASSERT_EQ(m1.n_vertices(), m2.n_vertices());
+  for (const auto v : m1.vertices()) EXPECT_EQ(m1.point(v), m2.point(v));
+  EXPECT_EQ(plain.vertex[0].values, packed.vertex[0].values);
+  // --float: float coordinates.
+  options.float_positions = true;
+  options.binary = false;
+  write_mesh(mesh, dir.file("f.ply"), options);
+  EXPECT_NE(test::slurp(dir.file("f.ply")).find("property float x\n"), std::string::npos);
 }
 
 }  // namespace

@@ -378,7 +378,8 @@ TEST(MeshIo, WriteIntoMissingDirectoryThrowsAndLeavesNothing) {
   EXPECT_FALSE(exists(path));
   EXPECT_TRUE(dir.entries().empty());
   EXPECT_THROW(write_mesh(tetrahedron(), dir.file("x.xyz")), OutputError);
-  EXPECT_THROW(write_mesh(tetrahedron(), dir.file("x.ply.gz")), OutputError);
+  EXPECT_THROW(write_mesh(tetrahedron(), dir.file("x.glb.gz")), OutputError);
+  EXPECT_THROW(write_mesh(tetrahedron(), dir.file("missing/x.ply.gz")), OutputError);
   EXPECT_TRUE(dir.entries().empty());
 }
 

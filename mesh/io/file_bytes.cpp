@@ -45,6 +45,7 @@ bool parse_format(const std::string& path, bool allow_gz, Format* format, std::s
     *shown = ext;
   }
   format->ext = ext;
+  if (!allow_gz && (ext == ".glb" || ext == ".gltf")) return true;  // output only
   return ext == ".ply" || ext == ".obj" || ext == ".off" || ext == ".stl";
 }
 

@@ -27,6 +27,11 @@
 
 #include "mesh/io/mesh_io.h"
 
+#include <zlib.h>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <istream>
 #include <mutex>
 #include <new>
@@ -41,6 +46,7 @@
 #include "mesh/io/attribute_soup.h"
 #include "mesh/io/file_bytes.h"
 #include "mesh/io/formats.h"
+#include "mesh/io/gltf.h"
 #include "mesh/io/openmesh_import.h"
 #include "mesh/io/ply_decoder.h"
 #include "mesh/io/soup_repair.h"
@@ -51,6 +57,43 @@ namespace meshsimp {
 using namespace io;
 
 namespace {
+
+void write_format(Sink& out, const std::string& ext, const TriMesh& mesh, const LiveMesh& live,
+                  const WriteOptions& options) {
+  if (ext == ".ply")
+    write_ply(out, mesh, live, options);
+  else if (ext == ".obj")
+    write_obj(out, mesh, live, options.attributes);
+  else if (ext == ".off")
+    write_off(out, mesh, live, options.attributes);
+  else
+    write_stl(out, mesh, live, options.binary);
+}
+
+// `from` gzip-compressed into `to` (zlib; no file name or time in the
+// header, so the bytes depend only on the content).
+void gzip_file(const std::string& path, const std::string& from, const std::string& to) {
+  std::FILE* in = std::fopen(from.c_str(), "rb");
+  if (!in) throw OutputError(path + ": cannot read back the uncompressed output: " + std::strerror(errno));
+  gzFile out = gzopen(to.c_str(), "wb6");
+  if (!out) {
+    std::fclose(in);
+    throw OutputError(path + ": cannot create: " + std::strerror(errno));
+  }
+  std::vector<char> buffer(1 << 20);
+  bool ok = true;
+  for (;;) {
+    const std::size_t n = std::fread(buffer.data(), 1, buffer.size(), in);
+    if (n == 0) break;
+    if (gzwrite(out, buffer.data(), static_cast<unsigned>(n)) != static_cast<int>(n)) {
+      ok = false;
+      break;
+    }
+  }
+  ok = ok && !std::ferror(in);
+  std::fclose(in);
+  if (gzclose(out) != Z_OK || !ok) throw OutputError(path + ": cannot write: " + std::strerror(errno));
+}
 
 const char* const kSupported = "(supported: .ply .obj .off .stl, optionally .gz)";
 
@@ -148,7 +191,10 @@ void read_soup(const std::string& path, ReadReport* report_out, Finish finish, M
     report.degenerate_faces_dropped +=
         check.text_faces - soup.starts.size();  // OpenMesh drops faces with < 3 distinct corners
   refine_positions(&soup, check);
-  if (attributes) *attributes = std::move(check.attributes);
+  if (attributes) {
+    *attributes = std::move(check.attributes);
+    attributes->source_directory = std::filesystem::path(path).parent_path().string();
+  }
   finish(soup, &report);
   if (report_out) *report_out = report;
 }
@@ -184,8 +230,8 @@ TriangleSoup read_triangle_soup(const std::string& path, ReadReport* report) {
 void write_mesh(const TriMesh& mesh, const std::string& path, const WriteOptions& options) {
   Format format;
   std::string shown;
-  if (!parse_format(path, false, &format, &shown))
-    throw OutputError(path + ": unsupported extension '" + shown + "' (supported: .ply .obj .off .stl)");
+  if (!parse_format(path, true, &format, &shown) && !(parse_format(path, false, &format, &shown) && !format.gz))
+    throw OutputError(path + ": unsupported extension '" + shown + "' (supported: .ply .obj .off .stl, optionally .gz; .glb .gltf)");
   if (options.attributes && !options.attributes->empty()) {
     const MeshAttributes& a = *options.attributes;
     bool sized = a.position.empty() || a.position.size() == mesh.n_vertices();
@@ -203,7 +249,27 @@ void write_mesh(const TriMesh& mesh, const std::string& path, const WriteOptions
     throw OutputError(path + ": " + std::to_string(options.vertex_quality->size()) + " vertex quality values for " +
                       std::to_string(mesh.n_vertices()) + " vertices");
   const LiveMesh live = live_elements(mesh);
+  if (format.ext == ".glb" || format.ext == ".gltf") {
+    write_gltf(path, mesh, live, options.attributes, format.ext == ".glb");
+    return;
+  }
   write_file_atomically(path, [&](const std::string& tmp) {
+    if (format.gz) {  // written plain beside, then compressed into the temporary file
+      const std::string plain = tmp + ".plain";
+      try {
+        {
+          Sink out(path, plain);
+          write_format(out, format.ext, mesh, live, options);
+          out.close();
+        }
+        gzip_file(path, plain, tmp);
+      } catch (...) {
+        std::remove(plain.c_str());
+        throw;
+      }
+      std::remove(plain.c_str());
+      return;
+    }
     Sink out(path, tmp);
     if (format.ext == ".ply")
       write_ply(out, mesh, live, options);
@@ -253,14 +319,14 @@ std::vector<std::string> unwritable_attributes(const MeshAttributes& a, const st
   if (!parse_format(path, false, &format, &shown)) return out;
   const std::string& ext = format.ext;
   const bool materials = !a.material.empty() || !a.material_libraries.empty();
-  if (materials && ext != ".obj") out.push_back("materials (usemtl/mtllib)");
+  if (materials && ext != ".obj" && ext != ".glb" && ext != ".gltf") out.push_back("materials (usemtl/mtllib)");
   for (const VertexProperty& p : a.vertex) {
     const AttributeRole r = p.role;
     const bool color = r == AttributeRole::red || r == AttributeRole::green || r == AttributeRole::blue;
     const bool normal = r == AttributeRole::normal_x || r == AttributeRole::normal_y || r == AttributeRole::normal_z;
     const bool uv = r == AttributeRole::tex_u || r == AttributeRole::tex_v;
     bool kept = ext == ".ply";
-    if (ext == ".obj") kept = color || normal || uv;
+    if (ext == ".obj" || ext == ".glb" || ext == ".gltf") kept = color || normal || uv;
     if (ext == ".off") kept = color || r == AttributeRole::alpha;
     if (!kept) out.push_back("vertex property '" + p.name + "'");
   }
