@@ -14,6 +14,7 @@
 #include "mesh/bounding_box.h"
 #include "mesh/io/mesh_io.h"
 #include "mesh/io/soup_repair.h"
+#include "mesh/io/writer.h"
 #include "mesh/openmesh_log.h"
 #include "mesh/soup_mesh.h"
 #include "pipeline/pipeline.h"
@@ -55,14 +56,17 @@ TriMesh to_trimesh(const Mesh& mesh, ReadReport* report) {
   return io::build_mesh(kArrays, soup, report);
 }
 
+// The arrays a file written from `mesh` would hold (twins merged, as the
+// writer does: mesh/twin_vertices.h).
 Mesh to_arrays(const TriMesh& mesh) {
+  const io::LiveMesh live = io::live_elements(mesh);
   Mesh out;
-  out.positions.reserve(3 * mesh.n_vertices());
-  for (const auto v : mesh.vertices())
-    for (int k = 0; k < 3; ++k) out.positions.push_back(mesh.point(v)[k]);
-  out.triangles.reserve(3 * mesh.n_faces());
-  for (const auto f : mesh.faces())
-    for (const auto v : mesh.fv_range(f)) out.triangles.push_back(static_cast<std::uint32_t>(v.idx()));
+  out.positions.reserve(3 * live.vertices.size());
+  for (const int v : live.vertices)
+    for (int k = 0; k < 3; ++k) out.positions.push_back(mesh.point(TriMesh::VertexHandle(v))[k]);
+  out.triangles.reserve(3 * live.faces.size());
+  for (const auto& t : live.faces)
+    for (const int v : t) out.triangles.push_back(static_cast<std::uint32_t>(v));
   return out;
 }
 
@@ -169,8 +173,9 @@ Mesh read(const std::string& path, Repairs* repairs) {
 void write(const Mesh& mesh, const std::string& path) {
   route_openmesh_log();  // as main() does: OpenMesh's log off the console
   check_arrays(mesh);
-  // As given: no reorientation; only a face OpenMesh cannot link gets copied corners.
-  write_mesh(plain_mesh(build_soup_mesh(mesh.positions, mesh.triangles)), path);
+  // As given: no reorientation; a face OpenMesh cannot link gets copied
+  // corners, written back as the one vertex they stand for.
+  write_mesh(twinned_mesh(build_soup_mesh(mesh.positions, mesh.triangles)), path);
 }
 
 Simplified simplify(const Mesh& mesh, const Options& options) {

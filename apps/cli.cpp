@@ -180,7 +180,8 @@ nlohmann::json read_report_json(const ReadReport& r) {
           {"duplicate_faces_dropped", r.duplicate_faces_dropped},
           {"faces_reoriented", r.faces_reoriented},
           {"nonmanifold_faces_split", r.nonmanifold_faces_split},
-          {"unreferenced_vertices_removed", r.unreferenced_vertices_removed}};
+          {"unreferenced_vertices_removed", r.unreferenced_vertices_removed},
+          {"vertices_welded", r.vertices_welded}};
 }
 
 int exit_code_of(const std::exception& e) {

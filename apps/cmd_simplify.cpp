@@ -26,6 +26,7 @@ namespace {
 
 struct SimplifyArgs {
   std::string input, output, metric = "smqe", report, max_error;
+  std::string weld_tolerance;  // --weld-tolerance: T, T% or none; empty = exact positions
   std::size_t vertices = 0, faces = 0;
   double ratio = 0;
   int optimize_placement = 0, threads = 0, min_subdivision = 1, max_subdivision = 4;
@@ -70,6 +71,29 @@ std::uint64_t declared_ply_faces(const std::string& path) {
 
 }  // namespace
 
+// --weld-tolerance's text as ReadOptions: T (model units), T% (of the
+// bounding-box diagonal), or "none"; empty = exact positions.
+ReadOptions weld_options(const std::string& text) {
+  ReadOptions o;
+  if (text.empty()) return o;
+  if (text == "none") {
+    o.weld_tolerance = -1;
+    return o;
+  }
+  o.weld_percent = text.back() == '%';
+  const std::string number = text.substr(0, text.size() - (o.weld_percent ? 1 : 0));
+  try {
+    std::size_t used = 0;
+    o.weld_tolerance = std::stod(number, &used);
+    if (used != number.size()) throw std::invalid_argument(text);
+  } catch (const std::exception&) {
+    throw OptionError("--weld-tolerance: not a number: '" + text + "'");
+  }
+  if (!(o.weld_tolerance >= 0) || !std::isfinite(o.weld_tolerance))
+    throw OptionError("--weld-tolerance must be a finite number >= 0, N% or none");
+  return o;
+}
+
 CLI::Validator max_error_text() {
   return CLI::Validator(
       [](std::string& text) -> std::string {
@@ -98,6 +122,19 @@ void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
       "Stop before the metric's running RMS estimate exceeds this (model units, or N% of the bbox diagonal)")
       ->check(max_error_text());
   targets->require_option(1, 0);
+  cmd->add_option("--weld-tolerance", a.weld_tolerance,
+                  "Weld vertices within this distance of an earlier one before linking faces (model units, N% of "
+                  "the bbox diagonal, or none; default: exact same position; in core only)")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            try {
+              weld_options(text);
+            } catch (const std::exception& e) {
+              return e.what();
+            }
+            return "";
+          },
+          "T, T% or none"));
   cmd->add_option("--metric", a.metric, "Collapse cost: qem, amqe or smqe")
       ->check(CLI::IsMember({"qem", "amqe", "smqe"}))
       ->capture_default_str();
@@ -186,7 +223,7 @@ int run_in_core(const SimplifyArgs& a) {
   note(a.quiet, "reading " + a.input);
   ReadReport read_report;
   MeshAttributes attributes;
-  TriMesh mesh = read_mesh(a.input, &read_report, &attributes);
+  TriMesh mesh = read_mesh(a.input, &read_report, &attributes, weld_options(a.weld_tolerance));
   const std::vector<std::string> dropped = dropped_attributes(a, attributes);
   const TriMesh original = a.measure ? mesh : TriMesh();
 
@@ -312,6 +349,7 @@ namespace {
 // stopped (pipeline/pipeline.h).
 int run_with_job(const SimplifyArgs& a, const std::string& job) {
   if (a.measure) throw OptionError("--measure is not available with --job (use meshsimp measure afterwards)");
+  if (!a.weld_tolerance.empty()) throw OptionError("--weld-tolerance is not available with --job (in core only)");
   // Out of core the output holds geometry only (docs/attributes.md): said, not silent.
   const std::vector<std::string> dropped = attributes_in_file(a.input);
   if (!dropped.empty() && !a.quiet) {

@@ -11,13 +11,16 @@
 #include <cmath>
 #include <memory>
 #include <queue>
+#include <unordered_map>
 
 #include "distance/point_triangle.h"
 #include "distance/surface_index.h"
 #include "local_simplify/face_lattice.h"
 #include "local_simplify/fit_to_surface.h"
 #include "local_simplify/quadric.h"
+#include "local_simplify/vertex_kind.h"
 #include "mesh/errors.h"
+#include "mesh/twin_vertices.h"
 
 namespace meshsimp {
 
@@ -74,6 +77,10 @@ const char* refusal_name(Refusal refusal) {
       return "folds over the original";
     case Refusal::not_finite:
       return "cost not finite";
+    case Refusal::vertex_kind:
+      return "vertex kind";
+    case Refusal::hole_of_three:
+      return "hole of three edges";
   }
   return "?";
 }
@@ -141,6 +148,29 @@ class Simplifier {
   Candidate evaluate(EH e) const;
   bool link_condition_ok(HH h) const;
   bool joins_frozen(HH h) const;
+  // --- vertex kinds (local_simplify/vertex_kind.h; only when has_kinds_) ---
+  VertexKind kind(VH v) const;
+  void setup_kinds();
+  std::size_t written_vertices() const { return vertices_ - twin_extra_; }
+  Refusal link_refusal(HH h) const;  // link_condition, or hole_of_three when that is why
+  Refusal kind_refusal(HH h) const;  // every rule that decides whether h may collapse
+  bool joins_twin(HH h) const;
+  // One more collapse of a twin group: `halfedge` collapses (island: its face,
+  // a lone triangle, is deleted instead).
+  struct GroupStep {
+    HH halfedge;
+    bool island = false;
+  };
+  // The other copies' steps when h collapses a twin; false when a copy has no
+  // partner it may collapse onto.
+  bool twin_steps(HH h, std::vector<GroupStep>* steps) const;
+  bool lone_triangle(FH f) const;
+  void remove_lone_triangle(FH f, VH anchor);
+  bool commit_group(const Candidate& c);
+  void count_removed(VH v) {
+    if (twin_.empty() || twin_[v.idx()] == kNoTwin) return;
+    if (--twin_live_[twin_[v.idx()]] >= 1) --twin_extra_;
+  }
   void post_kernel(HH h, std::vector<PostFace>& post, std::vector<FH>& pre) const;
   Refusal post_kernel_refusal(const std::vector<PostFace>& post, const Vec3& p) const;
   Vec3 corner_position(const PostFace& f, int k, const Vec3& p) const {
@@ -198,6 +228,15 @@ class Simplifier {
   std::vector<Vec3> input_points_;
   std::vector<double> input_weights_;
   std::vector<std::uint8_t> frozen_;
+  // Vertex kinds: seams from the options, twins from the mesh (group id per
+  // vertex, each group's members and live count, and the copies beyond the
+  // first of every group, which the written file merges away).
+  bool has_kinds_ = false;
+  std::vector<std::uint8_t> seam_;
+  std::vector<std::uint32_t> twin_;
+  std::unordered_map<std::uint32_t, std::vector<VH>> twin_members_;
+  std::unordered_map<std::uint32_t, std::uint32_t> twin_live_;
+  std::size_t twin_extra_ = 0;
 
   std::unique_ptr<SurfaceIndex> owned_original_;
   const SurfaceIndex* original_ = nullptr;  // options.reference or owned_original_
@@ -422,6 +461,203 @@ bool Simplifier::joins_frozen(HH h) const {
   for (VH w : mesh_.vv_range(v0))
     if (w != v1 && w != vl && w != vr && frozen_[w.idx()]) return true;
   return false;
+}
+
+VertexKind Simplifier::kind(VH v) const {
+  if (!frozen_.empty() && frozen_[v.idx()]) return VertexKind::locked;
+  if (!twin_.empty() && twin_[v.idx()] != kNoTwin && twin_live_.at(twin_[v.idx()]) >= 2) return VertexKind::twin;
+  if (!seam_.empty() && seam_[v.idx()]) return VertexKind::seam;
+  return mesh_.is_boundary(v) ? VertexKind::border : VertexKind::manifold;
+}
+
+// Kinds the options give (seam, locked) and the reader's twins. Without
+// either, has_kinds_ stays false and the engine runs its rules as before.
+void Simplifier::setup_kinds() {
+  const std::size_t n = mesh_.n_vertices();
+  if (!opt_.vertex_kind.empty()) {
+    if (opt_.vertex_kind.size() != n)
+      throw OptionError("vertex kinds have " + std::to_string(opt_.vertex_kind.size()) + " entries for " +
+                        std::to_string(n) + " vertices");
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto k = static_cast<VertexKind>(opt_.vertex_kind[i]);
+      if (k == VertexKind::seam) seam_.resize(n, 0), seam_[i] = 1;
+      if (k == VertexKind::locked) frozen_.resize(n, 0), frozen_[i] = 1;
+    }
+  }
+  const auto twin = twin_property(mesh_);
+  if (twin.is_valid()) {
+    twin_.assign(n, kNoTwin);
+    for (VH v : mesh_.vertices()) {
+      const std::uint32_t g = mesh_.property(twin, v);
+      if (g == kNoTwin) continue;
+      twin_[v.idx()] = g;
+      twin_members_[g].push_back(v);
+    }
+    for (const auto& [g, members] : twin_members_) {
+      twin_live_[g] = static_cast<std::uint32_t>(members.size());
+      twin_extra_ += members.size() - 1;
+    }
+    if (twin_members_.empty()) twin_.clear();
+  }
+  has_kinds_ = !seam_.empty() || !twin_.empty();
+}
+
+// A lone triangle left behind by its group's collapse (two of its corners
+// now stand for one vertex): its error and area leave the totals, its
+// reverse samples go to the nearest face around `anchor`, and its corners
+// that have no other face go with it.
+void Simplifier::remove_lone_triangle(FH f, VH anchor) {
+  std::array<VH, 3> corners;
+  int k = 0;
+  for (VH v : mesh_.fv_range(f)) corners[k++] = v;
+  if (distance_metric_) total_forward_ -= face_error_[f.idx()], total_area_ -= face_area_[f.idx()];
+  std::vector<FH> near;
+  if (reverse_) {
+    for (FH g : mesh_.vf_range(anchor))
+      if (g != f) near.push_back(g);
+    for (std::uint32_t sample : face_samples_[f.idx()]) {
+      total_reverse_ -= sample_weight_[sample] * sample_d2_[sample];
+      FH best;
+      double best_d2 = std::numeric_limits<double>::infinity();
+      for (FH g : near) {
+        std::array<Vec3, 3> x;
+        int j = 0;
+        for (VH v : mesh_.fv_range(g)) x[j++] = mesh_.point(v);
+        const double d2 = closest_point_on_triangle(sample_point_[sample], x[0], x[1], x[2]).distance2;
+        if (d2 < best_d2) best_d2 = d2, best = g;
+      }
+      if (!best.is_valid()) continue;  // anchor has no other face: the sample is dropped
+      sample_d2_[sample] = best_d2;
+      total_reverse_ += sample_weight_[sample] * best_d2;
+      face_samples_[best.idx()].push_back(sample);
+    }
+    face_samples_[f.idx()].clear();
+  }
+  mesh_.delete_face(f, true);
+  --faces_;
+  for (VH v : corners)
+    if (mesh_.status(v).deleted()) --vertices_, count_removed(v);
+}
+
+// A twin group's collapse: the candidate's own edge, then every other copy's
+// step (twin_steps, checked again now: their neighbourhoods may have changed
+// since the candidate was evaluated).
+bool Simplifier::commit_group(const Candidate& c) {
+  std::vector<GroupStep> steps;
+  if (!twin_steps(c.halfedge, &steps)) return false;
+  for (const GroupStep& step : steps)
+    if (!step.island && !mesh_.is_collapse_ok(step.halfedge)) return false;
+  const VH from = mesh_.from_vertex_handle(c.halfedge), to = mesh_.to_vertex_handle(c.halfedge);
+  const std::uint32_t group = twin_[from.idx()], target = twin_[to.idx()];
+  commit(c);
+  for (const GroupStep& step : steps) {
+    const HH x = step.halfedge;
+    if (mesh_.status(mesh_.edge_handle(x)).deleted()) continue;
+    const VH n = mesh_.to_vertex_handle(x);
+    if (step.island) {
+      FH f = mesh_.face_handle(x);
+      if (!f.is_valid()) f = mesh_.face_handle(mesh_.opposite_halfedge_handle(x));
+      remove_lone_triangle(f, to);
+      continue;
+    }
+    if (!mesh_.is_collapse_ok(x)) continue;
+    Candidate step_collapse;
+    step_collapse.valid = true;
+    step_collapse.refusal = Refusal::none;
+    step_collapse.halfedge = x;
+    step_collapse.position = mesh_.point(n);
+    step_collapse.position_d2 = distance_metric_ ? vertex_d2_[n.idx()] : 0;
+    step_collapse.cost = 0;  // the group's cost is the candidate's
+    commit(step_collapse);
+  }
+  // Kinds changed where a group shrank to one live copy: its edges again.
+  std::vector<EH> edges;
+  for (std::uint32_t g : {group, target})
+    for (VH m : twin_members_.at(g))
+      if (!mesh_.status(m).deleted())
+        for (EH e : mesh_.ve_range(m)) edges.push_back(e);
+  mark_dirty(edges);
+  return true;
+}
+
+// Why the link condition refuses h: a boundary edge whose hole has three
+// edges cannot collapse without closing the hole, which the engine never
+// does; a mesh with H such holes keeps at least 3H vertices.
+Refusal Simplifier::link_refusal(HH h) const {
+  const HH b = mesh_.is_boundary(h) ? h : mesh_.opposite_halfedge_handle(h);
+  if (!mesh_.is_boundary(b)) return Refusal::link_condition;
+  const HH third = mesh_.next_halfedge_handle(b);
+  if (mesh_.next_halfedge_handle(mesh_.next_halfedge_handle(third)) != b) return Refusal::link_condition;
+  // Not a lone triangle (its boundary is a 3-edge loop too): the last face of an island.
+  const HH inside = mesh_.opposite_halfedge_handle(b);
+  const VH opposite = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(inside));
+  return opposite == mesh_.to_vertex_handle(third) ? Refusal::link_condition : Refusal::hole_of_three;
+}
+
+Refusal Simplifier::kind_refusal(HH h) const {
+  const VH from = mesh_.from_vertex_handle(h), to = mesh_.to_vertex_handle(h);
+  const VertexKind kf = kind(from), kt = kind(to);
+  if (kf == VertexKind::locked && kt == VertexKind::locked) return Refusal::frozen;
+  if (!can_collapse(kf, kt)) return Refusal::vertex_kind;
+  if (kf == VertexKind::twin && twin_[from.idx()] == twin_[to.idx()]) return Refusal::vertex_kind;
+  if (!link_condition_ok(h)) return link_refusal(h);
+  if (kt == VertexKind::locked && joins_frozen(h)) return Refusal::frozen_border;
+  if (kt == VertexKind::twin && joins_twin(h)) return Refusal::vertex_kind;
+  if (kf == VertexKind::twin && !twin_steps(h, nullptr)) return Refusal::vertex_kind;
+  return Refusal::none;
+}
+
+// Collapsing into the twin `to` must not make it a neighbour of another copy
+// of itself: the written file merges the copies, and that edge would be a
+// point (its faces degenerate).
+bool Simplifier::joins_twin(HH h) const {
+  const VH v0 = mesh_.from_vertex_handle(h), v1 = mesh_.to_vertex_handle(h);
+  const std::uint32_t group = twin_[v1.idx()];
+  for (VH w : mesh_.vv_range(v0))
+    if (w != v1 && twin_[w.idx()] == group) return true;
+  return false;
+}
+
+bool Simplifier::lone_triangle(FH f) const {
+  for (HH x : mesh_.fh_range(f))
+    if (!mesh_.is_boundary(mesh_.opposite_halfedge_handle(x))) return false;
+  return true;
+}
+
+// Every other live copy of h's from-vertex needs an edge to a copy of its
+// to-vertex that may collapse (the link condition, no flip or degenerate
+// face, no copy joined to its own twin), or whose face there is a lone
+// triangle, which the collapse makes degenerate. The first such edge around
+// the copy, in OpenMesh's order, is its step.
+bool Simplifier::twin_steps(HH h, std::vector<GroupStep>* steps) const {
+  const VH from = mesh_.from_vertex_handle(h), to = mesh_.to_vertex_handle(h);
+  const std::uint32_t group = twin_[from.idx()], target = twin_[to.idx()];
+  std::vector<PostFace> post;
+  std::vector<FH> pre;
+  if (steps) steps->clear();
+  for (VH m : twin_members_.at(group)) {
+    if (m == from || mesh_.status(m).deleted()) continue;
+    bool found = false;
+    for (HH x : mesh_.voh_range(m)) {
+      const VH n = mesh_.to_vertex_handle(x);
+      if (twin_[n.idx()] != target) continue;
+      GroupStep step{x, false};
+      const FH left = mesh_.face_handle(x), right = mesh_.face_handle(mesh_.opposite_halfedge_handle(x));
+      if ((left.is_valid() && lone_triangle(left) && !right.is_valid()) ||
+          (right.is_valid() && lone_triangle(right) && !left.is_valid())) {
+        step.island = true;
+      } else {
+        if (!link_condition_ok(x) || joins_twin(x)) continue;
+        post_kernel(x, post, pre);
+        if (post_kernel_refusal(post, mesh_.point(n)) != Refusal::none) continue;
+      }
+      if (steps) steps->push_back(step);
+      found = true;
+      break;
+    }
+    if (!found) return false;
+  }
+  return true;
 }
 
 // pre: every face touching v0 or v1. post: those not containing both, with
@@ -687,19 +923,32 @@ Candidate Simplifier::evaluate(EH e) const {
   if (frozen_a && frozen_b) return refuse(Refusal::frozen);
   // Direction: the removed vertex is `from`. A frozen endpoint must be kept.
   HH h;
-  if (frozen_a)
-    h = link_condition_ok(h1) ? h1 : HH();
-  else if (frozen_b)
-    h = link_condition_ok(h0) ? h0 : HH();
-  else
-    h = link_condition_ok(h0) ? h0 : (link_condition_ok(h1) ? h1 : HH());
-  if (!h.is_valid()) return refuse(Refusal::link_condition);
-  if ((frozen_a || frozen_b) && joins_frozen(h)) return refuse(Refusal::frozen_border);
+  bool keep_a = frozen_a, keep_b = frozen_b;  // the kept endpoint stays where it is
+  if (has_kinds_) {
+    // The kind table picks the direction: h0 (a removed) unless only h1 may.
+    const Refusal why0 = kind_refusal(h0);
+    const Refusal why1 = why0 == Refusal::none ? Refusal::none : kind_refusal(h1);
+    if (why0 != Refusal::none && why1 != Refusal::none)
+      return refuse(why0 == Refusal::vertex_kind || why0 == Refusal::frozen ? why1 : why0);
+    h = why0 == Refusal::none ? h0 : h1;
+    const VH kept = mesh_.to_vertex_handle(h);
+    keep_a = kept == a && keeps_position(kind(a));
+    keep_b = kept == b && keeps_position(kind(b));
+  } else {
+    if (frozen_a)
+      h = link_condition_ok(h1) ? h1 : HH();
+    else if (frozen_b)
+      h = link_condition_ok(h0) ? h0 : HH();
+    else
+      h = link_condition_ok(h0) ? h0 : (link_condition_ok(h1) ? h1 : HH());
+    if (!h.is_valid()) return refuse(link_refusal(h0));
+    if ((frozen_a || frozen_b) && joins_frozen(h)) return refuse(Refusal::frozen_border);
+  }
 
   const Quadric q = quadric_[a.idx()] + quadric_[b.idx()];
-  Vec3 p = frozen_a   ? mesh_.point(a)
-           : frozen_b ? mesh_.point(b)
-                      : quadric_minimizer(q, 0.5 * (mesh_.point(a) + mesh_.point(b)));
+  Vec3 p = keep_a   ? mesh_.point(a)
+           : keep_b ? mesh_.point(b)
+                    : quadric_minimizer(q, 0.5 * (mesh_.point(a) + mesh_.point(b)));
   thread_local std::vector<PostFace> post;
   thread_local std::vector<FH> pre, ring;
   post_kernel(h, post, pre);
@@ -723,7 +972,7 @@ Candidate Simplifier::evaluate(EH e) const {
     double p_d2 = 0, area = 0;
     double forward = forward_cost(p, &p_d2, &area);
     Refusal why = std::isnan(forward) ? Refusal::folds_original : post_kernel_refusal(post, p);
-    if (opt_.optimize_placement > 0 && !frozen_a && !frozen_b) {
+    if (opt_.optimize_placement > 0 && !keep_a && !keep_b) {
       const Vec3 refined = refine_position(post, p);
       double r_d2 = 0, r_area = 0;
       if (post_kernel_refusal(post, refined) == Refusal::none) {
@@ -909,6 +1158,7 @@ void Simplifier::commit(const Candidate& c) {
   mesh_.collapse(h);
   mesh_.set_point(kept, c.position);
   --vertices_;
+  count_removed(removed);
   faces_ -= removed_faces;
   if (distance_metric_) {
     vertex_d2_[kept.idx()] = c.position_d2;
@@ -972,10 +1222,13 @@ SimplifyResult Simplifier::run() {
   SimplifyResult result;
   result.input_vertices = mesh_.n_vertices();
   result.input_faces = mesh_.n_faces();
+  frozen_ = opt_.frozen;
+  setup_kinds();
+  result.input_vertices -= twin_extra_;
   std::size_t target_v = opt_.target_vertices;
   if (opt_.target_ratio > 0)
-    target_v = std::max(target_v, static_cast<std::size_t>(std::llround(opt_.target_ratio * mesh_.n_vertices())));
-  frozen_ = opt_.frozen;
+    target_v = std::max(target_v, static_cast<std::size_t>(std::llround(
+                                      opt_.target_ratio * static_cast<double>(mesh_.n_vertices() - twin_extra_))));
   vertices_ = mesh_.n_vertices();
   faces_ = mesh_.n_faces();
   original_faces_ = mesh_.n_faces();  // every metric: the levels of the fit and of AMQE/SMQE
@@ -1012,7 +1265,7 @@ SimplifyResult Simplifier::run() {
   const std::size_t span = vertices_ > target_v ? vertices_ - target_v : 1;
   result.stop = StopReason::no_valid_collapse;
   while (true) {
-    if (target_v > 0 && vertices_ <= target_v) {
+    if (target_v > 0 && written_vertices() <= target_v) {
       result.stop = StopReason::target_vertices;
       break;
     }
@@ -1041,7 +1294,15 @@ SimplifyResult Simplifier::run() {
       result.stop = StopReason::max_error;
       break;
     }
-    commit(Candidate(c));
+    if (has_kinds_ && kind(mesh_.from_vertex_handle(c.halfedge)) == VertexKind::twin) {
+      if (!commit_group(Candidate(c))) {  // a copy lost its partner since the evaluation
+        ++rejected_;
+        candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::vertex_kind;
+        continue;
+      }
+    } else {
+      commit(Candidate(c));
+    }
     ++result.collapses;
     if (metric_ != opt_.metric && vertices_ <= accurate_from) {
       switch_to_accurate();
@@ -1058,13 +1319,18 @@ SimplifyResult Simplifier::run() {
   for (EH e : mesh_.edges())
     if (!candidate_[e.idx()].valid) ++result.refused[static_cast<std::size_t>(candidate_[e.idx()].refusal)];
   OpenMesh::VPropHandleT<std::uint8_t> frozen_prop;
-  if (opt_.fit_iterations > 0 && !frozen_.empty()) {
+  if (opt_.fit_iterations > 0 && (!frozen_.empty() || !twin_.empty())) {  // twins stay with their copies
     mesh_.add_property(frozen_prop);
-    for (VH v : mesh_.vertices()) mesh_.property(frozen_prop, v) = frozen_[v.idx()];
+    for (VH v : mesh_.vertices()) {
+      const VertexKind k = has_kinds_ ? kind(v) : VertexKind::manifold;
+      mesh_.property(frozen_prop, v) =
+          (!frozen_.empty() && frozen_[v.idx()]) || k == VertexKind::twin;
+    }
   }
+  const std::size_t written = written_vertices();
   mesh_.garbage_collection();
   if (opt_.fit_iterations > 0) result.fit_seconds = fit(frozen_prop);
-  result.vertices = mesh_.n_vertices();
+  result.vertices = twin_.empty() ? mesh_.n_vertices() : written;
   result.faces = mesh_.n_faces();
   result.rejected_candidates = rejected_;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -1079,5 +1345,5 @@ SimplifyResult simplify(TriMesh& mesh, const SimplifyOptions& options) {
 }
 
 }  // namespace meshsimp
-static_assert(static_cast<std::size_t>(meshsimp::Refusal::not_finite) + 1 == meshsimp::kRefusalKinds,
+static_assert(static_cast<std::size_t>(meshsimp::Refusal::hole_of_three) + 1 == meshsimp::kRefusalKinds,
               "one count per rule");

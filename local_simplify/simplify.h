@@ -56,6 +56,15 @@
 // A frozen vertex never moves and is never removed: an edge with one frozen
 // endpoint can only collapse into it.
 //
+// Vertex kinds (local_simplify/vertex_kind.h): when the mesh has twins (the
+// reader's copies of a non-manifold vertex) or the caller marks seams, the
+// kind table decides which endpoint may be removed. A twin collapses only
+// with its whole group: the edge that reached the top of the queue carries
+// the cost, and every other copy collapses onto a copy of the kept vertex it
+// shares an edge with (a copy whose face is a lone triangle, e.g. a fin on a
+// non-manifold edge, loses that face: it became degenerate). Vertex counts
+// and targets count each group once, as the written file does.
+//
 // Determinism: costs are computed in parallel but each in a fixed order, the
 // queue breaks ties by edge index, and the collapse loop is sequential, so the
 // result does not depend on the thread count.
@@ -120,6 +129,12 @@ struct SimplifyOptions {
   // Vertices that must not move or disappear, by input vertex index; empty or
   // of size n_vertices().
   std::vector<std::uint8_t> frozen;
+  // Per input vertex, a VertexKind the caller knows and the mesh does not
+  // (local_simplify/vertex_kind.h): `seam` (e.g. set by an attribute pass for
+  // a UV or normal seam) and `locked` (as frozen) are read, any other value
+  // means "from the mesh". Empty or of size n_vertices(). Border vertices come
+  // from the mesh, twins from the reader's twin property (mesh/twin_vertices.h).
+  std::vector<std::uint8_t> vertex_kind;
 
   // The surface distances are measured against (AMQE/SMQE costs, the fold
   // check); nullptr = the input mesh itself. The partitioned pipeline passes
@@ -144,8 +159,10 @@ enum class Refusal {
   flip,            // a face would turn by more than max_normal_angle_deg
   folds_original,  // a face would lie folded over the original surface
   not_finite,      // the cost is not a finite number
+  vertex_kind,     // the kind table forbids it (local_simplify/vertex_kind.h), or a twin lacks a partner
+  hole_of_three,   // a boundary edge of a 3-edge hole: the hole would close (a holed mesh's floor)
 };
-constexpr std::size_t kRefusalKinds = 8;
+constexpr std::size_t kRefusalKinds = 10;
 const char* refusal_name(Refusal refusal);  // "link condition", ...
 
 // Why the collapse loop ended: a stop condition of SimplifyOptions was

@@ -2,6 +2,7 @@
 #include "mesh/soup_mesh.h"
 
 #include "mesh/openmesh_log.h"
+#include "mesh/twin_vertices.h"
 
 namespace meshsimp {
 
@@ -65,6 +66,24 @@ SoupMesh build_soup_mesh(const std::vector<double>& positions, const std::vector
 TriMesh plain_mesh(SoupMesh soup) {
   soup.mesh.remove_property(soup.source);
   return std::move(soup.mesh);
+}
+
+}  // namespace meshsimp
+
+namespace meshsimp {
+
+TriMesh twinned_mesh(SoupMesh soup) {
+  TriMesh& mesh = soup.mesh;
+  if (soup.split_faces > 0) {
+    OpenMesh::VPropHandleT<std::uint32_t> twin;
+    mesh.add_property(twin, kTwinProperty);
+    for (const auto v : mesh.vertices()) {
+      const std::uint32_t source = mesh.property(soup.source, v);
+      mesh.property(twin, v) = soup.split_source[source] ? source : kNoTwin;
+    }
+  }
+  mesh.remove_property(soup.source);
+  return std::move(mesh);
 }
 
 }  // namespace meshsimp

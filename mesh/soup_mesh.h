@@ -42,4 +42,8 @@ SoupMesh build_soup_mesh(const std::vector<double>& positions, const std::vector
 // The same mesh without the builder's bookkeeping properties (for output).
 TriMesh plain_mesh(SoupMesh soup);
 
+// The same mesh with every copied soup vertex and its copies marked as twins
+// (mesh/twin_vertices.h): the writer then writes the soup's vertices as given.
+TriMesh twinned_mesh(SoupMesh soup);
+
 }  // namespace meshsimp

@@ -188,12 +188,12 @@ const std::vector<Case>& corpus() {
       {"comments_only.obj", "no faces read; 0 vertices"},
       // unreferenced / duplicate vertices, non-manifold, islands
       {"unreferenced_vertices.ply", nullptr, 4, 4},
-      {"duplicate_vertices.off", nullptr, 6, 2},  // not welded: positions repeat, topology as in the file
-      {"nonmanifold_edge.obj", nullptr, 6, 3},    // third face on the edge gets a copied vertex
-      {"nonmanifold_vertex.off", nullptr, 5, 2},
+      {"duplicate_vertices.off", nullptr, 4, 2},  // welded: the two triangles share their edge
+      {"nonmanifold_edge.obj", nullptr, 7, 3},    // third face on the edge gets copies (twins)
+      {"nonmanifold_vertex.off", nullptr, 6, 2},  // a copy per fan (twins)
       {"two_tets_one_vertex.ply", nullptr, 10, 8},
       {"islands.stl", nullptr, 120, 40},
-      {"moebius.off", nullptr, 25, 24},
+      {"moebius.off", nullptr, 26, 24},
       {"double_sided.obj", nullptr, 4, 4},  // the reversed copies are duplicates
       // scale and degeneracy
       {"huge_1e30.off", "vertex 1 (counting from 0) has a coordinate beyond 1e18 (1e+30, 0, 0)"},
@@ -205,7 +205,7 @@ const std::vector<Case>& corpus() {
       {"subnormal.ply", "the mesh is too small: largest bounding-box extent"},
       {"collinear_faces.obj", nullptr, 6, 4},
       {"coincident_vertices.off", nullptr, 4, 4},
-      {"flat_grid_collapsed.ply", nullptr, 16, 18},
+      {"flat_grid_collapsed.ply", nullptr, 3, 1},  // welded onto a line: 17 faces repeat a corner
       // garbage with a valid extension
       {"garbage.ply", "not a PLY file"},
       {"garbage.obj", "not a mesh file (no faces read; 0 vertices)"},

@@ -258,7 +258,7 @@ TEST(MeshIo, RepairsAreCounted) {
   EXPECT_EQ(r.unreferenced_vertices_removed, 1u);
   EXPECT_EQ(r.nonmanifold_faces_split, 1u);
   EXPECT_EQ(m.n_faces(), 4u);          // 2 from the quad, 1-0-5, 1-0-6
-  EXPECT_EQ(m.n_vertices(), 6u + 1u);  // 6 used + one copy for the non-manifold face
+  EXPECT_EQ(m.n_vertices(), 6u + 2u);  // 6 used + copies of both ends of the non-manifold edge (twins)
 
   // OBJ: OpenMesh's reader itself drops faces with repeated corners; we count them.
   spit(dir.file("d.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 1 3\n");

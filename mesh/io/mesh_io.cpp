@@ -33,6 +33,7 @@
 #include <cstring>
 #include <filesystem>
 #include <istream>
+#include <map>
 #include <mutex>
 #include <new>
 #include <streambuf>
@@ -199,19 +200,36 @@ void read_soup(const std::string& path, ReadReport* report_out, Finish finish, M
   if (report_out) *report_out = report;
 }
 
+// Soup vertices with different attribute values (colours, normals, texture
+// wedges, materials) are never welded: one class per distinct set of values.
+std::vector<std::uint32_t> attribute_classes(const MeshAttributes& a, std::size_t n) {
+  std::vector<std::uint32_t> classes(n, 0);
+  if (a.vertex.empty() && a.material.empty()) return classes;
+  std::map<std::vector<double>, std::uint32_t> id;
+  std::vector<double> key;
+  for (std::size_t v = 0; v < n; ++v) {
+    key.clear();
+    for (const VertexProperty& p : a.vertex) key.push_back(v < p.values.size() ? p.values[v] : 0.0);
+    if (v < a.material.size()) key.push_back(a.material[v]);
+    classes[v] = id.try_emplace(key, static_cast<std::uint32_t>(id.size())).first->second;
+  }
+  return classes;
+}
+
 }  // namespace
 
-TriMesh read_mesh(const std::string& path, ReadReport* report, MeshAttributes* attributes) {
+TriMesh read_mesh(const std::string& path, ReadReport* report, MeshAttributes* attributes, const ReadOptions& options) {
   TriMesh mesh;
   read_soup(
       path, report,
       [&](const SoupImporter& soup, ReadReport* r) {
         if (!attributes) {
-          mesh = build_mesh(path, soup, r);
+          mesh = build_mesh(path, soup, r, nullptr, options);
           return;
         }
         std::vector<std::uint32_t> source;
-        mesh = build_mesh(path, soup, r, &source);
+        const std::vector<std::uint32_t> classes = attribute_classes(*attributes, soup.points.size());
+        mesh = build_mesh(path, soup, r, &source, options, &classes);
         attributes_per_mesh_vertex(source, attributes);
       },
       attributes);

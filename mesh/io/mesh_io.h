@@ -26,6 +26,17 @@ struct ReadReport {
   std::size_t faces_reoriented = 0;          // flipped to agree with their neighbours (see read_mesh)
   std::size_t nonmanifold_faces_split = 0;   // faces OpenMesh could only add with copied vertices
   std::size_t unreferenced_vertices_removed = 0;
+  std::size_t vertices_welded = 0;  // merged into an earlier vertex at the same position (ReadOptions)
+};
+
+// Welding: vertices used by faces that lie within weld_tolerance of an
+// earlier one (file order) become that vertex, before duplicate faces are
+// dropped and faces linked. 0 = the same position exactly (the default:
+// unwelded scans and STL-like soups are joined); negative = no welding.
+// weld_percent: the tolerance is a percentage of the bounding-box diagonal.
+struct ReadOptions {
+  double weld_tolerance = 0;
+  bool weld_percent = false;
 };
 
 // Faces whose winding disagrees with a neighbour across a two-face edge are
@@ -36,7 +47,8 @@ struct ReadReport {
 // vertex scalars; OBJ colours, vt, vn, usemtl/mtllib, cut at texture wedges;
 // OFF's C/N/ST extras) per mesh vertex, and names what is not carried
 // (mesh/attributes.h). Without it the mesh is exactly the geometry-only one.
-TriMesh read_mesh(const std::string& path, ReadReport* report = nullptr, MeshAttributes* attributes = nullptr);
+TriMesh read_mesh(const std::string& path, ReadReport* report = nullptr, MeshAttributes* attributes = nullptr,
+                  const ReadOptions& options = {});
 
 // The file's triangles as written: the same checks and repairs as read_mesh
 // up to, not including, reorientation and linking (so the windings and

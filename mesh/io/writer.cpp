@@ -1,19 +1,33 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "mesh/io/writer.h"
 
+#include <set>
 #include <unordered_map>
+
+#include "mesh/twin_vertices.h"
 
 namespace meshsimp::io {
 
 LiveMesh live_elements(const TriMesh& mesh) {
   LiveMesh live;
   std::vector<int> index(mesh.n_vertices(), -1);
+  // Twins (mesh/twin_vertices.h) are written once, as their first live copy.
+  const auto twin = twin_property(mesh);
+  std::unordered_map<std::uint32_t, int> twin_index;
   for (std::size_t i = 0; i < mesh.n_vertices(); ++i) {
     const OpenMesh::VertexHandle vh(static_cast<int>(i));
     if (mesh.has_vertex_status() && mesh.status(vh).deleted()) continue;
+    if (twin.is_valid() && mesh.property(twin, vh) != kNoTwin) {
+      const auto [it, first] = twin_index.emplace(mesh.property(twin, vh), static_cast<int>(live.vertices.size()));
+      index[i] = it->second;
+      if (!first) continue;
+    }
     index[i] = static_cast<int>(live.vertices.size());
     live.vertices.push_back(static_cast<int>(i));
   }
+  // Merged twins may make a face degenerate or a duplicate of another
+  // (the engine avoids both; this keeps any output a valid soup).
+  std::set<std::array<int, 3>> twin_faces;
   for (std::size_t f = 0; f < mesh.n_faces(); ++f) {
     const OpenMesh::FaceHandle fh(static_cast<int>(f));
     if (mesh.has_face_status() && mesh.status(fh).deleted()) continue;
@@ -24,6 +38,12 @@ LiveMesh live_elements(const TriMesh& mesh) {
       ++k;
     }
     if (k != 3 || t[0] < 0 || t[1] < 0 || t[2] < 0) continue;  // face on a deleted vertex: skip
+    if (twin.is_valid()) {
+      if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
+      std::array<int, 3> s = t;
+      std::sort(s.begin(), s.end());
+      if (!twin_faces.insert(s).second) continue;
+    }
     live.faces.push_back(t);
   }
   return live;

@@ -187,4 +187,6 @@ def test_open3d_triangle_mesh_round_trip():
     np.testing.assert_array_equal(V2, V3)
     np.testing.assert_array_equal(F2, F3)
     out = o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(V2), o3d.utility.Vector3iVector(F2.astype(np.int32)))
-    assert len(out.triangles) == len(F2) and out.is_edge_manifold()
+    # The input's non-manifold edges stay joined (twins, mesh/twin_vertices.h): no new ones.
+    assert len(out.triangles) == len(F2)
+    assert len(np.asarray(out.get_non_manifold_edges())) <= len(np.asarray(mesh.get_non_manifold_edges()))

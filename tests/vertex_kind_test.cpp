@@ -1,0 +1,218 @@
+// SPDX-License-Identifier: Apache-2.0
+// The vertex-kind table (local_simplify/vertex_kind.h) on tiny hand-built
+// meshes: a boundary strip collapses along its border, a non-manifold "book"
+// of three pages on one spine and two octahedra sharing a vertex stay
+// connected through the reader's twins, a seam only collapses along itself.
+#include "local_simplify/vertex_kind.h"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <numeric>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "local_simplify/simplify.h"
+#include "mesh/io/mesh_io.h"
+#include "mesh/twin_vertices.h"
+#include "tests/support/scratch_dir.h"
+#include "tests/support/test_meshes.h"
+
+namespace meshsimp {
+namespace {
+
+using Triangles = std::vector<std::array<int, 3>>;
+using VH = TriMesh::VertexHandle;
+
+void write_off(const std::string& path, const std::vector<Vec3>& points, const Triangles& triangles) {
+  std::ofstream out(path);
+  out.precision(17);
+  out << "OFF\n" << points.size() << " " << triangles.size() << " 0\n";
+  for (const Vec3& p : points) out << p[0] << " " << p[1] << " " << p[2] << "\n";
+  for (const auto& t : triangles) out << "3 " << t[0] << " " << t[1] << " " << t[2] << "\n";
+}
+
+// Components of a soup by shared vertex indices.
+int soup_components(const TriangleSoup& soup) {
+  std::vector<int> parent(soup.points.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  std::set<int> used;
+  for (const auto& t : soup.triangles) {
+    for (int v : t) used.insert(v);
+    parent[find(t[1])] = find(t[0]);
+    parent[find(t[2])] = find(t[0]);
+  }
+  std::set<int> roots;
+  for (int v : used) roots.insert(find(v));
+  return static_cast<int>(roots.size());
+}
+
+// Edges with three or more faces.
+int complex_edges(const TriangleSoup& soup) {
+  std::map<std::pair<int, int>, int> faces;
+  for (const auto& t : soup.triangles)
+    for (int k = 0; k < 3; ++k) ++faces[{std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3])}];
+  int n = 0;
+  for (const auto& [e, count] : faces) n += count > 2;
+  return n;
+}
+
+struct FileRun {
+  SimplifyResult result;
+  TriangleSoup written;
+};
+
+// Through the file reader (weld, twins) and writer (twins merged), as the CLI does.
+FileRun simplify_file(const std::vector<Vec3>& points, const Triangles& triangles, std::size_t target_vertices) {
+  test::ScratchDir dir;
+  write_off(dir.file("in.off"), points, triangles);
+  TriMesh mesh = read_mesh(dir.file("in.off"));
+  SimplifyOptions options;
+  options.target_vertices = target_vertices;
+  options.metric = Metric::qem;
+  FileRun run;
+  run.result = simplify(mesh, options);
+  write_mesh(mesh, dir.file("out.off"));
+  run.written = read_triangle_soup(dir.file("out.off"));
+  return run;
+}
+
+TEST(VertexKind, TablePinsWhoMayCollapseOntoWhom) {
+  using K = VertexKind;
+  const K all[] = {K::manifold, K::border, K::seam, K::twin, K::locked};
+  // Manifold onto anything, nothing from locked.
+  for (K to : all) EXPECT_TRUE(can_collapse(K::manifold, to)) << vertex_kind_name(to);
+  for (K to : all) EXPECT_FALSE(can_collapse(K::locked, to)) << vertex_kind_name(to);
+  EXPECT_TRUE(can_collapse(K::border, K::border));
+  EXPECT_TRUE(can_collapse(K::border, K::twin));
+  EXPECT_FALSE(can_collapse(K::border, K::seam));
+  EXPECT_TRUE(can_collapse(K::seam, K::seam));
+  EXPECT_TRUE(can_collapse(K::seam, K::locked));
+  EXPECT_FALSE(can_collapse(K::seam, K::manifold));
+  EXPECT_FALSE(can_collapse(K::seam, K::border));
+  EXPECT_TRUE(can_collapse(K::twin, K::twin));
+  EXPECT_FALSE(can_collapse(K::twin, K::manifold));
+  EXPECT_FALSE(can_collapse(K::twin, K::border));
+  EXPECT_FALSE(can_collapse(K::twin, K::locked));
+  EXPECT_TRUE(keeps_position(K::twin) && keeps_position(K::seam) && keeps_position(K::locked));
+  EXPECT_FALSE(keeps_position(K::manifold) || keeps_position(K::border));
+}
+
+// A strip of 8 quads: every vertex is on the border, so every collapse runs
+// along a boundary edge (an interior edge joins two border vertices: the
+// link condition refuses it). The strip reaches its target as one loop.
+TEST(VertexKind, BoundaryStripCollapsesAlongItsBorder) {
+  TriMesh strip = test::grid(8, 1.0, 0.0, [](int, int j) { return j > 0; });  // one row of cells
+  ASSERT_EQ(strip.n_vertices(), 18u);
+  SimplifyOptions options;
+  options.target_vertices = 6;
+  std::vector<CollapseRecord> trace;
+  options.audit = [&](const CollapseRecord& c) { trace.push_back(c); };
+  TriMesh mesh = strip;
+  const SimplifyResult r = simplify(mesh, options);
+  EXPECT_EQ(r.stop, StopReason::target_vertices);
+  EXPECT_EQ(mesh.n_vertices(), 6u);
+  EXPECT_EQ(test::boundary_loops(mesh), 1);
+  for (VH v : mesh.vertices()) EXPECT_TRUE(mesh.is_boundary(v));
+  // Each collapse joined two vertices of one side of the strip (y = 0 or 1).
+  for (const CollapseRecord& c : trace)
+    EXPECT_EQ(strip.point(VH(c.removed))[1], strip.point(VH(c.kept))[1]) << c.removed << " -> " << c.kept;
+}
+
+// Three flat pages, each 2 x 3 cells, bound on a spine of 4 vertices along
+// z: every spine edge has three faces. The reader keeps the third page's
+// spine as twins of the first two's; the spine collapses as a whole and the
+// written mesh is one piece whose spine keeps its three pages.
+TEST(VertexKind, BookOfThreePagesStaysBoundOnItsSpine) {
+  std::vector<Vec3> points;
+  Triangles triangles;
+  for (int z = 0; z <= 3; ++z) points.emplace_back(0, 0, z);  // spine 0..3
+  for (int page = 0; page < 3; ++page) {
+    const double a = 2 * M_PI * page / 3;
+    const Vec3 d(std::cos(a), std::sin(a), 0);
+    const int base = static_cast<int>(points.size());
+    for (int r = 1; r <= 2; ++r)
+      for (int z = 0; z <= 3; ++z) points.push_back(d * r + Vec3(0, 0, z));
+    auto at = [&](int r, int z) { return r == 0 ? z : base + (r - 1) * 4 + z; };
+    for (int r = 0; r < 2; ++r)
+      for (int z = 0; z < 3; ++z) {
+        triangles.push_back({at(r, z), at(r + 1, z), at(r + 1, z + 1)});
+        triangles.push_back({at(r, z), at(r + 1, z + 1), at(r, z + 1)});
+      }
+  }
+  ASSERT_EQ(points.size(), 28u);
+  const FileRun run = simplify_file(points, triangles, 12);
+  EXPECT_EQ(run.result.input_vertices, 28u);  // the twins count once
+  EXPECT_EQ(run.result.stop, StopReason::target_vertices);
+  EXPECT_EQ(run.result.vertices, 12u);
+  EXPECT_EQ(run.written.points.size(), 12u);
+  EXPECT_EQ(soup_components(run.written), 1);
+  EXPECT_GE(complex_edges(run.written), 1);  // the spine still binds three pages
+  int spine = 0;  // the spine collapsed along itself, as one with its twins
+  for (const Vec3& p : run.written.points) spine += p[0] == 0 && p[1] == 0;
+  EXPECT_LT(spine, 4);
+  EXPECT_GE(spine, 2);
+}
+
+// Two octahedra sharing one corner: the reader copies it (a vertex with two
+// closed fans), the copies never move and are written as one vertex, so the
+// pair stays one piece while each octahedron loses a vertex (a bipyramid:
+// below it the link condition's valence rule stops a closed solid).
+TEST(VertexKind, BowtieVertexKeepsTheTwoSolidsJoined) {
+  std::vector<Vec3> points = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  Triangles triangles = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+  // The second octahedron, centred at (2, 0, 0): its corner (-1, 0, 0) is the first's (1, 0, 0).
+  const int base = 6;
+  for (int i = 0; i < 6; ++i) points.push_back(points[i] + Vec3(2, 0, 0));
+  for (int f = 0; f < 8; ++f) {
+    std::array<int, 3> t{};
+    for (int k = 0; k < 3; ++k) t[k] = triangles[f][k] == 1 ? 0 : base + triangles[f][k];
+    triangles.push_back(t);
+  }
+  points[base + 1] = Vec3(1e3, 1e3, 1e3);  // the second's own copy of the shared corner is not used
+  const FileRun run = simplify_file(points, triangles, 9);
+  EXPECT_EQ(run.result.input_vertices, 11u);
+  EXPECT_EQ(run.result.stop, StopReason::target_vertices);
+  EXPECT_EQ(run.written.points.size(), 9u);
+  EXPECT_EQ(run.written.triangles.size(), 12u);  // two bipyramids
+  EXPECT_EQ(soup_components(run.written), 1);
+  bool shared_corner = false;
+  for (const Vec3& p : run.written.points) shared_corner |= p == Vec3(1, 0, 0);
+  EXPECT_TRUE(shared_corner);
+}
+
+// A seam across a grid (the caller's vertex_kind): a seam vertex is only
+// ever removed onto another seam vertex.
+TEST(VertexKind, SeamVertexCollapsesOnlyAlongTheSeam) {
+  TriMesh mesh = test::grid(8);
+  std::vector<std::uint8_t> kinds(mesh.n_vertices(), static_cast<std::uint8_t>(VertexKind::manifold));
+  std::vector<bool> seam(mesh.n_vertices(), false);
+  for (VH v : mesh.vertices())
+    if (std::abs(mesh.point(v)[0] - 0.5) < 1e-12)
+      kinds[v.idx()] = static_cast<std::uint8_t>(VertexKind::seam), seam[v.idx()] = true;
+  SimplifyOptions options;
+  options.target_vertices = 20;
+  options.vertex_kind = kinds;
+  std::vector<CollapseRecord> trace;
+  options.audit = [&](const CollapseRecord& c) { trace.push_back(c); };
+  const SimplifyResult r = simplify(mesh, options);
+  EXPECT_EQ(r.stop, StopReason::target_vertices);
+  int seam_collapses = 0;
+  for (const CollapseRecord& c : trace) {
+    if (!seam[c.removed]) continue;
+    ++seam_collapses;
+    EXPECT_TRUE(seam[c.kept]) << c.removed << " -> " << c.kept;
+  }
+  EXPECT_GT(seam_collapses, 0);
+}
+
+}  // namespace
+}  // namespace meshsimp
