@@ -121,11 +121,13 @@ TEST(SeamRounds, NonManifoldCellsReplayTheirRecordedCurves) {
   o.region_faces = 100;
   const PipelineRun run = run_pipeline(kData + "/bun_zipper_res4.ply", dir, out, o);
   ASSERT_FALSE(run.finish.rounds.empty());
-  const TriMesh mesh = read_mesh(out);
+  // The file's vertices (read_mesh would count the copies it makes of the
+  // non-manifold ones, mesh/twin_vertices.h).
+  const std::size_t vertices = read_triangle_soup(out).points.size();
   // The target is round(0.2 x 453) = 91; the non-manifold spots stop the
-  // engine at 99 today (issue 12), in core too.
-  EXPECT_GE(mesh.n_vertices(), 91u);
-  EXPECT_LE(mesh.n_vertices(), 99u);
+  // engine at 99 today (issue 12: the pipeline does not keep twins yet).
+  EXPECT_GE(vertices, 91u);
+  EXPECT_LE(vertices, 99u);
   std::system(("rm -rf '" + dir + "' '" + out + "'").c_str());
 }
 
