@@ -14,6 +14,7 @@
 
 #include "apps/cli.h"
 #include "audit/measure.h"
+#include "audit/measure_attributes.h"
 #include "mesh/errors.h"
 #include "mesh/io/mesh_io.h"
 
@@ -26,7 +27,7 @@ struct MeasureArgs {
   std::size_t samples = 0;
   std::uint64_t seed = 1;
   int threads = 0;
-  bool json = false, quiet = false, overwrite = false;
+  bool json = false, quiet = false, overwrite = false, attributes = false;
 };
 
 bool ends_with_ply(std::string path) {
@@ -126,6 +127,9 @@ Runner register_measure(CLI::App& app) {
   cmd->add_option("--colored", args->colored,
                   "Write B as PLY with per-vertex distance to A as colour (blue 0 -> red Hausdorff) and as float "
                   "quality");
+  cmd->add_flag("--attributes", args->attributes,
+                "Also the colour error (both meshes need vertex colours): RMS and max of the RGB distance, 0..255 "
+                "per channel, each sample's colour against the other surface's at its closest point, both directions");
   cmd->add_flag("--overwrite", args->overwrite, "Replace the report and coloured mesh if they exist");
   cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
   cmd->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
@@ -154,8 +158,28 @@ Runner register_measure(CLI::App& app) {
     const MeshDistance d = measure_distance(mesh_a, mesh_b, options);
     progress.finish();
 
+    nlohmann::json result = distance_json(a, d);
+    ColorError color;
+    if (a.attributes) {
+      note(a.quiet, "measuring the colour error");
+      MeshAttributes colors_a, colors_b;
+      const TriMesh cut_a = read_mesh(a.a, nullptr, &colors_a), cut_b = read_mesh(a.b, nullptr, &colors_b);
+      color = measure_color(cut_a, colors_a, cut_b, colors_b, a.samples, a.seed);
+      result["color"] = {{"rms", color.rms},
+                         {"max", color.max},
+                         {"a_to_b", {{"rms", color.forward.rms}, {"max", color.forward.max}, {"samples", color.forward.samples}}},
+                         {"b_to_a", {{"rms", color.backward.rms}, {"max", color.backward.max}, {"samples", color.backward.samples}}},
+                         {"units", "RGB distance, 0..255 per channel"}};
+    }
     print_result(
-        distance_json(a, d), a.json, [&] { print_human(a, d); }, a.report, a.quiet);
+        result, a.json,
+        [&] {
+          print_human(a, d);
+          if (a.attributes)
+            std::printf("colour error (RGB distance, 0..255 per channel): rms %.6g  max %.6g  | A->B rms %.6g max %.6g | B->A rms %.6g max %.6g\n",
+                        color.rms, color.max, color.forward.rms, color.forward.max, color.backward.rms, color.backward.max);
+        },
+        a.report, a.quiet);
 
     if (!a.colored.empty()) {
       const SurfaceIndex index_a(mesh_a);
