@@ -36,6 +36,7 @@ struct SimplifyArgs {
   // against CGAL Lindstrom-Turk's, median: 0.82x at --qem-until 2 --fit 4,
   // 0.81x at 3 and 4; each fitting solve costs about as much as measuring.
   int fit = 8;
+  int flip_rounds = SimplifyOptions{}.flip_rounds;
   double qem_until = 3;
   bool quiet = false, overwrite = false, measure = false, strict = false;
   bool recompute_normals = false, float_positions = false;
@@ -146,6 +147,10 @@ void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
                   "Final fitting pass: closest-point refreshes moving the vertices toward the input, both directions")
       ->check(CLI::Range(0, 20))
       ->capture_default_str();
+  cmd->add_option("--flip-rounds", a.flip_rounds,
+                  "Rounds of edge flips toward the input, each followed by fitting, in the fitting pass (0 = no flips)")
+      ->check(CLI::Range(0, 20))
+      ->capture_default_str();
   cmd->add_option("--qem-until", a.qem_until,
                   "Order collapses by qem until this multiple of the target vertex count, then by --metric "
                   "(the thesis's schedule; 0 = --metric throughout)")
@@ -238,6 +243,7 @@ int run_in_core(const SimplifyArgs& a) {
   options.max_subdivision = a.max_subdivision;
   options.fit_iterations = a.fit;
   options.qem_until = a.qem_until;
+  options.flip_rounds = a.flip_rounds;
   Progress progress("simplify (" + a.metric + ")", a.quiet);
   options.progress = [&progress](double f) { progress.update(f); };
   TransferOptions transfer;
@@ -267,6 +273,8 @@ int run_in_core(const SimplifyArgs& a) {
       {"optimize_placement", a.optimize_placement},
       {"qem_until", a.qem_until},
       {"fit", a.fit},
+      {"flip_rounds", a.flip_rounds},
+      {"flips", result.flips},
       {"fit_seconds", result.fit_seconds},
       {"collapses", result.collapses},
       {"rejected_candidates", result.rejected_candidates},

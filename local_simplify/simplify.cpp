@@ -17,6 +17,7 @@
 #include "distance/surface_index.h"
 #include "local_simplify/face_lattice.h"
 #include "local_simplify/fit_to_surface.h"
+#include "local_simplify/flip_to_surface.h"
 #include "local_simplify/quadric.h"
 #include "local_simplify/vertex_kind.h"
 #include "mesh/errors.h"
@@ -266,6 +267,7 @@ class Simplifier {
   std::priority_queue<QueueEntry> queue_;
   std::size_t vertices_ = 0, faces_ = 0;
   std::size_t rejected_ = 0;
+  std::size_t flips_ = 0;
 };
 
 void Simplifier::check_options() {
@@ -1212,7 +1214,17 @@ double Simplifier::fit(OpenMesh::VPropHandleT<std::uint8_t> frozen_prop) {
     for (VH v : mesh_.vertices()) fo.frozen[v.idx()] = mesh_.property(frozen_prop, v);
     mesh_.remove_property(frozen_prop);
   }
-  fit_to_surface(mesh_, *original_, input_points_, input_weights_, fo);
+  // Rounds of flips then fitting: a flip changes which vertices the
+  // samples pull on, the fit then moves them, after which other flips pay.
+  for (int round = 0; round < std::max(1, opt_.flip_rounds); ++round) {
+    if (opt_.flip_rounds > 0) {
+      FlipOptions flip;
+      flip.level = fo.level;
+      flip.frozen = fo.frozen;
+      flips_ += flip_to_surface(mesh_, *original_, input_points_, input_weights_, flip).flips;
+    }
+    fit_to_surface(mesh_, *original_, input_points_, input_weights_, fo);
+  }
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
@@ -1330,6 +1342,7 @@ SimplifyResult Simplifier::run() {
   const std::size_t written = written_vertices();
   mesh_.garbage_collection();
   if (opt_.fit_iterations > 0) result.fit_seconds = fit(frozen_prop);
+  result.flips = flips_;
   result.vertices = twin_.empty() ? mesh_.n_vertices() : written;
   result.faces = mesh_.n_faces();
   result.rejected_candidates = rejected_;

@@ -30,9 +30,11 @@
 // The accurate metric decides the collapses that matter most, the last ones,
 // at a fraction of its cost from the start.
 //
-// Fitting (fit_iterations): after the last collapse the connectivity stays
-// and the vertices move to minimise the two-sided squared distance to the
-// original (local_simplify/fit_to_surface.h, Hoppe et al. 1993).
+// Fitting (fit_iterations): after the last collapse the vertices move to
+// minimise the two-sided squared distance to the original
+// (local_simplify/fit_to_surface.h, Hoppe et al. 1993), in flip_rounds
+// rounds, each first flipping the edges whose flip lowers that distance
+// (local_simplify/flip_to_surface.h, Hoppe's swaps), then fitting.
 //
 // Re-evaluation: a collapse changes the faces around the new vertex v, so the
 // cost of every edge with an endpoint in the closed one-ring of v changes (its
@@ -118,6 +120,10 @@ struct SimplifyOptions {
   // closest-point refreshes and least-squares solves moving the remaining
   // vertices toward the original surface, both directions; 0 = off.
   int fit_iterations = 0;
+  // Rounds of edge flips + fitting in that pass (0 = fit once, no flips).
+  // Measured (default options, 6 meshes x 10/2/1%): two-sided RMS -0.5 to
+  // -3% in 17 of 18 cells at 3 rounds; Hausdorff mixed (-18% to +31%).
+  int flip_rounds = 3;
   // The thesis's schedule (it took Horse to 2000 vertices with a cheap metric
   // before the accurate one): collapses are ordered by qem until the vertex
   // count falls to this multiple of the target (a face target counts as half
@@ -187,6 +193,7 @@ struct SimplifyResult {
   std::array<std::size_t, kRefusalKinds> refused{};
   double seconds = 0;
   double fit_seconds = 0;  // part of `seconds` spent in the fitting pass
+  std::size_t flips = 0;   // edges flipped by the fitting pass
 };
 
 // Simplifies `mesh` in place and garbage-collects it. OpenMesh vertex
