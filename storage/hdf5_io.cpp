@@ -205,8 +205,11 @@ H5File H5File::open(const std::string& path) {
   return H5File(id, path, false);
 }
 
-H5File H5File::open_unverified(const std::string& path) {
+H5File H5File::open_legacy(const std::string& path) {
   quiet_hdf5();
+  const std::vector<char> data = read_whole_file(path);
+  if (data.size() >= kTrailerSize && std::memcmp(data.data() + data.size() - kTrailerSize, kTrailerMagic, 8) == 0)
+    throw StoreCorrupt(path + ": damaged (its checksum does not match its contents)");
   std::lock_guard<std::mutex> lock(h5_mutex());
   const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (id < 0) throw StoreCorrupt(path + ": missing, truncated or not an HDF5 file");

@@ -48,7 +48,11 @@ class H5File {
   static H5File open(const std::string& path);
   // Opens a file of the old layout (no trailer, job format version <= 3),
   // unverified: only to read its format version for the refusal message.
-  static H5File open_unverified(const std::string& path);
+  // A file that ends in the trailer's magic is a current file that failed
+  // its check: it is refused (StoreCorrupt) without being parsed, because
+  // HDF5 is not safe on damaged bytes (a flipped header made it read freed
+  // memory under ASan).
+  static H5File open_legacy(const std::string& path);
   H5File(H5File&&) noexcept;
   H5File& operator=(H5File&&) noexcept;
   ~H5File();

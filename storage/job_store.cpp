@@ -224,7 +224,7 @@ Manifest read_manifest(const std::string& dir) {
     // file reads as one of those, rather than calling it damaged.
     std::uint64_t version = kJobFormatVersion;
     try {
-      const H5File old = H5File::open_unverified(path);
+      const H5File old = H5File::open_legacy(path);
       if (old.attr_string("format") == "meshsimp-job") version = old.attr_u64("format_version");
     } catch (const StoreCorrupt&) {}
     if (version < kJobFormatVersion) throw other_version(version);
