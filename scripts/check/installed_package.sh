@@ -23,9 +23,10 @@ rm -f build/bunny-2pct-py.ply
 /usr/bin/python3 -I "$example" | tee build/readme_example.txt  # -I: no PYTHONPATH, not the build tree's module
 # The same positions and faces (the command's file also carries the scan's
 # confidence and intensity; arrays hold geometry only).
+root=$PWD  # expanded before the cd below
 (cd /tmp && /usr/bin/python3 -I -c "
 import meshsimp, numpy, sys
-a, b = meshsimp.read('$PWD/build/bunny-2pct.ply'), meshsimp.read('$PWD/build/bunny-2pct-py.ply')
+a, b = meshsimp.read('$root/build/bunny-2pct.ply'), meshsimp.read('$root/build/bunny-2pct-py.ply')
 sys.exit(not (numpy.array_equal(a[0], b[0]) and numpy.array_equal(a[1], b[1])))") ||
   fail "the Python example's output differs from the demo's"
 want=$(sed -n 's/^  hausdorff \([^ ]*\) (.*  rms \([^ ]*\) (.*/hausdorff \1  rms \2/p' build/demo.txt)
