@@ -138,7 +138,10 @@ MeshAttributes transfer_attributes(const TriMesh& original, const MeshAttributes
   std::map<std::uint32_t, std::vector<std::size_t>> by_chart;
   for (std::size_t v = 0; v < n; ++v)
     if (elsewhere[v]) by_chart[chart[origin[v]]].push_back(v);
-  for (const auto& [c, vertices] : by_chart) {
+  for (const auto& entry : by_chart) {
+    // Not a structured binding: clang 14 (the fuzz build) cannot capture one in the lambda below.
+    const auto& c = entry.first;
+    const auto& vertices = entry.second;
     std::vector<std::uint32_t> to_original, local(index.vertices().size(), UINT32_MAX);
     std::vector<Vec3> points;
     std::vector<std::array<std::uint32_t, 3>> triangles;
