@@ -17,9 +17,11 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <set>
 #include <string>
 
 #include "local_simplify/simplify.h"
+#include "mesh/twin_vertices.h"
 #include "mesh/errors.h"
 #include "mesh/io/mesh_io.h"
 #include "mesh/mesh_stats.h"
@@ -70,7 +72,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
 
   if (!std::isfinite(result.estimated_rms) || result.estimated_rms < 0) std::abort();
-  if (result.faces != mesh.n_faces() || result.vertices != mesh.n_vertices()) std::abort();
+  // Vertices count as written: each twin group (copies of one non-manifold
+  // vertex, mesh/twin_vertices.h) once.
+  std::size_t written = mesh.n_vertices();
+  if (const auto twin = twin_property(mesh); twin.is_valid()) {
+    std::set<std::uint32_t> groups;
+    written = 0;
+    for (const auto v : mesh.vertices()) {
+      const std::uint32_t g = mesh.property(twin, v);
+      if (g == kNoTwin || groups.insert(g).second) ++written;
+    }
+  }
+  if (result.faces != mesh.n_faces() || result.vertices != written) std::abort();
   if (mesh.n_faces() == 0) std::abort();
   for (const auto v : mesh.all_vertices()) {
     if (mesh.status(v).deleted()) std::abort();
