@@ -93,6 +93,22 @@ struct TriangleKeyHash {
   }
 };
 
+// Whether t is a new, non-degenerate triangle; a dropped one is counted.
+bool keep_triangle(const std::array<int, 3>& t, std::unordered_set<TriangleKey, TriangleKeyHash>& seen,
+                   ReadReport* report) {
+  if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
+    ++report->degenerate_faces_dropped;
+    return false;
+  }
+  std::array<int, 3> s = t;
+  std::sort(s.begin(), s.end());
+  if (!seen.insert(TriangleKey{s[0], s[1], s[2]}).second) {
+    ++report->duplicate_faces_dropped;
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 std::vector<std::array<int, 3>> soup_triangles(const std::string& path, const SoupImporter& soup, ReadReport* report) {
@@ -127,18 +143,8 @@ std::vector<std::array<int, 3>> soup_triangles(const std::string& path, const So
     }
     if (n > 3) ++report->polygons_triangulated;
     for (std::size_t k = 1; k + 1 < n; ++k) {
-      std::array<int, 3> t{soup.corners[b], soup.corners[b + k], soup.corners[b + k + 1]};
-      if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
-        ++report->degenerate_faces_dropped;
-        continue;
-      }
-      std::array<int, 3> s = t;
-      std::sort(s.begin(), s.end());
-      if (!seen.insert(TriangleKey{s[0], s[1], s[2]}).second) {
-        ++report->duplicate_faces_dropped;
-        continue;
-      }
-      triangles.push_back(t);
+      const std::array<int, 3> t{soup.corners[b], soup.corners[b + k], soup.corners[b + k + 1]};
+      if (keep_triangle(t, seen, report)) triangles.push_back(t);
     }
   }
   if (triangles.empty()) {
@@ -205,17 +211,7 @@ void weld_triangles(const std::vector<int>& to, std::vector<std::array<int, 3>>*
   for (std::size_t f = 0; f < triangles->size(); ++f) {
     std::array<int, 3> t = (*triangles)[f];
     for (int& v : t) v = to[v];
-    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
-      ++report->degenerate_faces_dropped;
-      continue;
-    }
-    std::array<int, 3> s = t;
-    std::sort(s.begin(), s.end());
-    if (!seen.insert(TriangleKey{s[0], s[1], s[2]}).second) {
-      ++report->duplicate_faces_dropped;
-      continue;
-    }
-    (*triangles)[kept++] = t;
+    if (keep_triangle(t, seen, report)) (*triangles)[kept++] = t;
   }
   triangles->resize(kept);
 }
