@@ -138,7 +138,12 @@ nlohmann::json partition_json(const PartitionStage& p) {
            {{"polygons_triangulated", s.polygons_triangulated},
             {"degenerate_faces_dropped", s.degenerate_faces_dropped},
             {"duplicate_faces_dropped", s.duplicate_faces_dropped}}},
-          {"seconds", s.seconds}};
+          {"seconds", s.seconds},
+          {"cpu_seconds",
+           {{"read", s.cpu_seconds.read},
+            {"tree", s.cpu_seconds.tree},
+            {"assign", s.cpu_seconds.assign},
+            {"regions", s.cpu_seconds.regions}}}};
 }
 
 nlohmann::json regions_json(const RegionsStage& r) {

@@ -12,7 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <unordered_map>
+#include <ctime>
 #include <vector>
 
 #include "mesh/bounding_box.h"
@@ -33,22 +33,30 @@ namespace {
                     (err == ENOSPC ? " (free some space and re-run; the partition restarts)" : ""));
 }
 
+// Buffered here, not by stdio: one small record per call, and fwrite's
+// locking per call cost more than the copying.
 class Writer {
  public:
-  explicit Writer(const std::string& path, std::size_t buffer = 1 << 20) : path_(path) {
+  explicit Writer(const std::string& path, std::size_t buffer = 1 << 20) : path_(path), buffer_(buffer) {
     file_ = std::fopen(path.c_str(), "wb");
     if (!file_) scratch_failed(path, errno);
-    std::setvbuf(file_, nullptr, _IOFBF, buffer);
+    std::setvbuf(file_, nullptr, _IONBF, 0);
   }
   ~Writer() {
     if (file_) std::fclose(file_);
   }
   Writer(const Writer&) = delete;
   void put(const void* data, std::size_t n) {
-    if (std::fwrite(data, 1, n, file_) != n) scratch_failed(path_, errno);
+    if (used_ + n > buffer_.size()) {
+      flush();
+      if (n > buffer_.size()) return write(data, n);
+    }
+    std::memcpy(buffer_.data() + used_, data, n);
+    used_ += n;
   }
   void close() {
     if (!file_) return;
+    flush();
     const bool ok = std::fflush(file_) == 0;
     const int err = errno;
     std::fclose(file_);
@@ -57,8 +65,17 @@ class Writer {
   }
 
  private:
+  void write(const void* data, std::size_t n) {
+    if (std::fwrite(data, 1, n, file_) != n) scratch_failed(path_, errno);
+  }
+  void flush() {
+    if (used_ > 0) write(buffer_.data(), used_);
+    used_ = 0;
+  }
   std::string path_;
   std::FILE* file_ = nullptr;
+  std::vector<char> buffer_;
+  std::size_t used_ = 0;
 };
 
 // Sequential reader of fixed-size records.
@@ -100,21 +117,22 @@ class VertexCache {
     data_.resize(slots_ * kBlock);
     block_of_.assign(slots_, UINT64_MAX);
     used_.assign(slots_, 0);
+    slot_of_.assign(static_cast<std::size_t>((count + kBlock - 1) / kBlock), kNone);  // 4 bytes per 4096 vertices
   }
   ~VertexCache() {
     if (fd_ >= 0) ::close(fd_);
   }
   VertexCache(const VertexCache&) = delete;
 
+  // Blocks held; a position returned by get() stays valid while fewer than
+  // this many other blocks are asked for.
+  std::size_t slots() const { return slots_; }
   const Vec3& get(std::uint64_t v) {
     const std::uint64_t block = v / kBlock;
-    auto it = slot_of_.find(block);
-    std::size_t slot;
-    if (it != slot_of_.end()) {
-      slot = it->second;
-    } else {
-      slot = victim();
-      if (block_of_[slot] != UINT64_MAX) slot_of_.erase(block_of_[slot]);
+    std::uint32_t slot = slot_of_[block];
+    if (slot == kNone) {
+      slot = static_cast<std::uint32_t>(victim());
+      if (block_of_[slot] != UINT64_MAX) slot_of_[block_of_[slot]] = kNone;
       load(block, slot);
       block_of_[slot] = block;
       slot_of_[block] = slot;
@@ -147,7 +165,8 @@ class VertexCache {
   std::vector<Vec3> data_;
   std::vector<std::uint64_t> block_of_, used_;
   std::uint64_t clock_ = 0;
-  std::unordered_map<std::uint64_t, std::size_t> slot_of_;
+  static constexpr std::uint32_t kNone = UINT32_MAX;
+  std::vector<std::uint32_t> slot_of_;  // per block of the file
 };
 
 struct FaceRecord {
@@ -268,7 +287,20 @@ ScratchInput write_scratch_input(const std::string& input, const std::string& ve
       referenced.reserve(std::min<std::uint64_t>((nv + 63) / 64, 1 << 20));
       const std::uint64_t total = nv + ply.face_count();
       Writer vertices(vertices_path, 4 << 20);
-      std::vector<std::uint32_t> polygon;
+      // Triangles wait in batches with their corners prefetched: the
+      // positions are random reads in the cache, and waiting for each one
+      // in turn took most of this pass. The batch is small enough that no
+      // corner's block is evicted before its triangle is done (get()).
+      struct Pending {
+        std::uint32_t v[3];
+        const Vec3* p[3];
+      };
+      std::vector<Pending> pending;
+      std::size_t batch = 0;
+      auto flush = [&] {
+        for (const Pending& t : pending) add_triangle(t.v[0], t.v[1], t.v[2], *t.p[0], *t.p[1], *t.p[2]);
+        pending.clear();
+      };
       ply.read(
           [&](std::uint64_t i, const Vec3& p) {
             if ((i & 63) == 0) referenced.push_back(0);
@@ -279,20 +311,26 @@ ScratchInput write_scratch_input(const std::string& input, const std::string& ve
             if (!cache) {
               vertices.close();
               cache = std::make_unique<VertexCache>(vertices_path, nv, options.cache_bytes);
+              batch = std::max<std::size_t>(1, std::min<std::size_t>(256, (cache->slots() - 1) / 3));
+              pending.reserve(batch);
             }
             if (n < 3) {
               ++summary.degenerate_faces_dropped;
               return;
             }
             if (n > 3) ++summary.polygons_triangulated;
-            const Vec3 p0 = cache->get(corners[0]);
             for (std::size_t k = 1; k + 1 < n; ++k) {
-              const Vec3 p1 = cache->get(corners[k]);
-              const Vec3 p2 = cache->get(corners[k + 1]);
-              add_triangle(corners[0], corners[k], corners[k + 1], p0, p1, p2);
+              if (pending.size() == batch) flush();
+              Pending t{{corners[0], corners[k], corners[k + 1]}, {}};
+              for (int c = 0; c < 3; ++c) {
+                t.p[c] = &cache->get(t.v[c]);
+                __builtin_prefetch(t.p[c]);
+              }
+              pending.push_back(t);
             }
             if ((i & 0xfffff) == 0) progress(options, 0.3 * static_cast<double>(nv + i) / total);
           });
+      flush();
       vertices.close();
     } else {
       ReadReport report;
@@ -355,8 +393,10 @@ KdTree build_kd_tree(const std::string& faces_path, const ScratchInput& in, std:
   }
   std::vector<FaceRecord> batch(1 << 16);
   std::vector<std::uint64_t> counts;
-  std::unordered_map<int, std::vector<std::uint64_t>> histograms;
-  std::unordered_map<int, std::uint64_t> below;
+  // Per searching node: its histogram (kBins counts at hist_of[n] * kBins)
+  // and its count below the search range; -1 for the others.
+  std::vector<int> hist_of;
+  std::vector<std::uint64_t> histograms, below;
   for (;;) {
     // Start a search on every leaf over the limit; stop when there is none.
     bool any = false;
@@ -380,10 +420,12 @@ KdTree build_kd_tree(const std::string& faces_path, const ScratchInput& in, std:
     }
     if (!any) break;
     ++summary.tree_passes;
-    histograms.clear();
-    below.clear();
+    hist_of.assign(tree.nodes.size(), -1);
+    int searching = 0;
     for (std::size_t n = 0; n < tree.nodes.size(); ++n)
-      if (tree.nodes[n].searching) histograms[static_cast<int>(n)].assign(kBins, 0), below[static_cast<int>(n)] = 0;
+      if (tree.nodes[n].searching) hist_of[n] = searching++;
+    histograms.assign(static_cast<std::size_t>(searching) * kBins, 0);
+    below.assign(static_cast<std::size_t>(searching), 0);
     counts.assign(tree.nodes.size(), 0);
     Reader<FaceRecord> reader(faces_path);
     for (std::size_t got; (got = reader.next(batch)) > 0;)
@@ -394,11 +436,11 @@ KdTree build_kd_tree(const std::string& faces_path, const ScratchInput& in, std:
         if (!node.searching) continue;
         const double x = batch[i].c[node.search_axis];
         if (x < node.search_lo) {
-          ++below[leaf];
+          ++below[hist_of[leaf]];
         } else if (x <= node.search_hi) {
           const double width = node.search_hi - node.search_lo;
           int bin = width > 0 ? static_cast<int>((x - node.search_lo) / width * kBins) : 0;
-          histograms[leaf][std::min(kBins - 1, std::max(0, bin))]++;
+          histograms[static_cast<std::size_t>(hist_of[leaf]) * kBins + std::min(kBins - 1, std::max(0, bin))]++;
         }
       }
     const std::size_t before = tree.nodes.size();
@@ -406,9 +448,9 @@ KdTree build_kd_tree(const std::string& faces_path, const ScratchInput& in, std:
       if (tree.nodes[n].axis < 0) tree.nodes[n].count = counts[n];
       if (!tree.nodes[n].searching) continue;
       Node node = tree.nodes[n];
-      const auto& h = histograms[static_cast<int>(n)];
+      const std::uint64_t* h = histograms.data() + static_cast<std::size_t>(hist_of[n]) * kBins;
       const double width = node.search_hi - node.search_lo;
-      std::uint64_t cum = below[static_cast<int>(n)];
+      std::uint64_t cum = below[hist_of[n]];
       int b = 0;
       while (b < kBins - 1 && cum + h[b] < node.target) cum += h[b++];
       const std::uint64_t at_lo = cum, at_hi = cum + h[b];
@@ -525,52 +567,101 @@ std::vector<std::uint32_t> assign_faces(const std::string& scratch, const std::s
   return label;
 }
 
+// Sorts 64-bit keys by their upper 32 bits (least significant digit first,
+// 11 bits a pass; the order among equal upper halves is not kept): a region's
+// corners number their vertices in id order several times faster than
+// std::sort and a binary search per corner did.
+void sort_by_high_word(std::vector<std::uint64_t>& keys, std::vector<std::uint64_t>& scratch) {
+  scratch.resize(keys.size());
+  std::uint64_t lo = UINT64_MAX, hi = 0;
+  for (std::uint64_t k : keys) lo = std::min(lo, k >> 32), hi = std::max(hi, k >> 32);
+  for (int shift = 32; shift < 64; shift += 11) {
+    if (keys.empty() || ((lo ^ hi) >> (shift - 32)) == 0) break;  // the digits left are equal in every key
+    std::array<std::size_t, 2049> start{};
+    for (std::uint64_t k : keys) ++start[((k >> shift) & 2047) + 1];
+    for (std::size_t d = 1; d < start.size(); ++d) start[d] += start[d - 1];
+    for (std::uint64_t k : keys) scratch[start[(k >> shift) & 2047]++] = k;
+    keys.swap(scratch);
+  }
+}
+
 // One region from its scratch records: exact duplicates dropped (the first
 // kept), vertices renumbered in global id order with their roles.
-RegionData region_from_records(const std::vector<RegionRecord>& records, const std::vector<std::uint32_t>& label,
-                               VertexCache& cache, PartitionSummary& summary) {
-  // Drop exact duplicates (same corner set), keeping the first.
-  std::vector<std::array<std::uint32_t, 4>> keys;  // sorted corners + record index
-  keys.reserve(records.size());
+// The buffers region_from_records reuses from one region to the next (fresh
+// ones cost a page fault per 4 KiB, each region again).
+struct RegionBuffers {
+  struct Key {
+    std::uint64_t a, b;  // a: smallest two corners, b: largest corner and record index
+    bool operator<(const Key& o) const { return a < o.a || (a == o.a && b < o.b); }
+  };
+  std::vector<Key> keys;
+  std::vector<std::uint8_t> keep;
+  std::vector<std::uint64_t> corners, scratch;
+};
+
+void region_from_records(const std::vector<RegionRecord>& records, const std::vector<std::uint32_t>& label,
+                         VertexCache& cache, PartitionSummary& summary, RegionBuffers& buffers, RegionData& region) {
+  // Drop exact duplicates (same corner set), keeping the first: sorted by
+  // (corners sorted, record index).
+  std::vector<RegionBuffers::Key>& keys = buffers.keys;
+  keys.clear();
   for (std::size_t i = 0; i < records.size(); ++i) {
     std::array<std::uint32_t, 3> s{records[i].v[0], records[i].v[1], records[i].v[2]};
     std::sort(s.begin(), s.end());
-    keys.push_back({s[0], s[1], s[2], static_cast<std::uint32_t>(i)});
+    keys.push_back({(std::uint64_t(s[0]) << 32) | s[1], (std::uint64_t(s[2]) << 32) | i});
   }
   std::sort(keys.begin(), keys.end());
-  std::vector<std::uint8_t> keep(records.size(), 1);
+  std::vector<std::uint8_t>& keep = buffers.keep;
+  keep.assign(records.size(), 1);
+  std::size_t own = 0, halo = 0;
   for (std::size_t i = 1; i < keys.size(); ++i)
-    if (keys[i][0] == keys[i - 1][0] && keys[i][1] == keys[i - 1][1] && keys[i][2] == keys[i - 1][2]) {
-      keep[keys[i][3]] = 0;
-      if (records[keys[i][3]].halo == 0) ++summary.duplicate_faces_dropped;
+    if (keys[i].a == keys[i - 1].a && (keys[i].b >> 32) == (keys[i - 1].b >> 32)) {
+      const std::size_t r = static_cast<std::size_t>(keys[i].b & 0xffffffffu);
+      keep[r] = 0;
+      if (records[r].halo == 0) ++summary.duplicate_faces_dropped;
     }
-  keys = {};
-  std::vector<std::uint32_t> ids;
   for (std::size_t i = 0; i < records.size(); ++i)
-    if (keep[i]) ids.insert(ids.end(), records[i].v, records[i].v + 3);
-  std::sort(ids.begin(), ids.end());
-  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-  auto local = [&](std::uint32_t v) {
-    return static_cast<std::uint32_t>(std::lower_bound(ids.begin(), ids.end(), v) - ids.begin());
-  };
-  RegionData region;
-  region.ids.assign(ids.begin(), ids.end());
-  region.roles.assign(ids.size(), kHaloOnly);
-  for (std::size_t i = 0; i < records.size(); ++i) {
-    if (!keep[i]) continue;
-    auto& list = records[i].halo ? region.halo : region.triangles;
-    for (std::uint32_t v : records[i].v) {
-      const std::uint32_t l = local(v);
-      list.push_back(l);
-      if (!records[i].halo) region.roles[l] = label[v] == kShared ? kBoundary : kInterior;
+    if (keep[i]) ++(records[i].halo ? halo : own);
+  region.triangles.resize(3 * own);
+  region.halo.resize(3 * halo);
+  region.ids.clear();
+  region.roles.clear();
+  region.positions.clear();
+  // Every kept corner as (global id, slot): slots [0, 3 own) are the own
+  // faces' corners, the halo's follow.
+  std::vector<std::uint64_t>& corners = buffers.corners;
+  corners.clear();
+  {
+    std::uint64_t own_slot = 0, halo_slot = 3 * own;
+    for (std::size_t i = 0; i < records.size(); ++i) {
+      if (!keep[i]) continue;
+      std::uint64_t& slot = records[i].halo ? halo_slot : own_slot;
+      for (std::uint32_t v : records[i].v) corners.push_back((std::uint64_t(v) << 32) | slot++);
     }
   }
-  region.positions.reserve(3 * ids.size());
-  for (std::uint32_t v : ids) {
+  sort_by_high_word(corners, buffers.scratch);
+  const std::uint64_t own_corners = 3 * own;
+  std::uint32_t local = 0;
+  for (std::size_t k = 0; k < corners.size(); ++k) {
+    const std::uint32_t v = static_cast<std::uint32_t>(corners[k] >> 32);
+    const std::uint64_t slot = corners[k] & 0xffffffffu;
+    if (k == 0 || v != region.ids.back()) {
+      region.ids.push_back(v);
+      region.roles.push_back(kHaloOnly);
+      local = static_cast<std::uint32_t>(region.ids.size() - 1);
+    }
+    if (slot < own_corners) {
+      region.triangles[slot] = local;
+      region.roles[local] = label[v] == kShared ? kBoundary : kInterior;
+    } else {
+      region.halo[slot - own_corners] = local;
+    }
+  }
+  region.positions.reserve(3 * region.ids.size());
+  for (const std::uint64_t v : region.ids) {
     const Vec3& p = cache.get(v);
     region.positions.insert(region.positions.end(), {p[0], p[1], p[2]});
   }
-  return region;
 }
 
 // Pass 4: the region files of the job store.
@@ -579,9 +670,12 @@ void write_region_files(const std::string& dir, const std::string& scratch, cons
                         PartitionSummary& summary) {
   VertexCache cache(vertices_path, label.size(), options.cache_bytes);
   summary.smallest_region = SIZE_MAX;
+  std::vector<RegionRecord> records;
+  RegionBuffers buffers;
+  RegionData region;
   for (std::size_t r = 0; r < regions; ++r) {
     const std::string part = scratch + "/region_" + std::to_string(r) + ".bin";
-    std::vector<RegionRecord> records;
+    records.clear();
     {
       struct stat st {};
       if (::stat(part.c_str(), &st) == 0) {
@@ -591,7 +685,7 @@ void write_region_files(const std::string& dir, const std::string& scratch, cons
       }
     }
     std::remove(part.c_str());
-    const RegionData region = region_from_records(records, label, cache, summary);
+    region_from_records(records, label, cache, summary, buffers, region);
     summary.halo_faces += region.halo.size() / 3;
     summary.largest_region = std::max(summary.largest_region, region.triangles.size() / 3);
     summary.smallest_region = std::min(summary.smallest_region, region.triangles.size() / 3);
@@ -621,15 +715,25 @@ PartitionSummary partition_mesh(const std::string& input, const std::string& dir
     }
   } cleanup{scratch};
 
+  std::clock_t clock = std::clock();
+  auto lap = [&clock](double& seconds) {
+    const std::clock_t now = std::clock();
+    seconds = static_cast<double>(now - clock) / CLOCKS_PER_SEC;
+    clock = now;
+  };
   const ScratchInput in = write_scratch_input(input, vertices_path, faces_path, options, summary);
+  lap(summary.cpu_seconds.read);
   KdTree tree = build_kd_tree(faces_path, in, options.region_faces, options, summary);
   const std::size_t regions = number_regions(tree);
   if (regions > 60000)
     throw OptionError("--region-faces " + std::to_string(options.region_faces) + " gives too many regions");
+  lap(summary.cpu_seconds.tree);
   progress(options, 0.5);
   const std::vector<std::uint32_t> label =
       assign_faces(scratch, faces_path, in, tree, regions, options.halo_width * summary.mean_edge, options, summary);
+  lap(summary.cpu_seconds.assign);
   write_region_files(dir, scratch, vertices_path, regions, label, options, summary);
+  lap(summary.cpu_seconds.regions);
   summary.input_faces = in.faces - summary.duplicate_faces_dropped;
   summary.regions = regions;
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

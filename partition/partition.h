@@ -61,6 +61,11 @@ struct PartitionSummary {
   double bbox_diagonal = 0, mean_edge = 0;
   bool streamed = false;  // false: went through read_mesh
   double seconds = 0;
+  // CPU time (user + system) of each pass: reading the input, the k-d tree,
+  // assigning faces, writing the region files.
+  struct {
+    double read = 0, tree = 0, assign = 0, regions = 0;
+  } cpu_seconds;
 };
 
 // Writes DIR/regions/region_NNNNN.h5 for every region (the caller writes the

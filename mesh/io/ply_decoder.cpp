@@ -365,23 +365,26 @@ struct BodyReader {
   const Header& h;
   Input::State& in;
   bool swap;
-  std::string token;
+  // ASCII: the last token read, in the window (valid until the window moves).
+  const char* token = nullptr;
+  std::size_t token_size = 0;
 
   InputError fail(const std::string& what) const { return InputError(path + ": " + what); }
   InputError truncated(const Element& e, std::uint64_t index) const {
     return fail("file is truncated: it ends inside " + e.name + " " + std::to_string(index) + " of " +
                 std::to_string(e.count) + " declared in the header");
   }
+  static bool space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v'; }
   // ASCII: the next whitespace-separated token (false at the end of the file).
   bool next_token() {
     for (;;) {
-      while (in.pos < in.end && is_space(in.buf[in.pos])) ++in.pos;
+      while (in.pos < in.end && space(in.buf[in.pos])) ++in.pos;
       if (in.pos < in.end) break;
       if (!in.more()) return false;
     }
     std::size_t e = in.pos;
     for (;;) {
-      while (e < in.end && !is_space(in.buf[e])) ++e;
+      while (e < in.end && !space(in.buf[e])) ++e;
       if (e < in.end) break;
       const std::size_t offset = e - in.pos;
       const bool added = in.more();
@@ -391,7 +394,8 @@ struct BodyReader {
         break;
       }
     }
-    token.assign(in.buf.data() + in.pos, e - in.pos);
+    token = in.buf.data() + in.pos;
+    token_size = e - in.pos;
     in.pos = e;
     return true;
   }
@@ -402,10 +406,36 @@ struct BodyReader {
     return true;
   }
   double binary(int size, bool fl, bool sg, const Element& e, std::uint64_t r) {
-    if (!need(static_cast<std::size_t>(size))) throw truncated(e, r);
+    if (in.end - in.pos < static_cast<std::size_t>(size) && !need(static_cast<std::size_t>(size))) throw truncated(e, r);
     const double v = decode_scalar(in.buf.data() + in.pos, size, fl, sg, swap);
     in.pos += static_cast<std::size_t>(size);
     return v;
+  }
+  // A binary integer (list counts and indices: never float).
+  std::int64_t integer(int size, bool sg, const Element& e, std::uint64_t r) {
+    if (in.end - in.pos < static_cast<std::size_t>(size) && !need(static_cast<std::size_t>(size))) throw truncated(e, r);
+    const char* p = in.buf.data() + in.pos;
+    in.pos += static_cast<std::size_t>(size);
+    switch (size) {
+      case 1:
+        return sg ? static_cast<std::int64_t>(static_cast<signed char>(*p))
+                  : static_cast<std::int64_t>(static_cast<unsigned char>(*p));
+      case 2:
+        return sg ? static_cast<std::int64_t>(read_raw<std::int16_t>(p, swap)) : read_raw<std::uint16_t>(p, swap);
+      case 4:
+        return sg ? static_cast<std::int64_t>(read_raw<std::int32_t>(p, swap)) : read_raw<std::uint32_t>(p, swap);
+      default:
+        return static_cast<std::int64_t>(decode_scalar(p, size, false, sg, swap));
+    }
+  }
+  // Skips n bytes (any number: a list may be longer than the window).
+  void skip(std::uint64_t n, const Element& e, std::uint64_t r) {
+    while (n > 0) {
+      if (in.pos == in.end && !in.more()) throw truncated(e, r);
+      const std::size_t take = static_cast<std::size_t>(std::min<std::uint64_t>(n, in.end - in.pos));
+      in.pos += take;
+      n -= take;
+    }
   }
   // A scalar value; for ASCII `token` keeps its text.
   double value(const Property& p, bool list_count, const Element& e, std::uint64_t r) {
@@ -413,12 +443,13 @@ struct BodyReader {
       return list_count ? binary(p.count_size, false, p.count_signed, e, r) : binary(p.size, p.is_float, p.is_signed, e, r);
     if (!next_token()) throw truncated(e, r);
     double v = 0;
-    if (!io::token_to_double(token, &v))
-      throw fail(e.name + " " + std::to_string(r) + ": '" + io::shown_token(token) + "' is not a number");
+    if (!io::chars_to_double(token, token_size, &v))
+      throw fail(e.name + " " + std::to_string(r) + ": '" + io::shown_token(std::string(token, token_size)) +
+                 "' is not a number");
     return v;
   }
   std::string shown(double v) const {
-    if (h.format == Encoding::kAscii) return io::shown_token(token);
+    if (h.format == Encoding::kAscii) return io::shown_token(std::string(token, token_size));
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.0f", v);
     return buf;
@@ -433,12 +464,15 @@ struct BodyReader {
 
 std::uint64_t read_body(const std::string& path, const Header& h, Input& input, const VertexFn& on_vertex,
                         const FaceFn& on_face, const ValuesFn& on_values) {
-  BodyReader b{path, h, input.state(), needs_swap(h.format), {}};
+  BodyReader b{path, h, input.state(), needs_swap(h.format)};
+  Input::State& in = input.state();
+  const bool binary = h.format != Encoding::kAscii;
   const std::uint64_t nv = h.elements[h.vertex].count;
   int last = std::max(h.vertex, std::max(h.face, h.strips));
   std::vector<std::uint32_t> corners, strip, triangle(3);
   std::uint64_t strip_triangles = 0;
   std::vector<double> values;
+  std::vector<std::size_t> offset;  // binary records without lists: each property's byte offset
   for (int ei = 0; ei <= last; ++ei) {
     const Element& e = h.elements[ei];
     const bool is_vertex = ei == h.vertex, is_face = ei == h.face, is_strip = ei == h.strips;
@@ -448,48 +482,110 @@ std::uint64_t read_body(const std::string& path, const Header& h, Input& input, 
     if (e.properties.empty()) continue;
     const bool want_values = is_vertex && on_values;
     if (want_values) values.assign(e.properties.size(), 0.0);
-    for (std::uint64_t r = 0; r < e.count; ++r) {
-      Vec3 p(0, 0, 0);
-      for (std::size_t k = 0; k < e.properties.size(); ++k) {
-        const Property& prop = e.properties[k];
-        if (!prop.is_list) {
-          const double v = b.value(prop, false, e, r);
-          if (is_vertex) {
-            if (want_values) values[k] = v;
-            if (static_cast<int>(k) == h.x) p[0] = v;
-            if (static_cast<int>(k) == h.y) p[1] = v;
-            if (static_cast<int>(k) == h.z) p[2] = v;
-          }
+    // Binary records of scalars only have one size: taken whole from the
+    // window (the fast path; the checks and messages are the general one's).
+    std::size_t record = 0;
+    offset.clear();
+    for (const Property& prop : e.properties) {
+      offset.push_back(record);
+      record = prop.is_list ? 0 : record + static_cast<std::size_t>(prop.size);
+      if (prop.is_list) break;
+    }
+    const bool fixed = binary && offset.size() == e.properties.size() && !e.properties.back().is_list &&
+                       record > 0 && record <= kWindow / 2;
+    if (fixed && !is_vertex) {  // skipped whole, as many records at a time as the window holds
+      for (std::uint64_t r = 0; r < e.count;) {
+        std::uint64_t take = std::min<std::uint64_t>(e.count - r, (in.end - in.pos) / record);
+        if (take == 0) {
+          if (!b.need(record)) throw b.truncated(e, r);
           continue;
         }
-        const double n = b.value(prop, true, e, r);
-        if (n < 0) throw b.fail(e.name + " " + std::to_string(r) + ": negative list length");
-        if (n != std::floor(n)) throw b.fail(e.name + " " + std::to_string(r) + ": bad list length '" + b.shown(n) + "'");
-        // Each item takes at least one byte (ASCII: and a separator).
-        const std::uint64_t item_bytes = h.format == Encoding::kAscii ? 1 : static_cast<std::uint64_t>(prop.size);
-        if (n * static_cast<double>(item_bytes) > static_cast<double>(b.bytes_left())) throw b.truncated(e, r);
-        const std::uint64_t count = static_cast<std::uint64_t>(n);
-        const bool keep = static_cast<int>(k) == list;
-        if (keep) corners.clear();
-        for (std::uint64_t j = 0; j < count; ++j) {
-          const double index = b.value(prop, false, e, r);
-          if (!keep) continue;
-          if (h.format == Encoding::kAscii && index != std::floor(index))
-            throw b.fail((is_face ? "face " : "strip ") + std::to_string(r) + " (counting from 0): vertex index '" +
-                         b.shown(index) + "' is not an integer");
-          if (is_strip && index == -1) {
-            corners.push_back(std::numeric_limits<std::uint32_t>::max());  // restart
+        in.pos += static_cast<std::size_t>(take * record);
+        r += take;
+      }
+      continue;
+    }
+    for (std::uint64_t r = 0; r < e.count; ++r) {
+      Vec3 p(0, 0, 0);
+      if (fixed) {
+        if (in.end - in.pos < record && !b.need(record)) throw b.truncated(e, r);
+        const char* at = in.buf.data() + in.pos;
+        in.pos += record;
+        for (int c = 0; c < 3; ++c) {
+          const Property& prop = e.properties[c == 0 ? h.x : c == 1 ? h.y : h.z];
+          const char* q = at + offset[c == 0 ? h.x : c == 1 ? h.y : h.z];
+          p[c] = prop.is_float && prop.size == 4 ? static_cast<double>(read_raw<float>(q, b.swap))
+                                                 : decode_scalar(q, prop.size, prop.is_float, prop.is_signed, b.swap);
+        }
+        if (want_values)
+          for (std::size_t k = 0; k < e.properties.size(); ++k) {
+            const Property& prop = e.properties[k];
+            values[k] = decode_scalar(at + offset[k], prop.size, prop.is_float, prop.is_signed, b.swap);
+          }
+      } else {
+        for (std::size_t k = 0; k < e.properties.size(); ++k) {
+          const Property& prop = e.properties[k];
+          if (!prop.is_list) {
+            if (binary && !is_vertex) {
+              b.skip(static_cast<std::uint64_t>(prop.size), e, r);
+              continue;
+            }
+            const double v = b.value(prop, false, e, r);
+            if (is_vertex) {
+              if (want_values) values[k] = v;
+              if (static_cast<int>(k) == h.x) p[0] = v;
+              if (static_cast<int>(k) == h.y) p[1] = v;
+              if (static_cast<int>(k) == h.z) p[2] = v;
+            }
             continue;
           }
-          if (index < 0)
-            throw b.fail((is_face ? "face " : "strip ") + std::to_string(r) +
-                         " (counting from 0) has a negative vertex index " + b.shown(index));
-          if (index >= static_cast<double>(nv))
-            throw b.fail((is_face ? "face " : "strip ") + std::to_string(r) + " (counting from 0) refers to vertex " +
-                         b.shown(index) + " but the file has only " + std::to_string(nv) + " vertices");
-          if (corners.size() >= (1u << 24))
-            throw b.fail(e.name + " " + std::to_string(r) + " has more than 16777216 corners");
-          corners.push_back(static_cast<std::uint32_t>(index));
+          const bool keep = static_cast<int>(k) == list;
+          // Each item takes at least one byte (ASCII: and a separator).
+          const std::uint64_t item_bytes = binary ? static_cast<std::uint64_t>(prop.size) : 1;
+          std::uint64_t count = 0;
+          if (binary) {
+            const std::int64_t n = b.integer(prop.count_size, prop.count_signed, e, r);
+            if (n < 0) throw b.fail(e.name + " " + std::to_string(r) + ": negative list length");
+            if (static_cast<std::uint64_t>(n) * item_bytes > b.bytes_left()) throw b.truncated(e, r);
+            count = static_cast<std::uint64_t>(n);
+            if (!keep) {
+              b.skip(count * item_bytes, e, r);
+              continue;
+            }
+          } else {
+            const double n = b.value(prop, true, e, r);
+            if (n < 0) throw b.fail(e.name + " " + std::to_string(r) + ": negative list length");
+            if (n != std::floor(n))
+              throw b.fail(e.name + " " + std::to_string(r) + ": bad list length '" + b.shown(n) + "'");
+            if (n * static_cast<double>(item_bytes) > static_cast<double>(b.bytes_left())) throw b.truncated(e, r);
+            count = static_cast<std::uint64_t>(n);
+          }
+          if (keep) corners.clear();
+          for (std::uint64_t j = 0; j < count; ++j) {
+            double index = 0;
+            if (binary) {
+              index = static_cast<double>(b.integer(prop.size, prop.is_signed, e, r));
+            } else {
+              index = b.value(prop, false, e, r);
+              if (!keep) continue;
+              if (index != std::floor(index))
+                throw b.fail((is_face ? "face " : "strip ") + std::to_string(r) + " (counting from 0): vertex index '" +
+                             b.shown(index) + "' is not an integer");
+            }
+            if (is_strip && index == -1) {
+              corners.push_back(std::numeric_limits<std::uint32_t>::max());  // restart
+              continue;
+            }
+            if (index < 0)
+              throw b.fail((is_face ? "face " : "strip ") + std::to_string(r) +
+                           " (counting from 0) has a negative vertex index " + b.shown(index));
+            if (index >= static_cast<double>(nv))
+              throw b.fail((is_face ? "face " : "strip ") + std::to_string(r) + " (counting from 0) refers to vertex " +
+                           b.shown(index) + " but the file has only " + std::to_string(nv) + " vertices");
+            if (corners.size() >= (1u << 24))
+              throw b.fail(e.name + " " + std::to_string(r) + " has more than 16777216 corners");
+            corners.push_back(static_cast<std::uint32_t>(index));
+          }
         }
       }
       if (is_vertex) {

@@ -2,6 +2,7 @@
 #include "mesh/io/scan.h"
 
 #include <cctype>
+#include <charconv>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -59,12 +60,25 @@ void normalize_text(const std::string& ext, std::string* bytes) {
 bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v'; }
 
 // Parses a whole token as a double (accepts nan/inf so they can be reported).
-bool token_to_double(const std::string& token, double* value) {
-  if (token.empty()) return false;
-  char* end = nullptr;
+bool token_to_double(const std::string& token, double* value) { return chars_to_double(token.data(), token.size(), value); }
+
+// std::from_chars (correctly rounded, like glibc's strtod, and several times
+// faster) for the plain decimal numbers files hold; anything else it does not
+// take whole or gives as non-finite (a '+' sign, hex, overflow, nan, inf)
+// goes to strtod, so what is accepted and its value stay strtod's.
+bool chars_to_double(const char* s, std::size_t n, double* value) {
+  if (n == 0) return false;
+  double v = 0;
+  const auto [end, ec] = std::from_chars(s, s + n, v);
+  if (ec == std::errc() && end == s + n && std::isfinite(v)) {
+    *value = v;
+    return true;
+  }
+  const std::string token(s, n);
+  char* stop = nullptr;
   errno = 0;
-  *value = std::strtod(token.c_str(), &end);
-  return end == token.c_str() + token.size();
+  *value = std::strtod(token.c_str(), &stop);
+  return stop == token.c_str() + token.size();
 }
 
 bool token_to_u64(const std::string& token, std::uint64_t* value) {

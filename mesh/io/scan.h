@@ -26,6 +26,8 @@ bool is_space(char c);
 void normalize_text(const std::string& ext, std::string* bytes);
 // Parses a whole token as a double (accepts nan/inf so they can be reported).
 bool token_to_double(const std::string& token, double* value);
+// The same for the n characters at s (need not end in a NUL).
+bool chars_to_double(const char* s, std::size_t n, double* value);
 bool token_to_u64(const std::string& token, std::uint64_t* value);
 std::vector<std::string> split_words(const std::string& line);
 // A token from the file as a message shows it: bytes outside printable
