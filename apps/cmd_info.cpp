@@ -1,13 +1,18 @@
 // SPDX-License-Identifier: Apache-2.0
 // meshsimp info IN: what the reader repaired and the mesh's counts.
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <iostream>
 #include <memory>
 
 #include "apps/cli.h"
 #include "mesh/errors.h"
 #include "mesh/io/mesh_io.h"
+#include "mesh/io/ply_decoder.h"
 #include "mesh/mesh_stats.h"
+#include "partition/ply_stream.h"
+#include "partition/stream_stats.h"
 
 namespace meshsimp::cli {
 
@@ -15,8 +20,88 @@ namespace {
 
 struct InfoArgs {
   std::string input, report;
-  bool json = false, quiet = false, overwrite = false;
+  bool json = false, quiet = false, overwrite = false, stream = false, in_core = false;
 };
+
+// A PLY declaring more faces than this is streamed unless --in-core says
+// otherwise (in core, 4M faces take ~1.2 GB).
+constexpr std::uint64_t kStreamAboveFaces = 4000000;
+
+bool should_stream(const InfoArgs& a) {
+  if (a.in_core || !is_ply_path(a.input)) return false;
+  if (a.stream) return true;
+  ply::Input input(a.input);  // the header only: its errors are the in-core reader's
+  const ply::Header h = ply::read_header(a.input, input);
+  const std::uint64_t faces =
+      (h.face >= 0 ? h.elements[h.face].count : 0) + (h.strips >= 0 ? h.elements[h.strips].count : 0);
+  return faces > kStreamAboveFaces;
+}
+
+// The streaming pass's scratch directory: a new one under $TMPDIR (/tmp).
+std::string scratch_directory() {
+  const char* tmp = std::getenv("TMPDIR");
+  std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/meshsimp-info-XXXXXX";
+  if (!::mkdtemp(pattern.data()))
+    throw OutputError(pattern + ": cannot create a scratch directory: " + std::strerror(errno) + " (set TMPDIR)");
+  return pattern;
+}
+
+// The in-core keys, from the streaming passes; what they do not count is null
+// (stream_stats.h says which and why).
+nlohmann::json stream_json(const std::string& input, const StreamStats& s, const std::vector<std::string>& dropped) {
+  nlohmann::json j;
+  j["properties"] = nlohmann::json::array();
+  j["dropped"] = dropped;
+  j["input"] = input;
+  j["streamed"] = true;
+  j["read_repairs"] = {{"polygons_triangulated", s.polygons_triangulated},
+                       {"degenerate_faces_dropped", s.degenerate_faces_dropped},
+                       {"duplicate_faces_dropped", s.duplicate_faces_dropped},
+                       {"faces_reoriented", nullptr},
+                       {"nonmanifold_faces_split", nullptr},
+                       {"unreferenced_vertices_removed", s.unreferenced_vertices_removed},
+                       {"vertices_welded", nullptr}};
+  j["vertices"] = s.vertices;
+  j["faces"] = s.faces;
+  j["edges"] = s.edges;
+  j["boundary_edges"] = s.boundary_edges;
+  j["nonmanifold_edges"] = s.nonmanifold_edges;
+  j["boundary_loops"] = nullptr;
+  j["nonmanifold_vertices"] = nullptr;
+  j["components"] = nullptr;
+  j["degenerate_faces"] = s.degenerate_faces;
+  j["isolated_vertices"] = 0;
+  j["bbox_min"] = {s.bbox_min[0], s.bbox_min[1], s.bbox_min[2]};
+  j["bbox_max"] = {s.bbox_max[0], s.bbox_max[1], s.bbox_max[2]};
+  j["bbox_diagonal"] = s.bbox_diagonal;
+  j["area"] = s.area;
+  return j;
+}
+
+void print_stream_human(const std::string& input, const StreamStats& s, const std::vector<std::string>& dropped) {
+  std::printf("file:                   %s (streamed: not welded, reoriented or cut at non-manifold spots)\n",
+              input.c_str());
+  std::printf("vertices:               %llu\n", static_cast<unsigned long long>(s.vertices));
+  std::printf("faces:                  %llu\n", static_cast<unsigned long long>(s.faces));
+  std::printf("edges:                  %llu\n", static_cast<unsigned long long>(s.edges));
+  std::printf("boundary edges:         %llu\n", static_cast<unsigned long long>(s.boundary_edges));
+  std::printf("non-manifold edges:     %llu\n", static_cast<unsigned long long>(s.nonmanifold_edges));
+  std::printf("degenerate faces:       %llu\n", static_cast<unsigned long long>(s.degenerate_faces));
+  std::printf("bbox min:               %.9g %.9g %.9g\n", s.bbox_min[0], s.bbox_min[1], s.bbox_min[2]);
+  std::printf("bbox max:               %.9g %.9g %.9g\n", s.bbox_max[0], s.bbox_max[1], s.bbox_max[2]);
+  std::printf("bbox diagonal:          %.9g\n", s.bbox_diagonal);
+  std::printf("area:                   %.9g\n", s.area);
+  std::printf(
+      "read repairs:           %llu polygons triangulated, %llu degenerate faces dropped, "
+      "%llu duplicate faces dropped, %llu unreferenced vertices removed\n",
+      static_cast<unsigned long long>(s.polygons_triangulated),
+      static_cast<unsigned long long>(s.degenerate_faces_dropped),
+      static_cast<unsigned long long>(s.duplicate_faces_dropped),
+      static_cast<unsigned long long>(s.unreferenced_vertices_removed));
+  std::string list;
+  for (const std::string& d : dropped) list += (list.empty() ? "" : ", ") + d;
+  if (!list.empty()) std::printf("not carried:            %s\n", list.c_str());
+}
 
 nlohmann::json to_json(const std::string& input, const ReadReport& r, const MeshStats& s, const MeshAttributes& a) {
   nlohmann::json j;
@@ -96,10 +181,26 @@ Runner register_info(CLI::App& app) {
   cmd->add_option("--report", args->report, "Also write the statistics as JSON to this file");
   cmd->add_flag("--overwrite", args->overwrite, "Replace the --report file if it exists");
   cmd->add_flag("-q,--quiet", args->quiet, "No status lines on stderr");
+  auto* stream = cmd->add_flag("--stream", args->stream,
+                               "PLY: count in streaming passes in bounded memory (scratch files in $TMPDIR); the "
+                               "default for a PLY of more than 4M faces. Not welded, reoriented or cut at "
+                               "non-manifold spots; no boundary loops, components or non-manifold vertices");
+  cmd->add_flag("--in-core", args->in_core, "Read the mesh in memory whatever its size")->excludes(stream);
 
   return [args]() -> int {
     const InfoArgs& a = *args;
     if (!a.report.empty()) check_output_path(a.report, a.overwrite, {a.input});
+    if (a.stream && !is_ply_path(a.input)) throw OptionError("--stream reads PLY files only: " + a.input);
+    if (should_stream(a)) {
+      const std::string scratch = scratch_directory();
+      const StreamStats stats = stream_stats(a.input, scratch);
+      // The vertex element's other properties are not carried by this path: named, from the header.
+      const std::vector<std::string> dropped = attributes_in_file(a.input);
+      print_result(
+          stream_json(a.input, stats, dropped), a.json, [&] { print_stream_human(a.input, stats, dropped); },
+          a.report, a.quiet);
+      return kOk;
+    }
     ReadReport repairs;
     const TriMesh mesh = read_mesh(a.input, &repairs);
     const MeshStats stats = compute_stats(mesh);
