@@ -120,9 +120,14 @@ SurfaceIndex::SurfaceIndex(std::vector<Vec3> vertices, std::vector<std::array<st
   impl_->vertices = std::move(vertices);
   impl_->triangles = std::move(triangles);
   Impl& m = *impl_;
+  // The coordinates' magnitude sets the float padding. Only vertices of a
+  // triangle count: callers pass unreferenced slots (a mesh's deleted
+  // vertices) whose values are arbitrary, and one huge value there would
+  // pad every radius enough to visit every triangle on every query.
   double scale = 0;
-  for (const Vec3& v : m.vertices)
-    for (int k = 0; k < 3; ++k) scale = std::max(scale, std::abs(v[k]));
+  for (const auto& t : m.triangles)
+    for (std::uint32_t i : t)
+      for (int k = 0; k < 3; ++k) scale = std::max(scale, std::abs(m.vertices[i][k]));
   m.pad = 1e-6 * scale;
   m.bounds.resize(m.triangles.size());
   for (std::size_t i = 0; i < m.triangles.size(); ++i) {

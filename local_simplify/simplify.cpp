@@ -323,8 +323,7 @@ void Simplifier::init_quadrics() {
 // SMQE's reverse samples when the accurate phase starts on an already
 // simplified mesh: every input vertex goes to its nearest current face.
 void Simplifier::attribute_to_current_faces() {
-  std::vector<Vec3> points(mesh_.n_vertices());
-  std::vector<VH> corner_of(mesh_.n_vertices());
+  std::vector<Vec3> points(mesh_.n_vertices(), Vec3(0, 0, 0));  // deleted vertices' slots stay unused
   std::vector<std::array<std::uint32_t, 3>> triangles;
   std::vector<FH> face_of;
   for (VH v : mesh_.vertices()) points[v.idx()] = mesh_.point(v);
