@@ -13,6 +13,7 @@
 #include <cmath>
 #include <limits>
 
+#include "distance/point_triangle.h"
 #include "distance/surface_index.h"
 #include "local_simplify/face_lattice.h"
 #include "mesh/errors.h"
@@ -81,6 +82,12 @@ void forward_samples(const TriMesh& mesh, const SurfaceIndex& original, const Fa
                      std::vector<Sample>& out) {
   const std::size_t per_face = lattice.weight.size();
   out.resize(mesh.n_faces() * per_face);
+  // Each vertex is a corner sample of all its faces: queried once, and its
+  // distance bounds every sample of those faces.
+  std::vector<SurfacePoint> at_vertex(mesh.n_vertices());
+  tbb::parallel_for(std::size_t(0), mesh.n_vertices(), [&](std::size_t i) {
+    at_vertex[i] = original.closest(mesh.point(VH(static_cast<int>(i))));
+  });
   tbb::parallel_for(
       tbb::blocked_range<std::size_t>(0, mesh.n_faces(), 64), [&](const tbb::blocked_range<std::size_t>& r) {
         for (std::size_t fi = r.begin(); fi != r.end(); ++fi) {
@@ -88,14 +95,22 @@ void forward_samples(const TriMesh& mesh, const SurfaceIndex& original, const Fa
           const auto v = face_vertices(mesh, f);
           const Vec3 &a = mesh.point(VH(v[0])), &b = mesh.point(VH(v[1])), &c = mesh.point(VH(v[2]));
           const double area = 0.5 * OpenMesh::cross(b - a, c - a).norm();
+          const std::array<const SurfacePoint*, 3> corner{&at_vertex[v[0]], &at_vertex[v[1]], &at_vertex[v[2]]};
+          const std::array<const Vec3*, 3> x{&a, &b, &c};
           Vec3 previous(0, 0, 0);
           bool have_previous = false;
           for (std::size_t i = 0; i < per_face; ++i) {
             const auto& w = lattice.barycentric[i];
             const Vec3 p = w[0] * a + w[1] * b + w[2] * c;
-            // The previous sample's closest point bounds this one's distance.
-            const double hint = have_previous ? (p - previous).norm() : std::numeric_limits<double>::infinity();
-            const SurfacePoint q = original.closest(p, hint);
+            SurfacePoint q;
+            if (lattice.corner[i] >= 0) {
+              q = *corner[lattice.corner[i]];
+            } else {
+              // The corners' and the previous sample's closest points bound this one's distance.
+              double hint = have_previous ? (p - previous).norm() : std::numeric_limits<double>::infinity();
+              for (int k = 0; k < 3; ++k) hint = std::min(hint, (p - *x[k]).norm() + std::sqrt(corner[k]->distance2));
+              q = original.closest(p, hint);
+            }
             previous = q.point;
             have_previous = true;
             out[fi * per_face + i] = Sample{static_cast<std::uint32_t>(fi),
@@ -114,11 +129,21 @@ void forward_samples(const TriMesh& mesh, const SurfaceIndex& original, const Fa
 void reverse_samples(const TriMesh& mesh, const std::vector<Vec3>& points, const std::vector<double>& weights,
                      double tiny, std::vector<Sample>& out) {
   const SurfaceIndex current(mesh);  // face-index order: triangle t is face t
+  // `out` may hold the previous refresh's samples of this same mesh: a
+  // sample's old face, where it is now, bounds the sample's distance.
+  const bool have_previous = out.size() == points.size();
   out.resize(points.size());
   tbb::parallel_for(
       tbb::blocked_range<std::size_t>(0, points.size(), 256), [&](const tbb::blocked_range<std::size_t>& r) {
         for (std::size_t i = r.begin(); i != r.end(); ++i) {
-          const SurfacePoint q = current.closest(points[i]);
+          double hint = std::numeric_limits<double>::infinity();
+          if (have_previous) {
+            const auto& v = out[i].vertex;
+            hint = std::sqrt(closest_point_on_triangle(points[i], mesh.point(VH(v[0])), mesh.point(VH(v[1])),
+                                                       mesh.point(VH(v[2])))
+                                 .distance2);
+          }
+          const SurfacePoint q = current.closest(points[i], hint);
           const FH f(static_cast<int>(q.triangle));
           const auto v = face_vertices(mesh, f);
           const auto b = barycentric(q.point, mesh.point(VH(v[0])), mesh.point(VH(v[1])), mesh.point(VH(v[2])));
@@ -187,10 +212,10 @@ std::vector<Vec3> solve(const TriMesh& mesh, const std::vector<Sample>& samples,
           for (int c = 0; c < 3; ++c) {
             const double h = H(3 * j + r, 3 * k + c);
             if (h == 0) continue;
-            if (col >= 0)
-              triplets.emplace_back(3 * row + r, 3 * col + c, h);
-            else
+            if (col < 0)
               right -= h * x[vi[k]][c];
+            else if (3 * row + r >= 3 * col + c)  // SimplicialLDLT reads the lower triangle only
+              triplets.emplace_back(3 * row + r, 3 * col + c, h);
           }
         }
         rhs(3 * row + r) += right;
@@ -341,9 +366,9 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
     result.iterations = solves;
     if (solves == options.iterations || converged) break;
     from = x;
-    from_samples = all;
+    from_samples.swap(all);  // `all` is rebuilt by the next refresh
     step = 1;
-    solved = solve(mesh, all, x, options.frozen, options.relative_spring, tangential);
+    solved = solve(mesh, from_samples, x, options.frozen, options.relative_spring, tangential);
     ++solves;
     std::vector<Vec3> target = solved;
     result.vertices_held += apply_valid(mesh, x, target, reference, min_cos);
