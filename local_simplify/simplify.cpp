@@ -865,8 +865,13 @@ void Simplifier::ring_faces(const std::vector<PostFace>& post, const std::vector
 template <class Visit>
 void Simplifier::attribute_samples(const std::vector<PostFace>& post, const std::vector<FH>& pre,
                                    const std::vector<FH>& ring, const Vec3& p, Visit visit) const {
-  std::vector<std::array<Vec3, 3>> triangles;
-  std::vector<FH> faces;
+  // Scratch reused across evaluations on this thread (this runs for every candidate).
+  thread_local std::vector<std::array<Vec3, 3>> triangles;
+  thread_local std::vector<FH> faces;
+  thread_local std::vector<Vec3> center;
+  thread_local std::vector<double> radius;
+  triangles.clear();
+  faces.clear();
   for (const PostFace& f : post) {
     triangles.push_back({corner_position(f, 0, p), corner_position(f, 1, p), corner_position(f, 2, p)});
     faces.push_back(f.face);
@@ -879,8 +884,8 @@ void Simplifier::attribute_samples(const std::vector<PostFace>& post, const std:
   }
   // Bounding spheres let most triangles be skipped: start from the triangle
   // with the nearest centre, then test only those whose sphere can beat it.
-  std::vector<Vec3> center(triangles.size());
-  std::vector<double> radius(triangles.size());
+  center.resize(triangles.size());
+  radius.resize(triangles.size());
   for (std::size_t t = 0; t < triangles.size(); ++t) {
     center[t] = (triangles[t][0] + triangles[t][1] + triangles[t][2]) / 3;
     radius[t] = std::sqrt(std::max({(triangles[t][0] - center[t]).sqrnorm(), (triangles[t][1] - center[t]).sqrnorm(),
