@@ -228,6 +228,7 @@ class Simplifier {
   // The input's vertices and their area weights, the fitting pass's reverse samples.
   std::vector<Vec3> input_points_;
   std::vector<double> input_weights_;
+  std::vector<std::array<std::uint32_t, 3>> input_triangles_;  // for the fitting pass's reverse samples
   std::vector<std::uint8_t> frozen_;
   // Vertex kinds: seams from the options, twins from the mesh (group id per
   // vertex, each group's members and live count, and the copies beyond the
@@ -1218,6 +1219,26 @@ double Simplifier::fit(OpenMesh::VPropHandleT<std::uint8_t> frozen_prop) {
     for (VH v : mesh_.vertices()) fo.frozen[v.idx()] = mesh_.property(frozen_prop, v);
     mesh_.remove_property(frozen_prop);
   }
+  // The fit's reverse samples: the input's vertices and face centroids, the
+  // quadrature exact for linear functions (A/6 at each corner, A/2 at the
+  // centroid). Vertices alone (A/3 each) leave the inside of large input
+  // faces unsampled: on CAD's big flat triangles the fit then raised the
+  // original-to-simplified RMS (fandisk at 10%, --metric qem: 0.0044 ->
+  // 0.0048% of the diagonal; with centroids 0.0045). Measured on 17 cells
+  // (default): RMS/CGAL LT worst 0.945 -> 0.860, 10% cells -1 to -15%, 2%
+  // and 1% within +-1%. SMQE's reverse term keeps the vertices: centroids
+  // there too cost 1-2% at 1%.
+  std::vector<Vec3> points(input_points_);
+  std::vector<double> weights(input_points_.size(), 0.0);
+  points.reserve(points.size() + input_triangles_.size());
+  weights.reserve(points.capacity());
+  for (const auto& t : input_triangles_) {
+    const Vec3 &a = input_points_[t[0]], &b = input_points_[t[1]], &c = input_points_[t[2]];
+    const double area = 0.5 * OpenMesh::cross(b - a, c - a).norm();
+    for (std::uint32_t v : t) weights[v] += area / 6;
+    points.push_back((a + b + c) / 3);
+    weights.push_back(area / 2);
+  }
   // Rounds of flips then fitting: a flip changes which vertices the
   // samples pull on, the fit then moves them, after which other flips pay.
   for (int round = 0; round < std::max(1, opt_.flip_rounds); ++round) {
@@ -1225,9 +1246,9 @@ double Simplifier::fit(OpenMesh::VPropHandleT<std::uint8_t> frozen_prop) {
       FlipOptions flip;
       flip.level = fo.level;
       flip.frozen = fo.frozen;
-      flips_ += flip_to_surface(mesh_, *original_, input_points_, input_weights_, flip).flips;
+      flips_ += flip_to_surface(mesh_, *original_, points, weights, flip).flips;
     }
-    fit_to_surface(mesh_, *original_, input_points_, input_weights_, fo);
+    fit_to_surface(mesh_, *original_, points, weights, fo);
   }
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -1266,6 +1287,15 @@ SimplifyResult Simplifier::run() {
     for (VH v : mesh_.vertices()) {
       input_points_[v.idx()] = mesh_.point(v);
       for (FH f : mesh_.vf_range(v)) input_weights_[v.idx()] += mesh_.calc_face_area(f) / 3;
+    }
+    if (opt_.fit_iterations > 0) {
+      input_triangles_.reserve(mesh_.n_faces());
+      for (FH f : mesh_.faces()) {
+        std::array<std::uint32_t, 3> t{};
+        int k = 0;
+        for (VH v : mesh_.fv_range(f)) t[k++] = static_cast<std::uint32_t>(v.idx());
+        input_triangles_.push_back(t);
+      }
     }
   }
   if (distance_metric_)
