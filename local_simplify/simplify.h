@@ -34,7 +34,9 @@
 // minimise the two-sided squared distance to the original
 // (local_simplify/fit_to_surface.h, Hoppe et al. 1993), in flip_rounds
 // rounds, each first flipping the edges whose flip lowers that distance
-// (local_simplify/flip_to_surface.h, Hoppe's swaps), then fitting.
+// (local_simplify/flip_to_surface.h, Hoppe's swaps), then fitting. The
+// original side of that distance is sampled at the input's vertices and face
+// centroids (weights A/6 and A/2 per face).
 //
 // Re-evaluation: a collapse changes the faces around the new vertex v, so the
 // cost of every edge with an endpoint in the closed one-ring of v changes (its
