@@ -204,8 +204,9 @@ Runner register_info(CLI::App& app) {
     ReadReport repairs;
     const TriMesh mesh = read_mesh(a.input, &repairs);
     const MeshStats stats = compute_stats(mesh);
-    MeshAttributes attributes;  // a second read: the counts above are the uncut mesh's
-    read_mesh(a.input, nullptr, &attributes);
+    // Apart: the counts above are the uncut mesh's (OBJ attributes cut at
+    // texture seams; for a PLY this reads the header only).
+    const MeshAttributes attributes = attribute_names(a.input);
     print_result(
         to_json(a.input, repairs, stats, attributes), a.json,
         [&] { print_human(a.input, repairs, stats, attributes); }, a.report, a.quiet);

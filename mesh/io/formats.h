@@ -17,6 +17,9 @@ namespace meshsimp::io {
 // with_attributes: the vertex element's other scalar properties into
 // Precheck::attributes, what is not carried named in its `dropped`.
 Precheck check_ply(const std::string& path, bool with_attributes = false);
+// The attributes check_ply(path, true) would carry and drop, without their
+// values: from the header alone.
+MeshAttributes ply_attribute_names(const std::string& path);
 Precheck check_off(const std::string& path, const std::string& bytes, bool with_attributes = false);
 Precheck check_obj(const std::string& path, const std::string& bytes);
 Precheck check_stl(const std::string& path, const std::string& bytes);

@@ -116,10 +116,11 @@ struct MemoryBuf : std::streambuf {
 };
 
 // Loads, checks and parses `path` into a soup and hands it to `finish`:
-// the shared part of read_mesh and
-// read_triangle_soup.
+// the shared part of read_mesh and read_triangle_soup. Returns what `finish`
+// returns, as it returns it (a TriMesh has no move constructor: a copy
+// would cost a second mesh).
 template <class Finish>
-void read_soup(const std::string& path, ReadReport* report_out, Finish finish, MeshAttributes* attributes = nullptr) {
+auto read_soup(const std::string& path, ReadReport* report_out, Finish finish, MeshAttributes* attributes = nullptr) {
   Format format;
   std::string shown;
   if (!parse_format(path, true, &format, &shown))
@@ -143,7 +144,9 @@ void read_soup(const std::string& path, ReadReport* report_out, Finish finish, M
   }
 
   SoupImporter soup;
-  ReadReport report;
+  ReadReport local;
+  ReadReport& report = report_out ? *report_out : local;
+  report = {};
   if (attributes && check.obj.any) {
     // An OBJ with colours, vt, vn or usemtl: the soup from our pass, cut at
     // its texture wedges (mesh/io/attribute_soup.h).
@@ -196,8 +199,7 @@ void read_soup(const std::string& path, ReadReport* report_out, Finish finish, M
     *attributes = std::move(check.attributes);
     attributes->source_directory = std::filesystem::path(path).parent_path().string();
   }
-  finish(soup, &report);
-  if (report_out) *report_out = report;
+  return finish(soup, &report);
 }
 
 // Soup vertices with different attribute values (colours, normals, texture
@@ -219,21 +221,17 @@ std::vector<std::uint32_t> attribute_classes(const MeshAttributes& a, std::size_
 }  // namespace
 
 TriMesh read_mesh(const std::string& path, ReadReport* report, MeshAttributes* attributes, const ReadOptions& options) {
-  TriMesh mesh;
-  read_soup(
+  return read_soup(
       path, report,
-      [&](const SoupImporter& soup, ReadReport* r) {
-        if (!attributes) {
-          mesh = build_mesh(path, soup, r, nullptr, options);
-          return;
-        }
+      [&](const SoupImporter& soup, ReadReport* r) -> TriMesh {
+        if (!attributes) return build_mesh(path, soup, r, nullptr, options);
         std::vector<std::uint32_t> source;
         const std::vector<std::uint32_t> classes = attribute_classes(*attributes, soup.points.size());
-        mesh = build_mesh(path, soup, r, &source, options, &classes);
+        TriMesh mesh = build_mesh(path, soup, r, &source, options, &classes);
         attributes_per_mesh_vertex(source, attributes);
+        return mesh;
       },
       attributes);
-  return mesh;
 }
 
 TriangleSoup read_triangle_soup(const std::string& path, ReadReport* report) {
@@ -328,6 +326,15 @@ std::vector<std::string> attributes_in_file(const std::string& path) {
   if (!a.material.empty() || !a.material_libraries.empty()) out.push_back("materials (usemtl/mtllib)");
   out.insert(out.end(), a.dropped.begin(), a.dropped.end());
   return out;
+}
+
+MeshAttributes attribute_names(const std::string& path) {
+  Format format;
+  std::string shown;
+  if (parse_format(path, true, &format, &shown) && format.ext == ".ply") return ply_attribute_names(path);
+  MeshAttributes a;
+  read_mesh(path, nullptr, &a);
+  return a;
 }
 
 std::vector<std::string> unwritable_attributes(const MeshAttributes& a, const std::string& path) {

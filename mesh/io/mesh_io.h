@@ -79,6 +79,11 @@ struct WriteOptions {
 // not read; other formats: read). For the geometry-only out-of-core path.
 std::vector<std::string> attributes_in_file(const std::string& path);
 
+// The attributes read_mesh(path, nullptr, &attributes) gives, for their
+// names, types and what is dropped (`meshsimp info`): a PLY's from its
+// header alone (no values), other formats' by reading the file.
+MeshAttributes attribute_names(const std::string& path);
+
 // What of `attributes` a file of this name cannot hold (PLY: materials; OBJ:
 // scalars and alpha; OFF: all but colours; STL: everything).
 std::vector<std::string> unwritable_attributes(const MeshAttributes& attributes, const std::string& path);

@@ -14,38 +14,49 @@
 
 namespace meshsimp::io {
 
+// The vertex element's other scalars are carried; what is not is named.
+// `carried`: the vertex property index of each attribute.
+void describe_attributes(const ply::Header& header, MeshAttributes* a, std::vector<int>* carried) {
+  for (int e = 0; e < static_cast<int>(header.elements.size()); ++e) {
+    const ply::Element& element = header.elements[e];
+    for (int k = 0; k < static_cast<int>(element.properties.size()); ++k) {
+      const ply::Property& p = element.properties[k];
+      if (e == header.vertex) {
+        if (k == header.x || k == header.y || k == header.z) continue;
+        if (p.is_list) {
+          a->dropped.push_back("vertex list property '" + p.name + "'");
+          continue;
+        }
+        carried->push_back(k);
+        a->vertex.push_back({p.name, p.type_name, attribute_role(p.name), {}});
+      } else if (e == header.face || e == header.strips) {
+        if (k == (e == header.face ? header.face_list : header.strip_list)) continue;
+        a->dropped.push_back(element.name + " property '" + p.name + "'" +
+                             (p.name == "texcoord" ? " (per-corner texture coordinates)" : ""));
+      }
+    }
+    if (e != header.vertex && e != header.face && e != header.strips && element.count > 0)
+      a->dropped.push_back("element '" + element.name + "' (" + std::to_string(element.count) + ")");
+  }
+}
+
+MeshAttributes ply_attribute_names(const std::string& path) {
+  ply::Input input(path);
+  const ply::Header header = ply::read_header(path, input);
+  MeshAttributes a;
+  std::vector<int> carried;
+  describe_attributes(header, &a, &carried);
+  return a;
+}
+
 Precheck check_ply(const std::string& path, bool with_attributes) {
   ply::Input input(path);
   const ply::Header header = ply::read_header(path, input);
   Precheck out;
   out.have_faces = true;
   out.positions_are_float = header.positions_are_float;
-  // The vertex element's other scalars are carried; what is not is named.
   std::vector<int> carried;  // vertex property index of each attribute
-  if (with_attributes) {
-    MeshAttributes& a = out.attributes;
-    for (int e = 0; e < static_cast<int>(header.elements.size()); ++e) {
-      const ply::Element& element = header.elements[e];
-      for (int k = 0; k < static_cast<int>(element.properties.size()); ++k) {
-        const ply::Property& p = element.properties[k];
-        if (e == header.vertex) {
-          if (k == header.x || k == header.y || k == header.z) continue;
-          if (p.is_list) {
-            a.dropped.push_back("vertex list property '" + p.name + "'");
-            continue;
-          }
-          carried.push_back(k);
-          a.vertex.push_back({p.name, p.type_name, attribute_role(p.name), {}});
-        } else if (e == header.face || e == header.strips) {
-          if (k == (e == header.face ? header.face_list : header.strip_list)) continue;
-          a.dropped.push_back(element.name + " property '" + p.name + "'" +
-                              (p.name == "texcoord" ? " (per-corner texture coordinates)" : ""));
-        }
-      }
-      if (e != header.vertex && e != header.face && e != header.strips && element.count > 0)
-        a.dropped.push_back("element '" + element.name + "' (" + std::to_string(element.count) + ")");
-    }
-  }
+  if (with_attributes) describe_attributes(header, &out.attributes, &carried);
   ply::ValuesFn on_values;
   if (!carried.empty())
     on_values = [&](std::uint64_t, const std::vector<double>& values) {
