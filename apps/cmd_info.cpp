@@ -48,10 +48,15 @@ std::string scratch_directory() {
 
 // The in-core keys, from the streaming passes; what they do not count is null
 // (stream_stats.h says which and why).
-nlohmann::json stream_json(const std::string& input, const StreamStats& s, const std::vector<std::string>& dropped) {
+nlohmann::json stream_json(const std::string& input, const StreamStats& s, const MeshAttributes& a) {
   nlohmann::json j;
   j["properties"] = nlohmann::json::array();
-  j["dropped"] = dropped;
+  for (const VertexProperty& p : a.vertex)
+    j["properties"].push_back({{"name", p.name}, {"type", p.type}, {"kind", role_kind(p.role)}});
+  j["materials"] = a.materials;
+  j["material_libraries"] = a.material_libraries;
+  j["texture_wedges"] = 0;
+  j["dropped"] = a.dropped;
   j["input"] = input;
   j["streamed"] = true;
   j["read_repairs"] = {{"polygons_triangulated", s.polygons_triangulated},
@@ -78,7 +83,7 @@ nlohmann::json stream_json(const std::string& input, const StreamStats& s, const
   return j;
 }
 
-void print_stream_human(const std::string& input, const StreamStats& s, const std::vector<std::string>& dropped) {
+void print_stream_human(const std::string& input, const StreamStats& s, const MeshAttributes& a) {
   std::printf("file:                   %s (streamed: not welded, reoriented or cut at non-manifold spots)\n",
               input.c_str());
   std::printf("vertices:               %llu\n", static_cast<unsigned long long>(s.vertices));
@@ -99,7 +104,10 @@ void print_stream_human(const std::string& input, const StreamStats& s, const st
       static_cast<unsigned long long>(s.duplicate_faces_dropped),
       static_cast<unsigned long long>(s.unreferenced_vertices_removed));
   std::string list;
-  for (const std::string& d : dropped) list += (list.empty() ? "" : ", ") + d;
+  for (const VertexProperty& p : a.vertex) list += (list.empty() ? "" : ", ") + p.name + " " + p.type + " (" + role_kind(p.role) + ")";
+  std::printf("vertex properties:      %s\n", list.empty() ? "none" : list.c_str());
+  list.clear();
+  for (const std::string& d : a.dropped) list += (list.empty() ? "" : ", ") + d;
   if (!list.empty()) std::printf("not carried:            %s\n", list.c_str());
 }
 
@@ -194,10 +202,9 @@ Runner register_info(CLI::App& app) {
     if (should_stream(a)) {
       const std::string scratch = scratch_directory();
       const StreamStats stats = stream_stats(a.input, scratch);
-      // The vertex element's other properties are not carried by this path: named, from the header.
-      const std::vector<std::string> dropped = attributes_in_file(a.input);
+      const MeshAttributes attributes = attribute_names(a.input);  // the header's, as in core
       print_result(
-          stream_json(a.input, stats, dropped), a.json, [&] { print_stream_human(a.input, stats, dropped); },
+          stream_json(a.input, stats, attributes), a.json, [&] { print_stream_human(a.input, stats, attributes); },
           a.report, a.quiet);
       return kOk;
     }

@@ -162,7 +162,8 @@ TEST(StreamStats, CliStreamGivesTheInCoreJson) {
   const nlohmann::json x = nlohmann::json::parse(a.out), y = nlohmann::json::parse(b.out);
   EXPECT_EQ(y["streamed"], true);
   for (const char* key : {"vertices", "faces", "edges", "boundary_edges", "degenerate_faces", "isolated_vertices",
-                          "bbox_min", "bbox_max", "bbox_diagonal", "area"})
+                          "bbox_min", "bbox_max", "bbox_diagonal", "area", "properties", "dropped", "materials",
+                          "material_libraries", "texture_wedges"})
     EXPECT_EQ(x[key], y[key]) << key;
   EXPECT_TRUE(y["components"].is_null());
   const test::RunResult off = test::run_meshsimp("info --stream '" + kData + "/bones.off'");
