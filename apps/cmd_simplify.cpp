@@ -249,7 +249,9 @@ int run_in_core(const SimplifyArgs& a) {
   TransferOptions transfer;
   transfer.recompute_normals = a.recompute_normals;
   MeshAttributes carried;
-  if (!attributes.empty()) note(a.quiet, "carrying the attributes: texture seams kept, values from the input's closest points");
+  if (!attributes.empty())
+    note(a.quiet, std::string("carrying the attributes: ") + (attributes.cut() ? "texture seams kept, " : "") +
+                      "values from the input's closest points");
   const SimplifyResult result = simplify_with_attributes(mesh, options, attributes, transfer, &carried);
   progress.finish();
   note(a.quiet, "simplified " + std::to_string(result.input_vertices) + " -> " + std::to_string(result.vertices) +
