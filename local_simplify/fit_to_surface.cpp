@@ -16,6 +16,7 @@
 #include "distance/point_triangle.h"
 #include "distance/surface_index.h"
 #include "local_simplify/face_lattice.h"
+#include "mesh/bounding_box.h"
 #include "mesh/errors.h"
 
 namespace meshsimp {
@@ -269,9 +270,12 @@ Vec3 normal_of(const std::array<Vec3, 3>& x) { return OpenMesh::cross(x[1] - x[0
 // Moves to `target` every vertex it can without turning a face by more than
 // the allowed angle against `reference` normals or degenerating it; a vertex
 // of an invalid face goes back to `x`, until every face is valid.
-// Returns how many vertices were held back.
+// Returns how many vertices were held back. `min_area`: the absolute floor
+// (degenerate_area_limit, what `meshsimp check` counts): the shape rule
+// alone is scale-free, and a lone triangle whose corners are all free
+// shrank to a point under it (dragon_vrip_res2 at 1%: 5 such faces).
 std::size_t apply_valid(TriMesh& mesh, const std::vector<Vec3>& x, std::vector<Vec3>& target,
-                        const std::vector<Vec3>& reference, double min_cos) {
+                        const std::vector<Vec3>& reference, double min_cos, double min_area) {
   std::vector<std::array<std::uint32_t, 3>> faces(mesh.n_faces());
   for (FH f : mesh.faces()) faces[f.idx()] = face_vertices(mesh, f);
   std::size_t held = 0;
@@ -284,7 +288,8 @@ std::size_t apply_valid(TriMesh& mesh, const std::vector<Vec3>& x, std::vector<V
       const double len = n.norm(), ref = reference[f].norm();
       const double edges2 = (p[1] - p[0]).sqrnorm() + (p[2] - p[1]).sqrnorm() + (p[0] - p[2]).sqrnorm();
       // Same degeneracy rule as the collapse loop (simplify.cpp).
-      const bool bad = !(len > 1e-6 * edges2) || (ref > 0 && OpenMesh::dot(n, reference[f]) < min_cos * len * ref);
+      const bool bad = !(len > 1e-6 * edges2) || !(0.5 * len > min_area) ||
+                       (ref > 0 && OpenMesh::dot(n, reference[f]) < min_cos * len * ref);
       if (!bad) continue;
       for (std::uint32_t i : v)
         if (target[i] != x[i]) revert.push_back(i);
@@ -322,6 +327,7 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
   Vec3 lo(start[0]), hi(start[0]);
   for (const Vec3& p : start) lo.minimize(p), hi.maximize(p);
   const double tiny = 1e-9 * (hi - lo).norm();  // well above rounding, far below any distance we fit
+  const double min_area = degenerate_area_limit((hi - lo).norm());
 
   // Each round measures the true energy (fresh closest points) of the
   // current positions. The solve's quadratic model holds only near the
@@ -357,7 +363,7 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
         for (VH v : mesh.vertices()) mesh.set_point(v, from[v.idx()]);
         break;
       }
-      result.vertices_held += apply_valid(mesh, from, target, reference, min_cos);
+      result.vertices_held += apply_valid(mesh, from, target, reference, min_cos, min_area);
       continue;
     }
     const bool converged = e > (1 - options.min_gain) * from_energy;
@@ -371,7 +377,7 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
     solved = solve(mesh, from_samples, x, options.frozen, options.relative_spring, tangential);
     ++solves;
     std::vector<Vec3> target = solved;
-    result.vertices_held += apply_valid(mesh, x, target, reference, min_cos);
+    result.vertices_held += apply_valid(mesh, x, target, reference, min_cos, min_area);
   }
   for (VH v : mesh.vertices()) {
     if (mesh.point(v) != start[v.idx()]) ++result.vertices_moved;

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <memory>
 #include <queue>
+#include <tuple>
 #include <unordered_map>
 
 #include "distance/point_triangle.h"
@@ -82,6 +83,8 @@ const char* refusal_name(Refusal refusal) {
       return "vertex kind";
     case Refusal::hole_of_three:
       return "hole of three edges";
+    case Refusal::last_shared_edge:
+      return "last shared edge";
   }
   return "?";
 }
@@ -165,6 +168,7 @@ class Simplifier {
   // The other copies' steps when h collapses a twin; false when a copy has no
   // partner it may collapse onto.
   bool twin_steps(HH h, std::vector<GroupStep>* steps) const;
+  bool keeps_edge_ties(HH h) const;
   bool lone_triangle(FH f) const;
   void remove_lone_triangle(FH f, VH anchor);
   bool commit_group(const Candidate& c);
@@ -239,6 +243,9 @@ class Simplifier {
   std::unordered_map<std::uint32_t, std::vector<VH>> twin_members_;
   std::unordered_map<std::uint32_t, std::uint32_t> twin_live_;
   std::size_t twin_extra_ = 0;
+  // Per vertex: its piece, the part of the halfedge mesh it is joined to by
+  // edges (collapses never split a piece; twins join pieces).
+  std::vector<std::uint32_t> piece_;
 
   std::unique_ptr<SurfaceIndex> owned_original_;
   const SurfaceIndex* original_ = nullptr;  // options.reference or owned_original_
@@ -501,6 +508,20 @@ void Simplifier::setup_kinds() {
     }
     if (twin_members_.empty()) twin_.clear();
   }
+  if (!twin_.empty()) {
+    piece_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) piece_[i] = static_cast<std::uint32_t>(i);
+    auto root = [this](std::uint32_t x) {
+      while (piece_[x] != x) x = piece_[x] = piece_[piece_[x]];
+      return x;
+    };
+    for (EH e : mesh_.edges()) {
+      const std::uint32_t a = root(mesh_.from_vertex_handle(mesh_.halfedge_handle(e, 0)).idx()),
+                          b = root(mesh_.to_vertex_handle(mesh_.halfedge_handle(e, 0)).idx());
+      if (a != b) piece_[std::max(a, b)] = std::min(a, b);
+    }
+    for (std::size_t i = 0; i < n; ++i) piece_[i] = root(static_cast<std::uint32_t>(i));
+  }
   has_kinds_ = !seam_.empty() || !twin_.empty();
 }
 
@@ -546,7 +567,7 @@ void Simplifier::remove_lone_triangle(FH f, VH anchor) {
 // since the candidate was evaluated).
 bool Simplifier::commit_group(const Candidate& c) {
   std::vector<GroupStep> steps;
-  if (!twin_steps(c.halfedge, &steps)) return false;
+  if (!twin_steps(c.halfedge, &steps) || !keeps_edge_ties(c.halfedge)) return false;
   for (const GroupStep& step : steps)
     if (!step.island && !mesh_.is_collapse_ok(step.halfedge)) return false;
   const VH from = mesh_.from_vertex_handle(c.halfedge), to = mesh_.to_vertex_handle(c.halfedge);
@@ -606,7 +627,105 @@ Refusal Simplifier::kind_refusal(HH h) const {
   if (kt == VertexKind::locked && joins_frozen(h)) return Refusal::frozen_border;
   if (kt == VertexKind::twin && joins_twin(h)) return Refusal::vertex_kind;
   if (kf == VertexKind::twin && !twin_steps(h, nullptr)) return Refusal::vertex_kind;
+  if ((kf == VertexKind::twin || kt == VertexKind::twin) && !keeps_edge_ties(h)) return Refusal::last_shared_edge;
   return Refusal::none;
+}
+
+// Whether collapsing h keeps every edge tie of the written (merged) mesh
+// around it. With twins, faces that share a merged edge (the copies' edges
+// between the same two groups) are joined in the written file even when the
+// halfedge mesh holds them apart; a collapse deletes the faces on the merged
+// edge from-to, and pages joined only through them would afterwards touch
+// at a point: more edge-connected pieces in the file (dragon_vrip_res3 at
+// 2%: 6 against the input's 2). So, over the faces around every copy of
+// `from` and `to`: faces joined across a merged edge through from or to
+// before must still be joined after (across a merged edge through to, or
+// by lying in one piece of the halfedge mesh, which collapses never split).
+// Local, so it may refuse faces that are also joined far away.
+bool Simplifier::keeps_edge_ties(HH h) const {
+  const VH from = mesh_.from_vertex_handle(h), to = mesh_.to_vertex_handle(h);
+  // A merged vertex: its twin group, or the vertex itself (not a twin).
+  auto key = [this](VH v) {
+    const std::uint32_t g = twin_[v.idx()];
+    return g != kNoTwin ? (std::uint64_t(1) << 32) | g : static_cast<std::uint64_t>(v.idx());
+  };
+  const std::uint64_t kf = key(from), kt = key(to);
+  thread_local std::vector<FH> faces;
+  faces.clear();
+  for (VH end : {from, to}) {
+    const std::uint32_t g = twin_[end.idx()];
+    if (g == kNoTwin) {
+      for (FH f : mesh_.vf_range(end)) faces.push_back(f);
+      continue;
+    }
+    for (VH m : twin_members_.at(g))
+      if (!mesh_.status(m).deleted())
+        for (FH f : mesh_.vf_range(m)) faces.push_back(f);
+  }
+  std::sort(faces.begin(), faces.end());
+  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+  const std::size_t n = faces.size();
+  // (merged edge, face) for every edge through from or to, before and after.
+  struct Use {
+    std::uint64_t lo, hi;
+    std::uint32_t face;
+    bool operator<(const Use& o) const { return std::tie(lo, hi, face) < std::tie(o.lo, o.hi, o.face); }
+  };
+  thread_local std::vector<Use> before, after;
+  thread_local std::vector<std::uint8_t> survives;
+  before.clear(), after.clear();
+  survives.assign(n, 1);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    std::array<std::uint64_t, 3> k;
+    int j = 0;
+    for (VH v : mesh_.fv_range(faces[i])) k[j++] = key(v);
+    std::array<std::uint64_t, 3> moved = k;
+    for (auto& x : moved)
+      if (x == kf) x = kt;
+    if (moved[0] == moved[1] || moved[1] == moved[2] || moved[0] == moved[2]) survives[i] = 0;
+    for (int c = 0; c < 3; ++c) {
+      const std::uint64_t a = k[c], b = k[(c + 1) % 3];
+      if (a == kf || a == kt || b == kf || b == kt) before.push_back({std::min(a, b), std::max(a, b), i});
+      const std::uint64_t x = moved[c], y = moved[(c + 1) % 3];
+      if (survives[i] && (x == kt || y == kt)) after.push_back({std::min(x, y), std::max(x, y), i});
+    }
+  }
+  thread_local std::vector<std::uint32_t> set_before, set_after;
+  auto root = [](std::vector<std::uint32_t>& set, std::uint32_t x) {
+    while (set[x] != x) x = set[x] = set[set[x]];
+    return x;
+  };
+  auto join_shared = [&](std::vector<Use>& uses, std::vector<std::uint32_t>& set) {
+    set.resize(n);
+    for (std::uint32_t i = 0; i < n; ++i) set[i] = i;
+    std::sort(uses.begin(), uses.end());
+    for (std::size_t i = 1; i < uses.size(); ++i)
+      if (uses[i].lo == uses[i - 1].lo && uses[i].hi == uses[i - 1].hi) {
+        const std::uint32_t a = root(set, uses[i].face), b = root(set, uses[i - 1].face);
+        if (a != b) set[std::max(a, b)] = std::min(a, b);
+      }
+  };
+  join_shared(before, set_before);
+  join_shared(after, set_after);
+  // One piece of the halfedge mesh stays joined whatever happens here.
+  for (std::uint32_t i = 0; i < n; ++i)
+    for (std::uint32_t j = i + 1; j < n; ++j)
+      if (survives[i] && survives[j] &&
+          piece_[mesh_.to_vertex_handle(mesh_.halfedge_handle(faces[i])).idx()] ==
+              piece_[mesh_.to_vertex_handle(mesh_.halfedge_handle(faces[j])).idx()]) {
+        const std::uint32_t a = root(set_after, i), b = root(set_after, j);
+        if (a != b) set_after[std::max(a, b)] = std::min(a, b);
+      }
+  // Every class before: its surviving faces in one class after.
+  thread_local std::vector<std::int64_t> class_after;
+  class_after.assign(n, -1);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    if (!survives[i]) continue;
+    const std::uint32_t b = root(set_before, i), a = root(set_after, i);
+    if (class_after[b] < 0) class_after[b] = a;
+    else if (class_after[b] != static_cast<std::int64_t>(a)) return false;
+  }
+  return true;
 }
 
 // Collapsing into the twin `to` must not make it a neighbour of another copy
@@ -1347,6 +1466,13 @@ SimplifyResult Simplifier::run() {
         continue;
       }
     } else {
+      // Onto a twin: its other copies' faces may have changed since the evaluation.
+      if (has_kinds_ && kind(mesh_.to_vertex_handle(c.halfedge)) == VertexKind::twin &&
+          !keeps_edge_ties(c.halfedge)) {
+        ++rejected_;
+        candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::last_shared_edge;
+        continue;
+      }
       commit(Candidate(c));
     }
     ++result.collapses;
@@ -1392,5 +1518,5 @@ SimplifyResult simplify(TriMesh& mesh, const SimplifyOptions& options) {
 }
 
 }  // namespace meshsimp
-static_assert(static_cast<std::size_t>(meshsimp::Refusal::hole_of_three) + 1 == meshsimp::kRefusalKinds,
+static_assert(static_cast<std::size_t>(meshsimp::Refusal::last_shared_edge) + 1 == meshsimp::kRefusalKinds,
               "one count per rule");

@@ -169,8 +169,9 @@ enum class Refusal {
   not_finite,      // the cost is not a finite number
   vertex_kind,     // the kind table forbids it (local_simplify/vertex_kind.h), or a twin lacks a partner
   hole_of_three,   // a boundary edge of a 3-edge hole: the hole would close (a holed mesh's floor)
+  last_shared_edge,  // a non-manifold edge whose pages share no other edge: they would touch at a point only
 };
-constexpr std::size_t kRefusalKinds = 10;
+constexpr std::size_t kRefusalKinds = 11;
 const char* refusal_name(Refusal refusal);  // "link condition", ...
 
 // Why the collapse loop ended: a stop condition of SimplifyOptions was

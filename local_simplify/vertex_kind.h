@@ -34,6 +34,12 @@
 // must not make it a neighbour of one of its own copies (the merged output
 // would get a degenerate face).
 //
+// Edge ties: faces on copies of the same two groups share one edge in the
+// written file. A collapse with a twin at either end must keep every such
+// tie around it (Refusal::last_shared_edge in simplify.cpp): pages held only
+// by the collapsed edge would afterwards touch at one point, and the file
+// would fall into more edge-connected pieces.
+//
 // A meshoptimizer difference: its seam rule also checks that the two seam
 // sides collapse together; here a seam vertex only collapses onto a seam or
 // locked neighbour, and the attribute pass keeps the sides consistent.

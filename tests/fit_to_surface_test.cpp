@@ -14,6 +14,7 @@
 #include "distance/surface_index.h"
 #include "local_simplify/fit_to_surface.h"
 #include "local_simplify/simplify.h"
+#include "mesh/bounding_box.h"
 #include "mesh/errors.h"
 #include "tests/support/test_meshes.h"
 
@@ -95,6 +96,35 @@ TEST(FitToSurface, FrozenVerticesNeverMove) {
       moved += coarse.point(v) != start.point(v);
   }
   EXPECT_GT(moved, 0u);
+}
+
+// A lone triangle floating above a frozen grid, the original there a much
+// smaller triangle in its plane: every sample pulls the lone triangle's free
+// corners onto the small one. The shape rule alone is scale-free, so the
+// triangle shrank toward a point (area 1e-15 of the squared diagonal, a face
+// `meshsimp check` counts as degenerate; dragon_vrip_res2 at 1% wrote 5
+// such lone triangles). No face may fall below degenerate_area_limit.
+TEST(FitToSurface, ALoneTriangleIsNotShrunkToAPoint) {
+  auto with_triangle = [](double size) {
+    TriMesh mesh = test::grid(4);
+    const Vec3 c(0.5, 0.5, 1);
+    const auto a = mesh.add_vertex(c + Vec3(-size, -size, 0)), b = mesh.add_vertex(c + Vec3(size, -size, 0)),
+               d = mesh.add_vertex(c + Vec3(0, size, 0));
+    mesh.add_face(a, b, d);
+    return mesh;
+  };
+  const Original original(with_triangle(1e-9));
+  TriMesh mesh = with_triangle(1e-3);
+  FitOptions o;
+  o.iterations = 20;
+  o.min_gain = 0;
+  o.frozen.assign(mesh.n_vertices(), 1);
+  for (int k = 1; k <= 3; ++k) o.frozen[mesh.n_vertices() - k] = 0;
+  const double limit = degenerate_area_limit(std::sqrt(3.0));  // the bounding box: unit cube
+  const FitResult r = fit_to_surface(mesh, original.index, original.points, original.weights, o);
+  const TriMesh::FaceHandle lone(static_cast<int>(mesh.n_faces() - 1));
+  EXPECT_GT(mesh.calc_face_area(lone), limit) << "energy " << r.energy_before << " -> " << r.energy_after;
+  EXPECT_GT(r.vertices_moved, 0u);  // it did move toward the small triangle, within the floor
 }
 
 TEST(FitToSurface, ThreadCountChangesNoBit) {

@@ -55,6 +55,28 @@ int soup_components(const TriangleSoup& soup) {
   return static_cast<int>(roots.size());
 }
 
+// Components of a soup by faces joined across an edge (as `meshsimp check`
+// counts them): two pieces touching at a point are two.
+int edge_components(const TriangleSoup& soup) {
+  std::vector<int> parent(soup.triangles.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  std::map<std::pair<int, int>, int> first_face;
+  for (int f = 0; f < static_cast<int>(soup.triangles.size()); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const auto& t = soup.triangles[f];
+      const auto [it, added] =
+          first_face.emplace(std::pair{std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3])}, f);
+      if (!added) parent[find(f)] = find(it->second);
+    }
+  int n = 0;
+  for (int f = 0; f < static_cast<int>(parent.size()); ++f) n += find(f) == f;
+  return n;
+}
+
 // Edges with three or more faces.
 int complex_edges(const TriangleSoup& soup) {
   std::map<std::pair<int, int>, int> faces;
@@ -160,6 +182,51 @@ TEST(VertexKind, BookOfThreePagesStaysBoundOnItsSpine) {
   for (const Vec3& p : run.written.points) spine += p[0] == 0 && p[1] == 0;
   EXPECT_LT(spine, 4);
   EXPECT_GE(spine, 2);
+}
+
+// A flat 5 x 5 grid with a fin of 1 x 2 cells standing on one of its
+// interior edges: that edge is the fin's only tie (three faces). Collapsing
+// it would leave the fin touching the grid at one point, two pieces in the
+// written file (it did: 40 -> 20 vertices gave two edge-connected pieces).
+// The spine's last edge is refused; the grid and the fin shrink around it.
+TEST(VertexKind, FinOnOneEdgeStaysJoinedAlongAnEdge) {
+  std::vector<Vec3> points;
+  Triangles triangles;
+  const int n = 5;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) points.emplace_back(i, j, 0);
+  auto grid = [&](int i, int j) { return j * (n + 1) + i; };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      triangles.push_back({grid(i, j), grid(i + 1, j), grid(i + 1, j + 1)});
+      triangles.push_back({grid(i, j), grid(i + 1, j + 1), grid(i, j + 1)});
+    }
+  int fin[2][3];  // [x - 2][z]: the fin's corners, z = 0 on the grid's edge (2, 2) - (3, 2)
+  for (int z = 0; z <= 2; ++z)
+    for (int x = 2; x <= 3; ++x) {
+      if (z == 0) {
+        fin[x - 2][z] = grid(x, 2);
+      } else {
+        fin[x - 2][z] = static_cast<int>(points.size());
+        points.emplace_back(x, 2, 0.8 * z);
+      }
+    }
+  for (int z = 0; z < 2; ++z) {
+    triangles.push_back({fin[0][z], fin[1][z], fin[1][z + 1]});
+    triangles.push_back({fin[0][z], fin[1][z + 1], fin[0][z + 1]});
+  }
+  ASSERT_EQ(points.size(), 40u);
+  TriangleSoup input;
+  input.points = points;
+  input.triangles = triangles;
+  ASSERT_EQ(edge_components(input), 1);
+  ASSERT_EQ(complex_edges(input), 1);
+  const FileRun run = simplify_file(points, triangles, 20);
+  EXPECT_EQ(edge_components(run.written), 1);
+  EXPECT_EQ(complex_edges(run.written), 1);  // the tie is still there
+  EXPECT_EQ(soup_components(run.written), 1);
+  EXPECT_EQ(run.result.stop, StopReason::target_vertices);
+  EXPECT_EQ(run.written.points.size(), 20u);
 }
 
 // Two octahedra sharing one corner: the reader copies it (a vertex with two
