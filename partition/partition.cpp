@@ -19,6 +19,7 @@
 #include "mesh/errors.h"
 #include "mesh/io/mesh_io.h"
 #include "mesh/io/scan.h"
+#include "mesh/io/writer.h"
 #include "partition/ply_stream.h"
 #include "partition/scratch_files.h"
 #include "storage/job_store.h"
@@ -200,22 +201,23 @@ ScratchInput write_scratch_input(const std::string& input, const std::string& ve
       summary.polygons_triangulated = report.polygons_triangulated;
       summary.degenerate_faces_dropped = report.degenerate_faces_dropped;
       summary.duplicate_faces_dropped = report.duplicate_faces_dropped;
-      nv = mesh.n_vertices();
+      // The reader's twins (the copies it cut a non-manifold vertex into,
+      // mesh/twin_vertices.h) as one vertex each, as the in-core writer
+      // writes them: the job then holds the surface connected, not slit.
+      const io::LiveMesh live = io::live_elements(mesh);
+      nv = live.vertices.size();
       referenced.assign((nv + 63) / 64, 0);
+      std::vector<Vec3> point(nv);
+      for (std::size_t i = 0; i < nv; ++i) point[i] = mesh.point(TriMesh::VertexHandle(live.vertices[i]));
       {
         Writer vertices(vertices_path, 4 << 20);
-        for (auto v : mesh.vertices()) {
-          const Vec3 p = mesh.point(v);
-          vertices.put(&p, sizeof p);
-        }
+        for (const Vec3& p : point) vertices.put(&p, sizeof p);
         vertices.close();
       }
-      for (auto f : mesh.faces()) {
-        std::array<std::uint32_t, 3> c{};
-        int k = 0;
-        for (auto v : mesh.fv_range(f)) c[k++] = static_cast<std::uint32_t>(v.idx());
-        add_triangle(c[0], c[1], c[2], mesh.point(TriMesh::VertexHandle(c[0])), mesh.point(TriMesh::VertexHandle(c[1])),
-                     mesh.point(TriMesh::VertexHandle(c[2])));
+      for (const auto& t : live.faces) {
+        const std::uint32_t a = static_cast<std::uint32_t>(t[0]), b = static_cast<std::uint32_t>(t[1]),
+                            c = static_cast<std::uint32_t>(t[2]);
+        add_triangle(a, b, c, point[a], point[b], point[c]);
       }
     }
     faces.close();

@@ -24,6 +24,7 @@
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
 #include "mesh/io/mesh_io.h"
+#include "mesh/io/writer.h"
 #include "mesh/soup_mesh.h"
 #include "region/region_simplify.h"
 #include "stitch/seam_pass.h"
@@ -423,7 +424,7 @@ TriMesh finish_mesh(const MeshPiece& s, SeamReference band, int stitched_rings, 
       stage->seam.input_faces = stage->seam.faces = s.face_count();
       // stage->seam.stop stays not_run: the in-core seam pass did not run.
       stage->target_reached = true;
-      return plain_mesh(build_soup_mesh(s.positions, s.triangles));
+      return twinned_mesh(build_soup_mesh(s.positions, s.triangles));
     }
     // The rounds stopped short of the target: small regions leave too many
     // seams frozen (bun_zipper_res3 at 20%, 300-face regions: 514 vertices
@@ -481,8 +482,9 @@ FinishStage job_finish(const std::string& dir, const std::string& output, const 
   const TriMesh mesh =
       finish_mesh(s, std::move(band), stitched_rings, engine, m.options.region_faces, max_seam_rounds, note, &stage);
   write_mesh(mesh, output);
-  stage.vertices = mesh.n_vertices();
-  stage.faces = mesh.n_faces();
+  const io::LiveMesh written = io::live_elements(mesh);  // twins once, as written
+  stage.vertices = written.vertices.size();
+  stage.faces = written.faces.size();
   stage.seconds = seconds_since(start);
   return stage;
 }

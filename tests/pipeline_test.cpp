@@ -12,15 +12,19 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "mesh/io/mesh_io.h"
 #include "tests/support/cli_runner.h"
 
 namespace {
@@ -222,6 +226,64 @@ TEST(Pipeline, LargePlyInputsRunOutOfCoreWithoutJob) {
   EXPECT_FALSE(file_exists(cut_out));
   EXPECT_FALSE(file_exists(cut_out + ".job"));
   std::remove(cut.c_str());
+}
+
+// A 12 x 12 grid with a fin of 1 x 2 cells standing on one interior edge
+// (three faces on it), as OFF (read in memory by read_mesh, which cuts the
+// edge into twins) and as PLY (streamed). The job keeps the twins one vertex
+// as the in-core run does: the written mesh has no two vertices at one
+// position (a slit), and the fin's edge keeps its three faces. Before, the
+// OFF job wrote 3 pieces with 4 doubled vertices, the PLY one a slit.
+TEST(Pipeline, NonManifoldEdgeStaysOneEdgeOutOfCore) {
+  const int n = 12, h = n / 2;
+  std::vector<std::array<double, 3>> points;
+  std::vector<std::array<int, 3>> faces;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) points.push_back({double(i), double(j), 0});
+  auto grid = [&](int i, int j) { return j * (n + 1) + i; };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      faces.push_back({grid(i, j), grid(i + 1, j), grid(i + 1, j + 1)});
+      faces.push_back({grid(i, j), grid(i + 1, j + 1), grid(i, j + 1)});
+    }
+  int fin[2][3];
+  for (int z = 0; z <= 2; ++z)
+    for (int x = 0; x <= 1; ++x) {
+      fin[x][z] = z == 0 ? grid(h + x, h) : static_cast<int>(points.size());
+      if (z > 0) points.push_back({double(h + x), double(h), 0.8 * z});
+    }
+  for (int z = 0; z < 2; ++z) {
+    faces.push_back({fin[0][z], fin[1][z], fin[1][z + 1]});
+    faces.push_back({fin[0][z], fin[1][z + 1], fin[0][z + 1]});
+  }
+  const std::string off = scratch("fin.off"), ply = scratch("fin.ply");
+  {
+    std::ofstream o(off), p(ply);
+    o << "OFF\n" << points.size() << " " << faces.size() << " 0\n";
+    p << "ply\nformat ascii 1.0\nelement vertex " << points.size()
+      << "\nproperty double x\nproperty double y\nproperty double z\nelement face " << faces.size()
+      << "\nproperty list uchar int vertex_indices\nend_header\n";
+    for (const auto& q : points) o << q[0] << " " << q[1] << " " << q[2] << "\n", p << q[0] << " " << q[1] << " " << q[2] << "\n";
+    for (const auto& t : faces) o << "3 " << t[0] << " " << t[1] << " " << t[2] << "\n", p << "3 " << t[0] << " " << t[1] << " " << t[2] << "\n";
+  }
+  for (const std::string& input : {off, ply}) {
+    const std::string dir = scratch("fin_job"), out = scratch("fin_out.off");
+    clean(dir);
+    clean(out);
+    const RunResult r = run("simplify '" + input + "' '" + out + "' --ratio 0.3 --region-faces 100 --job '" + dir + "' -q");
+    ASSERT_EQ(r.code, 0) << input << ": " << r.err;
+    const meshsimp::TriangleSoup soup = meshsimp::read_triangle_soup(out);
+    std::set<std::array<double, 3>> at;
+    for (const auto& q : soup.points) at.insert({q[0], q[1], q[2]});
+    EXPECT_EQ(at.size(), soup.points.size()) << input << ": vertices at one position (a slit)";
+    std::map<std::pair<int, int>, int> edge_faces;
+    for (const auto& t : soup.triangles)
+      for (int k = 0; k < 3; ++k) ++edge_faces[{std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3])}];
+    int complex = 0;
+    for (const auto& [e, count] : edge_faces) complex += count > 2;
+    EXPECT_EQ(complex, 1) << input << ": the fin's edge";
+    clean(dir);
+  }
 }
 
 TEST(Pipeline, FullDiskIsAClearErrorAndResumable) {

@@ -124,10 +124,10 @@ TEST(SeamRounds, NonManifoldCellsReplayTheirRecordedCurves) {
   // The file's vertices (read_mesh would count the copies it makes of the
   // non-manifold ones, mesh/twin_vertices.h).
   const std::size_t vertices = read_triangle_soup(out).points.size();
-  // The target is round(0.2 x 453) = 91; the non-manifold spots stop the
-  // engine at 99 today (issue 12: the pipeline does not keep twins yet).
-  EXPECT_GE(vertices, 91u);
-  EXPECT_LE(vertices, 99u);
+  // The target is round(0.2 x 453) = 91. The seam pass keeps the copies as
+  // twins and collapses them as groups, so it gets there (it stopped at 99,
+  // with the copies cut apart, before the pipeline kept twins).
+  EXPECT_EQ(vertices, 91u);
   std::system(("rm -rf '" + dir + "' '" + out + "'").c_str());
 }
 
