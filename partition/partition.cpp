@@ -223,16 +223,7 @@ ScratchInput write_scratch_input(const std::string& input, const std::string& ve
     faces.close();
   }
   if (nf == 0) throw InputError(input + ": no usable faces (all faces are degenerate)");
-  {
-    // The in-core reader's floor (mesh/io/soup_repair.cpp), on the faces' corners.
-    const double extent = (box.hi - box.lo).max();
-    if (extent > 0 && extent < io::kMinExtent) {
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%g", extent);
-      throw InputError(input + ": the mesh is too small: largest bounding-box extent " + buf +
-                       "; meshsimp supports extents from 1e-18 (scale the mesh)");
-    }
-  }
+  io::check_extent(input, (box.hi - box.lo).max());  // the in-core reader's floor, on the faces' corners
   summary.file_vertices = nv;
   summary.input_vertices = bit_count(referenced);
   referenced = {};

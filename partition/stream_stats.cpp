@@ -135,16 +135,7 @@ StreamStats stream_stats(const std::string& path, const std::string& dir, const 
   }
   used = {};
   s.unreferenced_vertices_removed = s.file_vertices - s.vertices;
-  {
-    // The in-core reader's floor (mesh/io/soup_repair.cpp).
-    const double extent = (box.hi - box.lo).max();
-    if (extent > 0 && extent < io::kMinExtent) {
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%g", extent);
-      throw InputError(path + ": the mesh is too small: largest bounding-box extent " + buf +
-                       "; meshsimp supports extents from 1e-18 (scale the mesh)");
-    }
-  }
+  io::check_extent(path, (box.hi - box.lo).max());  // the in-core reader's floor
   s.bbox_min = box.lo;
   s.bbox_max = box.hi;
   s.bbox_diagonal = box.diagonal();

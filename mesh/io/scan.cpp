@@ -113,6 +113,15 @@ void check_coordinate_range(const std::string& path, const std::vector<Vec3>& po
   for (std::size_t i = 0; i < points.size(); ++i) check_coordinate_range(path, i, points[i]);
 }
 
+void check_extent(const std::string& path, double extent) {
+  if (extent > 0 && extent < kMinExtent) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", extent);
+    throw InputError(path + ": the mesh is too small: largest bounding-box extent " + buf +
+                     "; meshsimp supports extents from 1e-18 (scale the mesh)");
+  }
+}
+
 std::uint64_t saturating_mul(std::uint64_t a, std::uint64_t b) {
   if (a != 0 && b > std::numeric_limits<std::uint64_t>::max() / a) return std::numeric_limits<std::uint64_t>::max();
   return a * b;

@@ -46,6 +46,9 @@ constexpr double kMaxCoordinate = 1e18;
 constexpr double kMinExtent = 1e-18;
 void check_coordinate_range(const std::string& path, const std::vector<Vec3>& points);
 void check_coordinate_range(const std::string& path, std::size_t index, const Vec3& p);
+// `extent` is the largest bounding-box side of the used vertices (not the
+// diagonal: squaring 1e-300 underflows to 0); 0 (a single point) passes.
+void check_extent(const std::string& path, double extent);
 
 std::uint64_t saturating_mul(std::uint64_t a, std::uint64_t b);
 std::uint64_t saturating_add(std::uint64_t a, std::uint64_t b);

@@ -437,14 +437,7 @@ TriMesh build_mesh(const std::string& path, const SoupImporter& soup, ReadReport
     BoundingBox box;
     for (std::size_t i = 0; i < nv; ++i)
       if (remap[i] >= 0) box.add(soup.points[i]);
-    // The largest extent, not the norm: squaring 1e-300 underflows to 0.
-    const double extent = (box.hi - box.lo).max();
-    if (extent > 0 && extent < kMinExtent) {
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%g", extent);
-      throw InputError(path + ": the mesh is too small: largest bounding-box extent " + buf +
-                       "; meshsimp supports extents from 1e-18 (scale the mesh)");
-    }
+    check_extent(path, (box.hi - box.lo).max());
   }
   // Faces OpenMesh cannot link get copies of some corners (add_face_with_copies);
   // copies made for a failed attempt but not used in the end are dropped below.
