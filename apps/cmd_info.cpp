@@ -46,18 +46,24 @@ std::string scratch_directory() {
   return pattern;
 }
 
-// The in-core keys, from the streaming passes; what they do not count is null
-// (stream_stats.h says which and why).
-nlohmann::json stream_json(const std::string& input, const StreamStats& s, const MeshAttributes& a) {
+// The keys both paths share: what the file carries, and its name.
+nlohmann::json attribute_json(const std::string& input, const MeshAttributes& a) {
   nlohmann::json j;
   j["properties"] = nlohmann::json::array();
   for (const VertexProperty& p : a.vertex)
     j["properties"].push_back({{"name", p.name}, {"type", p.type}, {"kind", role_kind(p.role)}});
   j["materials"] = a.materials;
   j["material_libraries"] = a.material_libraries;
-  j["texture_wedges"] = 0;
+  j["texture_wedges"] = a.cut() ? a.position.size() : 0;  // the streamed header has no wedges: 0
   j["dropped"] = a.dropped;
   j["input"] = input;
+  return j;
+}
+
+// The in-core keys, from the streaming passes; what they do not count is null
+// (stream_stats.h says which and why).
+nlohmann::json stream_json(const std::string& input, const StreamStats& s, const MeshAttributes& a) {
+  nlohmann::json j = attribute_json(input, a);
   j["streamed"] = true;
   j["read_repairs"] = {{"polygons_triangulated", s.polygons_triangulated},
                        {"degenerate_faces_dropped", s.degenerate_faces_dropped},
@@ -112,15 +118,7 @@ void print_stream_human(const std::string& input, const StreamStats& s, const Me
 }
 
 nlohmann::json to_json(const std::string& input, const ReadReport& r, const MeshStats& s, const MeshAttributes& a) {
-  nlohmann::json j;
-  j["properties"] = nlohmann::json::array();
-  for (const VertexProperty& p : a.vertex)
-    j["properties"].push_back({{"name", p.name}, {"type", p.type}, {"kind", role_kind(p.role)}});
-  j["materials"] = a.materials;
-  j["material_libraries"] = a.material_libraries;
-  j["texture_wedges"] = a.cut() ? a.position.size() : 0;
-  j["dropped"] = a.dropped;
-  j["input"] = input;
+  nlohmann::json j = attribute_json(input, a);
   j["read_repairs"] = read_report_json(r);
   j["vertices"] = s.vertices;
   j["faces"] = s.faces;
