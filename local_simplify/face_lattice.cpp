@@ -35,6 +35,22 @@ FaceLattice make_face_lattice(int level) {
   return lattice;
 }
 
+void sample_segment(const SurfaceIndex& original, const Vec3& a, double a_d2, const Vec3& b, double b_d2, int n,
+                    EdgeSample* out) {
+  const double da = std::sqrt(a_d2), db = std::sqrt(b_d2);
+  bool have_previous = false;
+  Vec3 previous(0, 0, 0);
+  for (int s = 1; s < n; ++s) {
+    const double t = double(s) / n;
+    const Vec3 point = (1 - t) * a + t * b;
+    double hint = std::min((point - a).norm() + da, (point - b).norm() + db);
+    if (have_previous) hint = std::min(hint, (point - previous).norm());
+    const SurfacePoint q = original.closest(point, hint);
+    out[s - 1] = {q.distance2, q.triangle};
+    previous = q.point, have_previous = true;
+  }
+}
+
 double face_error(const FaceLattice& lattice, const std::array<Vec3, 3>& x, const std::array<double, 3>& d2,
                   const SurfaceIndex& original, Facing* facing, const std::array<SideSamples, 3>* sides) {
   const Vec3 normal = OpenMesh::cross(x[1] - x[0], x[2] - x[0]);

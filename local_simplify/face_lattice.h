@@ -55,6 +55,12 @@ struct SideSamples {
   const EdgeSample& at(int s, int n) const { return reversed ? first[n - 1 - s] : first[s - 1]; }
 };
 
+// The n - 1 inner lattice samples of segment a -> b (a mesh edge, or a spoke
+// to a new position), each query bounded by the ends' distances (squared:
+// a_d2, b_d2) and the previous sample's closest point.
+void sample_segment(const SurfaceIndex& original, const Vec3& a, double a_d2, const Vec3& b, double b_d2, int n,
+                    EdgeSample* out);
+
 // `sides`, if given: side k (corner k -> k + 1) takes its inner samples from
 // (*sides)[k] where that is set, instead of querying them.
 double face_error(const FaceLattice& lattice, const std::array<Vec3, 3>& x, const std::array<double, 3>& d2,

@@ -41,27 +41,11 @@ struct RoundSamples {
   std::vector<double> vertex_d2;        // by vertex index
   std::vector<EdgeSample> edge_inner;   // by edge index, n - 1 each, from halfedge 0's tail
 
-  // Inner samples of segment x0 -> x1, bounded by the ends' distances and the
-  // previous sample's closest point.
-  void segment(const Vec3& x0, double d2_0, const Vec3& x1, double d2_1, EdgeSample* out) const {
-    const double d0 = std::sqrt(d2_0), d1 = std::sqrt(d2_1);
-    bool have_previous = false;
-    Vec3 previous(0, 0, 0);
-    for (int s = 1; s < n; ++s) {
-      const double t = double(s) / n;
-      const Vec3 point = (1 - t) * x0 + t * x1;
-      double hint = std::min((point - x0).norm() + d0, (point - x1).norm() + d1);
-      if (have_previous) hint = std::min(hint, (point - previous).norm());
-      const SurfacePoint q = original.closest(point, hint);
-      out[s - 1] = {q.distance2, q.triangle};
-      previous = q.point, have_previous = true;
-    }
-  }
   void sample_edge(EH e) {
     const HH h = mesh.halfedge_handle(e, 0);
     const VH a = mesh.from_vertex_handle(h), b = mesh.to_vertex_handle(h);
-    segment(mesh.point(a), vertex_d2[a.idx()], mesh.point(b), vertex_d2[b.idx()],
-            &edge_inner[static_cast<std::size_t>(e.idx()) * (n - 1)]);
+    sample_segment(original, mesh.point(a), vertex_d2[a.idx()], mesh.point(b), vertex_d2[b.idx()], n,
+                   &edge_inner[static_cast<std::size_t>(e.idx()) * (n - 1)]);
   }
   // Side u -> v of a face, read from the mesh's edge u-v.
   SideSamples side(VH u, VH v) const {
@@ -164,7 +148,8 @@ FlipResult flip_to_surface(TriMesh& mesh, const SurfaceIndex& original, const st
     }
     const int n = samples.n;
     out.diagonal.resize(static_cast<std::size_t>(n - 1));
-    samples.segment(t0[2], samples.vertex_d2[q.c.idx()], t0[1], samples.vertex_d2[q.d.idx()], out.diagonal.data());
+    sample_segment(original, t0[2], samples.vertex_d2[q.c.idx()], t0[1], samples.vertex_d2[q.d.idx()], n,
+                   out.diagonal.data());
     const SideSamples dc{n > 1 ? out.diagonal.data() : nullptr, true}, cd{n > 1 ? out.diagonal.data() : nullptr, false};
     out.forward0 = samples.face_term({q.a, q.d, q.c}, {samples.side(q.a, q.d), dc, samples.side(q.c, q.a)});
     out.forward1 = samples.face_term({q.d, q.b, q.c}, {samples.side(q.d, q.b), samples.side(q.b, q.c), cd});

@@ -827,20 +827,7 @@ Refusal Simplifier::post_kernel_refusal(const std::vector<PostFace>& post, const
 }
 
 void Simplifier::sample_segment(const Vec3& a, double a_d2, const Vec3& b, double b_d2, EdgeSample* out) const {
-  const int n = 1 << level_;
-  const double da = std::sqrt(a_d2), db = std::sqrt(b_d2);
-  bool have_previous = false;
-  Vec3 previous(0, 0, 0);
-  for (int s = 1; s < n; ++s) {
-    const double t = double(s) / n;
-    const Vec3 point = (1 - t) * a + t * b;
-    // The ends' nearest points and the previous sample's bound the distance.
-    double hint = std::min((point - a).norm() + da, (point - b).norm() + db);
-    if (have_previous) hint = std::min(hint, (point - previous).norm());
-    const SurfacePoint q = original_->closest(point, hint);
-    out[s - 1] = {q.distance2, q.triangle};
-    previous = q.point, have_previous = true;
-  }
+  meshsimp::sample_segment(*original_, a, a_d2, b, b_d2, 1 << level_, out);
 }
 
 void Simplifier::sample_edge(EH e) {
