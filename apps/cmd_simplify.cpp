@@ -40,6 +40,7 @@ struct SimplifyArgs {
   double qem_until = 3;
   bool quiet = false, overwrite = false, measure = false, strict = false;
   bool recompute_normals = false, float_positions = false;
+  bool no_self_intersections = false;  // --no-self-intersections
   std::string ply_format = "binary";
   std::string job;                    // --job DIR: out-of-core pipeline
   std::size_t region_faces = 125000;  // its region size (chosen by bench: docs/RESULTS-pipeline.md)
@@ -151,6 +152,9 @@ void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
                   "Rounds of edge flips toward the input, each followed by fitting, in the fitting pass (0 = no flips)")
       ->check(CLI::Range(0, 20))
       ->capture_default_str();
+  cmd->add_flag("--no-self-intersections", a.no_self_intersections,
+               "Refuse every collapse after which a face would cross another (the test meshsimp check counts); "
+               "no fitting pass then; in core only");
   cmd->add_option("--qem-until", a.qem_until,
                   "Order collapses by qem until this multiple of the target vertex count, then by --metric "
                   "(the thesis's schedule; 0 = --metric throughout)")
@@ -244,6 +248,7 @@ int run_in_core(const SimplifyArgs& a) {
   options.fit_iterations = a.fit;
   options.qem_until = a.qem_until;
   options.flip_rounds = a.flip_rounds;
+  options.no_self_intersections = a.no_self_intersections;
   Progress progress("simplify (" + a.metric + ")", a.quiet);
   options.progress = [&progress](double f) { progress.update(f); };
   TransferOptions transfer;
@@ -276,6 +281,7 @@ int run_in_core(const SimplifyArgs& a) {
       {"qem_until", a.qem_until},
       {"fit", a.fit},
       {"flip_rounds", a.flip_rounds},
+      {"no_self_intersections", a.no_self_intersections},
       {"flips", result.flips},
       {"fit_seconds", result.fit_seconds},
       {"collapses", result.collapses},
@@ -360,6 +366,7 @@ namespace {
 int run_with_job(const SimplifyArgs& a, const std::string& job) {
   if (a.measure) throw OptionError("--measure is not available with --job (use meshsimp measure afterwards)");
   if (!a.weld_tolerance.empty()) throw OptionError("--weld-tolerance is not available with --job (in core only)");
+  if (a.no_self_intersections) throw OptionError("--no-self-intersections is not available with --job (in core only)");
   // Out of core the output holds geometry only (docs/attributes.md): said, not silent.
   const std::vector<std::string> dropped = attributes_in_file(a.input);
   if (!dropped.empty() && !a.quiet) {

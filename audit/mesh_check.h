@@ -24,6 +24,8 @@
 //                        triangles' boxes; each test is in double precision.
 #pragma once
 
+#include "distance/triangle_intersect.h"  // triangles_intersect, the pair test it counts
+
 #include <cstddef>
 #include <cstdint>
 #include <utility>
@@ -58,8 +60,5 @@ struct CheckResult {
 CheckResult check_mesh(const TriangleSoup& soup, const SurfaceIndex* reference = nullptr,
                        const CheckOptions& options = {});
 
-// Exposed for tests: do triangles (a0,a1,a2) and (b0,b1,b2) cross, given
-// which corners they share (shared[k] = index in b of a's corner k, or -1)?
-bool triangles_intersect(const Vec3 a[3], const Vec3 b[3], const int shared[3]);
 
 }  // namespace meshsimp

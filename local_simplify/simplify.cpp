@@ -16,6 +16,7 @@
 
 #include "distance/point_triangle.h"
 #include "distance/surface_index.h"
+#include "distance/triangle_intersect.h"
 #include "local_simplify/face_lattice.h"
 #include "local_simplify/fit_to_surface.h"
 #include "local_simplify/flip_to_surface.h"
@@ -85,6 +86,8 @@ const char* refusal_name(Refusal refusal) {
       return "hole of three edges";
     case Refusal::last_shared_edge:
       return "last shared edge";
+    case Refusal::self_intersection:
+      return "self-intersection";
   }
   return "?";
 }
@@ -169,6 +172,23 @@ class Simplifier {
   // partner it may collapse onto.
   bool twin_steps(HH h, std::vector<GroupStep>* steps) const;
   bool keeps_edge_ties(HH h) const;
+  // --- no_self_intersections: the current faces in a uniform grid ---
+  std::uint64_t merged_key(VH v) const {
+    const std::uint32_t g = twin_.empty() ? kNoTwin : twin_[v.idx()];
+    return g != kNoTwin ? (std::uint64_t(1) << 32) | g : static_cast<std::uint64_t>(v.idx());
+  }
+  void grid_build();
+  void grid_insert(FH f);
+  void grid_erase(FH f);
+  template <class Visit>
+  void grid_visit(const Vec3& lo, const Vec3& hi, Visit visit) const;
+  bool crosses_after(const std::vector<PostFace>& post, const std::vector<FH>& pre, VH kept, const Vec3& p) const;
+  bool crosses_after(HH h, const Vec3& p) const {
+    std::vector<PostFace> post;
+    std::vector<FH> pre;
+    post_kernel(h, post, pre);
+    return crosses_after(post, pre, mesh_.to_vertex_handle(h), p);
+  }
   bool lone_triangle(FH f) const;
   void remove_lone_triangle(FH f, VH anchor);
   bool commit_group(const Candidate& c);
@@ -246,6 +266,12 @@ class Simplifier {
   // Per vertex: its piece, the part of the halfedge mesh it is joined to by
   // edges (collapses never split a piece; twins join pieces).
   std::vector<std::uint32_t> piece_;
+  // no_self_intersections: cell size, cell -> faces, face -> its cells; rebuilt
+  // with a larger cell when the face count halves (faces grow as they go).
+  double grid_cell_ = 0;
+  std::size_t grid_faces_ = 0;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid_;
+  std::vector<std::vector<std::uint64_t>> grid_of_face_;
 
   std::unique_ptr<SurfaceIndex> owned_original_;
   const SurfaceIndex* original_ = nullptr;  // options.reference or owned_original_
@@ -556,6 +582,7 @@ void Simplifier::remove_lone_triangle(FH f, VH anchor) {
     }
     face_samples_[f.idx()].clear();
   }
+  if (opt_.no_self_intersections) grid_erase(f);
   mesh_.delete_face(f, true);
   --faces_;
   for (VH v : corners)
@@ -629,6 +656,100 @@ Refusal Simplifier::kind_refusal(HH h) const {
   if (kf == VertexKind::twin && !twin_steps(h, nullptr)) return Refusal::vertex_kind;
   if ((kf == VertexKind::twin || kt == VertexKind::twin) && !keeps_edge_ties(h)) return Refusal::last_shared_edge;
   return Refusal::none;
+}
+
+// The grid's cell: twice the mean edge length of the current mesh.
+void Simplifier::grid_build() {
+  double length = 0;
+  std::size_t edges = 0;
+  for (EH e : mesh_.edges())
+    if (!mesh_.status(e).deleted()) length += mesh_.calc_edge_length(e), ++edges;
+  grid_cell_ = edges > 0 && length > 0 ? 2 * length / static_cast<double>(edges) : 1;
+  grid_.clear();
+  grid_of_face_.assign(mesh_.n_faces(), {});
+  for (FH f : mesh_.faces())
+    if (!mesh_.status(f).deleted()) grid_insert(f);
+  grid_faces_ = faces_;
+}
+
+template <class Visit>
+void Simplifier::grid_visit(const Vec3& lo, const Vec3& hi, Visit visit) const {
+  std::int64_t a[3], b[3];
+  for (int k = 0; k < 3; ++k)
+    a[k] = static_cast<std::int64_t>(std::floor(lo[k] / grid_cell_)),
+    b[k] = static_cast<std::int64_t>(std::floor(hi[k] / grid_cell_));
+  for (std::int64_t x = a[0]; x <= b[0]; ++x)
+    for (std::int64_t y = a[1]; y <= b[1]; ++y)
+      for (std::int64_t z = a[2]; z <= b[2]; ++z)  // 21 bits each: a wrapped key only adds candidates
+        visit((static_cast<std::uint64_t>(x) & 0x1FFFFF) << 42 | (static_cast<std::uint64_t>(y) & 0x1FFFFF) << 21 |
+              (static_cast<std::uint64_t>(z) & 0x1FFFFF));
+}
+
+void Simplifier::grid_insert(FH f) {
+  Vec3 lo, hi;
+  int k = 0;
+  for (VH v : mesh_.fv_range(f)) {
+    const Vec3& x = mesh_.point(v);
+    if (k++ == 0) lo = hi = x;
+    lo.minimize(x), hi.maximize(x);
+  }
+  auto& cells = grid_of_face_[f.idx()];
+  cells.clear();
+  grid_visit(lo, hi, [&](std::uint64_t key) {
+    grid_[key].push_back(static_cast<std::uint32_t>(f.idx()));
+    cells.push_back(key);
+  });
+}
+
+void Simplifier::grid_erase(FH f) {
+  for (std::uint64_t key : grid_of_face_[f.idx()]) {
+    auto it = grid_.find(key);
+    if (it == grid_.end()) continue;
+    auto& list = it->second;
+    const auto at = std::find(list.begin(), list.end(), static_cast<std::uint32_t>(f.idx()));
+    if (at != list.end()) *at = list.back(), list.pop_back();
+  }
+  grid_of_face_[f.idx()].clear();
+}
+
+// Whether a post-kernel face, its moved corner at p (the vertex `kept`),
+// would cross a current face other than the pre-kernel's. Corners are
+// compared as written (twins merged), as `meshsimp check` compares them.
+bool Simplifier::crosses_after(const std::vector<PostFace>& post, const std::vector<FH>& pre, VH kept,
+                               const Vec3& p) const {
+  thread_local std::vector<std::uint32_t> near;
+  for (const PostFace& f : post) {
+    Vec3 x[3];
+    std::uint64_t k[3];
+    for (int c = 0; c < 3; ++c) {
+      x[c] = corner_position(f, c, p);
+      k[c] = merged_key(c == f.moved ? kept : f.corners[c]);
+    }
+    Vec3 lo = x[0], hi = x[0];
+    for (const Vec3& y : x) lo.minimize(y), hi.maximize(y);
+    near.clear();
+    grid_visit(lo, hi, [&](std::uint64_t key) {
+      const auto it = grid_.find(key);
+      if (it != grid_.end()) near.insert(near.end(), it->second.begin(), it->second.end());
+    });
+    std::sort(near.begin(), near.end());
+    near.erase(std::unique(near.begin(), near.end()), near.end());
+    for (std::uint32_t gi : near) {
+      const FH g(static_cast<int>(gi));
+      if (std::find(pre.begin(), pre.end(), g) != pre.end()) continue;
+      Vec3 y[3];
+      int shared[3] = {-1, -1, -1}, c = 0;
+      for (VH v : mesh_.fv_range(g)) {
+        y[c] = mesh_.point(v);
+        const std::uint64_t kv = merged_key(v);
+        for (int a = 0; a < 3; ++a)
+          if (k[a] == kv) shared[a] = c;
+        ++c;
+      }
+      if (triangles_intersect(x, y, shared)) return true;
+    }
+  }
+  return false;
 }
 
 // Whether collapsing h keeps every edge tie of the written (merged) mesh
@@ -771,6 +892,7 @@ bool Simplifier::twin_steps(HH h, std::vector<GroupStep>* steps) const {
         if (!link_condition_ok(x) || joins_twin(x)) continue;
         post_kernel(x, post, pre);
         if (post_kernel_refusal(post, mesh_.point(n)) != Refusal::none) continue;
+        if (opt_.no_self_intersections && crosses_after(post, pre, n, mesh_.point(n))) continue;
       }
       if (steps) steps->push_back(step);
       found = true;
@@ -1108,6 +1230,8 @@ Candidate Simplifier::evaluate(EH e) const {
       c.cost += delta;
     }
   }
+  if (opt_.no_self_intersections && crosses_after(post, pre, mesh_.to_vertex_handle(h), p))
+    return refuse(Refusal::self_intersection);
   if (!std::isfinite(c.cost)) return refuse(Refusal::not_finite);
   c.valid = true;
   c.refusal = Refusal::none;
@@ -1267,9 +1391,13 @@ void Simplifier::commit(const Candidate& c) {
   const std::size_t removed_faces =
       mesh_.is_boundary(h) || mesh_.is_boundary(mesh_.opposite_halfedge_handle(h)) ? 1 : 2;
 
+  if (opt_.no_self_intersections)
+    for (FH f : pre) grid_erase(f);
   quadric_[kept.idx()] = quadric_[removed.idx()] + quadric_[kept.idx()];
   mesh_.collapse(h);
   mesh_.set_point(kept, c.position);
+  if (opt_.no_self_intersections)
+    for (FH f : mesh_.vf_range(kept)) grid_insert(f);
   --vertices_;
   count_removed(removed);
   faces_ -= removed_faces;
@@ -1412,6 +1540,7 @@ SimplifyResult Simplifier::run() {
   version_.assign(mesh_.n_edges(), 0);
   dirty_.assign(mesh_.n_edges(), 0);
   queued_.assign(mesh_.n_edges(), 0);
+  if (opt_.no_self_intersections) grid_build();
   refresh_all();
 
   const std::size_t span = vertices_ > target_v ? vertices_ - target_v : 1;
@@ -1446,6 +1575,12 @@ SimplifyResult Simplifier::run() {
       result.stop = StopReason::max_error;
       break;
     }
+    // Faces far away may have moved close since the evaluation.
+    if (opt_.no_self_intersections && crosses_after(c.halfedge, c.position)) {
+      ++rejected_;
+      candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::self_intersection;
+      continue;
+    }
     if (has_kinds_ && kind(mesh_.from_vertex_handle(c.halfedge)) == VertexKind::twin) {
       if (!commit_group(Candidate(c))) {  // a copy lost its partner since the evaluation
         ++rejected_;
@@ -1463,6 +1598,7 @@ SimplifyResult Simplifier::run() {
       commit(Candidate(c));
     }
     ++result.collapses;
+    if (opt_.no_self_intersections && 2 * faces_ < grid_faces_) grid_build();
     if (metric_ != opt_.metric && vertices_ <= accurate_from) {
       switch_to_accurate();
     } else if (distance_metric_ && level_for(faces_) != level_) {
@@ -1478,7 +1614,8 @@ SimplifyResult Simplifier::run() {
   for (EH e : mesh_.edges())
     if (!candidate_[e.idx()].valid) ++result.refused[static_cast<std::size_t>(candidate_[e.idx()].refusal)];
   OpenMesh::VPropHandleT<std::uint8_t> frozen_prop;
-  if (opt_.fit_iterations > 0 && (!frozen_.empty() || !twin_.empty())) {  // twins stay with their copies
+  const bool fitting = opt_.fit_iterations > 0 && !opt_.no_self_intersections;  // the fit moves without the test
+  if (fitting && (!frozen_.empty() || !twin_.empty())) {  // twins stay with their copies
     mesh_.add_property(frozen_prop);
     for (VH v : mesh_.vertices()) {
       const VertexKind k = has_kinds_ ? kind(v) : VertexKind::manifold;
@@ -1488,7 +1625,7 @@ SimplifyResult Simplifier::run() {
   }
   const std::size_t written = written_vertices();
   mesh_.garbage_collection();
-  if (opt_.fit_iterations > 0) result.fit_seconds = fit(frozen_prop);
+  if (fitting) result.fit_seconds = fit(frozen_prop);
   result.flips = flips_;
   result.vertices = twin_.empty() ? mesh_.n_vertices() : written;
   result.faces = mesh_.n_faces();
@@ -1505,5 +1642,5 @@ SimplifyResult simplify(TriMesh& mesh, const SimplifyOptions& options) {
 }
 
 }  // namespace meshsimp
-static_assert(static_cast<std::size_t>(meshsimp::Refusal::last_shared_edge) + 1 == meshsimp::kRefusalKinds,
+static_assert(static_cast<std::size_t>(meshsimp::Refusal::self_intersection) + 1 == meshsimp::kRefusalKinds,
               "one count per rule");

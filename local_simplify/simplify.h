@@ -126,6 +126,11 @@ struct SimplifyOptions {
   // Measured (default options, 6 meshes x 10/2/1%): two-sided RMS -0.5 to
   // -3% in 17 of 18 cells at 3 rounds; Hausdorff mixed (-18% to +31%).
   int flip_rounds = 3;
+  // Refuse every collapse after which a moved face would cross another
+  // current face (distance/triangle_intersect.h, the test `meshsimp check`
+  // counts), against a grid of the current faces. The fitting pass and its
+  // flips do not run then (they move vertices without this test).
+  bool no_self_intersections = false;
   // The thesis's schedule (it took Horse to 2000 vertices with a cheap metric
   // before the accurate one): collapses are ordered by qem until the vertex
   // count falls to this multiple of the target (a face target counts as half
@@ -170,8 +175,9 @@ enum class Refusal {
   vertex_kind,     // the kind table forbids it (local_simplify/vertex_kind.h), or a twin lacks a partner
   hole_of_three,   // a boundary edge of a 3-edge hole: the hole would close (a holed mesh's floor)
   last_shared_edge,  // a non-manifold edge whose pages share no other edge: they would touch at a point only
+  self_intersection,  // a moved face would cross another face (no_self_intersections)
 };
-constexpr std::size_t kRefusalKinds = 11;
+constexpr std::size_t kRefusalKinds = 12;
 const char* refusal_name(Refusal refusal);  // "link condition", ...
 
 // Why the collapse loop ended: a stop condition of SimplifyOptions was

@@ -25,6 +25,7 @@
 #include <sstream>
 #include <string>
 
+#include "audit/mesh_check.h"
 #include "distance/surface_index.h"
 #include "local_simplify/face_lattice.h"
 #include "local_simplify/simplify.h"
@@ -654,6 +655,32 @@ TEST(SimplifyGolden, BunnyRes4To100) {
 TEST(SimplifyGolden, SaddleGridTo10) {
   check_golden("saddle8_amqe_10", saddle_grid(), options(Metric::amqe, 10));
   check_golden("saddle8_smqe_10", saddle_grid(), options(Metric::smqe, 10));
+}
+
+// --no-self-intersections on a non-manifold scan: bun_zipper_res4 (1 crossing
+// pair as read) to 10% wrote 10 crossing pairs with the default options
+// (`meshsimp check`). With the rule none is added: every collapse after which
+// a moved face would cross another is refused, and the fitting pass is off.
+TEST(Simplify, NoSelfIntersectionsAddsNoCrossingPair) {
+  const std::string input = std::string(MESHSIMP_TEST_DATA) + "/bun_zipper_res4.ply";
+  const std::size_t before = check_mesh(read_triangle_soup(input)).self_intersecting_pairs;
+  auto crossing_pairs = [&](bool rule, SimplifyResult* result) {
+    TriMesh mesh = read_mesh(input);
+    SimplifyOptions o;
+    o.target_ratio = 0.1;
+    o.fit_iterations = 8;  // as the CLI: the rule turns the fit off
+    o.no_self_intersections = rule;
+    *result = simplify(mesh, o);
+    const std::string out = ::testing::TempDir() + "meshsimp_nsi_" + std::to_string(rule) + ".off";
+    write_mesh(mesh, out);
+    const std::size_t pairs = check_mesh(read_triangle_soup(out)).self_intersecting_pairs;
+    std::remove(out.c_str());
+    return pairs;
+  };
+  SimplifyResult plain, ruled;  // both stop near 58-60 vertices for 45: the scan's non-manifold floor
+  const std::size_t without = crossing_pairs(false, &plain), with = crossing_pairs(true, &ruled);
+  EXPECT_GT(without, before) << "the case no longer shows what the rule prevents";
+  EXPECT_LE(with, before);
 }
 
 }  // namespace
