@@ -22,6 +22,9 @@ FaceLattice make_face_lattice(int level) {
       // Point (i, j) = corner0 + i/n (corner1 - corner0) + j/n (corner2 - corner0).
       lattice.barycentric.push_back({double(n - i - j) / n, double(i) / n, double(j) / n});
       lattice.corner.push_back(i == 0 && j == 0 ? 0 : i == n ? 1 : j == n ? 2 : -1);
+      const auto half_or_zero = [n](int c) { return 2 * c == n || c == 0; };
+      lattice.midpoint.push_back(lattice.corner.back() < 0 && half_or_zero(i) && half_or_zero(j) &&
+                                 half_or_zero(n - i - j));
     }
   lattice.weight.assign(lattice.barycentric.size(), 0.0);
   const double share = 1.0 / (3.0 * n * n);  // a third of one sub-triangle's area fraction
@@ -87,6 +90,7 @@ double face_error(const FaceLattice& lattice, const std::array<Vec3, 3>& x, cons
       if (facing) {
         const double side = OpenMesh::dot(normal, original.unit_normal(sample.triangle));
         (side >= 0 ? facing->agree : facing->disagree) += lattice.weight[i];
+        if (lattice.midpoint[i]) (side >= 0 ? facing->midpoints_agree : facing->midpoints_disagree) += lattice.weight[i];
       }
     }
     sum += lattice.weight[i] * value;

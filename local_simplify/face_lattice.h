@@ -20,7 +20,8 @@ struct FaceLattice {
   int level = 0;
   std::vector<std::array<double, 3>> barycentric;  // weights of corners 0, 1, 2
   std::vector<double> weight;
-  std::vector<int> corner;  // 0, 1, 2 for the face's own corners, -1 elsewhere
+  std::vector<int> corner;     // 0, 1, 2 for the face's own corners, -1 elsewhere
+  std::vector<bool> midpoint;  // the edge midpoints: the level-1 samples
 };
 
 FaceLattice make_face_lattice(int level);
@@ -34,9 +35,15 @@ class SurfaceIndex;
 // If `facing` is given, it receives the quadrature weight of the inner samples
 // whose closest original triangle faces the same way as x (agree) or the
 // other way (disagree): a face mostly facing against the surface it lies on
-// is folded over, even if every collapse turned it only a little.
+// is folded over, even if every collapse turned it only a little. The edge
+// midpoints also vote on their own: a face straddling a thin fold has its
+// finer samples split about evenly between the two sides while its
+// midpoints, as at level 1, mostly disagree (beethoven at 10% with amqe at
+// level 2: 0.50 agree / 0.44 disagree, midpoints 0.25 / 0.50).
 struct Facing {
   double agree = 0, disagree = 0;
+  double midpoints_agree = 0, midpoints_disagree = 0;
+  bool folded() const { return disagree > agree || midpoints_disagree > midpoints_agree; }
 };
 
 // A lattice sample inside a segment (a mesh edge, or a spoke of a

@@ -417,7 +417,13 @@ int Simplifier::level_for(std::size_t faces) const {
   int k = 0;
   // largest k with faces * 4^k <= original faces, i.e. floor(log4(F_o / F_s))
   while (k < opt_.max_subdivision && faces * (std::size_t(4) << (2 * k)) <= original_faces_) ++k;
-  return std::max(k, opt_.min_subdivision);
+  // Without the reverse term nothing sees a face bridging a gap whose
+  // corners and edge midpoints all lie on the surface (fandisk at 10%: amqe's
+  // Hausdorff 1.38% of the diagonal at level 1, 0.036% at level 2, qem's
+  // 0.045%): amqe samples face interiors from the start.
+  constexpr int kOneSidedMinLevel = 2;
+  const int floor = reverse_ ? opt_.min_subdivision : std::max(opt_.min_subdivision, kOneSidedMinLevel);
+  return std::min(std::max(k, floor), opt_.max_subdivision);
 }
 
 void Simplifier::init_distance_terms() {
@@ -1020,7 +1026,7 @@ double Simplifier::post_forward(const std::vector<PostFace>& post, const Vec3& p
     Facing facing;
     sum += face_error(lattices_[level_], x, {corner_d2(f, 0, p_d2), corner_d2(f, 1, p_d2), corner_d2(f, 2, p_d2)},
                       *original_, &facing, &sides);
-    if (facing.disagree > facing.agree) return std::numeric_limits<double>::quiet_NaN();
+    if (facing.folded()) return std::numeric_limits<double>::quiet_NaN();
     a += 0.5 * triangle_normal(x[0], x[1], x[2]).norm();
   }
   if (area) *area = a;

@@ -7,7 +7,9 @@
 //   amqe  Accurate Measure of Quadratic Error (thesis 4.3): every face of the
 //         simplified mesh is sampled on its 1:4-subdivision lattice of level
 //         noSub = floor(log4(F_original / F_current)) (clamped to
-//         [min_subdivision, max_subdivision]); each sample's exact squared
+//         [min_subdivision, max_subdivision], and at least 2: with no
+//         reverse term, only interior samples see a face bridging a gap
+//         between points of the surface); each sample's exact squared
 //         distance to the ORIGINAL surface comes from a static Embree BVH.
 //         A face's term is its area times the lattice quadrature of d^2; a
 //         candidate collapse costs (sum over its post-kernel) - (sum over its
@@ -114,7 +116,7 @@ struct SimplifyOptions {
   double max_error = std::numeric_limits<double>::infinity();
 
   int optimize_placement = 0;        // volume-based refinement iterations (eq. 4.34)
-  int min_subdivision = 1;           // lower clamp of noSub (0 = corners only)
+  int min_subdivision = 1;           // lower clamp of noSub (0 = corners only; amqe uses at least 2)
   int max_subdivision = 4;           // upper clamp of noSub (thesis: no gain above 4)
   double max_normal_angle_deg = 90;  // refuse collapses turning a face more than this
   double boundary_weight = 1.0;      // weight of QEM boundary constraint planes

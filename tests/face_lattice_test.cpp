@@ -95,6 +95,22 @@ TEST(FaceLattice, CornersAreMarked) {
   }
 }
 
+TEST(FaceLattice, EdgeMidpointsAreMarkedFromLevelOne) {
+  for (int k = 0; k <= 5; ++k) {
+    const FaceLattice l = make_face_lattice(k);
+    ASSERT_EQ(l.midpoint.size(), l.barycentric.size());
+    int marked = 0;
+    for (std::size_t i = 0; i < l.midpoint.size(); ++i) {
+      if (!l.midpoint[i]) continue;
+      ++marked;
+      const auto& b = l.barycentric[i];
+      const int halves = (b[0] == 0.5) + (b[1] == 0.5) + (b[2] == 0.5), zeros = (b[0] == 0) + (b[1] == 0) + (b[2] == 0);
+      EXPECT_TRUE(halves == 2 && zeros == 1) << "not an edge midpoint at level " << k;
+    }
+    EXPECT_EQ(marked, k == 0 ? 0 : 3) << "level " << k;
+  }
+}
+
 TEST(FaceLattice, FaceErrorIsZeroForATriangleOnTheOriginal) {
   const TriMesh plane = big_plane();
   const SurfaceIndex index(plane);

@@ -367,9 +367,10 @@ TEST(Simplify, AmqeLosesTheBoundarySmqeKeepsIt) {
     EXPECT_NEAR(smqe.area, area, 1e-12) << c.name;
     EXPECT_EQ(smqe.corners, 4) << c.name;
     EXPECT_LE(smqe.backward, 1e-12) << c.name;
-    // AMQE: loses at least 40% of the area, a corner, and leaves original
-    // vertices a tenth of the square away.
-    EXPECT_LT(amqe.area, 0.6 * area) << c.name;
+    // AMQE: loses at least a quarter of the area (40% when it sampled only
+    // edge midpoints early on, before kOneSidedMinLevel), a corner, and
+    // leaves original vertices a tenth of the square away.
+    EXPECT_LT(amqe.area, 0.75 * area) << c.name;
     EXPECT_LE(amqe.corners, 2) << c.name;
     EXPECT_GT(amqe.backward, 0.1) << c.name;
   }
@@ -514,7 +515,8 @@ TEST(Simplify, MaxErrorStopsEarlyWithinTheBound) {
 
 TEST(Simplify, AmqeRunningEstimateMatchesAFullRecomputation) {
   // estimated_rms = sqrt(D / A) at the engine's final subdivision level
-  // (floor(log4(F_o / F)) clamped to [min, max]).
+  // (floor(log4(F_o / F)) clamped to [max(min, 2), max]: amqe, having no
+  // reverse term, samples at least level 2).
   for (std::size_t target : {100u, 30u, 12u}) {
     const TriMesh input = test::icosphere(2);
     TriMesh mesh = input;
@@ -522,7 +524,7 @@ TEST(Simplify, AmqeRunningEstimateMatchesAFullRecomputation) {
     const SimplifyResult r = simplify(mesh, o);
     int level = 0;
     while (level < o.max_subdivision && r.faces * (std::size_t(4) << (2 * level)) <= input.n_faces()) ++level;
-    level = std::max(level, o.min_subdivision);
+    level = std::max(level, std::max(o.min_subdivision, 2));
     const SurfaceIndex index(input);
     const ForwardError e = forward_error(mesh, index, level);
     EXPECT_NEAR(r.estimated_rms, std::sqrt(e.amqe), 1e-9 * std::sqrt(e.amqe)) << target << " vertices, level " << level;
