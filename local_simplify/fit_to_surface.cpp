@@ -165,11 +165,31 @@ double energy(const std::vector<Sample>& samples, const std::vector<Vec3>& x) {
   return e;
 }
 
+// The factorisation kept across the solves of one pass: the connectivity is
+// fixed, so the matrix pattern mostly repeats and its fill-reducing ordering
+// (a third of a solve) is computed again only when the pattern changed.
+struct Factorisation {
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt;
+  Eigen::SparseMatrix<double> pattern;  // the matrix the ordering was computed for
+  bool analysed = false;
+
+  bool same_pattern(const Eigen::SparseMatrix<double>& a) const {
+    if (!analysed || a.rows() != pattern.rows() || a.nonZeros() != pattern.nonZeros()) return false;
+    return std::equal(a.outerIndexPtr(), a.outerIndexPtr() + a.outerSize() + 1, pattern.outerIndexPtr()) &&
+           std::equal(a.innerIndexPtr(), a.innerIndexPtr() + a.nonZeros(), pattern.innerIndexPtr());
+  }
+  void factorise(const Eigen::SparseMatrix<double>& a) {
+    if (!same_pattern(a)) ldlt.analyzePattern(a), pattern = a, analysed = true;
+    ldlt.factorize(a);
+  }
+};
+
 // Solves min_V sum_s w_s r_s^T (n n^T + t I) r_s + k sum_edges |v_i - v_j|^2,
 // r_s = sum_i b_i v_i - target_s, over the free vertices (3 unknowns each),
 // the frozen ones held at x. Returns the new positions.
 std::vector<Vec3> solve(const TriMesh& mesh, const std::vector<Sample>& samples, const std::vector<Vec3>& x,
-                        const std::vector<std::uint8_t>& frozen, double relative_spring, double tangential_weight) {
+                        const std::vector<std::uint8_t>& frozen, double relative_spring, double tangential_weight,
+                        Factorisation& factorisation) {
   const std::size_t n = mesh.n_vertices();
   std::vector<int> unknown(n, -1);
   int m = 0;
@@ -223,14 +243,28 @@ std::vector<Vec3> solve(const TriMesh& mesh, const std::vector<Sample>& samples,
       }
     }
   };
-  std::vector<Block> face_h(mesh.n_faces(), Block::Zero());
-  std::vector<Column> face_g(mesh.n_faces(), Column::Zero());
-  for (const Sample& s : samples) {
-    double M[3][3];
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) M[r][c] = s.normal[r] * s.normal[c] + (r == c ? tw : 0.0);
-    add_sample(face_h[s.face], face_g[s.face], s.bary, s.target, s.weight, M);
+  // Each face sums its samples in their order in `samples`, the faces in
+  // parallel: a counting sort by face keeps that order.
+  const std::size_t faces = mesh.n_faces();
+  std::vector<std::uint32_t> first(faces + 1, 0), order(samples.size());
+  for (const Sample& s : samples) ++first[s.face + 1];
+  for (std::size_t f = 0; f < faces; ++f) first[f + 1] += first[f];
+  {
+    std::vector<std::uint32_t> next(first.begin(), first.end() - 1);
+    for (std::size_t i = 0; i < samples.size(); ++i) order[next[samples[i].face]++] = static_cast<std::uint32_t>(i);
   }
+  std::vector<Block> face_h(faces, Block::Zero());
+  std::vector<Column> face_g(faces, Column::Zero());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces, 64), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t f = r.begin(); f != r.end(); ++f)
+      for (std::uint32_t k = first[f]; k < first[f + 1]; ++k) {
+        const Sample& s = samples[order[k]];
+        double M[3][3];
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j) M[i][j] = s.normal[i] * s.normal[j] + (i == j ? tw : 0.0);
+        add_sample(face_h[f], face_g[f], s.bary, s.target, s.weight, M);
+      }
+  });
   triplets.reserve(mesh.n_faces() * 81 + mesh.n_edges() * 12 + 3 * n);
   for (FH f : mesh.faces()) emit(face_vertices(mesh, f), 3, face_h[f.idx()], face_g[f.idx()]);
   // Springs: spring * |v_i - v_j|^2 on every edge.
@@ -253,7 +287,8 @@ std::vector<Vec3> solve(const TriMesh& mesh, const std::vector<Sample>& samples,
 
   Eigen::SparseMatrix<double> a(3 * m, 3 * m);
   a.setFromTriplets(triplets.begin(), triplets.end());
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(a);
+  factorisation.factorise(a);
+  const auto& ldlt = factorisation.ldlt;
   if (ldlt.info() != Eigen::Success) return result;
   const Eigen::VectorXd sol = ldlt.solve(rhs);
   if (ldlt.info() != Eigen::Success) return result;
@@ -338,6 +373,7 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
   // the length (backtracking), at most kHalvings times; then the pass ends.
   constexpr int kHalvings = 3;
   std::vector<Sample> forward, reverse, all, from_samples;
+  Factorisation factorisation;
   std::vector<Vec3> from, solved;  // the step: from -> from + step * (solved - from)
   double from_energy = std::numeric_limits<double>::infinity(), step = 1;
   double tangential = std::clamp(options.tangential_weight, 0.0, 1.0);
@@ -354,7 +390,7 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
       std::vector<Vec3> target(from.size());
       if (tangential < 1) {
         tangential = std::min(1.0, 10 * tangential);
-        solved = solve(mesh, from_samples, from, options.frozen, options.relative_spring, tangential);
+        solved = solve(mesh, from_samples, from, options.frozen, options.relative_spring, tangential, factorisation);
         target = solved;
       } else if (step > std::ldexp(1.0, -kHalvings)) {
         step /= 2;
@@ -374,7 +410,7 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
     from = x;
     from_samples.swap(all);  // `all` is rebuilt by the next refresh
     step = 1;
-    solved = solve(mesh, from_samples, x, options.frozen, options.relative_spring, tangential);
+    solved = solve(mesh, from_samples, x, options.frozen, options.relative_spring, tangential, factorisation);
     ++solves;
     std::vector<Vec3> target = solved;
     result.vertices_held += apply_valid(mesh, x, target, reference, min_cos, min_area);
