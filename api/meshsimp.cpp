@@ -103,8 +103,9 @@ void check_options(const Options& o) {
   auto require = [](bool ok, const std::string& what) {
     if (!ok) throw OptionError(what);
   };
-  require(o.vertices > 0 || o.faces > 0 || o.ratio > 0 || !o.max_error.empty(),
-          "no stop condition: set vertices, faces, ratio or max_error");
+  require(o.vertices > 0 || o.faces > 0 || o.ratio > 0 || !o.max_error.empty() || !o.max_deviation.empty(),
+          "no stop condition: set vertices, faces, ratio, max_error or max_deviation");
+  if (!o.max_deviation.empty()) resolve_max_error(o.max_deviation, 1);  // a bad number is an OptionError
   require(o.ratio >= 0 && o.ratio <= 1, "ratio " + std::to_string(o.ratio) + " is not in (0, 1]");
   require(o.optimize_placement >= 0 && o.optimize_placement <= 100, "optimize_placement is not in [0, 100]");
   require(o.fit >= 0 && o.fit <= 20, "fit is not in [0, 20]");
@@ -132,6 +133,7 @@ Report simplify_in_place(TriMesh& mesh, const Options& o, const MeshAttributes& 
   options.target_faces = o.faces;
   options.target_ratio = o.ratio;
   options.max_error = resolve_max_error(o.max_error, bounding_box(mesh).diagonal());
+  options.max_deviation = resolve_max_error(o.max_deviation, bounding_box(mesh).diagonal());
   options.optimize_placement = o.optimize_placement;
   options.min_subdivision = o.min_subdivision;
   options.max_subdivision = o.max_subdivision;
@@ -217,6 +219,7 @@ JobReport run_job(const std::string& input, const std::string& job_dir, const st
   route_openmesh_log();  // as main() does: OpenMesh's log off the console
   check_options(options);
   if (options.measure) throw OptionError("measure is not available out of core (measure the output afterwards)");
+  if (!options.max_deviation.empty()) throw OptionError("max_deviation is not available out of core");
   const auto threads = limit_threads(options.threads);
   JobOptions o;
   o.region_faces = region_faces;

@@ -41,6 +41,7 @@ struct SimplifyArgs {
   bool quiet = false, overwrite = false, measure = false, strict = false;
   bool recompute_normals = false, float_positions = false;
   bool no_self_intersections = false;  // --no-self-intersections
+  std::string max_deviation;           // --max-deviation: E or E%; empty = off
   std::string ply_format = "binary";
   std::string job;                    // --job DIR: out-of-core pipeline
   std::size_t region_faces = 125000;  // its region size (chosen by bench: docs/RESULTS-pipeline.md)
@@ -96,6 +97,15 @@ ReadOptions weld_options(const std::string& text) {
   return o;
 }
 
+// --max-deviation's text in model units (resolve_max_error's syntax, its own name in errors).
+double resolve_max_deviation(const std::string& text, double bbox_diagonal) {
+  try {
+    return resolve_max_error(text, bbox_diagonal);
+  } catch (const OptionError&) {
+    throw OptionError("--max-deviation must be a number >= 0 or N% (of the bbox diagonal), got '" + text + "'");
+  }
+}
+
 CLI::Validator max_error_text() {
   return CLI::Validator(
       [](std::string& text) -> std::string {
@@ -122,6 +132,11 @@ void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
   targets->add_option(
       "--max-error", a.max_error,
       "Stop before the metric's running RMS estimate exceeds this (model units, or N% of the bbox diagonal)")
+      ->check(max_error_text());
+  targets->add_option("--max-deviation", a.max_deviation,
+                      "Guaranteed two-sided bound (model units, or N% of the bbox diagonal): refuse every collapse "
+                      "that could put a point of either surface farther than this from the other; stop when none "
+                      "is left; no fitting pass then; in core only")
       ->check(max_error_text());
   targets->require_option(1, 0);
   cmd->add_option("--weld-tolerance", a.weld_tolerance,
@@ -249,6 +264,14 @@ int run_in_core(const SimplifyArgs& a) {
   options.qem_until = a.qem_until;
   options.flip_rounds = a.flip_rounds;
   options.no_self_intersections = a.no_self_intersections;
+  options.max_deviation = resolve_max_deviation(a.max_deviation, bounding_box(mesh).diagonal());
+  if (a.float_positions && std::isfinite(options.max_deviation)) {
+    // Float coordinates move each written vertex by up to 2^-24 of its largest coordinate per axis.
+    double extent = 0;
+    for (auto v : mesh.vertices())
+      for (int k = 0; k < 3; ++k) extent = std::max(extent, std::abs(mesh.point(v)[k]));
+    options.max_deviation = std::max(0.0, options.max_deviation - std::sqrt(3.0) * std::ldexp(extent, -23));
+  }
   Progress progress("simplify (" + a.metric + ")", a.quiet);
   options.progress = [&progress](double f) { progress.update(f); };
   TransferOptions transfer;
@@ -265,6 +288,9 @@ int run_in_core(const SimplifyArgs& a) {
                     ")");
   const bool reached = target_reached(result.stop);
   const nlohmann::json refused = refusals(a, result, reached);
+  if (result.unproved_steps > 0 && !a.quiet)
+    std::fprintf(stderr, "meshsimp: warning: %s: --max-deviation not proved for %zu twin-group steps\n", a.input.c_str(),
+                 result.unproved_steps);
   WriteOptions write_options;
   write_options.binary = a.ply_format == "binary";
   write_options.float_positions = a.float_positions;
@@ -282,6 +308,7 @@ int run_in_core(const SimplifyArgs& a) {
       {"fit", a.fit},
       {"flip_rounds", a.flip_rounds},
       {"no_self_intersections", a.no_self_intersections},
+      {"max_deviation", std::isfinite(options.max_deviation) ? nlohmann::json(options.max_deviation) : nlohmann::json()},
       {"flips", result.flips},
       {"fit_seconds", result.fit_seconds},
       {"collapses", result.collapses},
@@ -293,6 +320,7 @@ int run_in_core(const SimplifyArgs& a) {
       {"seconds", result.seconds},
       {"repairs", read_report_json(read_report)},
       {"dropped", dropped}};
+  if (std::isfinite(options.max_deviation)) report["unproved_steps"] = result.unproved_steps;
   if (a.measure) {
     note(a.quiet, "measuring the two-sided distance to the input");
     const MeshDistance d = measure_distance(original, mesh);
@@ -367,6 +395,7 @@ int run_with_job(const SimplifyArgs& a, const std::string& job) {
   if (a.measure) throw OptionError("--measure is not available with --job (use meshsimp measure afterwards)");
   if (!a.weld_tolerance.empty()) throw OptionError("--weld-tolerance is not available with --job (in core only)");
   if (a.no_self_intersections) throw OptionError("--no-self-intersections is not available with --job (in core only)");
+  if (!a.max_deviation.empty()) throw OptionError("--max-deviation is not available with --job (in core only)");
   // Out of core the output holds geometry only (docs/attributes.md): said, not silent.
   const std::vector<std::string> dropped = attributes_in_file(a.input);
   if (!dropped.empty() && !a.quiet) {

@@ -17,6 +17,7 @@
 #include "distance/point_triangle.h"
 #include "distance/surface_index.h"
 #include "distance/triangle_intersect.h"
+#include "local_simplify/deviation_bound.h"
 #include "local_simplify/face_lattice.h"
 #include "local_simplify/fit_to_surface.h"
 #include "local_simplify/flip_to_surface.h"
@@ -58,6 +59,8 @@ const char* stop_reason_name(StopReason reason) {
       return "max error";
     case StopReason::no_valid_collapse:
       return "no valid collapse left";
+    case StopReason::max_deviation:
+      return "max deviation";
   }
   return "?";
 }
@@ -88,6 +91,8 @@ const char* refusal_name(Refusal refusal) {
       return "last shared edge";
     case Refusal::self_intersection:
       return "self-intersection";
+    case Refusal::deviation:
+      return "max deviation";
   }
   return "?";
 }
@@ -190,6 +195,9 @@ class Simplifier {
     return crosses_after(post, pre, mesh_.to_vertex_handle(h), p);
   }
   bool lone_triangle(FH f) const;
+  // max_deviation: whether the collapse c (with its twin group's steps) keeps
+  // the bound; the faces it changes, deletes, and the faces around them.
+  bool deviation_allows(const Candidate& c);
   void remove_lone_triangle(FH f, VH anchor);
   bool commit_group(const Candidate& c);
   void count_removed(VH v) {
@@ -273,6 +281,11 @@ class Simplifier {
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid_;
   std::vector<std::vector<std::uint64_t>> grid_of_face_;
 
+  // max_deviation: the input's own index (face i = triangle i; kept apart
+  // from original_, which the schedule's switch rebuilds) and the bound.
+  std::unique_ptr<SurfaceIndex> deviation_original_;
+  std::unique_ptr<DeviationBound> deviation_;
+  std::size_t unproved_steps_ = 0;
   std::unique_ptr<SurfaceIndex> owned_original_;
   const SurfaceIndex* original_ = nullptr;  // options.reference or owned_original_
   std::size_t original_faces_ = 0;
@@ -307,8 +320,12 @@ class Simplifier {
 void Simplifier::check_options() {
   if (opt_.target_ratio < 0 || opt_.target_ratio > 1)
     throw OptionError("ratio must be in (0, 1], got " + std::to_string(opt_.target_ratio));
-  if (opt_.target_vertices == 0 && opt_.target_faces == 0 && opt_.target_ratio == 0 && !std::isfinite(opt_.max_error))
-    throw OptionError("no stop condition: give a vertex, face or ratio target, or a maximum error");
+  if (opt_.target_vertices == 0 && opt_.target_faces == 0 && opt_.target_ratio == 0 && !std::isfinite(opt_.max_error) &&
+      !std::isfinite(opt_.max_deviation))
+    throw OptionError("no stop condition: give a vertex, face or ratio target, a maximum error or a maximum deviation");
+  if (!(opt_.max_deviation >= 0)) throw OptionError("max deviation must be >= 0");
+  if (std::isfinite(opt_.max_deviation) && opt_.reference)
+    throw OptionError("max deviation is measured against the input itself (no reference surface)");
   if (!(opt_.max_error >= 0)) throw OptionError("max error must be >= 0");
   if (opt_.min_subdivision < 0 || opt_.max_subdivision > 6 || opt_.min_subdivision > opt_.max_subdivision)
     throw OptionError("subdivision levels must satisfy 0 <= min <= max <= 6");
@@ -595,6 +612,75 @@ void Simplifier::remove_lone_triangle(FH f, VH anchor) {
     if (mesh_.status(v).deleted()) --vertices_, count_removed(v);
 }
 
+// The faces c changes: every face around a vertex that goes to c.position
+// (both ends, and the other copies of a twin group's removed vertex) with its
+// new corners; a face whose corners meet is deleted (the collapsed edge's
+// faces, a group's lone triangles), one whose corners all stay is unchanged.
+bool Simplifier::deviation_allows(const Candidate& c) {
+  const HH h = c.halfedge;
+  const VH from = mesh_.from_vertex_handle(h), to = mesh_.to_vertex_handle(h);
+  std::vector<VH> movers{from, to};
+  std::vector<FH> deleted;
+  if (has_kinds_ && kind(from) == VertexKind::twin) {
+    std::vector<GroupStep> steps;
+    if (!twin_steps(h, &steps)) return true;  // commit_group refuses it
+    for (const GroupStep& step : steps) {
+      if (!step.island) {
+        movers.push_back(mesh_.from_vertex_handle(step.halfedge));
+        continue;
+      }
+      FH f = mesh_.face_handle(step.halfedge);
+      if (!f.is_valid()) f = mesh_.face_handle(mesh_.opposite_halfedge_handle(step.halfedge));
+      deleted.push_back(f);
+    }
+  }
+  std::sort(movers.begin(), movers.end());
+  std::vector<FH> affected(deleted);
+  for (VH v : movers)
+    for (FH f : mesh_.vf_range(v)) affected.push_back(f);
+  std::sort(affected.begin(), affected.end());
+  affected.erase(std::unique(affected.begin(), affected.end()), affected.end());
+  std::sort(deleted.begin(), deleted.end());
+  auto corners = [this](FH f) {
+    DeviationBound::Triangle t;
+    int k = 0;
+    for (VH v : mesh_.fv_range(f)) t[k++] = mesh_.point(v);
+    return t;
+  };
+  std::vector<std::uint32_t> removed;
+  std::vector<DeviationBound::Face> added, near;
+  std::vector<VH> around;
+  for (FH f : affected) {
+    const DeviationBound::Triangle old = corners(f);
+    DeviationBound::Triangle now = old;
+    int k = 0;
+    for (VH v : mesh_.fv_range(f)) {
+      if (std::binary_search(movers.begin(), movers.end(), v)) now[k] = c.position;
+      around.push_back(v);
+      ++k;
+    }
+    if (now == old && !std::binary_search(deleted.begin(), deleted.end(), f)) {
+      near.emplace_back(static_cast<std::uint32_t>(f.idx()), old);
+      continue;
+    }
+    removed.push_back(static_cast<std::uint32_t>(f.idx()));
+    const bool meets = now[0] == now[1] || now[1] == now[2] || now[2] == now[0];
+    if (!meets && !std::binary_search(deleted.begin(), deleted.end(), f))
+      added.emplace_back(static_cast<std::uint32_t>(f.idx()), now);
+  }
+  if (removed.empty()) return true;
+  std::sort(around.begin(), around.end());
+  around.erase(std::unique(around.begin(), around.end()), around.end());
+  std::vector<FH> ring;
+  for (VH v : around)
+    for (FH g : mesh_.vf_range(v))
+      if (!std::binary_search(affected.begin(), affected.end(), g)) ring.push_back(g);
+  std::sort(ring.begin(), ring.end());
+  ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
+  for (FH g : ring) near.emplace_back(static_cast<std::uint32_t>(g.idx()), corners(g));
+  return deviation_->allows(removed, added, near);
+}
+
 // A twin group's collapse: the candidate's own edge, then every other copy's
 // step (twin_steps, checked again now: their neighbourhoods may have changed
 // since the candidate was evaluated).
@@ -608,7 +694,10 @@ bool Simplifier::commit_group(const Candidate& c) {
   commit(c);
   for (const GroupStep& step : steps) {
     const HH x = step.halfedge;
-    if (mesh_.status(mesh_.edge_handle(x)).deleted()) continue;
+    if (mesh_.status(mesh_.edge_handle(x)).deleted()) {
+      unproved_steps_ += deviation_ != nullptr;
+      continue;
+    }
     const VH n = mesh_.to_vertex_handle(x);
     if (step.island) {
       FH f = mesh_.face_handle(x);
@@ -616,7 +705,10 @@ bool Simplifier::commit_group(const Candidate& c) {
       remove_lone_triangle(f, to);
       continue;
     }
-    if (!mesh_.is_collapse_ok(x)) continue;
+    if (!mesh_.is_collapse_ok(x)) {
+      unproved_steps_ += deviation_ != nullptr;
+      continue;
+    }
     Candidate step_collapse;
     step_collapse.valid = true;
     step_collapse.refusal = Refusal::none;
@@ -1547,6 +1639,15 @@ SimplifyResult Simplifier::run() {
   dirty_.assign(mesh_.n_edges(), 0);
   queued_.assign(mesh_.n_edges(), 0);
   if (opt_.no_self_intersections) grid_build();
+  if (std::isfinite(opt_.max_deviation)) {
+    deviation_original_ = std::make_unique<SurfaceIndex>(mesh_);
+    // Rounding room: a few ulps of the coordinates' magnitude.
+    double extent = 0;
+    for (VH v : mesh_.vertices())
+      for (int k = 0; k < 3; ++k) extent = std::max(extent, std::abs(mesh_.point(v)[k]));
+    const double bound = opt_.max_deviation - 16 * std::numeric_limits<double>::epsilon() * extent;
+    deviation_ = std::make_unique<DeviationBound>(*deviation_original_, std::max(0.0, bound));
+  }
   refresh_all();
 
   const std::size_t span = vertices_ > target_v ? vertices_ - target_v : 1;
@@ -1587,6 +1688,11 @@ SimplifyResult Simplifier::run() {
       candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::self_intersection;
       continue;
     }
+    if (deviation_ && !deviation_allows(c)) {
+      ++rejected_;
+      candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::deviation;
+      continue;
+    }
     if (has_kinds_ && kind(mesh_.from_vertex_handle(c.halfedge)) == VertexKind::twin) {
       if (!commit_group(Candidate(c))) {  // a copy lost its partner since the evaluation
         ++rejected_;
@@ -1603,6 +1709,7 @@ SimplifyResult Simplifier::run() {
       }
       commit(Candidate(c));
     }
+    if (deviation_) deviation_->commit();
     ++result.collapses;
     if (opt_.no_self_intersections && 2 * faces_ < grid_faces_) grid_build();
     if (metric_ != opt_.metric && vertices_ <= accurate_from) {
@@ -1619,8 +1726,12 @@ SimplifyResult Simplifier::run() {
   // (an edge still in the queue when a target stopped the run is not counted).
   for (EH e : mesh_.edges())
     if (!candidate_[e.idx()].valid) ++result.refused[static_cast<std::size_t>(candidate_[e.idx()].refusal)];
+  if (result.stop == StopReason::no_valid_collapse && result.refused[static_cast<std::size_t>(Refusal::deviation)] > 0)
+    result.stop = StopReason::max_deviation;
+  result.unproved_steps = unproved_steps_;
   OpenMesh::VPropHandleT<std::uint8_t> frozen_prop;
-  const bool fitting = opt_.fit_iterations > 0 && !opt_.no_self_intersections;  // the fit moves without the test
+  // The fit moves vertices without the self-intersection test or the deviation proof.
+  const bool fitting = opt_.fit_iterations > 0 && !opt_.no_self_intersections && !deviation_;
   if (fitting && (!frozen_.empty() || !twin_.empty())) {  // twins stay with their copies
     mesh_.add_property(frozen_prop);
     for (VH v : mesh_.vertices()) {
@@ -1648,5 +1759,5 @@ SimplifyResult simplify(TriMesh& mesh, const SimplifyOptions& options) {
 }
 
 }  // namespace meshsimp
-static_assert(static_cast<std::size_t>(meshsimp::Refusal::self_intersection) + 1 == meshsimp::kRefusalKinds,
+static_assert(static_cast<std::size_t>(meshsimp::Refusal::deviation) + 1 == meshsimp::kRefusalKinds,
               "one count per rule");

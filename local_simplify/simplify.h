@@ -133,6 +133,16 @@ struct SimplifyOptions {
   // counts), against a grid of the current faces. The fitting pass and its
   // flips do not run then (they move vertices without this test).
   bool no_self_intersections = false;
+  // A guaranteed two-sided bound, in model units (infinity = off): every
+  // collapse is refused that could put any point of either surface farther
+  // than this from the other (local_simplify/deviation_bound.h: certificates
+  // from corner distances, convexity and the Lipschitz bound, conservative).
+  // When no collapse is left under it the run stops (StopReason::
+  // max_deviation). The fitting pass and its flips do not run then (they move
+  // vertices without the proof). Needs reference == nullptr (the input itself).
+  // Measured against the input as the engine holds it, in double precision:
+  // coordinates rounded on writing (e.g. PLY float) are the caller's margin.
+  double max_deviation = std::numeric_limits<double>::infinity();
   // The thesis's schedule (it took Horse to 2000 vertices with a cheap metric
   // before the accurate one): collapses are ordered by qem until the vertex
   // count falls to this multiple of the target (a face target counts as half
@@ -178,17 +188,21 @@ enum class Refusal {
   hole_of_three,   // a boundary edge of a 3-edge hole: the hole would close (a holed mesh's floor)
   last_shared_edge,  // a non-manifold edge whose pages share no other edge: they would touch at a point only
   self_intersection,  // a moved face would cross another face (no_self_intersections)
+  deviation,          // the deviation bound could not be proved after it (max_deviation)
 };
-constexpr std::size_t kRefusalKinds = 12;
+constexpr std::size_t kRefusalKinds = 13;
 const char* refusal_name(Refusal refusal);  // "link condition", ...
 
 // Why the collapse loop ended: a stop condition of SimplifyOptions was
 // reached, or no edge was left that the validity rules allow to collapse.
-enum class StopReason { not_run, target_vertices, target_faces, max_error, no_valid_collapse };
+// max_deviation: the queue ran empty with at least one collapse refused by the
+// deviation bound (no collapse left under it).
+enum class StopReason { not_run, target_vertices, target_faces, max_error, no_valid_collapse, max_deviation };
 const char* stop_reason_name(StopReason reason);  // "target vertices", ...
 // Whether `reason` is one of the targets the caller asked for.
 inline bool target_reached(StopReason reason) {
-  return reason == StopReason::target_vertices || reason == StopReason::target_faces || reason == StopReason::max_error;
+  return reason == StopReason::target_vertices || reason == StopReason::target_faces || reason == StopReason::max_error ||
+         reason == StopReason::max_deviation;
 }
 
 struct SimplifyResult {
@@ -205,6 +219,9 @@ struct SimplifyResult {
   double seconds = 0;
   double fit_seconds = 0;  // part of `seconds` spent in the fitting pass
   std::size_t flips = 0;   // edges flipped by the fitting pass
+  // max_deviation: twin-group steps skipped after their group was checked
+  // (their copy's link changed meanwhile); the bound is not proved near them.
+  std::size_t unproved_steps = 0;
 };
 
 // Simplifies `mesh` in place and garbage-collects it. OpenMesh vertex

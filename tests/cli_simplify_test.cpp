@@ -156,6 +156,34 @@ TEST(CliSimplify, UsageErrorsExitWithTwo) {
   }
 }
 
+// --max-deviation: the bound in the report (model units), the stop reason,
+// measure's Hausdorff under it; a usage error when bad or out of core.
+TEST(CliSimplify, MaxDeviationIsReportedKeptAndRefusedOutOfCore) {
+  const std::string out = scratch_path("beethoven-dev.ply"), report = scratch_path("beethoven-dev.json"),
+                    measured = scratch_path("beethoven-dev-measure.json");
+  const RunResult r = run_meshsimp("simplify " + q(kBeethoven) + " " + q(out) +
+                                   " --ratio 0.01 --max-deviation 0.5% -q --overwrite --report " + q(report));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  const auto json = nlohmann::json::parse(slurp(report));
+  EXPECT_EQ(json["stop_reason"], "max deviation");
+  EXPECT_EQ(json["target_reached"], true);
+  EXPECT_EQ(json["unproved_steps"], 0);
+  EXPECT_GT(json["refused"]["max deviation"], 0);
+  const double bound = json["max_deviation"];
+  const RunResult m = run_meshsimp("measure " + q(kBeethoven) + " " + q(out) + " -q --json");
+  ASSERT_EQ(m.code, 0) << m.err;
+  const auto d = nlohmann::json::parse(m.out);
+  EXPECT_NEAR(bound, 0.005 * d["bbox_diagonal"].get<double>(), 1e-12);
+  EXPECT_LE(d["hausdorff"].get<double>(), bound);
+  for (const std::string args : {std::string(" --max-deviation abc"), std::string(" --max-deviation -1"),
+                                 " --ratio 0.5 --max-deviation 1% --job " + q(scratch_path("dev.job"))}) {
+    const RunResult bad = run_meshsimp("simplify " + q(kBeethoven) + " " + q(scratch_path("never-dev.ply")) + args);
+    EXPECT_EQ(bad.code, 2) << args << "\n" << bad.err;
+  }
+  for (const std::string& p : {out, report, measured}) std::remove(p.c_str());
+}
+
 // A bad job option is refused before the job directory is touched: a NaN
 // halo used to write the manifest first (and poison the directory).
 TEST(CliSimplify, BadJobOptionsExitTwoBeforeWritingAnything) {

@@ -45,13 +45,23 @@ Mesh read(const std::string& path, Repairs* repairs = nullptr);
 void write(const Mesh& mesh, const std::string& path);
 
 // The options of `meshsimp simplify`, with its defaults. At least one of
-// vertices, faces, ratio, max_error must be set.
+// vertices, faces, ratio, max_error, max_deviation must be set.
 struct Options {
   std::string metric = "smqe";  // qem, amqe or smqe
   std::size_t vertices = 0;     // target vertex count (0 = unset)
   std::size_t faces = 0;        // target face count (0 = unset)
   double ratio = 0;             // target vertex count as a fraction of the input, in (0, 1]
   std::string max_error;        // "" unset, "0.5" model units, "0.1%" of the bounding-box diagonal
+  // A guaranteed two-sided bound (--max-deviation; same syntax as max_error;
+  // in core only): a collapse is made only when it is proved that afterwards
+  // every point of the result is within it of the input and every point of
+  // the input within it of the result; the run stops (stop_reason "max
+  // deviation") when no collapse is left under it, and the fitting pass does
+  // not run. Proved on the surfaces as held in double precision (a file
+  // written with float coordinates moves by their rounding); conservative: it
+  // may stop before the true distance reaches the bound, never after.
+  // Report::distance's Hausdorff (sampled) is at most this.
+  std::string max_deviation;
   int optimize_placement = 0, min_subdivision = 1, max_subdivision = 4;
   int fit = 8;           // fitting solves after the last collapse (--fit)
   double qem_until = 3;  // qem down to this multiple of the target, then `metric` (--qem-until)
