@@ -1560,16 +1560,33 @@ double Simplifier::fit(OpenMesh::VPropHandleT<std::uint8_t> frozen_prop) {
   // (default): RMS/CGAL LT worst 0.945 -> 0.860, 10% cells -1 to -15%, 2%
   // and 1% within +-1%. SMQE's reverse term keeps the vertices: centroids
   // there too cost 1-2% at 1%.
+  //
+  // An input face far smaller than the output's faces needs no centroid:
+  // its vertices (A/3 each) sample it as finely as the fit can see, and on
+  // a dense scan at 1% the centroids tripled the samples (dragon: 1.3M
+  // instead of 437k per refresh). A face keeps its centroid when its longest
+  // edge is above about a quarter of the output's edges (squared: an eighth
+  // of the mean output face area): every face of a scan at 10%, CAD's large
+  // faces and long slivers at any target. By area alone the slivers lost
+  // theirs, whose insides lie far from their corners (featuretype at 10%:
+  // RMS +17%).
+  constexpr double kCentroidEdge2PerOutputArea = 1.0 / 8;
+  double output_area = 0;
+  for (FH f : mesh_.faces()) output_area += mesh_.calc_face_area(f);
+  const double centroid_above =
+      kCentroidEdge2PerOutputArea * output_area / static_cast<double>(std::max<std::size_t>(1, mesh_.n_faces()));
   std::vector<Vec3> points(input_points_);
   std::vector<double> weights(input_points_.size(), 0.0);
-  points.reserve(points.size() + input_triangles_.size());
-  weights.reserve(points.capacity());
   for (const auto& t : input_triangles_) {
     const Vec3 &a = input_points_[t[0]], &b = input_points_[t[1]], &c = input_points_[t[2]];
     const double area = 0.5 * OpenMesh::cross(b - a, c - a).norm();
-    for (std::uint32_t v : t) weights[v] += area / 6;
-    points.push_back((a + b + c) / 3);
-    weights.push_back(area / 2);
+    if (std::max({(b - a).sqrnorm(), (c - b).sqrnorm(), (a - c).sqrnorm()}) > centroid_above) {
+      for (std::uint32_t v : t) weights[v] += area / 6;
+      points.push_back((a + b + c) / 3);
+      weights.push_back(area / 2);
+    } else {
+      for (std::uint32_t v : t) weights[v] += area / 3;
+    }
   }
   // Rounds of flips then fitting: a flip changes which vertices the
   // samples pull on, the fit then moves them, after which other flips pay.
