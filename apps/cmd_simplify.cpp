@@ -38,6 +38,13 @@ struct SimplifyArgs {
   int fit = 8;
   int flip_rounds = SimplifyOptions{}.flip_rounds;
   double qem_until = 3;
+  // --preset fast: the accurate metric for the last collapses only, one
+  // round of flips and fitting. Measured on the 17-cell harness (horse,
+  // kitten, bunny, fandisk, beethoven at 10/2/1%, bones and featuretype at
+  // 10%), two-sided RMS against CGAL Lindstrom-Turk's: median 0.89x, worst
+  // 0.99x, in 1.4x its time (median); `--metric qem` with the fit was 0.82x,
+  // worst 1.12x (fandisk at 10%), in 1.9x.
+  std::string preset = "accurate";
   bool quiet = false, overwrite = false, measure = false, strict = false;
   bool recompute_normals = false, float_positions = false;
   bool no_self_intersections = false;  // --no-self-intersections
@@ -152,6 +159,17 @@ void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
             return "";
           },
           "T, T% or none"));
+  cmd->add_option("--preset", a.preset,
+                  "accurate (the defaults below) or fast (--qem-until 1.3 --fit 3 --flip-rounds 1, "
+                  "about 1.4x CGAL Lindstrom-Turk's time); options given explicitly override the preset's")
+      ->check(CLI::IsMember({"accurate", "fast"}))
+      ->capture_default_str();
+  cmd->parse_complete_callback([cmd, &a] {
+    if (a.preset != "fast") return;
+    if (cmd->count("--qem-until") == 0) a.qem_until = 1.3;
+    if (cmd->count("--fit") == 0) a.fit = 3;
+    if (cmd->count("--flip-rounds") == 0) a.flip_rounds = 1;
+  });
   cmd->add_option("--metric", a.metric, "Collapse cost: qem, amqe or smqe")
       ->check(CLI::IsMember({"qem", "amqe", "smqe"}))
       ->capture_default_str();
@@ -302,6 +320,7 @@ int run_in_core(const SimplifyArgs& a) {
       {"version", MESHSIMP_VERSION},
       {"input", {{"path", a.input}, {"vertices", result.input_vertices}, {"faces", result.input_faces}}},
       {"output", {{"path", a.output}, {"vertices", result.vertices}, {"faces", result.faces}}},
+      {"preset", a.preset},
       {"metric", a.metric},
       {"optimize_placement", a.optimize_placement},
       {"qem_until", a.qem_until},

@@ -33,8 +33,8 @@ ROOT = os.path.dirname(HERE)
 
 # name -> arguments of `meshsimp simplify` (ours) or a peer binary.
 TOOLS = {
-    "default": [],  # the defaults: --metric smqe --qem-until 3 --fit 8
-    "fast": ["--metric", "qem"],  # qem collapses + the fitting pass
+    "default": [],  # the defaults (--preset accurate): --metric smqe --qem-until 3 --fit 8 --flip-rounds 3
+    "fast": ["--preset", "fast"],  # smqe for the last collapses, one round of flips and fitting
     "qem": ["--metric", "qem", "--fit", "0"],
     "amqe": ["--metric", "amqe", "--qem-until", "0", "--fit", "0"],
     "smqe": ["--metric", "smqe", "--qem-until", "0", "--fit", "0"],
@@ -202,8 +202,9 @@ def report(args, load):
              "sqrt((rms_AB^2 + rms_BA^2)/2), `haus` the larger maximum."
              % (" ".join(sys.argv[1:]) or "no options", cpu, os.cpu_count(), platform.python_version(),
                 "%.2f to %.2f" % (min(loads), max(loads)) if loads else "%.2f" % load), "",
-             "Presets: `default` = `meshsimp simplify` with no options (smqe, `--qem-until 3 --fit 8`); "
-             "`fast` = `--metric qem` (qem collapses, then the fitting pass); `qem`, `amqe`, `smqe` = the plain "
+             "Presets: `default` = `meshsimp simplify` with no options (`--preset accurate`: smqe, "
+             "`--qem-until 3 --fit 8 --flip-rounds 3`); `fast` = `--preset fast` (smqe, `--qem-until 1.3 --fit 3 "
+             "--flip-rounds 1`); `qem`, `amqe`, `smqe` = the plain "
              "metrics (`--qem-until 0 --fit 0`). Peers: bench/README.md.", ""]
     if args.note:
         lines += ["Note on this run: " + args.note, ""]

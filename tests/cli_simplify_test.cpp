@@ -36,6 +36,39 @@ TEST(CliSimplify, WritesTheTargetAndAReport) {
   std::remove(report.c_str());
 }
 
+// --preset fast sets its three options, an explicit option wins over it, and
+// the fast output differs from the accurate one (the preset does something).
+TEST(CliSimplify, PresetFastSetsItsOptionsAndExplicitOnesWin) {
+  const std::string out = scratch_path("beethoven-fast.ply"), report = scratch_path("beethoven-fast.json");
+  auto run = [&](const std::string& options) {
+    const RunResult r = run_meshsimp("simplify " + q(kBeethoven) + " " + q(out) + " --vertices 250 -q --overwrite " +
+                                     options + " --report " + q(report));
+    EXPECT_EQ(r.code, 0) << options << ": " << r.err;
+    return nlohmann::json::parse(slurp(report));
+  };
+  const auto accurate = run("");
+  EXPECT_EQ(accurate["preset"], "accurate");
+  EXPECT_EQ(accurate["qem_until"], 3.0);
+  EXPECT_EQ(accurate["fit"], 8);
+  EXPECT_EQ(accurate["flip_rounds"], 3);
+  const std::string accurate_bytes = slurp(out);
+  const auto fast = run("--preset fast");
+  EXPECT_EQ(fast["preset"], "fast");
+  EXPECT_EQ(fast["metric"], "smqe");
+  EXPECT_EQ(fast["qem_until"], 1.3);
+  EXPECT_EQ(fast["fit"], 3);
+  EXPECT_EQ(fast["flip_rounds"], 1);
+  EXPECT_EQ(fast["output"]["vertices"], 250);
+  EXPECT_NE(slurp(out), accurate_bytes);
+  const auto overridden = run("--preset fast --fit 5 --qem-until 2");
+  EXPECT_EQ(overridden["fit"], 5);
+  EXPECT_EQ(overridden["qem_until"], 2.0);
+  EXPECT_EQ(overridden["flip_rounds"], 1);
+  EXPECT_EQ(run_meshsimp("simplify " + q(kBeethoven) + " " + q(out) + " --vertices 250 --preset quick").code, 2);
+  std::remove(out.c_str());
+  std::remove(report.c_str());
+}
+
 // A tetrahedron cannot lose a vertex: the run says so (a warning: not with
 // --quiet), the report names the rule, and --strict turns it into exit code 5.
 TEST(CliSimplify, AMissedTargetIsReportedAndStrictFailsOnIt) {
