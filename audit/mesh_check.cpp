@@ -9,6 +9,7 @@
 #include <tuple>
 #include <unordered_map>
 
+#include "distance/face_orientation.h"
 #include "distance/surface_index.h"
 #include "distance/triangle_intersect.h"
 #include "mesh/bounding_box.h"
@@ -167,19 +168,7 @@ void count_flipped_faces(const SoupView& s, const std::vector<Vec3>& normal, con
   std::vector<char> flipped(nf, 0);
   tbb::parallel_for(std::size_t(0), nf, [&](std::size_t f) {
     if (OpenMesh::sqrnorm(normal[f]) == 0) return;
-    const Vec3 &a = P[T[f][0]], &b = P[T[f][1]], &c = P[T[f][2]];
-    const Vec3 centroid = (a + b + c) / 3;
-    int against = 0, along = 0;
-    for (const Vec3& p : {centroid, (centroid + a) * 0.5, (centroid + b) * 0.5, (centroid + c) * 0.5}) {
-      const SurfacePoint hit = reference->closest(p);
-      if (hit.triangle == UINT32_MAX) continue;
-      const double d = OpenMesh::dot(normal[f], reference->unit_normal(hit.triangle));
-      if (d < 0)
-        ++against;
-      else if (d > 0)
-        ++along;
-    }
-    flipped[f] = against > along;
+    flipped[f] = opposes_surface(*reference, P[T[f][0]], P[T[f][1]], P[T[f][2]]);
   });
   for (std::size_t f = 0; f < nf; ++f)
     if (flipped[f]) {

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <limits>
 
+#include "distance/face_orientation.h"
 #include "distance/point_triangle.h"
 #include "distance/surface_index.h"
 #include "local_simplify/face_lattice.h"
@@ -309,24 +310,34 @@ Vec3 normal_of(const std::array<Vec3, 3>& x) { return OpenMesh::cross(x[1] - x[0
 // (degenerate_area_limit, what `meshsimp check` counts): the shape rule
 // alone is scale-free, and a lone triangle whose corners are all free
 // shrank to a point under it (dragon_vrip_res2 at 1%: 5 such faces).
+// A face that did not oppose the original at the start (`opposed`:
+// opposes_surface, what `meshsimp check --reference` counts as flipped) must
+// not come to oppose it (dragon_vrip_res3 at 2%: 56 flipped faces, 5 without
+// the fitting pass).
 std::size_t apply_valid(TriMesh& mesh, const std::vector<Vec3>& x, std::vector<Vec3>& target,
-                        const std::vector<Vec3>& reference, double min_cos, double min_area) {
+                        const std::vector<Vec3>& reference, double min_cos, double min_area,
+                        const SurfaceIndex& original, const std::vector<char>& opposed) {
   std::vector<std::array<std::uint32_t, 3>> faces(mesh.n_faces());
   for (FH f : mesh.faces()) faces[f.idx()] = face_vertices(mesh, f);
   std::size_t held = 0;
+  std::vector<char> bad(faces.size());
   for (int round = 0; round < 64; ++round) {
-    std::vector<std::uint32_t> revert;
-    for (std::size_t f = 0; f < faces.size(); ++f) {
+    tbb::parallel_for(std::size_t(0), faces.size(), [&](std::size_t f) {
       const auto& v = faces[f];
       const std::array<Vec3, 3> p{target[v[0]], target[v[1]], target[v[2]]};
       const Vec3 n = normal_of(p);
       const double len = n.norm(), ref = reference[f].norm();
       const double edges2 = (p[1] - p[0]).sqrnorm() + (p[2] - p[1]).sqrnorm() + (p[0] - p[2]).sqrnorm();
       // Same degeneracy rule as the collapse loop (simplify.cpp).
-      const bool bad = !(len > 1e-6 * edges2) || !(0.5 * len > min_area) ||
-                       (ref > 0 && OpenMesh::dot(n, reference[f]) < min_cos * len * ref);
-      if (!bad) continue;
-      for (std::uint32_t i : v)
+      bad[f] = !(len > 1e-6 * edges2) || !(0.5 * len > min_area) ||
+               (ref > 0 && OpenMesh::dot(n, reference[f]) < min_cos * len * ref);
+      const bool moved = target[v[0]] != x[v[0]] || target[v[1]] != x[v[1]] || target[v[2]] != x[v[2]];
+      if (!bad[f] && moved && !opposed[f]) bad[f] = opposes_surface(original, p[0], p[1], p[2]);
+    });
+    std::vector<std::uint32_t> revert;
+    for (std::size_t f = 0; f < faces.size(); ++f) {
+      if (!bad[f]) continue;
+      for (std::uint32_t i : faces[f])
         if (target[i] != x[i]) revert.push_back(i);
     }
     if (revert.empty()) break;
@@ -358,6 +369,11 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
     const auto v = face_vertices(mesh, f);
     reference[f.idx()] = normal_of({mesh.point(VH(v[0])), mesh.point(VH(v[1])), mesh.point(VH(v[2]))});
   }
+  std::vector<char> opposed(mesh.n_faces(), 0);
+  tbb::parallel_for(std::size_t(0), opposed.size(), [&](std::size_t f) {
+    const auto v = face_vertices(mesh, FH(static_cast<int>(f)));
+    opposed[f] = opposes_surface(original, mesh.point(VH(v[0])), mesh.point(VH(v[1])), mesh.point(VH(v[2])));
+  });
   const std::vector<Vec3> start = positions(mesh);
   Vec3 lo(start[0]), hi(start[0]);
   for (const Vec3& p : start) lo.minimize(p), hi.maximize(p);
@@ -399,7 +415,7 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
         for (VH v : mesh.vertices()) mesh.set_point(v, from[v.idx()]);
         break;
       }
-      result.vertices_held += apply_valid(mesh, from, target, reference, min_cos, min_area);
+      result.vertices_held += apply_valid(mesh, from, target, reference, min_cos, min_area, original, opposed);
       continue;
     }
     const bool converged = e > (1 - options.min_gain) * from_energy;
@@ -413,7 +429,7 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
     solved = solve(mesh, from_samples, x, options.frozen, options.relative_spring, tangential, factorisation);
     ++solves;
     std::vector<Vec3> target = solved;
-    result.vertices_held += apply_valid(mesh, x, target, reference, min_cos, min_area);
+    result.vertices_held += apply_valid(mesh, x, target, reference, min_cos, min_area, original, opposed);
   }
   for (VH v : mesh.vertices()) {
     if (mesh.point(v) != start[v.idx()]) ++result.vertices_moved;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 
+#include "distance/face_orientation.h"
 #include "distance/point_triangle.h"
 #include "distance/surface_index.h"
 #include "local_simplify/face_lattice.h"
@@ -163,6 +164,9 @@ FlipResult flip_to_surface(TriMesh& mesh, const SurfaceIndex& original, const st
         out.delta += reverse_weights[s] * (out.moved.back().second - d2[s]);
       }
     out.valid = out.delta < -1e-12 * (forward[q.f0.idx()] + forward[q.f1.idx()]);
+    // No flip may turn a face against the original (what `meshsimp check --reference` counts).
+    if (out.valid)
+      out.valid = !opposes_surface(original, t0[0], t0[1], t0[2]) && !opposes_surface(original, t1[0], t1[1], t1[2]);
   };
 
   // Each pass visits the edges in index order and flips where it pays, as a

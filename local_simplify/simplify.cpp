@@ -14,6 +14,7 @@
 #include <tuple>
 #include <unordered_map>
 
+#include "distance/face_orientation.h"
 #include "distance/point_triangle.h"
 #include "distance/surface_index.h"
 #include "distance/triangle_intersect.h"
@@ -255,6 +256,7 @@ class Simplifier {
   }
   void switch_to_accurate();
   bool folds_original(const Candidate& c) const;
+  bool turns_against_original(const Candidate& c) const;
 
   std::vector<Quadric> quadric_;
   // The input's vertices and their area weights, the fitting pass's reverse samples.
@@ -426,6 +428,24 @@ bool Simplifier::folds_original(const Candidate& c) const {
     const std::array<Vec3, 3> x{corner_position(f, 0, c.position), corner_position(f, 1, c.position),
                                 corner_position(f, 2, c.position)};
     if (!faces_original(x, std::numeric_limits<double>::infinity())) return true;
+  }
+  return false;
+}
+
+// Whether a post-kernel face that did not oppose the original comes to
+// oppose it (opposes_surface: what `meshsimp check --reference` counts as a
+// flipped face; the metrics' own fold rules sample differently and let a few
+// through: dragon_vrip_res3 at 2% without the fit, 5). At the top of the queue.
+bool Simplifier::turns_against_original(const Candidate& c) const {
+  thread_local std::vector<PostFace> post;
+  thread_local std::vector<FH> pre;
+  post_kernel(c.halfedge, post, pre);
+  for (const PostFace& f : post) {
+    const Vec3 a = corner_position(f, 0, c.position), b = corner_position(f, 1, c.position),
+               d = corner_position(f, 2, c.position);
+    if (opposes_surface(*original_, a, b, d) &&
+        !opposes_surface(*original_, mesh_.point(f.corners[0]), mesh_.point(f.corners[1]), mesh_.point(f.corners[2])))
+      return true;
   }
   return false;
 }
@@ -1689,7 +1709,7 @@ SimplifyResult Simplifier::run() {
       candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::link_condition;
       continue;
     }
-    if (metric_ == Metric::qem && folds_original(c)) {
+    if ((metric_ == Metric::qem && folds_original(c)) || turns_against_original(c)) {
       ++rejected_;
       candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::folds_original;
       continue;

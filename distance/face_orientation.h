@@ -1,0 +1,18 @@
+// SPDX-License-Identifier: Apache-2.0
+// Whether a face is turned against a reference surface: the rule
+// `meshsimp check --reference` counts as a flipped face, and the engine's
+// collapse loop, fitting pass and flips refuse to create.
+#pragma once
+
+#include "distance/surface_index.h"
+#include "mesh/triangle_mesh.h"
+
+namespace meshsimp {
+
+// At more of 4 points (the centroid and the midpoints from it to each
+// corner) than not, the closest reference triangle's normal points against
+// the face's (a zero dot product counts for neither). A degenerate face is
+// never opposed.
+bool opposes_surface(const SurfaceIndex& reference, const Vec3& a, const Vec3& b, const Vec3& c);
+
+}  // namespace meshsimp
