@@ -147,7 +147,10 @@ class Simplifier {
   void init_quadrics();
   void init_distance_terms();
   void attribute_to_current_faces();
+  // Once: the schedule's switch to the accurate metric calls this again, and
+  // rebuilding then indexed the partly simplified mesh as the "original".
   void build_reference() {
+    if (original_) return;
     if (opt_.reference) {
       original_ = opt_.reference;
     } else {
@@ -465,6 +468,7 @@ int Simplifier::level_for(std::size_t faces) const {
 
 void Simplifier::init_distance_terms() {
   build_reference();
+  lattices_.clear();
   for (int k = 0; k <= opt_.max_subdivision; ++k) lattices_.push_back(make_face_lattice(k));
   vertex_d2_.assign(mesh_.n_vertices(), 0.0);              // every vertex lies on its own surface
   if (opt_.reference || vertices_ < mesh_.n_vertices()) {  // ... but maybe not on a given reference, or after collapses
