@@ -286,9 +286,7 @@ class Simplifier {
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid_;
   std::vector<std::vector<std::uint64_t>> grid_of_face_;
 
-  // max_deviation: the input's own index (face i = triangle i; kept apart
-  // from original_, which the schedule's switch rebuilds) and the bound.
-  std::unique_ptr<SurfaceIndex> deviation_original_;
+  // max_deviation: the bound, over original_ (the input itself: face i = triangle i).
   std::unique_ptr<DeviationBound> deviation_;
   std::size_t unproved_steps_ = 0;
   std::unique_ptr<SurfaceIndex> owned_original_;
@@ -1681,13 +1679,12 @@ SimplifyResult Simplifier::run() {
   queued_.assign(mesh_.n_edges(), 0);
   if (opt_.no_self_intersections) grid_build();
   if (std::isfinite(opt_.max_deviation)) {
-    deviation_original_ = std::make_unique<SurfaceIndex>(mesh_);
     // Rounding room: a few ulps of the coordinates' magnitude.
     double extent = 0;
     for (VH v : mesh_.vertices())
       for (int k = 0; k < 3; ++k) extent = std::max(extent, std::abs(mesh_.point(v)[k]));
     const double bound = opt_.max_deviation - 16 * std::numeric_limits<double>::epsilon() * extent;
-    deviation_ = std::make_unique<DeviationBound>(*deviation_original_, std::max(0.0, bound));
+    deviation_ = std::make_unique<DeviationBound>(*original_, std::max(0.0, bound));
   }
   refresh_all();
 
