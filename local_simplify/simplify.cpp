@@ -437,7 +437,10 @@ bool Simplifier::folds_original(const Candidate& c) const {
 // oppose it (opposes_surface: what `meshsimp check --reference` counts as a
 // flipped face; the metrics' own fold rules sample differently and let a few
 // through: dragon_vrip_res3 at 2% without the fit, 5). At the top of the queue.
+// In core only: a caller's reference (a region and its halo, the seams'
+// faces) does not cover every face, and a far closest triangle says nothing.
 bool Simplifier::turns_against_original(const Candidate& c) const {
+  if (opt_.reference) return false;
   thread_local std::vector<PostFace> post;
   thread_local std::vector<FH> pre;
   post_kernel(c.halfedge, post, pre);

@@ -670,7 +670,9 @@ TEST(Simplify, NoSelfIntersectionsAddsNoCrossingPair) {
     TriMesh mesh = read_mesh(input);
     SimplifyOptions o;
     o.target_ratio = 0.1;
-    o.fit_iterations = 8;  // as the CLI: the rule turns the fit off
+    // qem without the fit: the default run no longer crosses on this scan
+    // (0 pairs since faces may not turn against the original), qem still does.
+    o.metric = Metric::qem;
     o.no_self_intersections = rule;
     *result = simplify(mesh, o);
     const std::string out = ::testing::TempDir() + "meshsimp_nsi_" + std::to_string(rule) + ".off";
