@@ -260,6 +260,7 @@ class Simplifier {
   void switch_to_accurate();
   bool folds_original(const Candidate& c) const;
   bool turns_against_original(const Candidate& c) const;
+  bool turns_against_original(const std::vector<PostFace>& post, const Vec3& p) const;
 
   std::vector<Quadric> quadric_;
   // The input's vertices and their area weights, the fitting pass's reverse samples.
@@ -444,9 +445,14 @@ bool Simplifier::turns_against_original(const Candidate& c) const {
   thread_local std::vector<PostFace> post;
   thread_local std::vector<FH> pre;
   post_kernel(c.halfedge, post, pre);
+  return turns_against_original(post, c.position);
+}
+
+// The same for a post-kernel with the moved corner at p (a twin group's step).
+bool Simplifier::turns_against_original(const std::vector<PostFace>& post, const Vec3& p) const {
+  if (opt_.reference) return false;
   for (const PostFace& f : post) {
-    const Vec3 a = corner_position(f, 0, c.position), b = corner_position(f, 1, c.position),
-               d = corner_position(f, 2, c.position);
+    const Vec3 a = corner_position(f, 0, p), b = corner_position(f, 1, p), d = corner_position(f, 2, p);
     if (opposes_surface(*original_, a, b, d) &&
         !opposes_surface(*original_, mesh_.point(f.corners[0]), mesh_.point(f.corners[1]), mesh_.point(f.corners[2])))
       return true;
@@ -1016,6 +1022,7 @@ bool Simplifier::twin_steps(HH h, std::vector<GroupStep>* steps) const {
         post_kernel(x, post, pre);
         if (post_kernel_refusal(post, mesh_.point(n)) != Refusal::none) continue;
         if (opt_.no_self_intersections && crosses_after(post, pre, n, mesh_.point(n))) continue;
+        if (turns_against_original(post, mesh_.point(n))) continue;
       }
       if (steps) steps->push_back(step);
       found = true;
