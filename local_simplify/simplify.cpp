@@ -7,6 +7,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -319,6 +320,8 @@ class Simplifier {
   std::size_t vertices_ = 0, faces_ = 0;
   std::size_t rejected_ = 0;
   std::size_t flips_ = 0;
+  // SimplifyResult::work; evaluations run in parallel.
+  mutable std::atomic<std::uint64_t> evaluations_{0}, kernels_{0}, kernel_faces_{0}, reverse_pairs_{0};
 };
 
 void Simplifier::check_options() {
@@ -1250,6 +1253,7 @@ void Simplifier::attribute_samples(const std::vector<PostFace>& post, const std:
     radius[t] = std::sqrt(std::max({(triangles[t][0] - center[t]).sqrnorm(), (triangles[t][1] - center[t]).sqrnorm(),
                                     (triangles[t][2] - center[t]).sqrnorm()}));
   }
+  std::uint64_t pairs = 0;
   for (FH f : pre)
     for (std::uint32_t s : face_samples_[f.idx()]) {
       const Vec3& x = sample_point_[s];
@@ -1272,10 +1276,13 @@ void Simplifier::attribute_samples(const std::vector<PostFace>& post, const std:
         if (d2 < best || (d2 == best && t < best_face)) best = d2, best_face = t;
       }
       visit(s, faces.empty() ? FH() : faces[best_face], best);
+      pairs += triangles.size();
     }
+  reverse_pairs_.fetch_add(pairs, std::memory_order_relaxed);
 }
 
 Candidate Simplifier::evaluate(EH e) const {
+  evaluations_.fetch_add(1, std::memory_order_relaxed);
   Candidate c;
   if (mesh_.status(e).deleted()) return c;
   auto refuse = [&c](Refusal why) {
@@ -1317,6 +1324,8 @@ Candidate Simplifier::evaluate(EH e) const {
   thread_local std::vector<PostFace> post;
   thread_local std::vector<FH> pre, ring;
   post_kernel(h, post, pre);
+  kernels_.fetch_add(1, std::memory_order_relaxed);
+  kernel_faces_.fetch_add(post.size() + pre.size(), std::memory_order_relaxed);
 
   auto forward_cost = [&](const Vec3& x, double* x_d2, double* area) {
     const double hint = std::min((x - mesh_.point(a)).norm() + std::sqrt(vertex_d2_[a.idx()]),
@@ -1353,6 +1362,7 @@ Candidate Simplifier::evaluate(EH e) const {
     c.cost = c.delta_forward;
     if (reverse_) {
       ring_faces(post, pre, ring);
+      kernel_faces_.fetch_add(ring.size(), std::memory_order_relaxed);
       double delta = 0;
       attribute_samples(post, pre, ring, p,
                         [&](std::uint32_t s, FH, double d2) { delta += sample_weight_[s] * (d2 - sample_d2_[s]); });
@@ -1795,6 +1805,7 @@ SimplifyResult Simplifier::run() {
   result.vertices = twin_.empty() ? mesh_.n_vertices() : written;
   result.faces = mesh_.n_faces();
   result.rejected_candidates = rejected_;
+  result.work = {evaluations_.load(), kernels_.load(), kernel_faces_.load(), reverse_pairs_.load()};
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }

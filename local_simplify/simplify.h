@@ -222,6 +222,15 @@ struct SimplifyResult {
   // max_deviation: twin-group steps skipped after their group was checked
   // (their copy's link changed meanwhile); the bound is not proved near them.
   std::size_t unproved_steps = 0;
+  // Work done, counted (not timed) for tests that pin how it grows with the
+  // input: candidate evaluations, and those that got past the topological
+  // checks to a kernel and a cost; the faces of those kernels (the pre- and
+  // post-collapse faces plus, for smqe, the ring the reverse samples may move
+  // to); and the (reverse sample, kernel face) pairs examined to attribute
+  // the samples, in evaluations and commits.
+  struct Work {
+    std::uint64_t evaluations = 0, kernels = 0, kernel_faces = 0, reverse_pairs = 0;
+  } work;
 };
 
 // Simplifies `mesh` in place and garbage-collects it. OpenMesh vertex

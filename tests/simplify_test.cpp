@@ -687,5 +687,53 @@ TEST(Simplify, NoSelfIntersectionsAddsNoCrossingPair) {
   EXPECT_LE(with, before);
 }
 
+// Issue 13 item 13: smqe on one vertex of high valence. An OBJ n-gon, which
+// the reader fan-splits from its first corner, took 3 s at n = 1000, 15 s at
+// 2000 and over 120 s at 5000 at 48528d1: every collapse re-evaluated at once
+// the edges whose neighbourhood changed, among them the hub's two border
+// edges, whose kernels hold all n faces and n reverse samples (n^2 pairs),
+// so the work grew as n^3. Counted, not timed, at n and 2n: the candidates
+// costed grow linearly (lazy re-evaluation: the hub's edges are costed again
+// only when they reach the top of the queue), and the reverse-sample work per
+// kernel face stays flat, i.e. it is linear in the kernel size. What stays
+// quadratic in n is inherent to the fan: every kernel at the hub holds the
+// hub's n faces (as its ring), and the hub's interior edges, refused by the
+// link condition, are looked at again after every collapse (cheaply: no
+// kernel is built for them).
+TriMesh fan_split_ngon(int n) {
+  TriMesh mesh;
+  std::vector<VH> v;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * i / n;
+    v.push_back(mesh.add_vertex(Vec3(std::cos(a), std::sin(a), 0)));
+  }
+  for (int i = 1; i + 1 < n; ++i) mesh.add_face(v[0], v[i], v[i + 1]);
+  return mesh;
+}
+
+TEST(Simplify, HighValenceFanWorkIsLinearInTheKernels) {
+  tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
+  std::vector<SimplifyResult::Work> work;
+  for (const int n : {300, 600}) {
+    TriMesh mesh = fan_split_ngon(n);
+    SimplifyOptions o;  // plain smqe
+    o.target_ratio = 0.1;
+    const SimplifyResult r = simplify(mesh, o);
+    EXPECT_EQ(r.vertices, static_cast<std::size_t>(n / 10)) << n;
+    work.push_back(r.work);
+    std::printf("n=%d: %llu evaluations, %llu kernels, %llu kernel faces, %llu reverse pairs\n", n,
+                static_cast<unsigned long long>(r.work.evaluations), static_cast<unsigned long long>(r.work.kernels),
+                static_cast<unsigned long long>(r.work.kernel_faces),
+                static_cast<unsigned long long>(r.work.reverse_pairs));
+  }
+  const auto growth = [&](std::uint64_t SimplifyResult::Work::*count) {
+    return static_cast<double>(work[1].*count) / static_cast<double>(work[0].*count);
+  };
+  EXPECT_LT(growth(&SimplifyResult::Work::kernels), 2.5);  // n = 300: 1295, 600: 2567
+  const double pairs_per_face = growth(&SimplifyResult::Work::reverse_pairs) / growth(&SimplifyResult::Work::kernel_faces);
+  EXPECT_LT(pairs_per_face, 1.25);  // 7.9 and 8.4 pairs per kernel face
+  EXPECT_LT(growth(&SimplifyResult::Work::reverse_pairs), 5.0);  // 4.2: n kernels of n faces
+}
+
 }  // namespace
 }  // namespace meshsimp
