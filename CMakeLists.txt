@@ -281,10 +281,15 @@ if(MESHSIMP_BUILD_TESTS)
     set_tests_properties(python.pip_install PROPERTIES TIMEOUT 600)
   endif()
   # A short fault-injection run (docs/robustness.md): random SIGKILLs over the
-  # stages, byte flips in job files, disk full when root; bench runs 24 kills.
+  # stages, byte flips in job files, disk full when root, single-bit flips in
+  # the job files' metadata (h5_raw_ranges maps the raw data to leave out);
+  # bench runs 24 kills and 2000 bit flips.
+  add_executable(h5_raw_ranges bench/h5_raw_ranges.cpp)
+  target_include_directories(h5_raw_ranges PRIVATE ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(h5_raw_ranges PRIVATE ${HDF5_C_LIBRARIES})
   add_test(NAME FaultInjection.Quick COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check/fault_injection.sh)
   set_tests_properties(FaultInjection.Quick PROPERTIES
-    ENVIRONMENT "BIN=$<TARGET_FILE:meshsimp>;INPUT=${PROJECT_SOURCE_DIR}/tests/data/fandisk.off;KILLS=4;FLIPS=3;BITFLIPS=40"
+    ENVIRONMENT "BIN=$<TARGET_FILE:meshsimp>;RANGES=$<TARGET_FILE:h5_raw_ranges>;INPUT=${PROJECT_SOURCE_DIR}/tests/data/fandisk.off;KILLS=4;FLIPS=3;BITFLIPS=40"
     TIMEOUT 900)
 endif()
 

@@ -21,7 +21,12 @@
 # 4. Bit flips (issue 13): BITFLIPS single-bit flips, each in a copy of a
 #    finished small job (BITFLIP_INPUT, BITFLIP_OPTIONS): a file chosen
 #    uniformly among every job file (manifest, regions, results, stitched),
-#    a bit uniformly in it. `job finish` must exit 0 with the reference bytes
+#    a bit uniformly among its metadata bits: every byte outside the chunks
+#    of its datasets (superblock, object headers, attributes, B-trees, heaps,
+#    free space, the checksum trailer), which HDF5's fletcher32 does not
+#    cover. RANGES (default build/h5_raw_ranges) maps the chunks;
+#    BITFLIP_WHERE=all flips anywhere in the file (chunks too) instead.
+#    `job finish` must exit 0 with the reference bytes
 #    or exit 3 naming the flipped file; the resumed `simplify --job` must
 #    give the reference bytes (or exit 3 naming the manifest, which nothing
 #    can rebuild). Any other outcome counts: a different output with exit 0
@@ -39,6 +44,8 @@ FLIPS=${FLIPS:-12}
 BITFLIPS=${BITFLIPS:-2000}
 BITFLIP_INPUT=${BITFLIP_INPUT:-$PWD/tests/data/bun_zipper_res4.ply}
 BITFLIP_OPTIONS=${BITFLIP_OPTIONS:---ratio 0.3 --region-faces 300 --threads 1}
+BITFLIP_WHERE=${BITFLIP_WHERE:-metadata}
+RANGES=${RANGES:-$PWD/build/h5_raw_ranges}
 SEED=${SEED:-20261215}
 WORK=${WORK:-$(mktemp -d /tmp/meshsimp-faults.XXXXXX)}
 RANDOM=$SEED
@@ -175,10 +182,30 @@ bits_run() {  # bits_run DIR OUT: the resumed one-shot command
   # shellcheck disable=SC2086
   "$BIN" simplify "$BITFLIP_INPUT" "$2" $BITFLIP_OPTIONS --job "$1" --overwrite --quiet
 }
+declare -A raw_ranges  # file -> "OFFSET LENGTH ..." of its chunks (empty: none, or not mapped)
+metadata_bytes=0 all_bytes=0
 if [ "$BITFLIPS" -gt 0 ]; then
   bits_run "$bits_job" "$bits_ref" || { echo "bit-flip reference run failed" >&2; exit 1; }
   mapfile -t bit_files < <(cd "$bits_job" && find . -name '*.h5' | sed 's|^\./||' | sort)
+  if [ "$BITFLIP_WHERE" = metadata ]; then
+    [ -x "$RANGES" ] || { echo "RANGES=$RANGES is not built (cmake --build build --target h5_raw_ranges)" >&2; exit 1; }
+    for rel in "${bit_files[@]}"; do
+      raw_ranges[$rel]=$("$RANGES" "$bits_job/$rel" | tr '\n' ' ') || { echo "cannot map $rel" >&2; exit 1; }
+      size=$(stat -c %s "$bits_job/$rel") raw=0
+      read -ra r <<<"${raw_ranges[$rel]}"
+      for ((k = 1; k < ${#r[@]}; k += 2)); do raw=$((raw + r[k])); done
+      all_bytes=$((all_bytes + size)) metadata_bytes=$((metadata_bytes + size - raw))
+    done
+  fi
 fi
+in_raw() {  # in_raw REL OFFSET: whether OFFSET lies in a chunk of REL
+  local -a r
+  read -ra r <<<"${raw_ranges[$1]:-}"
+  for ((k = 0; k < ${#r[@]}; k += 2)); do
+    [ "$2" -ge "${r[k]}" ] && [ "$2" -lt $((r[k] + r[k + 1])) ] && return 0
+  done
+  return 1
+}
 for ((i = 1; i <= BITFLIPS; i++)); do
   dir="$WORK/bit_$i"
   rm -rf "$dir"
@@ -187,6 +214,7 @@ for ((i = 1; i <= BITFLIPS; i++)); do
   f="$dir/$rel" name=${rel##*/}
   size=$(stat -c %s "$f")
   off=$(( (RANDOM * 32768 + RANDOM) % size )) bit=$((RANDOM % 8))
+  while [ "$BITFLIP_WHERE" = metadata ] && in_raw "$rel" "$off"; do off=$(( (RANDOM * 32768 + RANDOM) % size )); done
   byte=$(od -An -tu1 -j "$off" -N1 "$f" | tr -d ' ')
   # shellcheck disable=SC2059
   printf "\\x$(printf %02x $((byte ^ (1 << bit))))" | dd of="$f" bs=1 seek="$off" conv=notrunc status=none
@@ -211,7 +239,9 @@ for ((i = 1; i <= BITFLIPS; i++)); do
   fi
   rm -rf "$dir"
 done
-[ "$BITFLIPS" -gt 0 ] && echo "bit flips: $BITFLIPS single-bit flips over ${#bit_files[@]} files of $BITFLIP_INPUT ($BITFLIP_OPTIONS): job finish: $bit_caught exit 3 naming the file, $bit_identical identical output; $bit_silent silent differences, $bit_wrong wrong errors (finish or resume)" >&2
+where_text="anywhere in the file"
+[ "$BITFLIP_WHERE" = metadata ] && where_text="in the metadata (outside the datasets' chunks: $metadata_bytes of the $all_bytes bytes)"
+[ "$BITFLIPS" -gt 0 ] && echo "bit flips: $BITFLIPS single-bit flips $where_text over ${#bit_files[@]} files of $BITFLIP_INPUT ($BITFLIP_OPTIONS): job finish: $bit_caught exit 3 naming the file, $bit_identical identical output; $bit_silent silent differences, $bit_wrong wrong errors (finish or resume)" >&2
 
 echo "fault injection: $KILLS kill trials ($killed kills), $FLIPS flip trials ($detected detected, $harmless harmless), $BITFLIPS bit flips ($bit_silent silent, $bit_wrong wrong errors), disk full: $disk; $failures failure(s); work dir $WORK" >&2
 [ $failures -eq 0 ] && rm -rf "$WORK"
