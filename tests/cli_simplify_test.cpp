@@ -232,6 +232,21 @@ TEST(CliSimplify, BadJobOptionsExitTwoBeforeWritingAnything) {
   EXPECT_EQ(region.code, 2) << region.err;
 }
 
+// Bad option values are refused before the input is read (`--ratio 0`
+// failed only after reading): with a missing input the answer is still the
+// usage error, exit 2, not exit 3 for the input.
+TEST(CliSimplify, BadValuesAreRefusedBeforeTheInputIsRead) {
+  const std::string missing = q(std::string(MESHSIMP_TEST_DATA) + "/missing.ply"), out = q(scratch_path("never.ply"));
+  for (const std::string values : {"--ratio 0", "--ratio nan", "--vertices -5", "--ratio 0.5 --qem-until nan"}) {
+    for (const std::string job : {std::string(""), " --job " + q(scratch_path("never.job"))}) {
+      const RunResult r = run_meshsimp("simplify " + missing + " " + out + " " + values + job + " -q");
+      EXPECT_EQ(r.code, 2) << values << job << ": " << r.err;
+      EXPECT_EQ(r.err.find("missing.ply"), std::string::npos) << r.err;
+      EXPECT_FALSE(file_exists(scratch_path("never.job")));
+    }
+  }
+}
+
 // The output's extension is checked before the input is read (out.xyz
 // failed after the whole simplification).
 TEST(CliSimplify, UnsupportedOutputExtensionFailsBeforeReading) {

@@ -5,6 +5,7 @@
 // symbolic links as outputs. Each test failed on 48528d1.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -160,6 +161,30 @@ TEST(JobIntegrity, LeftoversOfKilledRunsAreRemovedAndAccepted) {
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("--max-error: not a number: 'abc'"), std::string::npos) << r.err;
   EXPECT_FALSE(file_exists(bad)) << "refused before any work";
+}
+
+// Friction: a read-only job directory could not be finished (the lock file
+// was opened O_RDWR|O_CREAT; flock works on a read-only descriptor). Root
+// ignores file modes, so the directory is made read-only by a read-only bind
+// mount in a mount namespace of its own (skipped where that is not allowed).
+TEST(JobIntegrity, ReadOnlyJobDirectoryCanBeFinished) {
+  const Job j = finished_job("readonly");
+  const std::string out = scratch("readonly_out.ply"), script = scratch("readonly.sh");
+  std::remove(out.c_str());
+  spit(script,
+       "set -u\n"
+       "mount --bind \"$1\" \"$1\" 2>/dev/null && mount -o remount,ro,bind \"$1\" 2>/dev/null || exit 98\n"
+       "if touch \"$1/probe\" 2>/dev/null; then rm -f \"$1/probe\"; exit 99; fi\n"
+       "exec \"$2\" job finish \"$1\" \"$3\" -q\n");
+  const int status = std::system(("unshare -m sh '" + script + "' '" + j.dir + "' '" + meshsimp::test::meshsimp_binary() +
+                                  "' '" + out + "' 2>'" + out + ".err'")
+                                     .c_str());
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (code == 98 || code == 99 || code == 127 || (code == 1 && !file_exists(out) && slurp(out + ".err").find("unshare") != std::string::npos))
+    GTEST_SKIP() << "cannot make a read-only bind mount here (exit " << code << ")";
+  EXPECT_EQ(code, 0) << slurp(out + ".err");
+  EXPECT_EQ(slurp(out), slurp(j.out));
+  std::remove((out + ".err").c_str());
 }
 
 // Friction: a symbolic link as the output was replaced by a plain file, a

@@ -30,7 +30,7 @@
 namespace {
 
 const std::string kData = MESHSIMP_TEST_DATA;
-const std::string kBinary = MESHSIMP_BINARY;
+const std::string kBinary = meshsimp::test::meshsimp_binary();
 // fandisk with 1500-face regions: 9 regions.
 const std::string kInput = kData + "/fandisk.off";
 const std::string kOptions = "--ratio 0.1 --region-faces 1500";

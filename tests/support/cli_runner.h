@@ -34,11 +34,22 @@ inline std::string scratch_path(const std::string& name) {
 
 inline bool file_exists(const std::string& path) { return std::ifstream(path).good(); }
 
+// The meshsimp binary the CLI tests run: this build's, or the one named by
+// MESHSIMP_TEST_BINARY (to check that a test fails on an older build:
+// `MESHSIMP_TEST_BINARY=/old/meshsimp build/meshsimp_tests --gtest_filter=...`).
+inline const std::string& meshsimp_binary() {
+  static const std::string path = [] {
+    const char* other = std::getenv("MESHSIMP_TEST_BINARY");
+    return std::string(other && *other ? other : MESHSIMP_BINARY);
+  }();
+  return path;
+}
+
 // `args` is appended to the binary path as is (quote paths yourself).
 inline RunResult run_meshsimp(const std::string& args) {
   const std::string out = scratch_path("stdout"), err = scratch_path("stderr");
   const std::string command =
-      "'" + std::string(MESHSIMP_BINARY) + "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
+      "'" + meshsimp_binary() + "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
   const int status = std::system(command.c_str());
   RunResult r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
