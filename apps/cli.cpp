@@ -59,6 +59,13 @@ void note(bool quiet, const std::string& message) {
   if (!quiet) std::cerr << message << '\n';
 }
 
+void warn_trailing_bytes(bool quiet, const std::string& path, std::uint64_t bytes) {
+  if (bytes == 0 || quiet) return;
+  std::cerr << "meshsimp: warning: " << path << ": " << bytes
+            << " bytes after the records the header declares are ignored (more records than its counts, or "
+               "garbage)\n";
+}
+
 void check_output_path(const std::string& path, bool overwrite, const std::vector<std::string>& inputs) {
   struct stat out_stat {};
   const bool exists = ::stat(path.c_str(), &out_stat) == 0;
@@ -181,7 +188,8 @@ nlohmann::json read_report_json(const ReadReport& r) {
           {"faces_reoriented", r.faces_reoriented},
           {"nonmanifold_faces_split", r.nonmanifold_faces_split},
           {"unreferenced_vertices_removed", r.unreferenced_vertices_removed},
-          {"vertices_welded", r.vertices_welded}};
+          {"vertices_welded", r.vertices_welded},
+          {"trailing_bytes_ignored", r.trailing_bytes_ignored}};
 }
 
 int exit_code_of(const std::exception& e) {

@@ -56,6 +56,10 @@ class Progress {
 // Prints a status line on stderr unless quiet.
 void note(bool quiet, const std::string& message);
 
+// The reader's warning (unless quiet) when a PLY or OFF file holds data after
+// the records its header declares (ReadReport::trailing_bytes_ignored).
+void warn_trailing_bytes(bool quiet, const std::string& path, std::uint64_t bytes);
+
 // Throws OutputError unless `path` may be written: it must not exist (unless
 // overwrite) and must not be one of the inputs.
 void check_output_path(const std::string& path, bool overwrite, const std::vector<std::string>& inputs = {});

@@ -71,7 +71,8 @@ nlohmann::json stream_json(const std::string& input, const StreamStats& s, const
                        {"faces_reoriented", nullptr},
                        {"nonmanifold_faces_split", nullptr},
                        {"unreferenced_vertices_removed", s.unreferenced_vertices_removed},
-                       {"vertices_welded", nullptr}};
+                       {"vertices_welded", nullptr},
+                       {"trailing_bytes_ignored", s.trailing_bytes_ignored}};
   j["vertices"] = s.vertices;
   j["faces"] = s.faces;
   j["edges"] = s.edges;
@@ -200,6 +201,7 @@ Runner register_info(CLI::App& app) {
     if (should_stream(a)) {
       const std::string scratch = scratch_directory();
       const StreamStats stats = stream_stats(a.input, scratch);
+      warn_trailing_bytes(a.quiet, a.input, stats.trailing_bytes_ignored);
       const MeshAttributes attributes = attribute_names(a.input);  // the header's, as in core
       print_result(
           stream_json(a.input, stats, attributes), a.json, [&] { print_stream_human(a.input, stats, attributes); },
@@ -208,6 +210,7 @@ Runner register_info(CLI::App& app) {
     }
     ReadReport repairs;
     const TriMesh mesh = read_mesh(a.input, &repairs);
+    warn_trailing_bytes(a.quiet, a.input, repairs.trailing_bytes_ignored);
     const MeshStats stats = compute_stats(mesh);
     // Apart: the counts above are the uncut mesh's (OBJ attributes cut at
     // texture seams; for a PLY this reads the header only).

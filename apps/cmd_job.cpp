@@ -137,7 +137,9 @@ nlohmann::json partition_json(const PartitionStage& p) {
           {"repairs",
            {{"polygons_triangulated", s.polygons_triangulated},
             {"degenerate_faces_dropped", s.degenerate_faces_dropped},
-            {"duplicate_faces_dropped", s.duplicate_faces_dropped}}},
+            {"duplicate_faces_dropped", s.duplicate_faces_dropped},
+            {"vertices_welded", s.vertices_welded},
+            {"trailing_bytes_ignored", s.trailing_bytes_ignored}}},
           {"seconds", s.seconds},
           {"cpu_seconds",
            {{"read", s.cpu_seconds.read},
@@ -309,6 +311,7 @@ int run_partition(const JobArgs& a, const NoteFn& note_fn) {
   auto bar = std::make_shared<Progress>("partition", quiet);
   const PartitionStage p = job_partition(a.input, a.dir, a.options, progress_of(bar), note_fn);
   bar->finish();
+  warn_trailing_bytes(quiet, a.input, p.summary.trailing_bytes_ignored);
   note(quiet, p.reused ? a.dir + ": already partitioned (" + std::to_string(p.manifest.region_count) + " regions)"
                        : "partitioned into " + std::to_string(p.manifest.region_count) + " regions (" +
                              std::to_string(p.summary.boundary_vertices) + " boundary vertices, " +

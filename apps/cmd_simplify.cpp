@@ -266,6 +266,7 @@ int run_in_core(const SimplifyArgs& a) {
   ReadReport read_report;
   MeshAttributes attributes;
   TriMesh mesh = read_mesh(a.input, &read_report, &attributes, weld_options(a.weld_tolerance));
+  warn_trailing_bytes(a.quiet, a.input, read_report.trailing_bytes_ignored);
   const std::vector<std::string> dropped = dropped_attributes(a, attributes);
   const TriMesh original = a.measure ? mesh : TriMesh();
 
@@ -443,6 +444,7 @@ int run_with_job(const SimplifyArgs& a, const std::string& job) {
   const PipelineRun run =
       run_pipeline(a.input, job, a.output, o, stage_progress, [&](const std::string& s) { note(a.quiet, s); });
   for (auto& bar : bars) bar->finish();
+  warn_trailing_bytes(a.quiet, a.input, run.partition.summary.trailing_bytes_ignored);
   const bool reached = run.finish.target_reached;
   const nlohmann::json refused = refusals(a, run.finish.seam, reached);
   note(a.quiet, "wrote " + a.output + ": " + std::to_string(run.finish.vertices) + " vertices, " +

@@ -13,6 +13,8 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <filesystem>
+#include <tuple>
 #include <vector>
 
 #include "mesh/bounding_box.h"
@@ -20,6 +22,7 @@
 #include "mesh/io/mesh_io.h"
 #include "mesh/io/scan.h"
 #include "mesh/io/writer.h"
+#include "partition/external_sort.h"
 #include "partition/ply_stream.h"
 #include "partition/scratch_files.h"
 #include "storage/job_store.h"
@@ -105,6 +108,78 @@ struct ScratchInput {
   float centroid_lo[3] = {1e30f, 1e30f, 1e30f}, centroid_hi[3] = {-1e30f, -1e30f, -1e30f};
 };
 
+// A referenced vertex's position and id, ordered by position, then id.
+struct PositionId {
+  double p[3];
+  std::uint32_t id;
+  bool operator<(const PositionId& o) const {
+    return std::tie(p[0], p[1], p[2], id) < std::tie(o.p[0], o.p[1], o.p[2], o.id);
+  }
+};
+
+// Pass 1b (streamed PLY): the exact weld read_mesh does by default
+// (ReadOptions: referenced vertices at the same position become the first of
+// them in file order; an unwelded PLY was not simplified at all out of core,
+// while in core and as OBJ/OFF/STL it was). The referenced positions are
+// sorted with their ids (ExternalSort, bounded memory), each id gets the
+// first id of its run, and faces.bin is rewritten with those corners; a face
+// the weld leaves with a repeated corner is dropped as degenerate (and exact
+// duplicates go in pass 4, as before). Unlike in core, vertices whose faces
+// only touch at a point are welded too: the job keeps such a vertex as
+// twins (the regions' soups copy it per fan). Memory: one 4-byte id per file
+// vertex while it runs (as the region labels of pass 3), freed after.
+void weld_streamed(const std::string& scratch_dir, const std::string& vertices_path, const std::string& faces_path,
+                   std::vector<std::uint64_t>& referenced, std::uint64_t nv, std::uint64_t& nf, std::size_t memory,
+                   PartitionSummary& summary) {
+  auto is_referenced = [&](std::uint64_t v) { return (referenced[v >> 6] >> (v & 63)) & 1; };
+  std::vector<std::uint32_t> first(static_cast<std::size_t>(nv));
+  for (std::uint64_t v = 0; v < nv; ++v) first[v] = static_cast<std::uint32_t>(v);
+  {
+    scratch::ExternalSort<PositionId> sorted(scratch_dir + "/weld", memory);
+    Reader<Vec3> vertices(vertices_path);
+    std::vector<Vec3> buffer(1 << 16);
+    std::uint64_t v = 0;
+    for (std::size_t n; (n = vertices.next(buffer)) > 0;)
+      for (std::size_t k = 0; k < n; ++k, ++v)
+        if (is_referenced(v)) sorted.add({{buffer[k][0], buffer[k][1], buffer[k][2]}, static_cast<std::uint32_t>(v)});
+    bool have = false;
+    PositionId run{};
+    sorted.for_each_sorted([&](const PositionId& r) {
+      if (have && r.p[0] == run.p[0] && r.p[1] == run.p[1] && r.p[2] == run.p[2]) {
+        first[r.id] = run.id;
+        ++summary.vertices_welded;
+        return;
+      }
+      run = r;
+      have = true;
+    });
+  }
+  if (summary.vertices_welded == 0) return;
+  const std::string welded_path = faces_path + ".welded";
+  {
+    Reader<FaceRecord> faces(faces_path);
+    Writer out(welded_path);
+    std::vector<FaceRecord> buffer(1 << 14);
+    std::fill(referenced.begin(), referenced.end(), 0);
+    nf = 0;
+    for (std::size_t n; (n = faces.next(buffer)) > 0;)
+      for (std::size_t k = 0; k < n; ++k) {
+        FaceRecord r = buffer[k];
+        for (std::uint32_t& v : r.v) v = first[v];
+        if (r.v[0] == r.v[1] || r.v[1] == r.v[2] || r.v[0] == r.v[2]) {
+          ++summary.degenerate_faces_dropped;
+          continue;
+        }
+        for (std::uint32_t v : r.v) referenced[v >> 6] |= 1ull << (v & 63);
+        out.put(&r, sizeof r);
+        ++nf;
+      }
+    out.close();
+  }
+  if (std::rename(welded_path.c_str(), faces_path.c_str()) != 0)
+    throw OutputError(faces_path + ": cannot replace scratch file: " + std::strerror(errno));
+}
+
 // Pass 1: vertices and faces into the scratch files (faces as corner ids and
 // float centroids); the summary's input counts, bounding box and mean edge.
 ScratchInput write_scratch_input(const std::string& input, const std::string& vertices_path,
@@ -164,7 +239,7 @@ ScratchInput write_scratch_input(const std::string& input, const std::string& ve
         for (const Pending& t : pending) add_triangle(t.v[0], t.v[1], t.v[2], *t.p[0], *t.p[1], *t.p[2]);
         pending.clear();
       };
-      ply.read(
+      summary.trailing_bytes_ignored = ply.read(
           [&](std::uint64_t i, const Vec3& p) {
             if ((i & 63) == 0) referenced.push_back(0);
             vertices.put(&p, sizeof p);
@@ -201,6 +276,8 @@ ScratchInput write_scratch_input(const std::string& input, const std::string& ve
       summary.polygons_triangulated = report.polygons_triangulated;
       summary.degenerate_faces_dropped = report.degenerate_faces_dropped;
       summary.duplicate_faces_dropped = report.duplicate_faces_dropped;
+      summary.vertices_welded = report.vertices_welded;
+      summary.trailing_bytes_ignored = report.trailing_bytes_ignored;
       // The reader's twins (the copies it cut a non-manifold vertex into,
       // mesh/twin_vertices.h) as one vertex each, as the in-core writer
       // writes them: the job then holds the surface connected, not slit.
@@ -222,6 +299,9 @@ ScratchInput write_scratch_input(const std::string& input, const std::string& ve
     }
     faces.close();
   }
+  if (summary.streamed)
+    weld_streamed(std::filesystem::path(faces_path).parent_path().string(), vertices_path, faces_path, referenced, nv,
+                  nf, options.cache_bytes, summary);
   if (nf == 0) throw InputError(input + ": no usable faces (all faces are degenerate)");
   io::check_extent(input, (box.hi - box.lo).max());  // the in-core reader's floor, on the faces' corners
   summary.file_vertices = nv;

@@ -7,7 +7,9 @@
 //   1. vertices -> DIR/scratch/vertices.bin (doubles); faces (fan-split,
 //      faces with a repeated corner dropped) -> DIR/scratch/faces.bin as
 //      corner ids plus a float centroid, looked up through a fixed-size block
-//      cache over vertices.bin.
+//      cache over vertices.bin. Then the exact weld of the in-core reader:
+//      referenced vertices at one position become the first of them (an
+//      external sort of the positions; faces.bin rewritten).
 //   2. k-d tree over face centroids, balanced by face count: each pass over
 //      faces.bin histograms (4096 bins) every node still to split along the
 //      longest axis of its cell; a node of c faces becomes k = ceil(c / N')
@@ -22,8 +24,8 @@
 //      centroid, hence the same region, so this is global), vertices
 //      gathered in id order, roles assigned, region file written.
 // Memory: the block cache (64 MiB), the tree, one region at a time, and one
-// 4-byte region label per input vertex (the only per-vertex array; it finds
-// the vertices used by several regions).
+// 4-byte region label per input vertex (it finds the vertices used by
+// several regions; the weld's one 4-byte id per vertex is freed before).
 //
 // Global vertex ids are indices in the PLY file. Other formats (OBJ, OFF,
 // STL) are read in memory with read_mesh first (its repairs apply and the ids
@@ -56,6 +58,8 @@ struct PartitionSummary {
   std::uint64_t boundary_vertices = 0;
   std::uint64_t halo_faces = 0;  // summed over regions
   std::uint64_t degenerate_faces_dropped = 0, duplicate_faces_dropped = 0, polygons_triangulated = 0;
+  std::uint64_t trailing_bytes_ignored = 0;  // after the declared records (ReadReport); the CLI warns
+  std::uint64_t vertices_welded = 0;         // at the position of an earlier referenced vertex (ReadReport)
   std::size_t largest_region = 0, smallest_region = 0;  // own faces
   std::size_t tree_passes = 0;
   double bbox_diagonal = 0, mean_edge = 0;

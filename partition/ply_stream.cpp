@@ -42,9 +42,9 @@ std::uint64_t PlyStream::face_count() const {
   return (h.face >= 0 ? h.elements[h.face].count : 0) + (h.strips >= 0 ? h.elements[h.strips].count : 0);
 }
 
-void PlyStream::read(const std::function<void(std::uint64_t, const Vec3&)>& on_vertex,
+std::uint64_t PlyStream::read(const std::function<void(std::uint64_t, const Vec3&)>& on_vertex,
                      const std::function<void(std::uint64_t, const std::uint32_t*, std::size_t)>& on_face) {
-  ply::read_body(impl_->path, impl_->header, impl_->input, on_vertex, on_face);
+  return ply::read_body(impl_->path, impl_->header, impl_->input, on_vertex, on_face).trailing_bytes;
 }
 
 }  // namespace meshsimp

@@ -34,8 +34,9 @@ class PlyStream {
   // polygon size; a strip's triangles one by one; the corners pointer is
   // valid during the call). Throws InputError for a truncated or malformed
   // body, a non-finite or out-of-range coordinate or a corner index out of
-  // range.
-  void read(const std::function<void(std::uint64_t, const Vec3&)>& on_vertex,
+  // range. Returns the bytes after the declared records that are not white
+  // space (ply::BodyEnd::trailing_bytes: records the counts leave out).
+  std::uint64_t read(const std::function<void(std::uint64_t, const Vec3&)>& on_vertex,
             const std::function<void(std::uint64_t, const std::uint32_t*, std::size_t)>& on_face);
 
  private:

@@ -60,7 +60,7 @@ StreamStats stream_stats(const std::string& path, const std::string& dir, const 
     if (s.file_vertices >= (1ull << 32) - 1) throw InputError(path + ": more than 2^32 - 2 vertices are not supported");
     ExternalSort<CornerSet> corner_sets(dir + "/corners", options.memory_bytes);
     Writer vertices(vertices_path, 4 << 20), tris(triangles_path);
-    ply.read(
+    s.trailing_bytes_ignored = ply.read(
         [&](std::uint64_t i, const Vec3& p) {
           if ((i & 63) == 0) used.push_back(0);
           vertices.put(&p, sizeof p);

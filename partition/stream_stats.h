@@ -39,6 +39,7 @@ struct StreamStats {
   std::uint64_t degenerate_faces = 0;  // zero area (degenerate_area_limit)
   std::uint64_t polygons_triangulated = 0, degenerate_faces_dropped = 0, duplicate_faces_dropped = 0;
   std::uint64_t unreferenced_vertices_removed = 0;
+  std::uint64_t trailing_bytes_ignored = 0;  // after the declared records (ReadReport)
   Vec3 bbox_min{0, 0, 0}, bbox_max{0, 0, 0};
   double bbox_diagonal = 0, area = 0;
 };

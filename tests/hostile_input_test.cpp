@@ -14,6 +14,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -31,6 +32,7 @@
 #include "mesh/mesh_stats.h"
 #include "partition/partition.h"
 #include "partition/ply_stream.h"
+#include "pipeline/pipeline.h"
 #include "tests/support/cli_runner.h"
 #include "tests/support/test_meshes.h"
 
@@ -72,7 +74,7 @@ BinaryRun run_binary(const std::vector<std::string>& args, double timeout_second
     ::dup2(e, 2);
     ::dup2(n, 0);
     std::vector<char*> argv;
-    static std::string binary = MESHSIMP_BINARY;
+    std::string binary = meshsimp::test::meshsimp_binary();
     argv.push_back(binary.data());
     std::vector<std::string> copy = args;
     for (std::string& a : copy) argv.push_back(a.data());
@@ -110,12 +112,17 @@ BinaryRun run_binary(const std::vector<std::string>& args, double timeout_second
   return r;
 }
 
-// Expected outcome of one corpus file: an error message part, or counts.
+// Expected outcome of one corpus file: an error message part, or counts
+// (and a part of the warning `meshsimp info` prints, if it warns).
 struct Case {
   const char* file;
   const char* error;  // nullptr: reads; else a part of the InputError message
   long vertices = -1, faces = -1;
+  const char* warning = nullptr;
 };
+
+// The reader's warning for records beyond the header's counts (cli::warn_trailing_bytes).
+constexpr const char* kTrailing = "bytes after the records the header declares are ignored";
 
 // What each file gives. Keep in step with make_corpus.py and docs/robustness.md.
 const std::vector<Case>& corpus() {
@@ -250,6 +257,12 @@ const std::vector<Case>& corpus() {
       {"stl_uppercase.stl", nullptr, 4, 4},
       {"ply_cr_only.ply", nullptr, 4, 4},
       {"empty_element_huge_count.ply.gz", nullptr, 4, 4},
+      // read as declared, the rest named (issue 13's friction list)
+      {"extra_records_ascii.ply", nullptr, 4, 3, kTrailing},
+      {"extra_records_binary.ply", nullptr, 4, 3, kTrailing},
+      {"extra_records.off", nullptr, 4, 3, kTrailing},
+      {"vt_nan.obj", nullptr, 4, 4},  // the geometry; its vt are dropped (see NonFiniteTextureCoordinates...)
+      {"vn_inf.obj", nullptr, 4, 4},
   };
   return cases;
 }
@@ -286,6 +299,7 @@ TEST(HostileInput, ReaderGivesTheMeshOrANamedInputError) {
       ReadReport report;
       const TriMesh mesh = read_mesh(path, &report);
       EXPECT_EQ(c.error, nullptr) << "read without error";
+      EXPECT_EQ(report.trailing_bytes_ignored > 0, c.warning == kTrailing) << report.trailing_bytes_ignored;
       if (c.vertices >= 0) EXPECT_EQ(static_cast<long>(mesh.n_vertices()), c.vertices);
       if (c.faces >= 0) EXPECT_EQ(static_cast<long>(mesh.n_faces()), c.faces);
       expect_finite(mesh, c.file);
@@ -342,6 +356,10 @@ TEST(HostileInput, CliInfoExitsThreeWithTheMessage) {
       EXPECT_EQ(r.code, 0) << r.err;
       if (c.faces >= 0)
         EXPECT_NE(r.out.find("faces:                  " + std::to_string(c.faces) + "\n"), std::string::npos) << r.out;
+      if (c.warning)
+        EXPECT_NE(r.err.find("meshsimp: warning: " + path + ": "), std::string::npos) << r.err;
+      EXPECT_EQ(r.err.find("warning") != std::string::npos, c.warning != nullptr) << r.err;
+      if (c.warning) EXPECT_NE(r.err.find(c.warning), std::string::npos) << r.err;
     }
   }
 }
@@ -391,6 +409,7 @@ TEST(HostileInput, StreamedPlyCorpusAgreesWithInCore) {
       const PartitionSummary s = partition_mesh(path, dir, options);
       EXPECT_EQ(c.error, nullptr) << "the streamed reader accepted it";
       EXPECT_TRUE(s.streamed);  // (counts differ: in core, non-manifold vertices are copied)
+      EXPECT_EQ(s.trailing_bytes_ignored > 0, c.warning == kTrailing) << s.trailing_bytes_ignored;
     } catch (const InputError& e) {
       const std::string what = e.what();
       EXPECT_EQ(what.rfind(path + ": ", 0), 0u) << what;
@@ -410,6 +429,135 @@ TEST(HostileInput, StreamedPlyCorpusAgreesWithInCore) {
   }
   EXPECT_GT(streamed, 40u);
   std::system(("rm -rf '" + dir + "'").c_str());
+}
+
+// The whole corpus, every format, through the job stages (partition,
+// regions, stitch, finish: what `simplify --job` runs): the in-core verdict
+// for each file, as the streamed test above words it (PLY is streamed, the
+// other formats go through read_mesh), and a finite mesh when it reads.
+TEST(HostileInput, JobStagesGiveTheInCoreVerdicts) {
+  const std::string dir = scratch("stages_job"), out = scratch("stages_out.ply");
+  JobOptions options;
+  options.ratio = 0.5;
+  std::size_t read = 0, refused = 0;
+  for (const Case& c : corpus()) {
+    const std::string name = c.file, path = kHostile + name;
+    SCOPED_TRACE(name);
+    std::system(("rm -rf '" + dir + "' '" + out + "'").c_str());
+    try {
+      const PipelineRun run = run_pipeline(path, dir, out, options);
+      EXPECT_EQ(c.error, nullptr) << "the job stages accepted it";
+      EXPECT_EQ(run.partition.summary.trailing_bytes_ignored > 0, c.warning == kTrailing);
+      const TriMesh back = read_mesh(out);
+      expect_finite(back, name);
+      EXPECT_GT(back.n_faces(), 0u);
+      ++read;
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind(path + ": ", 0), 0u) << what;
+      EXPECT_FALSE(std::ifstream(out).good()) << "an output was written";
+      ++refused;
+      if (name == "face_before_vertex.ply") {  // documented: the streaming reader needs the vertices first
+        EXPECT_NE(what.find("not supported by the streaming reader"), std::string::npos) << what;
+        continue;
+      }
+      ASSERT_NE(c.error, nullptr) << "the job stages refused what in core reads: " << what;
+      const std::string expected = c.error;
+      if (is_ply_path(name) && expected.find("no faces read") != std::string::npos)
+        EXPECT_NE(what.find("not a mesh file (no faces)"), std::string::npos) << what;
+      else if (expected.find("no usable faces") != std::string::npos)
+        EXPECT_NE(what.find("no usable faces"), std::string::npos) << what;
+      else
+        EXPECT_NE(what.find(expected), std::string::npos) << what;
+    }
+  }
+  EXPECT_EQ(read + refused, corpus().size());
+  std::system(("rm -rf '" + dir + "' '" + out + "'").c_str());
+}
+
+// Records beyond the header's counts are not read (the counts are the
+// file's word) and not dropped silently: the reader counts the bytes from
+// the first that is not white space, in core and streamed, and every command
+// that reads the file warns (issue 13's friction list: they were dropped
+// without a word). White space after the records is no warning.
+TEST(HostileInput, RecordsBeyondTheCountsAreReadAsDeclaredWithAWarning) {
+  const std::string gz = scratch("extra_records.ply.gz"), spaces = scratch("trailing_spaces.ply");
+  ASSERT_EQ(std::system(("gzip -c '" + kHostile + "extra_records_ascii.ply' > '" + gz + "'").c_str()), 0);
+  const std::string ascii = slurp(kHostile + "extra_records_ascii.ply");
+  spit(spaces, ascii.substr(0, ascii.rfind("3 1 2 3")) + "\n \t\n\n");
+  struct Expect {
+    std::string path;
+    std::uint64_t bytes;
+  };
+  // "3 1 2 3\n" in ASCII; in binary a uchar count and three ints.
+  for (const Expect& e : {Expect{kHostile + "extra_records_ascii.ply", 8}, Expect{kHostile + "extra_records_binary.ply", 13},
+                          Expect{kHostile + "extra_records.off", 8}, Expect{gz, 8}, Expect{spaces, 0}}) {
+    SCOPED_TRACE(e.path);
+    ReadReport report;
+    const TriMesh mesh = read_mesh(e.path, &report);
+    EXPECT_EQ(mesh.n_faces(), 3u);
+    EXPECT_EQ(report.trailing_bytes_ignored, e.bytes);
+    if (is_ply_path(e.path)) {
+      PlyStream stream(e.path);
+      std::uint64_t faces = 0;
+      EXPECT_EQ(stream.read([](std::uint64_t, const Vec3&) {}, [&](std::uint64_t, const std::uint32_t*, std::size_t) { ++faces; }), e.bytes);
+      EXPECT_EQ(faces, 3u);
+    }
+    const std::string warning = "meshsimp: warning: " + e.path + ": " + std::to_string(e.bytes) + " " + kTrailing;
+    const std::string out = scratch("extra_out.ply"), job = scratch("extra_job");
+    std::system(("rm -rf '" + out + "' '" + job + "'").c_str());
+    for (const std::vector<std::string>& args :
+         {std::vector<std::string>{"info", e.path}, {"info", e.path, "--json"}, {"simplify", e.path, out, "--ratio", "0.9", "--overwrite"},
+          {"simplify", e.path, out, "--ratio", "0.9", "--overwrite", "--job", job}, {"job", "partition", e.path, job + "2", "--ratio", "0.9"}}) {
+      SCOPED_TRACE(args[0] + " " + args.back());
+      const BinaryRun r = run_binary(args, 60);
+      EXPECT_EQ(r.code, 0) << r.err;
+      if (e.bytes > 0)
+        EXPECT_NE(r.err.find(warning), std::string::npos) << r.err;
+      else
+        EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
+      if (args.back() == "--json") EXPECT_NE(r.out.find("\"trailing_bytes_ignored\": " + std::to_string(e.bytes)), std::string::npos) << r.out;
+    }
+    const BinaryRun quiet = run_binary({"simplify", e.path, out, "--ratio", "0.9", "--overwrite", "-q"}, 60);
+    EXPECT_EQ(quiet.code, 0);
+    EXPECT_EQ(quiet.err, "");
+    std::system(("rm -rf '" + out + "' '" + job + "' '" + job + "2'").c_str());
+  }
+  std::remove(gz.c_str());
+  std::remove(spaces.c_str());
+}
+
+// A texture coordinate or normal that is not a finite number spoils the
+// file's texture coordinates (normals), not its geometry: the mesh is read,
+// those are dropped and named (`vt nan` made the whole file unreadable,
+// exit 3, even for `meshsimp info`).
+TEST(HostileInput, NonFiniteTextureCoordinatesOrNormalsDropOnlyThem) {
+  struct Expect {
+    const char* file;
+    const char* dropped;
+    AttributeRole kept, lost;
+  };
+  for (const Expect& e : {Expect{"vt_nan.obj", "texture coordinates (line 6: vt value 'nan' is not a finite number)",
+                                 AttributeRole::normal_x, AttributeRole::tex_u},
+                          Expect{"vn_inf.obj", "normals (line 10: vn value 'inf' is not a finite number)",
+                                 AttributeRole::tex_u, AttributeRole::normal_x}}) {
+    SCOPED_TRACE(e.file);
+    const std::string path = kHostile + e.file;
+    MeshAttributes attributes;
+    const TriMesh mesh = read_mesh(path, nullptr, &attributes);
+    EXPECT_EQ(mesh.n_faces(), 4u);
+    EXPECT_GE(attributes.find(e.kept), 0);
+    EXPECT_LT(attributes.find(e.lost), 0);
+    EXPECT_NE(std::find(attributes.dropped.begin(), attributes.dropped.end(), e.dropped), attributes.dropped.end());
+    const std::string out = scratch("nonfinite_uv.obj");
+    const BinaryRun r = run_binary({"simplify", path, out, "--ratio", "0.9", "--overwrite"}, 60);
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.err.find("meshsimp: warning: " + path + ": not carried to the output: " + e.dropped), std::string::npos) << r.err;
+    const std::string written = slurp(out);
+    EXPECT_EQ(written.find("nan"), std::string::npos);
+    EXPECT_EQ(written.find("inf"), std::string::npos);
+    std::remove(out.c_str());
+  }
 }
 
 // Files that never end or never start: refused at once, in core and streamed

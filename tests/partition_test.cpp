@@ -263,5 +263,60 @@ TEST(Partition, BadInputsThrowInputError) {
   EXPECT_THROW(partition_mesh(kData + "/beethoven.ply", dir, o), OptionError);
 }
 
+// An unwelded PLY (a triangle soup: every triangle with three vertices of
+// its own) is welded out of core, exactly, as in core: out of core it stayed
+// at its 2844 vertices, every collapse refused by the link condition, while
+// the same soup as OBJ/OFF/STL (read with read_mesh) was welded. Vertices
+// the faces do not reference are never welded into.
+TEST(Partition, UnweldedPlyIsWeldedAsInCore) {
+  const std::string dir = temp_dir("soup"), soup = dir + "/soup.ply", original = kData + "/bun_zipper_res4.ply";
+  const Streamed m = stream(original);
+  {
+    std::ofstream out(soup, std::ios::binary);
+    out << "ply\nformat binary_little_endian 1.0\nelement vertex " << 1 + 3 * m.faces.size()
+        << "\nproperty double x\nproperty double y\nproperty double z\nelement face " << m.faces.size()
+        << "\nproperty list uchar int vertex_indices\nend_header\n";
+    const Vec3& unused = m.vertices[m.faces[0][0]];  // at a corner, before it: never welded into
+    out.write(reinterpret_cast<const char*>(unused.data()), sizeof(Vec3));
+    for (const Tri& t : m.faces)
+      for (const std::uint64_t v : t) out.write(reinterpret_cast<const char*>(m.vertices[v].data()), sizeof(Vec3));
+    for (std::size_t f = 0; f < m.faces.size(); ++f) {
+      const unsigned char three = 3;
+      const std::int32_t corners[3] = {static_cast<std::int32_t>(1 + 3 * f), static_cast<std::int32_t>(2 + 3 * f),
+                                       static_cast<std::int32_t>(3 + 3 * f)};
+      out.write(reinterpret_cast<const char*>(&three), 1);
+      out.write(reinterpret_cast<const char*>(corners), sizeof corners);
+    }
+  }
+  PartitionOptions o;
+  o.region_faces = 300;
+  const std::string original_dir = temp_dir("soup_original");
+  const PartitionSummary welded = partition_mesh(original, original_dir, o);
+  const PartitionSummary s = partition_mesh(soup, dir, o);
+  EXPECT_TRUE(s.streamed);
+  EXPECT_EQ(welded.vertices_welded, 0u);
+  EXPECT_EQ(s.vertices_welded, 3 * m.faces.size() - welded.input_vertices);
+  EXPECT_EQ(s.input_vertices, welded.input_vertices);
+  EXPECT_EQ(s.input_faces, welded.input_faces);
+  EXPECT_EQ(s.regions, welded.regions);
+  // The regions hold the welded surface: no vertex id twice in one region
+  // at one position, and the unreferenced vertex 0 is in none.
+  std::size_t own_faces = 0, vertices = 0, corners = 0;
+  for (std::size_t r = 0; r < s.regions; ++r) {
+    const RegionData region = read_region(region_path(dir, r), 0, r);
+    own_faces += region.triangles.size() / 3;
+    corners += region.triangles.size() + region.halo.size();
+    vertices += region.ids.size();
+    EXPECT_EQ(std::count(region.ids.begin(), region.ids.end(), 0u), 0) << "the unreferenced vertex took a face";
+  }
+  EXPECT_EQ(own_faces, welded.input_faces);
+  EXPECT_LT(vertices, corners / 3);  // a soup's regions would hold one vertex per corner
+  // The region vertex count equals the original's: the same surface.
+  std::size_t original_vertices = 0;
+  for (std::size_t r = 0; r < welded.regions; ++r)
+    original_vertices += read_region(region_path(original_dir, r), 0, r).ids.size();
+  EXPECT_EQ(vertices, original_vertices);
+}
+
 }  // namespace
 }  // namespace meshsimp

@@ -147,6 +147,7 @@ auto read_soup(const std::string& path, ReadReport* report_out, Finish finish, M
   ReadReport local;
   ReadReport& report = report_out ? *report_out : local;
   report = {};
+  report.trailing_bytes_ignored = check.trailing_bytes;
   if (attributes && check.obj.any) {
     // An OBJ with colours, vt, vn or usemtl: the soup from our pass, cut at
     // its texture wedges (mesh/io/attribute_soup.h).

@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,10 @@ struct ReadReport {
   std::size_t nonmanifold_faces_split = 0;   // faces OpenMesh could only add with copied vertices
   std::size_t unreferenced_vertices_removed = 0;
   std::size_t vertices_welded = 0;  // merged into an earlier vertex at the same position (ReadOptions)
+  // PLY, OFF: bytes after the records the header declares (from the first
+  // that is not white space), ignored: more records than the counts say, or
+  // garbage. Not a repair: the CLI warns (the counts may be wrong).
+  std::uint64_t trailing_bytes_ignored = 0;
 };
 
 // Welding: vertices used by faces that lie within weld_tolerance of an

@@ -46,6 +46,10 @@ Precheck check_obj(const std::string& path, const std::string& bytes) {
   std::size_t max_index_line = 0;
   int material = -1;
   std::size_t missing_uv = 0, missing_normal = 0;
+  // The first vt and vn with a value that is not a finite number: the
+  // geometry is still good, but the file's texture coordinates (normals)
+  // are not, and are dropped as a whole.
+  std::string bad_uv, bad_normal;
   bool groups = false, smoothing = false, other_elements = false;
   std::vector<int> corner_v;  // per corner, 0-based (negative ones resolved), for the attribute path
   while (pos < bytes.size()) {
@@ -85,10 +89,11 @@ Precheck check_obj(const std::string& path, const std::string& bytes) {
       const std::vector<std::string> w = words();
       double c[3] = {0, 0, 0};
       const int need = keyword == "vt" ? 1 : 3;
+      std::string& bad = keyword == "vt" ? bad_uv : bad_normal;
       for (int i = 0; i < std::min<int>(3, static_cast<int>(w.size())); ++i)
-        if (!token_to_double(w[i], &c[i]) || !std::isfinite(c[i]))
-          throw InputError(path + ": line " + std::to_string(line_no) + ": " + keyword + " value '" +
-                           shown_token(w[i]) + "' is not a finite number");
+        if ((!token_to_double(w[i], &c[i]) || !std::isfinite(c[i])) && bad.empty())
+          bad = "line " + std::to_string(line_no) + ": " + keyword + " value '" + shown_token(w[i]) +
+                "' is not a finite number";
       if (static_cast<int>(w.size()) < need)
         throw InputError(path + ": line " + std::to_string(line_no) + ": " + keyword + " has too few values");
       if (keyword == "vt")
@@ -164,6 +169,18 @@ Precheck check_obj(const std::string& path, const std::string& bytes) {
                      std::to_string(max_index - 1) + " (counting from 0; " + std::to_string(max_index) +
                      " in the file) but the file has only " + std::to_string(out.positions.size()) + " vertices");
   if (!obj.colors.empty()) obj.colors.resize(out.positions.size(), Vec3(0, 0, 0));
+  if (!bad_uv.empty()) {
+    obj.uvs.clear();
+    std::fill(obj.corner_uv.begin(), obj.corner_uv.end(), -1);
+    missing_uv = 0;
+    out.attributes.dropped.push_back("texture coordinates (" + bad_uv + ")");
+  }
+  if (!bad_normal.empty()) {
+    obj.normals.clear();
+    std::fill(obj.corner_normal.begin(), obj.corner_normal.end(), -1);
+    missing_normal = 0;
+    out.attributes.dropped.push_back("normals (" + bad_normal + ")");
+  }
   if (missing_uv > 0)
     out.attributes.dropped.push_back(std::to_string(missing_uv) + " face corners' texture coordinates (no such vt)");
   if (missing_normal > 0)

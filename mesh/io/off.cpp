@@ -235,6 +235,8 @@ Precheck check_off(const std::string& path, const std::string& bytes, bool with_
     }
     end_record(started_line, 4);
   }
+  // Records beyond the declared counts (or garbage): the caller warns.
+  if (next_token(nullptr)) out.trailing_bytes = n - (cur - token.size());
   if (with_attributes) {
     MeshAttributes& a = out.attributes;
     const auto add = [&](const char* name, const char* type, AttributeRole role, auto value) {

@@ -64,13 +64,13 @@ Precheck check_ply(const std::string& path, bool with_attributes) {
     };
   // Grown as records arrive, not sized from the header: a compressed file's
   // counts are only as good as its records.
-  ply::read_body(
+  out.trailing_bytes = ply::read_body(
       path, header, input, [&](std::uint64_t, const Vec3& p) { out.positions.push_back(p); },
       [&](std::uint64_t, const std::uint32_t* corners, std::size_t n) {
         out.starts.push_back(out.corners.size());
         out.corners.insert(out.corners.end(), corners, corners + n);
       },
-      on_values);
+      on_values).trailing_bytes;
   return out;
 }
 

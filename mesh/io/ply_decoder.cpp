@@ -462,8 +462,8 @@ struct BodyReader {
 
 }  // namespace
 
-std::uint64_t read_body(const std::string& path, const Header& h, Input& input, const VertexFn& on_vertex,
-                        const FaceFn& on_face, const ValuesFn& on_values) {
+BodyEnd read_body(const std::string& path, const Header& h, Input& input, const VertexFn& on_vertex,
+                  const FaceFn& on_face, const ValuesFn& on_values) {
   BodyReader b{path, h, input.state(), needs_swap(h.format)};
   Input::State& in = input.state();
   const bool binary = h.format != Encoding::kAscii;
@@ -625,7 +625,20 @@ std::uint64_t read_body(const std::string& path, const Header& h, Input& input, 
       }
     }
   }
-  return strip_triangles;
+  BodyEnd end;
+  end.strip_triangles = strip_triangles;
+  if (last + 1 == static_cast<int>(h.elements.size())) {
+    // What follows the declared records: white space is harmless, anything
+    // else is records the header does not count (or garbage).
+    bool content = false;
+    do {
+      while (!content && in.pos < in.end && BodyReader::space(in.buf[in.pos])) ++in.pos;
+      if (in.pos < in.end) content = true;
+      end.trailing_bytes += in.end - in.pos;
+      in.pos = in.end;
+    } while (in.more());
+  }
+  return end;
 }
 
 }  // namespace meshsimp::ply

@@ -86,14 +86,22 @@ Header read_header(const std::string& path, Input& in);
 // decides) and for every triangle of a strip (f is then the strip's index;
 // degenerate strip triangles, which strips use to turn, are left out).
 // Corner indices are checked against the vertex count. Elements after the
-// last one with faces are not read. Returns the number of strip triangles.
+// last one with faces are not read. Returns the number of strip triangles
+// and, when the last element read is the header's last, the bytes after its
+// records from the first one that is not white space (records beyond the
+// declared counts, which no reader can tell from a wrong count: the callers
+// warn).
 using VertexFn = std::function<void(std::uint64_t, const Vec3&)>;
 using FaceFn = std::function<void(std::uint64_t, const std::uint32_t*, std::size_t)>;
 // on_values, when given, receives every vertex's scalar property values
 // (one per property of the vertex element, list properties as 0), before
 // on_vertex.
 using ValuesFn = std::function<void(std::uint64_t, const std::vector<double>&)>;
-std::uint64_t read_body(const std::string& path, const Header& header, Input& in, const VertexFn& on_vertex,
-                        const FaceFn& on_face, const ValuesFn& on_values = nullptr);
+struct BodyEnd {
+  std::uint64_t strip_triangles = 0;
+  std::uint64_t trailing_bytes = 0;
+};
+BodyEnd read_body(const std::string& path, const Header& header, Input& in, const VertexFn& on_vertex,
+                  const FaceFn& on_face, const ValuesFn& on_values = nullptr);
 
 }  // namespace meshsimp::ply

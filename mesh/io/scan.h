@@ -75,6 +75,7 @@ struct Precheck {
   bool have_faces = false;
   std::vector<int> corners;
   std::vector<std::size_t> starts;
+  std::uint64_t trailing_bytes = 0;             // PLY, OFF: after the declared records (ReadReport)
   bool binary = false;                          // STL: binary
   std::vector<std::size_t> material_libraries;  // OBJ: offsets of `mtllib` keywords (see read_soup)
   // Properties per file vertex (PLY, OFF) and what is not carried; the OBJ

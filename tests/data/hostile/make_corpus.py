@@ -299,6 +299,17 @@ def main():
     # to check the count against): they hold no bytes, nothing may loop over them
     write("empty_element_huge_count.ply.gz", gzip.compress(tet.replace("element vertex", "element junk 1000000000000000000\nelement vertex").encode(), 9, mtime=0))
 
+    # ---- records beyond the declared counts (read as declared, with a warning)
+    # and non-finite texture coordinates or normals (the geometry is read;
+    # the vt/vn are dropped and named): issue 13's friction list
+    write("extra_records_ascii.ply", ply_ascii(TET_V, TET_F, nf=3))       # the 4th face is beyond the count
+    write("extra_records_binary.ply", ply_binary(TET_V, TET_F, nf=3))
+    write("extra_records.off", off(TET_V, TET_F, nf=3))
+    tet_faces_vt = "".join("f %s\n" % " ".join("%d/%d/%d" % (i + 1, i + 1, i + 1) for i in f) for f in TET_F)
+    tet_v = "".join("v %s %s %s\n" % v for v in TET_V)
+    write("vt_nan.obj", tet_v + "vt 0 0\nvt nan 0\nvt 0 1\nvt 1 1\n" + "".join("vn 0 0 1\n" for _ in TET_V) + tet_faces_vt)
+    write("vn_inf.obj", tet_v + "".join("vt 0 0\n" for _ in TET_V) + "vn 0 0 1\nvn 0 inf 1\nvn 0 0 1\nvn 0 0 1\n" + tet_faces_vt)
+
     # Fuzzer findings, kept as found (bench/fuzz.sh artifacts).
     # A COFF whose colour columns and stray numbers made OpenMesh's token
     # reader take a huge corner count (256 MB allocation); now our pass parses
