@@ -388,6 +388,12 @@ TEST(HostileInput, CliSimplifyExitsThreeOrWritesAFiniteMesh) {
   std::remove(out.c_str());
 }
 
+// A 4x4 grid squashed onto four points of a line: streamed, the weld joins
+// every corner at one position and each face repeats a corner ("no usable
+// faces"); in core, the weld keeps vertices that only touch at a point
+// apart (docs/pipeline.md), which leaves one zero-area triangle.
+constexpr const char* kWeldedFlat = "flat_grid_collapsed.ply";
+
 // The same corpus through the streaming reader (`job partition`, and any
 // PLY above --in-core-limit): every PLY file is read or refused as in core,
 // through the one decoder, with the same message; only the checks that run
@@ -415,6 +421,10 @@ TEST(HostileInput, StreamedPlyCorpusAgreesWithInCore) {
       EXPECT_EQ(what.rfind(path + ": ", 0), 0u) << what;
       if (name == "face_before_vertex.ply") {
         EXPECT_NE(what.find("not supported by the streaming reader"), std::string::npos) << what;
+        continue;
+      }
+      if (name == kWeldedFlat) {
+        EXPECT_NE(what.find("no usable faces"), std::string::npos) << what;
         continue;
       }
       ASSERT_NE(c.error, nullptr) << "streamed refused what in core reads: " << what;
@@ -459,6 +469,10 @@ TEST(HostileInput, JobStagesGiveTheInCoreVerdicts) {
       ++refused;
       if (name == "face_before_vertex.ply") {  // documented: the streaming reader needs the vertices first
         EXPECT_NE(what.find("not supported by the streaming reader"), std::string::npos) << what;
+        continue;
+      }
+      if (name == kWeldedFlat) {
+        EXPECT_NE(what.find("no usable faces"), std::string::npos) << what;
         continue;
       }
       ASSERT_NE(c.error, nullptr) << "the job stages refused what in core reads: " << what;

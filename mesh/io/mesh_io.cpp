@@ -171,8 +171,10 @@ auto read_soup(const std::string& path, ReadReport* report_out, Finish finish, M
     // OpenMesh's OBJ reader opens the file an `mtllib` line names (absolute,
     // or relative to the working directory when reading from memory) and
     // reads it to the end: `mtllib /dev/zero` never returned. We use no
-    // materials: the keyword becomes a comment before OpenMesh sees it.
-    for (const std::size_t at : check.material_libraries) bytes[at] = '#';
+    // materials: the keyword becomes a comment before OpenMesh sees it, as
+    // do the vt (vn) lines when one is not finite (dropped; OpenMesh would
+    // refuse the file).
+    for (const std::size_t at : check.hidden_lines) bytes[at] = '#';
     MemoryBuf buffer(bytes);
     std::istream stream(&buffer);
     OpenMesh::IO::Options options;

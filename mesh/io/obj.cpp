@@ -50,6 +50,7 @@ Precheck check_obj(const std::string& path, const std::string& bytes) {
   // geometry is still good, but the file's texture coordinates (normals)
   // are not, and are dropped as a whole.
   std::string bad_uv, bad_normal;
+  std::vector<std::size_t> uv_lines, normal_lines;  // offsets, hidden from OpenMesh when one is bad
   bool groups = false, smoothing = false, other_elements = false;
   std::vector<int> corner_v;  // per corner, 0-based (negative ones resolved), for the attribute path
   while (pos < bytes.size()) {
@@ -68,7 +69,7 @@ Precheck check_obj(const std::string& path, const std::string& bytes) {
     const std::string keyword = bytes.substr(b, k - b);
     const auto words = [&]() { return split_words(bytes.substr(k, eol - k)); };
     if (keyword.size() == 6 && lowercase(keyword) == "mtllib") {
-      out.material_libraries.push_back(b);
+      out.hidden_lines.push_back(b);
       const std::string rest = bytes.substr(k, eol - k);
       const std::size_t first = rest.find_first_not_of(" \t\r\f\v");
       if (first != std::string::npos)
@@ -90,6 +91,7 @@ Precheck check_obj(const std::string& path, const std::string& bytes) {
       double c[3] = {0, 0, 0};
       const int need = keyword == "vt" ? 1 : 3;
       std::string& bad = keyword == "vt" ? bad_uv : bad_normal;
+      (keyword == "vt" ? uv_lines : normal_lines).push_back(b);
       for (int i = 0; i < std::min<int>(3, static_cast<int>(w.size())); ++i)
         if ((!token_to_double(w[i], &c[i]) || !std::isfinite(c[i])) && bad.empty())
           bad = "line " + std::to_string(line_no) + ": " + keyword + " value '" + shown_token(w[i]) +
@@ -174,12 +176,14 @@ Precheck check_obj(const std::string& path, const std::string& bytes) {
     std::fill(obj.corner_uv.begin(), obj.corner_uv.end(), -1);
     missing_uv = 0;
     out.attributes.dropped.push_back("texture coordinates (" + bad_uv + ")");
+    out.hidden_lines.insert(out.hidden_lines.end(), uv_lines.begin(), uv_lines.end());
   }
   if (!bad_normal.empty()) {
     obj.normals.clear();
     std::fill(obj.corner_normal.begin(), obj.corner_normal.end(), -1);
     missing_normal = 0;
     out.attributes.dropped.push_back("normals (" + bad_normal + ")");
+    out.hidden_lines.insert(out.hidden_lines.end(), normal_lines.begin(), normal_lines.end());
   }
   if (missing_uv > 0)
     out.attributes.dropped.push_back(std::to_string(missing_uv) + " face corners' texture coordinates (no such vt)");

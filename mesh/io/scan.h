@@ -77,7 +77,10 @@ struct Precheck {
   std::vector<std::size_t> starts;
   std::uint64_t trailing_bytes = 0;             // PLY, OFF: after the declared records (ReadReport)
   bool binary = false;                          // STL: binary
-  std::vector<std::size_t> material_libraries;  // OBJ: offsets of `mtllib` keywords (see read_soup)
+  // OBJ: offsets of the lines OpenMesh must not see, blanked to comments
+  // (see read_soup): `mtllib` (it would open the file), and every vt (vn)
+  // when one is not a finite number (its reader refuses the file then).
+  std::vector<std::size_t> hidden_lines;
   // Properties per file vertex (PLY, OFF) and what is not carried; the OBJ
   // pass keeps its attributes below and the reader turns them into these.
   MeshAttributes attributes;
