@@ -39,11 +39,10 @@ struct SimplifyArgs {
   int flip_rounds = SimplifyOptions{}.flip_rounds;
   double qem_until = 3;
   // --preset fast: the accurate metric for the last collapses only, one
-  // round of flips and fitting. Measured on the 17-cell harness (horse,
-  // kitten, bunny, fandisk, beethoven at 10/2/1%, bones and featuretype at
-  // 10%), two-sided RMS against CGAL Lindstrom-Turk's: median 0.89x, worst
-  // 0.99x, in 1.4x its time (median); `--metric qem` with the fit was 0.82x,
-  // worst 1.12x (fandisk at 10%), in 1.9x.
+  // round of flips and fitting. engine_bench at fd24708 (18 summary cells,
+  // docs/RESULTS-engine.md): two-sided RMS against CGAL Lindstrom-Turk's
+  // median 0.81x, worst 0.90x, in 2.1x its time (median; 1.5x before the
+  // accurate phase measured against the input itself, 6fa347c).
   std::string preset = "accurate";
   bool quiet = false, overwrite = false, measure = false, strict = false;
   bool recompute_normals = false, float_positions = false;
@@ -161,7 +160,7 @@ void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
           "T, T% or none"));
   cmd->add_option("--preset", a.preset,
                   "accurate (the defaults below) or fast (--qem-until 1.3 --fit 3 --flip-rounds 1, "
-                  "about 1.4x CGAL Lindstrom-Turk's time); options given explicitly override the preset's")
+                  "about 2x CGAL Lindstrom-Turk's time, 2/3 of the default's); options given explicitly override the preset's")
       ->check(CLI::IsMember({"accurate", "fast"}))
       ->capture_default_str();
   cmd->parse_complete_callback([cmd, &a] {
