@@ -172,8 +172,10 @@ nlohmann::json finish_json(const FinishStage& f) {
                       {"input_faces", r.input_faces},
                       {"vertices", r.vertices},
                       {"faces", r.faces},
+                      {"most_faces_held", r.most_faces_held},
                       {"seconds", r.seconds}});
   return {{"seam_rounds", rounds},
+          {"most_faces_held", f.most_faces_held},
           {"vertices", f.vertices},
           {"faces", f.faces},
           {"collapses", f.seam.collapses},

@@ -51,7 +51,7 @@ case " $RUNS " in
        digest > "$SCRATCH/.mpi_bench_ref" && echo "reference: the existing results in $dir ($(cat "$SCRATCH/.mpi_bench_ref"))" | tee -a "$LOG" ;;
 esac
 for run in $RUNS; do
-  rm -f "$dir"/results/* "$dir/stitched.h5"
+  rm -f "$dir"/results/* "$dir"/stitched/* "$dir"/seam/*
   report="$SCRATCH/mpi_bench_$run.json"; rm -f "$report"
   case "$run" in
     tbb)  cmd=("$BIN/meshsimp" job simplify "$dir" --all --threads 2 -q --report "$report") ;;

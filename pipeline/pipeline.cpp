@@ -114,6 +114,23 @@ void write_text_atomically(const std::string& path, const std::string& text) {
   });
 }
 
+// The stitched pieces and the seam rounds made from them.
+void remove_stale_stitch(const std::string& dir) {
+  remove_files_in(stitched_dir(dir));
+  remove_files_in(seam_dir(dir));
+}
+
+void make_directory(const std::string& path) {
+  if (::mkdir(path.c_str(), 0777) != 0 && errno != EEXIST)
+    throw OutputError(path + ": cannot create the directory: " + std::strerror(errno));
+}
+
+std::size_t total_faces(const PieceSource& pieces) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < pieces.count; ++i) n += pieces.load(i).face_count();
+  return n;
+}
+
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
   std::stringstream ss;
@@ -179,7 +196,7 @@ PartitionStage job_partition(const std::string& input, const std::string& dir, c
   // Files of an earlier (interrupted or damaged) partition are stale now.
   remove_files_in(dir + "/regions");
   remove_files_in(dir + "/results");
-  std::remove(stitched_path(dir).c_str());
+  remove_stale_stitch(dir);
   say(note, "partitioning " + input + " into regions of at most " + std::to_string(options.region_faces) + " faces");
   stage.summary = partition_mesh(input, dir, po);
   m.state = "partitioned";
@@ -225,7 +242,7 @@ RegionsStage job_simplify_regions(const std::string& dir, const std::vector<std:
   }
   stage.total = wanted.size();
   // New region results make a stitched mesh from older ones stale.
-  if (!todo.empty()) std::remove(stitched_path(dir).c_str());
+  if (!todo.empty()) remove_stale_stitch(dir);
   RegionSimplifyOptions ro;
   ro.engine = engine_options(m.options);
   ro.keep_fraction = keep_fraction(m);
@@ -265,62 +282,90 @@ RegionsStage job_simplify_regions(const std::string& dir, const std::vector<std:
   return stage;
 }
 
+// The stitched mesh as pieces, one per region: region r's piece in
+// DIR/stitched/piece_r.h5, read one at a time (an InputError names a missing
+// or damaged piece and `job stitch`).
+PieceSource stitched_pieces(const std::string& dir, const Manifest& m) {
+  const std::uint64_t key = job_key(m);
+  return {static_cast<std::size_t>(m.region_count), [dir, key](std::size_t r) {
+            try {
+              return read_piece(stitched_path(dir, r), key, r);
+            } catch (const StoreCorrupt& e) {
+              throw InputError(file_exists(stitched_path(dir, r))
+                                   ? std::string(e.what()) + "; run `meshsimp job stitch " + dir + "` again"
+                                   : dir + ": not stitched yet; run `meshsimp job stitch " + dir + "`");
+            }
+          }};
+}
+
 StitchStage job_stitch(const std::string& dir, const NoteFn& note) {
   const auto start = std::chrono::steady_clock::now();
   const JobLock lock(dir, JobLock::Mode::shared);
   const Manifest m = read_partitioned(dir);
   const std::uint64_t key = job_key(m);
   StitchStage stage;
-  if (piece_is_valid(stitched_path(dir), key)) {
-    const MeshPiece s = read_piece(stitched_path(dir), key);
-    stage.reused = true;
-    stage.vertices = s.vertex_count();
-    stage.faces = s.face_count();
-    for (auto f : s.frozen) stage.seam_vertices += f;
-    return stage;
-  }
-  std::vector<std::size_t> missing;
+  std::vector<std::size_t> todo;
   for (std::size_t r = 0; r < m.region_count; ++r)
-    if (!curve_is_valid(result_path(dir, r), key, r)) missing.push_back(r);
-  if (!missing.empty()) {
-    std::string list;
-    for (std::size_t i = 0; i < missing.size() && i < 10; ++i) list += (i ? ", " : "") + std::to_string(missing[i]);
-    if (missing.size() > 10) list += ", ...";
-    throw InputError(dir + ": " + std::to_string(missing.size()) + " of " + std::to_string(m.region_count) +
-                     " regions are not simplified (or damaged): " + list + "; run `meshsimp job simplify " + dir +
-                     " --all`");
+    if (!piece_is_valid(stitched_path(dir, r), key, r)) todo.push_back(r);
+  stage.reused = todo.empty();
+  if (!todo.empty()) {
+    std::vector<std::size_t> missing;
+    for (std::size_t r = 0; r < m.region_count; ++r)
+      if (!curve_is_valid(result_path(dir, r), key, r)) missing.push_back(r);
+    if (!missing.empty()) {
+      std::string list;
+      for (std::size_t i = 0; i < missing.size() && i < 10; ++i) list += (i ? ", " : "") + std::to_string(missing[i]);
+      if (missing.size() > 10) list += ", ...";
+      throw InputError(dir + ": " + std::to_string(missing.size()) + " of " + std::to_string(m.region_count) +
+                       " regions are not simplified (or damaged): " + list + "; run `meshsimp job simplify " + dir +
+                       " --all`");
+    }
+    // One cost threshold for all regions (region/region_simplify.h), then
+    // each region's curve replayed up to its share, in parallel, each piece
+    // written as it is done: the stitched mesh is never merged.
+    std::vector<CurveSamples> samples(m.region_count);
+    std::size_t free_total = 0;
+    for (std::size_t r = 0; r < m.region_count; ++r) {
+      const RegionCurve c = read_curve(result_path(dir, r), key, r);
+      samples[r] = sample_curve(c.costs);
+      free_total += c.free_vertices;
+    }
+    const double keep = keep_fraction(m);
+    std::size_t needed = SIZE_MAX;  // max_error only: keep every recorded collapse
+    if (keep > 0)
+      needed = free_total - std::min<std::size_t>(free_total, std::llround(keep * static_cast<double>(free_total)));
+    const std::vector<std::size_t> k = split_by_threshold(samples, needed);
+    samples.clear();
+    say(note, "replaying " + std::to_string(todo.size()) + " regions to one cost threshold");
+    make_directory(stitched_dir(dir));
+    make_directory(seam_dir(dir));
+    remove_files_in(seam_dir(dir));  // rounds cut from older pieces
+    tbb::parallel_for(
+        std::size_t(0), todo.size(),
+        [&](std::size_t i) {
+          const std::size_t r = todo[i];
+          const RegionData region = load_region(dir, m, r);
+          const RegionCurve curve = read_curve(result_path(dir, r), key, r);
+          write_piece(stitched_path(dir, r), replay_region(region, curve, std::min(k[r], curve.size())), key, r);
+        },
+        tbb::simple_partitioner());
   }
-  // One cost threshold for all regions (region/region_simplify.h), then
-  // each region's curve replayed up to its share, in parallel.
-  std::vector<CurveSamples> samples(m.region_count);
-  std::size_t free_total = 0;
-  for (std::size_t r = 0; r < m.region_count; ++r) {
-    const RegionCurve c = read_curve(result_path(dir, r), key, r);
-    samples[r] = sample_curve(c.costs);
-    free_total += c.free_vertices;
+  // Counts: a seam vertex is in every piece that uses it; the sorted seam ids
+  // (8 bytes per seam vertex) are the one array here that follows the input.
+  std::vector<std::uint64_t> seams;
+  const PieceSource pieces = stitched_pieces(dir, m);
+  for (std::size_t r = 0; r < pieces.count; ++r) {
+    const MeshPiece p = pieces.load(r);
+    stage.faces += p.face_count();
+    for (std::size_t v = 0; v < p.vertex_count(); ++v)
+      if (p.frozen[v])
+        seams.push_back(p.ids[v]);
+      else
+        ++stage.vertices;
   }
-  const double keep = keep_fraction(m);
-  std::size_t needed = SIZE_MAX;  // max_error only: keep every recorded collapse
-  if (keep > 0)
-    needed = free_total - std::min<std::size_t>(free_total, std::llround(keep * static_cast<double>(free_total)));
-  const std::vector<std::size_t> k = split_by_threshold(samples, needed);
-  samples.clear();
-  say(note, "replaying " + std::to_string(m.region_count) + " regions to one cost threshold and stitching");
-  std::vector<MeshPiece> pieces(m.region_count);
-  tbb::parallel_for(
-      std::size_t(0), static_cast<std::size_t>(m.region_count),
-      [&](std::size_t r) {
-        const RegionData region = load_region(dir, m, r);
-        const RegionCurve curve = read_curve(result_path(dir, r), key, r);
-        pieces[r] = replay_region(region, curve, std::min(k[r], curve.size()));
-      },
-      tbb::simple_partitioner());
-  MeshPiece s = stitch_pieces(m.region_count, [&](std::size_t r) { return std::move(pieces[r]); });
-  pieces.clear();
-  write_piece(stitched_path(dir), s, key);
-  stage.vertices = s.vertex_count();
-  stage.faces = s.face_count();
-  for (auto f : s.frozen) stage.seam_vertices += f;
+  std::sort(seams.begin(), seams.end());
+  stage.seam_vertices = static_cast<std::size_t>(std::unique(seams.begin(), seams.end()) - seams.begin());
+  stage.vertices += stage.seam_vertices;
   stage.seconds = seconds_since(start);
   return stage;
 }
@@ -346,7 +391,7 @@ SimplifyOptions finish_engine_options(const Manifest& m, const ProgressFn& progr
 // Step 2: the original faces near the seams, what amqe/smqe measure against
 // there (empty for qem or reference_rings == 0). `stitched_rings` gets how
 // many rings of stitched faces along the seams the band replaces.
-SeamReference original_seam_band(const std::string& dir, const Manifest& m, const MeshPiece& s,
+SeamReference original_seam_band(const std::string& dir, const Manifest& m, const PieceSource& stitched,
                                  const SimplifyOptions& engine, int reference_rings, const NoteFn& note,
                                  int* stitched_rings, FinishStage* stage) {
   SeamReference band;
@@ -358,7 +403,7 @@ SeamReference original_seam_band(const std::string& dir, const Manifest& m, cons
   // region stage holds two regions at once with 2 threads; memory should
   // follow the region size, not the input); a narrower band excludes fewer
   // stitched rings.
-  const double q = std::max(1.0, interior_edge_length(s) / m.mean_edge);  // stitched edge in original rings
+  const double q = std::max(1.0, interior_edge_length(stitched) / m.mean_edge);  // stitched edge in original rings
   if (reference_rings < 0) reference_rings = static_cast<int>(std::clamp(std::ceil(3 * q), 2.0, 256.0));
   const auto load = [&](std::size_t r) { return load_region(dir, m, r); };
   reference_rings = seam_band_rings(m.region_count, load, reference_rings, 2 * m.options.region_faces);
@@ -371,40 +416,122 @@ SeamReference original_seam_band(const std::string& dir, const Manifest& m, cons
   return band;
 }
 
-// Step 3, bounded memory: while the stitched mesh `s` is larger than a
-// region, seam rounds (stitch/seam_rounds.h) re-cut it with the seams inside
-// the cells. After a round the frozen vertices are cut borders, not seams
-// along the band: `stitched_rings` becomes 0.
-void run_seam_rounds(MeshPiece& s, const SeamReference& band, const Manifest& m, const SimplifyOptions& engine,
-                     int max_seam_rounds, const NoteFn& note, int* stitched_rings, FinishStage* stage) {
+// Step 3, bounded memory: while the stitched mesh is larger than a region,
+// seam rounds (stitch/seam_rounds.h) re-cut it with the seams inside the
+// cells. Every round works from pieces on disk and leaves its result there
+// (DIR/seam/round_R_*), so it resumes after a kill cell by cell: the cells as
+// regions (all written before round_R.h5, which records them), their curves,
+// then their pieces. `current` becomes the last round's pieces. After a round
+// the frozen vertices are cut borders, not seams along the band:
+// `stitched_rings` becomes 0.
+void run_seam_rounds(const std::string& dir, const Manifest& m, const SeamReference& band,
+                     const SimplifyOptions& engine, int max_seam_rounds, const NoteFn& note, PieceSource* current,
+                     int* stitched_rings, FinishStage* stage) {
+  const std::uint64_t key = job_key(m);
   const std::size_t budget = m.options.region_faces;
-  for (int round = 0; round < max_seam_rounds && s.face_count() > budget; ++round) {
-    const std::size_t needed = collapses_needed(s.vertex_count(), s.face_count(), engine.target_vertices,
-                                                engine.target_faces, std::isfinite(engine.max_error));
-    if (needed == 0) break;
-    SeamRoundOptions so;
-    so.region.engine = engine_options(m.options);
-    so.region.max_error = engine.max_error;
-    so.budget = budget;
+  for (int round = 0; round < max_seam_rounds; ++round) {
+    const auto start = std::chrono::steady_clock::now();
+    const std::size_t faces = total_faces(*current);
+    if (faces <= budget) break;
+    const auto path = [&](const char* kind, std::size_t c) { return seam_path(dir, round, c, kind); };
+    const auto slot = [&](std::size_t c) { return seam_slot(round, c); };
+    SeamRoundIndex index;
+    if (!read_seam_round(seam_round_path(dir, round), key, round, &index)) {
+      say(note, "seam round " + std::to_string(round + 1) + ": " + std::to_string(faces) +
+                    " faces, more than the region budget (" + std::to_string(budget) + "); cutting it into cells");
+      make_directory(seam_dir(dir));
+      const SeamCells cells = seam_round_cells(*current, budget);
+      std::vector<SeamCellCounts> counts(cells.count());
+      const double margin = 4 * cells.width;
+      tbb::parallel_for(
+          std::size_t(0), cells.count(),
+          [&](std::size_t c) {
+            const RegionData region =
+                seam_cell_region(*current, cells, static_cast<std::uint32_t>(c), band, margin, &counts[c]);
+            write_region(path("region", c), region, key, slot(c));
+          },
+          tbb::simple_partitioner());
+      index.cells = cells.count();
+      index.faces = cells.input_faces;
+      index.most_faces_held = cells.most_faces_held;
+      for (const SeamCellCounts& n : counts) {
+        index.vertices += n.owned_vertices;
+        index.free_vertices += n.free_vertices;
+        index.seam_vertices += n.seam_vertices;
+        index.seam_vertices_kept += n.seam_vertices_kept;
+        index.most_faces_held = std::max<std::uint64_t>(index.most_faces_held, n.faces_held);
+      }
+      write_seam_round(seam_round_path(dir, round), index, key, round);
+    }
     // A round only needs to bring the mesh within the budget; what is left
     // goes to the in-core pass, which sees every vertex free and the global
     // order (on fandisk, 9 regions, 10%: a round run to the target itself
     // gave +31% two-sided RMS over the in-core seam pass).
-    so.target_vertices = engine.target_vertices;
-    so.target_faces = std::max(engine.target_faces, budget * 9 / 10);
-    say(note, "seam round " + std::to_string(round + 1) + ": " + std::to_string(s.face_count()) +
-                  " faces, more than the region budget (" + std::to_string(budget) + ")");
+    const std::size_t needed =
+        collapses_needed(index.vertices, index.faces, engine.target_vertices,
+                         std::max(engine.target_faces, budget * 9 / 10), std::isfinite(engine.max_error));
+    if (needed == 0) break;
+    RegionSimplifyOptions ro;
+    ro.engine = engine_options(m.options);
+    ro.max_error = engine.max_error;
+    ro.keep_fraction = 0;  // max_error only: run to max_error, keep all
+    if (needed != SIZE_MAX && index.free_vertices > 0)
+      ro.keep_fraction =
+          std::clamp(1.0 - static_cast<double>(needed) / static_cast<double>(index.free_vertices), 1e-9, 1.0);
+    const auto region_of = [&](std::size_t c) {
+      try {
+        return read_region(path("region", c), key, slot(c));
+      } catch (const StoreCorrupt& e) {
+        // Rebuilt on the next run: the round is cut again.
+        std::remove(seam_round_path(dir, round).c_str());
+        throw InputError(std::string(e.what()) + "; run `meshsimp job finish` again (it cuts the round again)");
+      }
+    };
+    tbb::parallel_for(
+        std::size_t(0), static_cast<std::size_t>(index.cells),
+        [&](std::size_t c) {
+          if (!curve_is_valid(path("curve", c), key, slot(c)))
+            write_curve(path("curve", c), region_curve(region_of(c), ro), key, slot(c));
+        },
+        tbb::simple_partitioner());
+    std::vector<CurveSamples> samples(index.cells);
+    for (std::size_t c = 0; c < index.cells; ++c)
+      samples[c] = sample_curve(read_curve(path("curve", c), key, slot(c)).costs, 1);
+    const std::vector<std::size_t> k = split_by_threshold(samples, needed);
+    samples.clear();
+    std::vector<std::size_t> piece_faces(index.cells), kept(index.cells);
+    tbb::parallel_for(
+        std::size_t(0), static_cast<std::size_t>(index.cells),
+        [&](std::size_t c) {
+          const RegionCurve curve = read_curve(path("curve", c), key, slot(c));
+          kept[c] = std::min(k[c], curve.size());
+          if (!piece_is_valid(path("piece", c), key, slot(c)))
+            write_piece(path("piece", c), replay_region(region_of(c), curve, kept[c]), key, slot(c));
+        },
+        tbb::simple_partitioner());
     SeamRoundReport report;
-    MeshPiece next = seam_round(s, band, so, &report);
+    report.cells = index.cells;
+    report.seam_vertices = index.seam_vertices;
+    report.seam_vertices_kept = index.seam_vertices_kept;
+    report.input_vertices = index.vertices;
+    report.input_faces = index.faces;
+    std::size_t collapses = 0;
+    for (std::size_t n : kept) collapses += n;
+    report.vertices = index.vertices - collapses;
+    report.most_faces_held = index.most_faces_held;
+    *current = PieceSource{static_cast<std::size_t>(index.cells), [dir, key, round](std::size_t c) {
+                             return read_piece(seam_path(dir, round, c, "piece"), key, seam_slot(round, c));
+                           }};
+    report.faces = total_faces(*current);
+    report.seconds = seconds_since(start);
     stage->rounds.push_back(report);
+    stage->most_faces_held = std::max(stage->most_faces_held, report.most_faces_held);
     say(note, "seam round " + std::to_string(round + 1) + ": " + std::to_string(report.cells) + " cells, " +
                   std::to_string(report.seam_vertices - report.seam_vertices_kept) + " of " +
                   std::to_string(report.seam_vertices) + " seam vertices released, " + std::to_string(report.vertices) +
                   " vertices, " + std::to_string(report.faces) + " faces left");
-    const bool progressed = next.vertex_count() < s.vertex_count();
-    s = std::move(next);
     *stitched_rings = 0;
-    if (!progressed) break;
+    if (collapses == 0) break;
   }
 }
 
@@ -465,20 +592,16 @@ FinishStage job_finish(const std::string& dir, const std::string& output, const 
   const JobLock lock(dir, JobLock::Mode::shared);
   const Manifest m = read_partitioned(dir);
   refuse_job_input_as_output(m, output);
-  MeshPiece s;
-  try {
-    s = read_piece(stitched_path(dir), job_key(m));
-  } catch (const StoreCorrupt& e) {
-    throw InputError(file_exists(stitched_path(dir))
-                         ? std::string(e.what()) + "; run `meshsimp job stitch " + dir + "` again"
-                         : dir + ": not stitched yet; run `meshsimp job stitch " + dir + "`");
-  }
   FinishStage stage;
   const SimplifyOptions engine = finish_engine_options(m, progress);
+  PieceSource pieces = stitched_pieces(dir, m);
   int stitched_rings = 0;
-  SeamReference band = original_seam_band(dir, m, s, engine, reference_rings, note, &stitched_rings, &stage);
+  SeamReference band = original_seam_band(dir, m, pieces, engine, reference_rings, note, &stitched_rings, &stage);
   if (max_seam_rounds < 0) max_seam_rounds = kMaxSeamRounds;
-  run_seam_rounds(s, band, m, engine, max_seam_rounds, note, &stitched_rings, &stage);
+  run_seam_rounds(dir, m, band, engine, max_seam_rounds, note, &pieces, &stitched_rings, &stage);
+  // Within the budget now (unless the rounds stopped short or are off): merged in memory.
+  const MeshPiece s = stitch_pieces(pieces.count, pieces.load);
+  stage.most_faces_held = std::max(stage.most_faces_held, s.face_count() + band.triangles.size());
   const TriMesh mesh =
       finish_mesh(s, std::move(band), stitched_rings, engine, m.options.region_faces, max_seam_rounds, note, &stage);
   write_mesh(mesh, output);
@@ -526,7 +649,8 @@ JobStatus job_status(const std::string& dir) {
       st.errors.push_back("region " + std::to_string(r) + ": " + read_text(error_path(dir, r)));
     }
   }
-  st.stitched = piece_is_valid(stitched_path(dir), key);
+  st.stitched = st.regions > 0;
+  for (std::size_t r = 0; r < st.regions && st.stitched; ++r) st.stitched = piece_is_valid(stitched_path(dir, r), key, r);
   st.stage = st.stitched ? "finishing" : st.done == st.regions ? "stitching" : "simplifying";
   return st;
 }

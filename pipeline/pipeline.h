@@ -68,6 +68,10 @@ struct FinishStage {
   int reference_rings = 0;                                     // original rings measured against (0 = none)
   std::size_t reference_original = 0, reference_stitched = 0;  // faces of the reference
   std::vector<SeamRoundReport> rounds;                         // bounded seam rounds run before the in-core pass
+  // The most faces one task held at once (a cut pass's sample and piece, a
+  // cell with its halo, the in-core pass with its reference): what bounds the
+  // stage's memory per thread, set by the region size, not the input's.
+  std::size_t most_faces_held = 0;
   double seconds = 0;
 };
 // Seam pass on the stitched mesh to the job's global target, written to

@@ -155,7 +155,18 @@ std::string result_path(const std::string& dir, std::size_t r) { return dir + "/
 std::string error_path(const std::string& dir, std::size_t r) {
   return dir + "/results/result_" + padded(r) + ".error";
 }
-std::string stitched_path(const std::string& dir) { return dir + "/stitched.h5"; }
+std::string stitched_dir(const std::string& dir) { return dir + "/stitched"; }
+std::string stitched_path(const std::string& dir, std::size_t r) {
+  return stitched_dir(dir) + "/piece_" + padded(r) + ".h5";
+}
+std::string seam_dir(const std::string& dir) { return dir + "/seam"; }
+std::string seam_path(const std::string& dir, std::size_t round, std::size_t cell, const char* kind) {
+  return seam_dir(dir) + "/round_" + std::to_string(round) + "_" + kind + "_" + padded(cell) + ".h5";
+}
+std::size_t seam_slot(std::size_t round, std::size_t cell) { return ((round + 1) << 32) | cell; }
+std::string seam_round_path(const std::string& dir, std::size_t round) {
+  return seam_dir(dir) + "/round_" + std::to_string(round) + ".h5";
+}
 
 // A directory without a manifest may hold only what a run killed before its
 // first manifest write leaves: the lock and the empty regions/ and results/.
@@ -285,10 +296,10 @@ RegionData read_region(const std::string& path, std::uint64_t key, std::size_t i
   return r;
 }
 
-void write_piece(const std::string& path, const MeshPiece& p, std::uint64_t key) {
+void write_piece(const std::string& path, const MeshPiece& p, std::uint64_t key, std::size_t index) {
   write_h5_atomically(path, [&](H5File& f) {
     f.set_attr("kind", std::string("piece"));
-    set_slot(f, key, SIZE_MAX);
+    set_slot(f, key, index);
     f.set_attr("stats", p.stats.dump());
     f.write("positions", p.positions, 3);
     f.write("ids", p.ids, 1);
@@ -297,9 +308,9 @@ void write_piece(const std::string& path, const MeshPiece& p, std::uint64_t key)
   });
 }
 
-MeshPiece read_piece(const std::string& path, std::uint64_t key) {
+MeshPiece read_piece(const std::string& path, std::uint64_t key, std::size_t index) {
   const H5File f = H5File::open(path);
-  check_slot(f, "piece", key, SIZE_MAX);
+  check_slot(f, "piece", key, index);
   MeshPiece p;
   try {
     p.stats = nlohmann::json::parse(f.attr_string("stats"));
@@ -316,11 +327,11 @@ MeshPiece read_piece(const std::string& path, std::uint64_t key) {
   return p;
 }
 
-bool piece_is_valid(const std::string& path, std::uint64_t key) {
+bool piece_is_valid(const std::string& path, std::uint64_t key, std::size_t index) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) return false;
   try {
-    read_piece(path, key);
+    read_piece(path, key, index);
     return true;
   } catch (const StoreCorrupt&) {
     return false;
@@ -330,6 +341,39 @@ bool piece_is_valid(const std::string& path, std::uint64_t key) {
 }  // namespace meshsimp
 
 namespace meshsimp {
+
+void write_seam_round(const std::string& path, const SeamRoundIndex& x, std::uint64_t key, std::size_t round) {
+  write_h5_atomically(path, [&](H5File& f) {
+    f.set_attr("kind", std::string("seam_round"));
+    set_slot(f, key, seam_slot(round, 0));
+    f.set_attr("cells", x.cells);
+    f.set_attr("vertices", x.vertices);
+    f.set_attr("faces", x.faces);
+    f.set_attr("free_vertices", x.free_vertices);
+    f.set_attr("seam_vertices", x.seam_vertices);
+    f.set_attr("seam_vertices_kept", x.seam_vertices_kept);
+    f.set_attr("most_faces_held", x.most_faces_held);
+  });
+}
+
+bool read_seam_round(const std::string& path, std::uint64_t key, std::size_t round, SeamRoundIndex* x) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return false;
+  try {
+    const H5File f = H5File::open(path);
+    check_slot(f, "seam_round", key, seam_slot(round, 0));
+    x->cells = f.attr_u64("cells");
+    x->vertices = f.attr_u64("vertices");
+    x->faces = f.attr_u64("faces");
+    x->free_vertices = f.attr_u64("free_vertices");
+    x->seam_vertices = f.attr_u64("seam_vertices");
+    x->seam_vertices_kept = f.attr_u64("seam_vertices_kept");
+    x->most_faces_held = f.attr_u64("most_faces_held");
+    return true;
+  } catch (const StoreCorrupt&) {
+    return false;
+  }
+}
 
 void write_curve(const std::string& path, const RegionCurve& c, std::uint64_t key, std::size_t index) {
   write_h5_atomically(path, [&](H5File& f) {
@@ -375,7 +419,7 @@ bool curve_is_valid(const std::string& path, std::uint64_t key, std::size_t inde
 }
 
 void remove_temporary_files(const std::string& dir) {
-  for (const std::string& d : {dir, dir + "/regions", dir + "/results"}) {
+  for (const std::string& d : {dir, dir + "/regions", dir + "/results", stitched_dir(dir), seam_dir(dir)}) {
     DIR* handle = ::opendir(d.c_str());
     if (!handle) continue;
     std::vector<std::string> names;

@@ -31,7 +31,7 @@ namespace meshsimp {
 
 // Bumped whenever a file of the store changes meaning; a job directory of
 // another version is refused, never half-read (the versions: docs/storage.md).
-constexpr std::uint64_t kJobFormatVersion = 4;
+constexpr std::uint64_t kJobFormatVersion = 5;
 
 // An input file by size and content hash. The hash is a 64-bit FNV-1a variant
 // over the file's raw bytes taken 8 at a time (plus an xor-shift per word):
@@ -94,7 +94,17 @@ std::string manifest_path(const std::string& dir);
 std::string region_path(const std::string& dir, std::size_t region);
 std::string result_path(const std::string& dir, std::size_t region);
 std::string error_path(const std::string& dir, std::size_t region);
-std::string stitched_path(const std::string& dir);
+// The stitched mesh, one piece per region (region r's result replayed to the
+// job's threshold): it is never merged on disk, so no stage holds it whole.
+std::string stitched_dir(const std::string& dir);
+std::string stitched_path(const std::string& dir, std::size_t region);
+// Seam round files: `kind` "region" (a cell as a region), "curve" (its
+// collapse curve), "piece" (the cell replayed: the next round's input).
+// Their slot attribute is seam_slot(round, cell), never a region index.
+std::string seam_dir(const std::string& dir);
+std::string seam_path(const std::string& dir, std::size_t round, std::size_t cell, const char* kind);
+std::size_t seam_slot(std::size_t round, std::size_t cell);
+std::string seam_round_path(const std::string& dir, std::size_t round);  // the round's SeamRoundIndex
 
 // Creates DIR, DIR/regions and DIR/results as needed. Throws OutputError, or
 // InputError when DIR exists with other files and no manifest (not a job).
@@ -145,11 +155,27 @@ struct MeshPiece {
   std::size_t face_count() const { return triangles.size() / 3; }
 };
 // `job_key` ties the file to its job: a piece of another job is refused.
-void write_piece(const std::string& path, const MeshPiece& piece, std::uint64_t job_key);
-MeshPiece read_piece(const std::string& path, std::uint64_t job_key);  // throws StoreCorrupt
+// `index` (SIZE_MAX: none) is its slot: the region of a stitched piece, seam_slot for a seam round's.
+void write_piece(const std::string& path, const MeshPiece& piece, std::uint64_t job_key,
+                 std::size_t index = SIZE_MAX);
+MeshPiece read_piece(const std::string& path, std::uint64_t job_key,
+                     std::size_t index = SIZE_MAX);  // throws StoreCorrupt
 
 // True when `path` exists and reads back completely with a valid checksum.
-bool piece_is_valid(const std::string& path, std::uint64_t job_key);
+bool piece_is_valid(const std::string& path, std::uint64_t job_key, std::size_t index = SIZE_MAX);
+
+// A seam round's cells, written once every cell's region file is: their
+// number and the counts the round's target split needs.
+struct SeamRoundIndex {
+  std::uint64_t cells = 0;
+  std::uint64_t vertices = 0, faces = 0;  // of the round's input
+  std::uint64_t free_vertices = 0;        // on no cut border
+  std::uint64_t seam_vertices = 0, seam_vertices_kept = 0;
+  std::uint64_t most_faces_held = 0;
+};
+void write_seam_round(const std::string& path, const SeamRoundIndex& index, std::uint64_t job_key, std::size_t round);
+// False when the file is missing or fails verification (the round is then cut again).
+bool read_seam_round(const std::string& path, std::uint64_t job_key, std::size_t round, SeamRoundIndex* index);
 
 // A region's collapse sequence as the engine committed it (its audit trail),
 // run past the region's share of the target: the region's error-vs-count

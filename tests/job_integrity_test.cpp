@@ -52,15 +52,16 @@ void flip_bit(const std::string& path, std::size_t byte, int bit) {
 
 // Item 1: the issue's repro flipped bit 3 of byte 1678 of stitched.h5 (the
 // positions' datatype): `job finish` wrote every vertex at the origin, exit 0.
+// The stitched mesh is one piece per region now (format 5).
 TEST(JobIntegrity, FlippedMetadataBitIsAnErrorNamingTheFileAndTheStage) {
   const Job j = finished_job("meta");
   const std::string reference = slurp(j.out);
-  flip_bit(j.dir + "/stitched.h5", 1678, 3);
+  flip_bit(j.dir + "/stitched/piece_00001.h5", 1678, 3);
   RunResult r = run("job status '" + j.dir + "'");
   EXPECT_NE(r.out.find("stitched no"), std::string::npos) << r.out;
   r = run("job finish '" + j.dir + "' '" + j.out + "' --overwrite -q");
   EXPECT_EQ(r.code, 3) << r.err;
-  EXPECT_NE(r.err.find("stitched.h5: damaged"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("stitched/piece_00001.h5: damaged"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("meshsimp job stitch"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(j.out), reference) << "the old output is kept";
   // Resuming recomputes the stitched mesh: the same bytes again.
@@ -88,7 +89,7 @@ TEST(JobIntegrity, FilesCopiedIntoAnotherSlotAreRefused) {
   EXPECT_NE(r.err.find("1 simplified, 3 already done"), std::string::npos) << r.err;
 
   sh("cp '" + j.dir + "/regions/region_00001.h5' '" + j.dir + "/regions/region_00000.h5'");
-  sh("rm -f '" + j.dir + "/results/result_00000.h5' '" + j.dir + "/stitched.h5'");
+  sh("rm -f '" + j.dir + "/results/result_00000.h5' '" + j.dir + "/stitched/piece_00000.h5'");
   r = run("job simplify '" + j.dir + "' --region 0");
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_NE(r.err.find("region_00000.h5: is the file of region 1, not of region 0"), std::string::npos) << r.err;
@@ -137,13 +138,13 @@ TEST(JobIntegrity, RepeatedRegionIsComputedOnce) {
 // directory"; `--max-error abc` was accepted.
 TEST(JobIntegrity, LeftoversOfKilledRunsAreRemovedAndAccepted) {
   const Job j = finished_job("leftovers");
-  for (const std::string& f : {"/manifest.h5.tmp-99999", "/stitched.h5.tmp-99999-3",
+  for (const std::string& f : {"/manifest.h5.tmp-99999", "/stitched/piece_00000.h5.tmp-99999-3",
                                "/results/result_00001.h5.tmp-99999", "/regions/region_00001.h5.tmp-99999-1"})
     spit(j.dir + f, "partial");
   RunResult r = run("job stitch '" + j.dir + "' -q");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_FALSE(file_exists(j.dir + "/manifest.h5.tmp-99999"));
-  EXPECT_FALSE(file_exists(j.dir + "/stitched.h5.tmp-99999-3"));
+  EXPECT_FALSE(file_exists(j.dir + "/stitched/piece_00000.h5.tmp-99999-3"));
   EXPECT_FALSE(file_exists(j.dir + "/results/result_00001.h5.tmp-99999"));
   EXPECT_FALSE(file_exists(j.dir + "/regions/region_00001.h5.tmp-99999-1"));
 

@@ -2,6 +2,7 @@
 // storage/: HDF5 round trips, checksum and truncation detection, manifest
 // versioning, input identity.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -144,6 +145,19 @@ TEST(Storage, ManifestRoundTripAndVersionCheck) {
   EXPECT_EQ(back.state, "partitioned");
   EXPECT_DOUBLE_EQ(resolve_max_error(back.options.max_error, back.bbox_diagonal), 0.0125);
 
+  // Version 4 merged the stitched mesh into one stitched.h5 (job stitch and
+  // finish held it whole): refused by name, never half-read.
+  m.format_version = 4;
+  write_manifest(dir, m);
+  try {
+    read_manifest(dir);
+    FAIL() << "a version-4 manifest was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("job directory has format version 4, this meshsimp reads version 5; re-run "
+                                         "the job in a new directory"),
+              std::string::npos)
+        << e.what();
+  }
   m.format_version = kJobFormatVersion + 1;
   write_manifest(dir, m);
   try {
@@ -250,9 +264,11 @@ TEST(Storage, EverySingleBitFlipInEveryKindOfFileIsDetected) {
   piece.ids = {5, 9, 11};
   piece.frozen = {1, 0, 1};
   piece.triangles = {0, 1, 2};
-  write_piece(stitched_path(dir), piece, 42);
+  ::mkdir(stitched_dir(dir).c_str(), 0777);
+  write_piece(stitched_path(dir, 3), piece, 42, 3);
+  EXPECT_THROW(read_piece(stitched_path(dir, 3), 42, 4), StoreCorrupt) << "another region's piece";
   every_bit_flip_is_caught(
-      stitched_path(dir), [&] { return read_piece(stitched_path(dir), 42); },
+      stitched_path(dir, 3), [&] { return read_piece(stitched_path(dir, 3), 42, 3); },
       [&](const MeshPiece& p) {
         return p.positions == piece.positions && p.ids == piece.ids && p.frozen == piece.frozen &&
                p.triangles == piece.triangles;
@@ -294,7 +310,7 @@ TEST(Storage, ManifestOfTheOldLayoutIsRefusedByVersion) {
     read_manifest(dir);
     FAIL() << "an old manifest was accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("job directory has format version 3, this meshsimp reads version 4"),
+    EXPECT_NE(std::string(e.what()).find("job directory has format version 3, this meshsimp reads version 5"),
               std::string::npos)
         << e.what();
   }
