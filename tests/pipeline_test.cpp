@@ -14,6 +14,7 @@
 
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -130,6 +131,70 @@ TEST(Pipeline, KilledRunResumesToTheSameBytes) {
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_NE(r.err.find("partition already done, resuming"), std::string::npos) << r.err;
     EXPECT_TRUE(slurp(out) == reference()) << "resumed output differs";
+    return;
+  }
+  GTEST_SKIP() << "the run always finished before it could be killed";
+}
+
+// Issue 16: the seam rounds keep their cells, curves and pieces in the job
+// store; a run SIGKILLed in the middle of a round resumes from them to the
+// same bytes. A wavy grid in small regions: the region stage is quick, the
+// seam stage runs rounds of many cells.
+TEST(Pipeline, KilledSeamRoundResumesToTheSameBytes) {
+  const std::string input = scratch("wave.obj");
+  {
+    std::ofstream out(input);
+    const int n = 160;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        out << "v " << i / double(n - 1) << ' ' << j / double(n - 1) << ' '
+            << 0.05 * std::sin(7.0 * i / (n - 1)) * std::cos(5.0 * j / (n - 1)) << '\n';
+    for (int j = 0; j + 1 < n; ++j)
+      for (int i = 0; i + 1 < n; ++i) {
+        const int a = j * n + i + 1;
+        out << "f " << a << ' ' << a + 1 << ' ' << a + 1 + n << "\nf " << a << ' ' << a + 1 + n << ' ' << a + n << '\n';
+      }
+  }
+  const std::string options = "--ratio 0.05 --region-faces 600 --metric amqe";
+  const std::string ref_dir = scratch("seamkill_ref"), ref = scratch("seamkill_ref.ply");
+  clean(ref_dir);
+  clean(ref);
+  ASSERT_EQ(run("simplify '" + input + "' '" + ref + "' " + options + " --job '" + ref_dir + "' --threads 1 -q").code, 0);
+  const std::string dir = scratch("seamkill"), out = scratch("seamkill.ply");
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    clean(dir);
+    std::remove(out.c_str());
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      const int null = ::open("/dev/null", O_WRONLY);
+      ::dup2(null, 1);
+      ::dup2(null, 2);
+      ::execl(kBinary.c_str(), kBinary.c_str(), "simplify", input.c_str(), out.c_str(), "--ratio", "0.05",
+              "--region-faces", "600", "--metric", "amqe", "--job", dir.c_str(), "--threads", "1",
+              static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    // Kill once the first round's cells are cut and a curve is done.
+    const auto start = std::chrono::steady_clock::now();
+    while (!file_exists(dir + "/seam/round_0_curve_00001.h5") &&
+           std::chrono::steady_clock::now() - start < std::chrono::seconds(120))
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    if (!WIFSIGNALED(status)) continue;  // finished before the kill: try again
+    EXPECT_FALSE(file_exists(out));
+    EXPECT_TRUE(file_exists(dir + "/seam/round_0.h5"));
+    const RunResult r = run("simplify '" + input + "' '" + out + "' " + options + " --job '" + dir + "' --threads 2");
+    ASSERT_EQ(r.code, 0) << r.err;
+    std::istringstream lines(r.err);
+    for (std::string line; std::getline(lines, line);)
+      EXPECT_FALSE(line.rfind("seam round 1:", 0) == 0 && line.find("cutting") != std::string::npos)
+          << "the first round's cells were cut again: " << line;
+    EXPECT_TRUE(slurp(out) == slurp(ref)) << "resumed output differs";
+    clean(ref_dir);
+    clean(dir);
     return;
   }
   GTEST_SKIP() << "the run always finished before it could be killed";
