@@ -10,7 +10,8 @@
 // `meshsimp job simplify DIR --region r`, and written by the rank that
 // computed it (one writer per file; HDF5 stays serial). Stitch and finish are
 // the stage commands' functions too, so the output bytes equal the
-// single-process run's. A rank that dies loses only its region in flight:
+// single-process run's; the seam rounds' cell curves (the expensive part of
+// finish) are handed out to the ranks the same way (CellServer). A rank that dies loses only its region in flight:
 // results appear by rename, and a rerun skips every result that verifies.
 //
 // Kept out of the core library: only this file includes mpi.h.
@@ -41,6 +42,8 @@ using Clock = std::chrono::steady_clock;
 
 constexpr int kTagRequest = 1;  // worker -> 0: JSON {"region", "seconds", "error", "fatal", "code"}
 constexpr int kTagAssign = 2;   // 0 -> worker: int64 region, or -1 = no more work
+constexpr int kTagCellRequest = 3;  // worker -> 0: JSON {"cell", "seconds", "code", "fatal"}
+constexpr int kTagCellAssign = 4;   // 0 -> worker: double {round, cell, keep_fraction}; cell -1 = no more work
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
@@ -150,6 +153,135 @@ nlohmann::json stage_json(const Dispatcher& d, std::size_t already_done, double 
           {"per_rank", ranks}};
 }
 
+// The seam rounds' cell curves over the ranks (job_finish's CellCurves):
+// rank 0 hands out cells one at a time to the ranks that ask, and computes
+// cells itself in a second thread. A worker asks once it finished its region
+// stage and after every cell; its request waits (unanswered) between rounds
+// until stop() tells it there is no more work.
+struct CellServer {
+  std::string dir;
+  int size = 1;
+  std::vector<int> idle;  // workers whose request is received and not answered
+  bool stopped = false;
+  std::vector<std::size_t> per_rank;  // cells computed by each rank
+
+  // Receives one request; records its outcome. Returns the sender.
+  int receive(std::size_t* done, std::string* error, int* code) {
+    MPI_Status status;
+    for (int flag = 0; !flag;) {
+      MPI_Iprobe(MPI_ANY_SOURCE, kTagCellRequest, MPI_COMM_WORLD, &flag, &status);
+      if (!flag) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    int count = 0;
+    MPI_Get_count(&status, MPI_CHAR, &count);
+    std::vector<char> buffer(static_cast<std::size_t>(count));
+    MPI_Recv(buffer.data(), count, MPI_CHAR, status.MPI_SOURCE, kTagCellRequest, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    const nlohmann::json j = nlohmann::json::parse(buffer.begin(), buffer.end());
+    if (j.at("cell").get<std::int64_t>() >= 0) {
+      ++*done;
+      ++per_rank[static_cast<std::size_t>(status.MPI_SOURCE)];
+      if (j.at("code").get<int>() != 0 && *code == 0)
+        *code = j.at("code").get<int>(), *error = "rank " + std::to_string(status.MPI_SOURCE) + ": " +
+                                                  j.at("fatal").get<std::string>();
+    }
+    return status.MPI_SOURCE;
+  }
+
+  void run(std::size_t round, std::size_t cells, double keep_fraction) {
+    std::mutex mutex;
+    std::size_t next = 0;
+    std::string error;
+    int code = 0;
+    auto take = [&]() -> std::int64_t {
+      std::lock_guard<std::mutex> lock(mutex);
+      return code == 0 && next < cells ? static_cast<std::int64_t>(next++) : -1;
+    };
+    std::thread local([&] {
+      for (std::int64_t c; (c = take()) >= 0;) {
+        try {
+          job_seam_cell_curve(dir, round, static_cast<std::size_t>(c), keep_fraction);
+          std::lock_guard<std::mutex> lock(mutex);
+          ++per_rank[0];
+        } catch (const std::exception& e) {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (code == 0) code = cli::exit_code_of(e), error = std::string("rank 0: ") + e.what();
+        }
+      }
+    });
+    std::size_t handed = 0, returned = 0;
+    for (;;) {
+      if (!idle.empty()) {
+        const std::int64_t c = take();
+        if (c >= 0) {
+          const double task[3] = {static_cast<double>(round), static_cast<double>(c), keep_fraction};
+          MPI_Send(task, 3, MPI_DOUBLE, idle.back(), kTagCellAssign, MPI_COMM_WORLD);
+          idle.pop_back();
+          ++handed;
+          continue;
+        }
+      }
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (returned == handed && (next == cells || code != 0)) break;
+      }
+      if (static_cast<int>(idle.size()) == size - 1) {  // no rank can send: rank 0's thread has the last cells
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        continue;
+      }
+      std::size_t got = 0;
+      std::string e;
+      int k = 0;
+      const int from = receive(&got, &e, &k);
+      std::lock_guard<std::mutex> lock(mutex);
+      returned += got;
+      if (k != 0 && code == 0) code = k, error = e;
+      idle.push_back(from);
+    }
+    local.join();
+    if (code == cli::kOutputError) throw OutputError(error);
+    if (code != 0) throw InputError(error);
+  }
+
+  // Every worker has one request outstanding (its first, or after its last
+  // cell): answer each with "no more work".
+  void stop() {
+    if (stopped) return;
+    stopped = true;
+    std::size_t got = 0;
+    std::string e;
+    int k = 0;
+    while (static_cast<int>(idle.size()) < size - 1) idle.push_back(receive(&got, &e, &k));
+    const double task[3] = {0, -1, 0};
+    for (int w : idle) MPI_Send(task, 3, MPI_DOUBLE, w, kTagCellAssign, MPI_COMM_WORLD);
+    idle.clear();
+  }
+};
+
+int run_worker_cells(const Args& a) {
+  nlohmann::json last = {{"cell", -1}, {"seconds", 0}, {"code", 0}, {"fatal", ""}};
+  int code = cli::kOk;
+  for (;;) {
+    const std::string message = last.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    MPI_Send(message.data(), static_cast<int>(message.size()), MPI_CHAR, 0, kTagCellRequest, MPI_COMM_WORLD);
+    double task[3] = {0, -1, 0};
+    MPI_Request request;
+    MPI_Irecv(task, 3, MPI_DOUBLE, 0, kTagCellAssign, MPI_COMM_WORLD, &request);
+    wait_quietly(&request);
+    if (task[1] < 0) break;
+    const auto start = Clock::now();
+    last = {{"cell", static_cast<std::int64_t>(task[1])}, {"code", 0}, {"fatal", ""}};
+    try {
+      job_seam_cell_curve(a.dir, static_cast<std::size_t>(task[0]), static_cast<std::size_t>(task[1]), task[2]);
+    } catch (const std::exception& e) {
+      last["code"] = cli::exit_code_of(e);
+      last["fatal"] = e.what();
+      code = cli::exit_code_of(e);
+    }
+    last["seconds"] = seconds_since(start);
+  }
+  return code;
+}
+
 int run_rank0(const Args& a, int size) {
   const auto start = Clock::now();
   Dispatcher d;
@@ -214,7 +346,12 @@ int run_rank0(const Args& a, int size) {
     std::cerr << "meshsimp-mpi: error: " << d.errors.size() << " regions failed; see `meshsimp job status " << a.dir
               << "`\n";
     code = cli::kInputError;
-  } else {
+  }
+  CellServer cells;
+  cells.dir = a.dir;
+  cells.size = size;
+  cells.per_rank.assign(static_cast<std::size_t>(size), 0);
+  if (code == cli::kOk) {
     cli::note(a.quiet, "region stage: " + std::to_string(region_seconds) + " s");
     if (!a.output.empty()) {
       try {
@@ -227,12 +364,15 @@ int run_rank0(const Args& a, int size) {
                             {"seconds", s.seconds}};
         cli::Progress bar("seam pass", a.quiet);
         const FinishStage f = job_finish(
-            a.dir, a.output, [&bar](double x) { bar.update(x); }, note_fn);
+            a.dir, a.output, [&bar](double x) { bar.update(x); }, note_fn, -1, -1,
+            [&cells](std::size_t round, std::size_t n, double keep) { cells.run(round, n, keep); });
         bar.finish();
         report["finish"] = {{"vertices", f.vertices},
                             {"faces", f.faces},
                             {"collapses", f.seam.collapses},
                             {"stop_reason", stop_reason_name(f.seam.stop)},
+                            {"seam_rounds", f.rounds.size()},
+                            {"seam_cells_per_rank", cells.per_rank},
                             {"seconds", f.seconds}};
         cli::note(a.quiet, "wrote " + a.output + ": " + std::to_string(f.vertices) + " vertices, " +
                                std::to_string(f.faces) + " faces");
@@ -242,6 +382,7 @@ int run_rank0(const Args& a, int size) {
       }
     }
   }
+  if (!a.output.empty()) cells.stop();  // the workers wait for cells until told there are none
   report["seconds"] = seconds_since(start);
   report["exit_code"] = code;
   if (!a.report.empty() && code != cli::kOutputError) {
@@ -268,6 +409,10 @@ int run_worker(const Args& a) {
     if (r < 0) break;
     last = simplify_one(a.dir, r);
     if (last.fatal_code != 0) code = last.fatal_code;  // rank 0 stops handing out work
+  }
+  if (!a.output.empty()) {
+    const int cells = run_worker_cells(a);
+    if (code == cli::kOk) code = cells;
   }
   return code;
 }

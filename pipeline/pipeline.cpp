@@ -416,6 +416,25 @@ SeamReference original_seam_band(const std::string& dir, const Manifest& m, cons
   return band;
 }
 
+// Cell `c` of seam round `round` as written by its cut; a damaged one makes
+// the next run cut the round again.
+RegionData seam_cell(const std::string& dir, std::uint64_t key, std::size_t round, std::size_t c) {
+  try {
+    return read_region(seam_path(dir, round, c, "region"), key, seam_slot(round, c));
+  } catch (const StoreCorrupt& e) {
+    std::remove(seam_round_path(dir, round).c_str());
+    throw InputError(std::string(e.what()) + "; run `meshsimp job finish` again (it cuts the round again)");
+  }
+}
+
+void seam_cell_curve(const std::string& dir, const Manifest& m, std::size_t round, std::size_t c,
+                     const RegionSimplifyOptions& ro) {
+  const std::uint64_t key = job_key(m);
+  const std::string path = seam_path(dir, round, c, "curve");
+  if (!curve_is_valid(path, key, seam_slot(round, c)))
+    write_curve(path, region_curve(seam_cell(dir, key, round, c), ro), key, seam_slot(round, c));
+}
+
 // Step 3, bounded memory: while the stitched mesh is larger than a region,
 // seam rounds (stitch/seam_rounds.h) re-cut it with the seams inside the
 // cells. Every round works from pieces on disk and leaves its result there
@@ -425,8 +444,8 @@ SeamReference original_seam_band(const std::string& dir, const Manifest& m, cons
 // the frozen vertices are cut borders, not seams along the band:
 // `stitched_rings` becomes 0.
 void run_seam_rounds(const std::string& dir, const Manifest& m, const SeamReference& band,
-                     const SimplifyOptions& engine, int max_seam_rounds, const NoteFn& note, PieceSource* current,
-                     int* stitched_rings, FinishStage* stage) {
+                     const SimplifyOptions& engine, int max_seam_rounds, const NoteFn& note,
+                     const CellCurves& cell_curves, PieceSource* current, int* stitched_rings, FinishStage* stage) {
   const std::uint64_t key = job_key(m);
   const std::size_t budget = m.options.region_faces;
   for (int round = 0; round < max_seam_rounds; ++round) {
@@ -478,22 +497,14 @@ void run_seam_rounds(const std::string& dir, const Manifest& m, const SeamRefere
     if (needed != SIZE_MAX && index.free_vertices > 0)
       ro.keep_fraction =
           std::clamp(1.0 - static_cast<double>(needed) / static_cast<double>(index.free_vertices), 1e-9, 1.0);
-    const auto region_of = [&](std::size_t c) {
-      try {
-        return read_region(path("region", c), key, slot(c));
-      } catch (const StoreCorrupt& e) {
-        // Rebuilt on the next run: the round is cut again.
-        std::remove(seam_round_path(dir, round).c_str());
-        throw InputError(std::string(e.what()) + "; run `meshsimp job finish` again (it cuts the round again)");
-      }
-    };
-    tbb::parallel_for(
-        std::size_t(0), static_cast<std::size_t>(index.cells),
-        [&](std::size_t c) {
-          if (!curve_is_valid(path("curve", c), key, slot(c)))
-            write_curve(path("curve", c), region_curve(region_of(c), ro), key, slot(c));
-        },
-        tbb::simple_partitioner());
+    const auto region_of = [&](std::size_t c) { return seam_cell(dir, key, round, c); };
+    if (cell_curves) {
+      cell_curves(round, index.cells, ro.keep_fraction);
+    } else {
+      tbb::parallel_for(
+          std::size_t(0), static_cast<std::size_t>(index.cells),
+          [&](std::size_t c) { seam_cell_curve(dir, m, round, c, ro); }, tbb::simple_partitioner());
+    }
     std::vector<CurveSamples> samples(index.cells);
     for (std::size_t c = 0; c < index.cells; ++c)
       samples[c] = sample_curve(read_curve(path("curve", c), key, slot(c)).costs, 1);
@@ -586,8 +597,18 @@ TriMesh finish_mesh(const MeshPiece& s, SeamReference band, int stitched_rings, 
 
 }  // namespace
 
+void job_seam_cell_curve(const std::string& dir, std::size_t round, std::size_t cell, double keep_fraction) {
+  const JobLock lock(dir, JobLock::Mode::shared);
+  const Manifest m = read_partitioned(dir);
+  RegionSimplifyOptions ro;
+  ro.engine = engine_options(m.options);
+  ro.max_error = resolve_max_error(m.options.max_error, m.bbox_diagonal);
+  ro.keep_fraction = keep_fraction;
+  seam_cell_curve(dir, m, round, cell, ro);
+}
+
 FinishStage job_finish(const std::string& dir, const std::string& output, const ProgressFn& progress,
-                       const NoteFn& note, int reference_rings, int max_seam_rounds) {
+                       const NoteFn& note, int reference_rings, int max_seam_rounds, const CellCurves& cell_curves) {
   const auto start = std::chrono::steady_clock::now();
   const JobLock lock(dir, JobLock::Mode::shared);
   const Manifest m = read_partitioned(dir);
@@ -598,7 +619,7 @@ FinishStage job_finish(const std::string& dir, const std::string& output, const 
   int stitched_rings = 0;
   SeamReference band = original_seam_band(dir, m, pieces, engine, reference_rings, note, &stitched_rings, &stage);
   if (max_seam_rounds < 0) max_seam_rounds = kMaxSeamRounds;
-  run_seam_rounds(dir, m, band, engine, max_seam_rounds, note, &pieces, &stitched_rings, &stage);
+  run_seam_rounds(dir, m, band, engine, max_seam_rounds, note, cell_curves, &pieces, &stitched_rings, &stage);
   // Within the budget now (unless the rounds stopped short or are off): merged in memory.
   const MeshPiece s = stitch_pieces(pieces.count, pieces.load);
   stage.most_faces_held = std::max(stage.most_faces_held, s.face_count() + band.triangles.size());

@@ -83,8 +83,17 @@ struct FinishStage {
 // than the region budget, seam rounds (stitch/seam_rounds.h) shrink it first;
 // the in-core pass runs only on a mesh within the budget. `max_seam_rounds`:
 // -1 = the default (8), 0 = none (in core whatever the size).
+// `cell_curves(round, cells, keep_fraction)`, when given, computes the curves
+// of a seam round's cells instead of the TBB loop, by calling
+// job_seam_cell_curve for every cell (meshsimp-mpi spreads them over ranks);
+// it returns once all are written. The bytes do not depend on who computes.
+using CellCurves = std::function<void(std::size_t round, std::size_t cells, double keep_fraction)>;
 FinishStage job_finish(const std::string& dir, const std::string& output, const ProgressFn& progress = {},
-                       const NoteFn& note = {}, int reference_rings = -1, int max_seam_rounds = -1);
+                       const NoteFn& note = {}, int reference_rings = -1, int max_seam_rounds = -1,
+                       const CellCurves& cell_curves = {});
+// Writes the curve of cell `cell` of seam round `round` unless it exists and
+// verifies (the cell's region file must exist: job_finish cut the round).
+void job_seam_cell_curve(const std::string& dir, std::size_t round, std::size_t cell, double keep_fraction);
 
 // All stages in order, each resuming where an earlier run stopped: what
 // `meshsimp simplify IN OUT --job DIR` runs. `stage_progress(name)` gives

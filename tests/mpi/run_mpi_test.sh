@@ -35,6 +35,9 @@ print("per rank:", [(x["rank"], x["regions"], round(x["busy_seconds"], 3)) for x
 assert r["ranks"] == 3 and len(ranks) == 3, r
 assert sum(x["regions"] for x in ranks) == n and r["regions"]["computed"] == n, r
 assert sum(1 for x in ranks if x["regions"] > 0) >= 2, "work was not spread over ranks: %s" % ranks
+f = r["finish"]
+print("seam rounds:", f["seam_rounds"], "cells per rank:", f["seam_cells_per_rank"])
+assert f["seam_rounds"] >= 1 and sum(f["seam_cells_per_rank"]) >= 2, f
 PY
 
 echo "== SIGKILL rank 1 mid-run, then rerun"
