@@ -67,16 +67,6 @@ void interpolate_attributes(const SurfaceIndex& index, const MeshAttributes& att
   }
 }
 
-std::vector<std::uint8_t> seam_vertices(const MeshAttributes& attributes) {
-  std::vector<std::uint8_t> seam;
-  if (!attributes.cut()) return seam;
-  std::map<std::uint32_t, int> copies;
-  for (const std::uint32_t p : attributes.position) ++copies[p];
-  seam.resize(attributes.position.size());
-  for (std::size_t v = 0; v < seam.size(); ++v) seam[v] = copies[attributes.position[v]] > 1;
-  return seam;
-}
-
 MeshAttributes transfer_attributes(const TriMesh& original, const MeshAttributes& attributes,
                                    const SurfaceIndex& index, const TriMesh& simplified,
                                    const std::vector<std::uint32_t>& origin, const TransferOptions& options) {

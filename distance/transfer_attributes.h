@@ -32,11 +32,6 @@ MeshAttributes transfer_attributes(const TriMesh& original, const MeshAttributes
                                    const SurfaceIndex& index, const TriMesh& simplified,
                                    const std::vector<std::uint32_t>& origin, const TransferOptions& options = {});
 
-// The vertices a cut mesh must keep fixed while simplifying: every copy of a
-// position with more than one copy (a texture seam or material border).
-// Empty for an uncut mesh (nothing to freeze).
-std::vector<std::uint8_t> seam_vertices(const MeshAttributes& attributes);
-
 // The attributes at a point of triangle `triangle` of `index` (barycentric
 // over its corners' values; `attributes` indexed like index.vertices()).
 // values[k] is property k's value.

@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
 // simplify() for a mesh that carries attributes (mesh/attributes.h): the
-// copies at texture seams and material borders are frozen (the seams stay
-// exactly), then every output vertex takes the original's attributes at its
-// closest point (distance/transfer_attributes.h). The engine itself is the
-// geometry-only one: with no attributes this is simplify().
+// copies of a position at a texture seam or material border collapse as one
+// twin group (local_simplify/vertex_kind.h), so a seam is simplified along
+// itself, both sides together, each copy keeping its side's texture
+// coordinate; then every output vertex takes the original's attributes at
+// its closest point (distance/transfer_attributes.h). The engine itself is
+// the geometry-only one: with no attributes this is simplify().
 #pragma once
 
 #include "distance/transfer_attributes.h"
@@ -11,6 +13,11 @@
 #include "mesh/attributes.h"
 
 namespace meshsimp {
+
+// Per vertex of a cut mesh, the twin group of its position (the position's
+// index) when the position has several copies, kNoTwin otherwise. Empty for
+// an uncut mesh.
+std::vector<std::uint32_t> seam_groups(const MeshAttributes& attributes);
 
 // `carried` receives the output's attributes, indexed by its vertex handles
 // (empty when `attributes` is).

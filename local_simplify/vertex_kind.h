@@ -8,7 +8,11 @@
 //             seam, e.g. a UV or normal discontinuity the geometry does not see
 //   twin      a copy of a non-manifold vertex (mesh/twin_vertices.h): the
 //             reader cut one vertex of the file into several fans; all copies
-//             stay at one position and are written as one vertex
+//             stay at one position and are written as one vertex. Also, while
+//             simplifying, a copy at a texture seam or material border
+//             (local_simplify/simplify_attributes.h: the reader cut the mesh
+//             there, one copy per side), written as one position with a
+//             wedge per side
 //   locked    never moves, never removed (SimplifyOptions::frozen: the borders
 //             the out-of-core pipeline stitches along)
 //
@@ -40,9 +44,11 @@
 // by the collapsed edge would afterwards touch at one point, and the file
 // would fall into more edge-connected pieces.
 //
-// A meshoptimizer difference: its seam rule also checks that the two seam
-// sides collapse together; here a seam vertex only collapses onto a seam or
-// locked neighbour, and the attribute pass keeps the sides consistent.
+// A texture seam or material border is a border of the cut halfedge mesh on
+// each side, so the link condition keeps a twin step along it: its copies
+// collapse along the seam, both sides together (meshoptimizer's seam rule),
+// and each side's faces keep their own texture coordinates. The `seam` kind
+// (a caller's mark, not a cut) only collapses onto a seam or locked neighbour.
 #pragma once
 
 #include <cstdint>

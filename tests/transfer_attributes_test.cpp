@@ -1,15 +1,21 @@
 // SPDX-License-Identifier: Apache-2.0
 // Attributes through a simplification (distance/transfer_attributes.h): the
-// original's values at the closest point, barycentrically; seams kept.
+// original's values at the closest point, barycentrically; seams simplified
+// along themselves (local_simplify/simplify_attributes.h).
 #include "distance/transfer_attributes.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
+#include <map>
 #include <set>
 #include <string>
 
+#include "local_simplify/simplify_attributes.h"
 #include "mesh/io/mesh_io.h"
+#include "mesh/twin_vertices.h"
 #include "tests/support/cli_runner.h"
 #include "tests/support/scratch_dir.h"
 
@@ -55,16 +61,17 @@ TEST(TransferAttributes, AMovedVertexTakesTheOriginalsValuesAtItsClosestPoint) {
   EXPECT_NEAR(own.vertex[4].values[0], n[2], 1e-6);
 }
 
-TEST(TransferAttributes, SeamCopiesAreFrozenAndAnUncutMeshFreezesNothing) {
+TEST(TransferAttributes, TheCopiesOfASeamPositionFormOneGroupAndAnUncutMeshHasNone) {
   MeshAttributes a;
-  EXPECT_TRUE(seam_vertices(a).empty());
+  EXPECT_TRUE(seam_groups(a).empty());
   a.position = {0, 1, 2, 0, 2, 3};
-  EXPECT_EQ(seam_vertices(a), (std::vector<std::uint8_t>{1, 0, 1, 1, 1, 0}));
+  EXPECT_EQ(seam_groups(a), (std::vector<std::uint32_t>{0, kNoTwin, 2, 0, 2, kNoTwin}));
 }
 
 // A 9 x 9 grid, its left and right halves two texture charts meeting at the
-// column x = 4 (each half its own texture coordinates there).
-std::string seam_grid_obj() {
+// column x = 4 (each half its own texture coordinates there), or, with
+// `materials`, one continuous texture and two materials meeting there.
+std::string seam_grid_obj(bool materials = false) {
   std::string s = "mtllib grid.mtl\n";
   for (int y = 0; y < 9; ++y)
     for (int x = 0; x < 9; ++x) s += "v " + std::to_string(x) + " " + std::to_string(y) + " " + std::to_string((x * y) % 3 * 0.1) + "\n";
@@ -72,50 +79,129 @@ std::string seam_grid_obj() {
     for (int y = 0; y < 9; ++y)
       for (int x = 0; x < 9; ++x)
         s += "vt " + std::to_string(chart * 0.6 + x / 20.0) + " " + std::to_string(y / 8.0) + "\n";
-  s += "usemtl grid\n";
-  for (int y = 0; y < 8; ++y)
-    for (int x = 0; x < 8; ++x) {
-      const int chart = x < 4 ? 0 : 1;
-      const auto c = [&](int cx, int cy) {
-        return std::to_string(cy * 9 + cx + 1) + "/" + std::to_string(chart * 81 + cy * 9 + cx + 1);
-      };
-      s += "f " + c(x, y) + " " + c(x + 1, y) + " " + c(x + 1, y + 1) + "\n";
-      s += "f " + c(x, y) + " " + c(x + 1, y + 1) + " " + c(x, y + 1) + "\n";
-    }
+  for (int side = 0; side < 2; ++side) {
+    s += materials ? "usemtl side" + std::to_string(side) + "\n" : side == 0 ? "usemtl grid\n" : "";
+    for (int y = 0; y < 8; ++y)
+      for (int x = side * 4; x < side * 4 + 4; ++x) {
+        const int chart = materials ? 0 : side;
+        const auto c = [&](int cx, int cy) {
+          return std::to_string(cy * 9 + cx + 1) + "/" + std::to_string(chart * 81 + cy * 9 + cx + 1);
+        };
+        s += "f " + c(x, y) + " " + c(x + 1, y) + " " + c(x + 1, y + 1) + "\n";
+        s += "f " + c(x, y) + " " + c(x + 1, y + 1) + " " + c(x, y + 1) + "\n";
+      }
+  }
   return s;
 }
 
-TEST(TransferAttributes, ATextureSeamSurvivesSimplificationWithItsTextureCoordinates) {
+// The seam (or material border) at x = 4 as simplified to 10% of the
+// positions (8 of 81: fewer than the seam's own 9, so a frozen seam cannot
+// reach it): still a seam, simplified along itself, both sides together.
+void expect_seam_simplified_along_itself(bool materials) {
+  SCOPED_TRACE(materials ? "material border" : "texture seam");
   test::ScratchDir dir;
-  std::ofstream(dir.file("grid.obj")) << seam_grid_obj();
-  const auto r = test::run_meshsimp("simplify '" + dir.file("grid.obj") + "' '" + dir.file("out.obj") + "' --ratio 0.4 -q");
-  ASSERT_EQ(r.code, 0) << r.err;
+  std::ofstream(dir.file("grid.obj")) << seam_grid_obj(materials);
+  const auto r = test::run_meshsimp("simplify '" + dir.file("grid.obj") + "' '" + dir.file("out.obj") +
+                                    "' --ratio 0.1 --strict -q --report '" + dir.file("r.json") + "'");
+  ASSERT_EQ(r.code, 0) << r.err;  // --strict: the target was reached
+  EXPECT_NE(test::slurp(dir.file("r.json")).find("\"target_reached\": true"), std::string::npos);
   MeshAttributes a;
   const TriMesh out = read_mesh(dir.file("out.obj"), nullptr, &a);
   ASSERT_TRUE(a.cut());
-  EXPECT_LT(out.n_vertices(), 60u);
-  const int u = a.find(AttributeRole::tex_u);
-  // Every seam position is still there, with both charts' coordinates; every
-  // other vertex's coordinate lies inside its own chart.
-  std::set<std::pair<int, double>> seam;
-  for (const auto v : out.vertices()) {
-    const Vec3 p = out.point(v);
-    const double tu = a.vertex[u].values[v.idx()];
-    if (p[0] == 4) {
-      seam.insert({static_cast<int>(p[1]), tu});
+  const int u = a.find(AttributeRole::tex_u), v = a.find(AttributeRole::tex_v);
+  ASSERT_GE(u, 0);
+  std::set<std::uint32_t> positions;
+  std::map<std::uint32_t, std::vector<int>> copies;  // position -> its wedges
+  for (const auto vh : out.vertices()) positions.insert(a.position[vh.idx()]), copies[a.position[vh.idx()]].push_back(vh.idx());
+  EXPECT_LE(positions.size(), 9u);
+  // The seam: exactly the positions with two wedges, all on the seam's
+  // column at original grid points (they only collapse onto each other),
+  // one wedge from each side with that side's value there.
+  int seam_positions = 0;
+  for (const auto& [position, wedges] : copies) {
+    const Vec3 p = out.point(OpenMesh::VertexHandle(wedges[0]));
+    if (wedges.size() == 1) {
+      EXPECT_NE(p[0], 4) << p;
       continue;
     }
-    if (p[0] < 4)
-      EXPECT_LE(tu, 0.2 + 1e-6) << p;
+    ++seam_positions;
+    ASSERT_EQ(wedges.size(), 2u) << p;
+    EXPECT_EQ(p[0], 4);
+    EXPECT_EQ(p[1], std::round(p[1]));
+    std::set<double> us;
+    std::set<int> materials_here;
+    for (const int w : wedges) {
+      EXPECT_EQ(out.point(OpenMesh::VertexHandle(w)), p);
+      us.insert(a.vertex[u].values[w]);
+      EXPECT_EQ(a.vertex[v].values[w], static_cast<float>(p[1] / 8.0)) << p;
+      if (materials) materials_here.insert(a.material[w]);
+    }
+    if (materials)
+      EXPECT_EQ(materials_here.size(), 2u) << p;
     else
-      EXPECT_GE(tu, 0.8 - 1e-6) << p;
+      EXPECT_EQ(us, (std::set<double>{0.2f, static_cast<float>(0.6 + 0.2)})) << p;
   }
-  EXPECT_EQ(seam.size(), 18u);
-  for (int y = 0; y < 9; ++y) {
-    EXPECT_EQ(seam.count({y, 0.2f}), 1u) << y;
-    EXPECT_EQ(seam.count({y, static_cast<double>(static_cast<float>(0.6 + 0.2))}), 1u) << y;
+  EXPECT_GE(seam_positions, 2);
+  EXPECT_LT(seam_positions, 9);  // simplified along itself
+  // No face across the seam: each lies on one side, its texture coordinates
+  // those of its side's chart at its corners (no stretching).
+  for (const auto f : out.faces()) {
+    int left = 0, right = 0;
+    for (const auto c : out.fv_range(f)) {
+      const Vec3 p = out.point(c);
+      const double tu = a.vertex[u].values[c.idx()], tv = a.vertex[v].values[c.idx()];
+      const bool second_chart = !materials && tu > 0.4;
+      EXPECT_NEAR(tu, (second_chart ? 0.6 : 0) + p[0] / 20, 0.01) << p;
+      EXPECT_NEAR(tv, p[1] / 8, 0.01) << p;
+      left += p[0] < 4 || (!materials && p[0] == 4 && !second_chart);
+      right += p[0] > 4 || (!materials && p[0] == 4 && second_chart);
+      if (materials && p[0] == 4) left++, right++;
+    }
+    EXPECT_TRUE(left == 3 || right == 3) << f.idx();
   }
-  EXPECT_NE(test::slurp(dir.file("out.obj")).find("mtllib grid.mtl\n"), std::string::npos);
+  // No crack: the file's surface (positions joined) has one border loop, the
+  // square's outline.
+  const TriMesh joined = read_mesh(dir.file("out.obj"));
+  int loops = 0;
+  std::set<int> seen;
+  for (const auto h : joined.halfedges()) {
+    if (!joined.is_boundary(h) || seen.count(h.idx())) continue;
+    ++loops;
+    for (auto x = h; seen.insert(x.idx()).second; x = x.next()) {
+      const Vec3 p = joined.point(x.to());
+      EXPECT_TRUE(std::min({p[0], 8 - p[0], p[1], 8 - p[1]}) < 0.2) << p;
+    }
+  }
+  EXPECT_EQ(loops, 1);
+}
+
+TEST(TransferAttributes, ATextureSeamIsSimplifiedAlongItselfAndStaysASeam) { expect_seam_simplified_along_itself(false); }
+
+TEST(TransferAttributes, AMaterialBorderIsSimplifiedAlongItselfAndStaysABorder) {
+  expect_seam_simplified_along_itself(true);
+}
+
+// In the engine: the copies of a position stay at one position through
+// every collapse, the count is of positions (as the file is written), and
+// the writer's twin groups are the reader's again (none here).
+TEST(TransferAttributes, SeamCopiesStayTogetherAndAreCountedOnce) {
+  test::ScratchDir dir;
+  std::ofstream(dir.file("grid.obj")) << seam_grid_obj();
+  MeshAttributes attributes;
+  TriMesh mesh = read_mesh(dir.file("grid.obj"), nullptr, &attributes);
+  ASSERT_EQ(mesh.n_vertices(), 90u);  // 81 positions, 9 of them cut in two
+  SimplifyOptions options;
+  options.target_vertices = 12;
+  MeshAttributes carried;
+  const SimplifyResult result = simplify_with_attributes(mesh, options, attributes, {}, &carried);
+  std::map<std::uint32_t, Vec3> at;
+  for (const auto v : mesh.vertices()) {
+    const auto [it, first] = at.try_emplace(carried.position[v.idx()], mesh.point(v));
+    if (!first) EXPECT_EQ(it->second, mesh.point(v)) << v.idx();
+  }
+  EXPECT_EQ(result.vertices, at.size());
+  EXPECT_EQ(result.vertices, 12u);
+  EXPECT_FALSE(twin_property(mesh).is_valid());
 }
 
 }  // namespace

@@ -4,7 +4,9 @@
 // reader's vertex removal and non-manifold copies.
 #include "mesh/io/attribute_soup.h"
 
+#include <algorithm>
 #include <map>
+#include <unordered_map>
 #include <tuple>
 
 namespace meshsimp::io {
@@ -92,6 +94,22 @@ void build_obj_wedges(const Precheck& check, SoupImporter* soup, MeshAttributes*
   }
   if (cut) out->position.assign(wedge_position.begin(), wedge_position.end());
   if (!out->materials.empty()) out->material.assign(wedge_material.begin(), wedge_material.end());
+}
+
+void join_welded_positions(const std::vector<int>& welded_to, MeshAttributes* a) {
+  if (!a->cut() || welded_to.empty()) return;
+  std::unordered_map<std::uint32_t, std::uint32_t> parent;
+  const auto root = [&](std::uint32_t x) {
+    for (auto it = parent.find(x); it != parent.end() && it->second != x; it = parent.find(x)) x = it->second;
+    return x;
+  };
+  for (std::size_t i = 0; i < welded_to.size(); ++i) {
+    if (welded_to[i] == static_cast<int>(i)) continue;
+    const std::uint32_t p = root(a->position[i]), q = root(a->position[welded_to[i]]);
+    if (p != q) parent[std::max(p, q)] = std::min(p, q), parent.try_emplace(std::min(p, q), std::min(p, q));
+  }
+  if (parent.empty()) return;
+  for (std::uint32_t& p : a->position) p = root(p);
 }
 
 void attributes_per_mesh_vertex(const std::vector<std::uint32_t>& source, MeshAttributes* a) {

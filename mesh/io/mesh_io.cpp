@@ -230,7 +230,9 @@ TriMesh read_mesh(const std::string& path, ReadReport* report, MeshAttributes* a
         if (!attributes) return build_mesh(path, soup, r, nullptr, options);
         std::vector<std::uint32_t> source;
         const std::vector<std::uint32_t> classes = attribute_classes(*attributes, soup.points.size());
-        TriMesh mesh = build_mesh(path, soup, r, &source, options, &classes);
+        std::vector<int> welded_to;
+        TriMesh mesh = build_mesh(path, soup, r, &source, options, &classes, &welded_to);
+        join_welded_positions(welded_to, attributes);
         attributes_per_mesh_vertex(source, attributes);
         return mesh;
       },

@@ -392,7 +392,7 @@ void mark_twins(TriMesh* mesh, const std::vector<int>& origin) {
 
 TriMesh build_mesh(const std::string& path, const SoupImporter& soup, ReadReport* report,
                    std::vector<std::uint32_t>* source, const ReadOptions& options,
-                   const std::vector<std::uint32_t>* weld_class) {
+                   const std::vector<std::uint32_t>* weld_class, std::vector<int>* welded_to) {
   const std::size_t nv = soup.points.size();
   std::vector<std::array<int, 3>> triangles = soup_triangles(path, soup, report);
   if (options.weld_tolerance >= 0) {
@@ -408,6 +408,12 @@ TriMesh build_mesh(const std::string& path, const SoupImporter& soup, ReadReport
     }
     std::vector<int> to = weld_map(soup.points, used, tolerance, weld_class);
     split_point_contacts(triangles, &to);
+    if (welded_to && weld_class) {  // positions join whatever their wedges' attributes
+      *welded_to = weld_map(soup.points, used, tolerance);
+      split_point_contacts(triangles, welded_to);
+    } else if (welded_to) {
+      *welded_to = to;
+    }
     for (std::size_t i = 0; i < nv; ++i)
       if (to[i] != static_cast<int>(i)) ++report->vertices_welded;
     if (report->vertices_welded > 0) {

@@ -42,10 +42,12 @@ std::vector<int> weld_map(const std::vector<Vec3>& points, const std::vector<std
 // when any copy is made, every copied vertex and its copies carry one group
 // id in the twin property (mesh/twin_vertices.h), so the engine and the
 // writer keep them one vertex. `source`, when given, receives the soup
-// vertex of every mesh vertex.
+// vertex of every mesh vertex; `welded_to` the soup vertex each soup vertex
+// would be welded to if it had no weld class (itself when none; empty when
+// welding is off): where a cut mesh's positions join.
 TriMesh build_mesh(const std::string& path, const SoupImporter& soup, ReadReport* report,
                    std::vector<std::uint32_t>* source = nullptr, const ReadOptions& options = {},
-                   const std::vector<std::uint32_t>* weld_class = nullptr);
+                   const std::vector<std::uint32_t>* weld_class = nullptr, std::vector<int>* welded_to = nullptr);
 
 // Replaces OpenMesh's float positions by ours when they are the same numbers.
 void refine_positions(SoupImporter* soup, const Precheck& check);
