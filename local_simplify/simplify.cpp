@@ -182,6 +182,7 @@ class Simplifier {
   // partner it may collapse onto.
   bool twin_steps(HH h, std::vector<GroupStep>* steps) const;
   bool keeps_edge_ties(HH h) const;
+  bool merged_link_ok(HH h) const;  // SimplifyOptions::twins_join_manifold
   // --- no_self_intersections: the current faces in a uniform grid ---
   std::uint64_t merged_key(VH v) const {
     const std::uint32_t g = twin_.empty() ? kNoTwin : twin_[v.idx()];
@@ -720,7 +721,7 @@ bool Simplifier::deviation_allows(const Candidate& c) {
 // since the candidate was evaluated).
 bool Simplifier::commit_group(const Candidate& c) {
   std::vector<GroupStep> steps;
-  if (!twin_steps(c.halfedge, &steps) || !keeps_edge_ties(c.halfedge)) return false;
+  if (!twin_steps(c.halfedge, &steps) || !keeps_edge_ties(c.halfedge) || !merged_link_ok(c.halfedge)) return false;
   for (const GroupStep& step : steps)
     if (!step.island && !mesh_.is_collapse_ok(step.halfedge)) return false;
   const VH from = mesh_.from_vertex_handle(c.halfedge), to = mesh_.to_vertex_handle(c.halfedge);
@@ -787,6 +788,7 @@ Refusal Simplifier::kind_refusal(HH h) const {
   if (kt == VertexKind::twin && joins_twin(h)) return Refusal::vertex_kind;
   if (kf == VertexKind::twin && !twin_steps(h, nullptr)) return Refusal::vertex_kind;
   if ((kf == VertexKind::twin || kt == VertexKind::twin) && !keeps_edge_ties(h)) return Refusal::last_shared_edge;
+  if (!merged_link_ok(h)) return Refusal::link_condition;
   return Refusal::none;
 }
 
@@ -979,6 +981,63 @@ bool Simplifier::keeps_edge_ties(HH h) const {
     else if (class_after[b] != static_cast<std::int64_t>(a)) return false;
   }
   return true;
+}
+
+// With SimplifyOptions::twins_join_manifold, the link condition of the
+// written mesh (twins merged: a cut mesh's seam sides joined): the halfedge
+// mesh's own test sees each side of a seam alone, so a hole a seam reaches
+// could close (its corner there is two copies, neighbours of one end each),
+// or two borders a seam joins could pinch together. The merged endpoints' common neighbours must be the opposite
+// corners of the faces on their edge, and two border vertices only collapse
+// along a border edge.
+bool Simplifier::merged_link_ok(HH h) const {
+  if (!opt_.twins_join_manifold) return true;
+  const VH from = mesh_.from_vertex_handle(h), to = mesh_.to_vertex_handle(h);
+  const std::uint64_t kf = merged_key(from), kt = merged_key(to);
+  thread_local std::vector<std::uint64_t> near_from, near_to, opposite;
+  thread_local std::vector<std::pair<std::uint64_t, std::uint64_t>> sides;  // merged face halfedges at from, to
+  near_from.clear(), near_to.clear(), opposite.clear(), sides.clear();
+  for (VH end : {from, to}) {
+    const std::uint32_t g = twin_[end.idx()];
+    const std::vector<VH> alone{end};
+    for (VH m : g == kNoTwin ? alone : twin_members_.at(g)) {
+      if (mesh_.status(m).deleted()) continue;
+      for (VH w : mesh_.vv_range(m)) (end == from ? near_from : near_to).push_back(merged_key(w));
+      for (FH f : mesh_.vf_range(m)) {
+        std::array<std::uint64_t, 3> k;
+        int j = 0;
+        for (VH v : mesh_.fv_range(f)) k[j++] = merged_key(v);
+        for (int c = 0; c < 3; ++c) sides.push_back({k[c], k[(c + 1) % 3]});
+        if (end == from)
+          for (int c = 0; c < 3; ++c)
+            if (k[c] != kf && k[c] != kt && (k[(c + 1) % 3] == kt || k[(c + 2) % 3] == kt)) opposite.push_back(k[c]);
+      }
+    }
+  }
+  for (auto* v : {&near_from, &near_to, &opposite}) {
+    std::sort(v->begin(), v->end());
+    v->erase(std::unique(v->begin(), v->end()), v->end());
+  }
+  std::sort(sides.begin(), sides.end());
+  sides.erase(std::unique(sides.begin(), sides.end()), sides.end());
+  std::size_t common = 0;
+  for (std::uint64_t x : near_from)
+    if (x != kt && std::binary_search(near_to.begin(), near_to.end(), x)) {
+      if (!std::binary_search(opposite.begin(), opposite.end(), x)) return false;
+      ++common;
+    }
+  if (common != opposite.size()) return false;
+  // A merged edge a-b is a border edge when only one of its directions has a face.
+  const auto border_edge = [&](std::uint64_t a, std::uint64_t b) {
+    return std::binary_search(sides.begin(), sides.end(), std::make_pair(a, b)) !=
+           std::binary_search(sides.begin(), sides.end(), std::make_pair(b, a));
+  };
+  const auto border_vertex = [&](std::uint64_t a, const std::vector<std::uint64_t>& near) {
+    for (std::uint64_t x : near)
+      if (border_edge(a, x)) return true;
+    return false;
+  };
+  return border_edge(kf, kt) || !border_vertex(kf, near_from) || !border_vertex(kt, near_to);
 }
 
 // Collapsing into the twin `to` must not make it a neighbour of another copy
@@ -1763,6 +1822,11 @@ SimplifyResult Simplifier::run() {
           !keeps_edge_ties(c.halfedge)) {
         ++rejected_;
         candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::last_shared_edge;
+        continue;
+      }
+      if (!merged_link_ok(c.halfedge)) {  // a seam's copies may have moved since the evaluation
+        ++rejected_;
+        candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::link_condition;
         continue;
       }
       commit(Candidate(c));

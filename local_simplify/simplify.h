@@ -160,6 +160,11 @@ struct SimplifyOptions {
   // means "from the mesh". Empty or of size n_vertices(). Border vertices come
   // from the mesh, twins from the reader's twin property (mesh/twin_vertices.h).
   std::vector<std::uint8_t> vertex_kind;
+  // The twins are a cut mesh's seam sides (local_simplify/simplify_attributes.h),
+  // so the written mesh, twins merged, is two-manifold there: every collapse
+  // also keeps that mesh's link condition (no hole a seam reaches closes, no
+  // two borders pinch together). Off: twins are non-manifold fans.
+  bool twins_join_manifold = false;
 
   // The surface distances are measured against (AMQE/SMQE costs, the fold
   // check); nullptr = the input mesh itself. The partitioned pipeline passes

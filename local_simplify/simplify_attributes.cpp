@@ -47,6 +47,7 @@ SimplifyResult simplify_with_attributes(TriMesh& mesh, SimplifyOptions options, 
       mesh.add_property(twin, kTwinProperty);
     }
     for (const auto v : mesh.vertices()) mesh.property(twin, v) = groups[v.idx()];
+    options.twins_join_manifold = true;
   }
   const SimplifyResult result = simplify(mesh, options);
   std::vector<std::uint32_t> from(mesh.n_vertices());

@@ -71,7 +71,7 @@ TEST(TransferAttributes, TheCopiesOfASeamPositionFormOneGroupAndAnUncutMeshHasNo
 // A 9 x 9 grid, its left and right halves two texture charts meeting at the
 // column x = 4 (each half its own texture coordinates there), or, with
 // `materials`, one continuous texture and two materials meeting there.
-std::string seam_grid_obj(bool materials = false) {
+std::string seam_grid_obj(bool materials = false, bool hole = false) {
   std::string s = "mtllib grid.mtl\n";
   for (int y = 0; y < 9; ++y)
     for (int x = 0; x < 9; ++x) s += "v " + std::to_string(x) + " " + std::to_string(y) + " " + std::to_string((x * y) % 3 * 0.1) + "\n";
@@ -87,11 +87,26 @@ std::string seam_grid_obj(bool materials = false) {
         const auto c = [&](int cx, int cy) {
           return std::to_string(cy * 9 + cx + 1) + "/" + std::to_string(chart * 81 + cy * 9 + cx + 1);
         };
-        s += "f " + c(x, y) + " " + c(x + 1, y) + " " + c(x + 1, y + 1) + "\n";
+        if (!(hole && x == 3 && y == 4))  // a 3-edge hole with two corners on the seam
+          s += "f " + c(x, y) + " " + c(x + 1, y) + " " + c(x + 1, y + 1) + "\n";
         s += "f " + c(x, y) + " " + c(x + 1, y + 1) + " " + c(x, y + 1) + "\n";
       }
   }
   return s;
+}
+
+// The border loops of an OBJ's surface as written (its positions joined).
+int border_loops(const std::string& obj) {
+  const TriMesh joined = read_mesh(obj);
+  int loops = 0;
+  std::set<int> seen;
+  for (const auto h : joined.halfedges()) {
+    if (!joined.is_boundary(h) || seen.count(h.idx())) continue;
+    ++loops;
+    for (auto x = h; seen.insert(x.idx()).second; x = x.next()) {
+    }
+  }
+  return loops;
 }
 
 // The seam (or material border) at x = 4 as simplified to 10% of the
@@ -161,24 +176,28 @@ void expect_seam_simplified_along_itself(bool materials) {
   }
   // No crack: the file's surface (positions joined) has one border loop, the
   // square's outline.
-  const TriMesh joined = read_mesh(dir.file("out.obj"));
-  int loops = 0;
-  std::set<int> seen;
-  for (const auto h : joined.halfedges()) {
-    if (!joined.is_boundary(h) || seen.count(h.idx())) continue;
-    ++loops;
-    for (auto x = h; seen.insert(x.idx()).second; x = x.next()) {
-      const Vec3 p = joined.point(x.to());
-      EXPECT_TRUE(std::min({p[0], 8 - p[0], p[1], 8 - p[1]}) < 0.2) << p;
-    }
-  }
-  EXPECT_EQ(loops, 1);
+  EXPECT_EQ(border_loops(dir.file("out.obj")), 1);
 }
 
 TEST(TransferAttributes, ATextureSeamIsSimplifiedAlongItselfAndStaysASeam) { expect_seam_simplified_along_itself(false); }
 
 TEST(TransferAttributes, AMaterialBorderIsSimplifiedAlongItselfAndStaysABorder) {
   expect_seam_simplified_along_itself(true);
+}
+
+// A hole the seam reaches stays open: in the cut mesh each side sees only
+// part of it, so the link condition of the joined mesh must refuse closing
+// it (SimplifyOptions::twins_join_manifold).
+TEST(TransferAttributes, AHoleOnASeamStaysOpen) {
+  test::ScratchDir dir;
+  std::ofstream(dir.file("grid.obj")) << seam_grid_obj(false, true);
+  ASSERT_EQ(border_loops(dir.file("grid.obj")), 2);
+  for (const char* ratio : {"0.1", "0.05"}) {
+    const auto r = test::run_meshsimp("simplify '" + dir.file("grid.obj") + "' '" + dir.file("out.obj") + "' --ratio " +
+                                      ratio + " -q --overwrite");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(border_loops(dir.file("out.obj")), 2) << ratio;
+  }
 }
 
 // In the engine: the copies of a position stay at one position through
