@@ -9,8 +9,9 @@
 // several materials at one position): the reader cuts the mesh there, one
 // mesh vertex per (position, texture coordinate, material), so each vertex
 // has one value of every property; `position` names the file position each
-// vertex is a copy of, and the writers join the copies again. The copies at a
-// seam are frozen while simplifying, so the seam is kept exactly.
+// vertex is a copy of, and the writers join the copies again. While
+// simplifying, the copies of a position collapse together, along the seam
+// (local_simplify/simplify_attributes.h).
 #pragma once
 
 #include <cstdint>
