@@ -128,8 +128,11 @@ Runner register_measure(CLI::App& app) {
                   "Write B as PLY with per-vertex distance to A as colour (blue 0 -> red Hausdorff) and as float "
                   "quality");
   cmd->add_flag("--attributes", args->attributes,
-                "Also the colour error (both meshes need vertex colours): RMS and max of the RGB distance, 0..255 "
-                "per channel, each sample's colour against the other surface's at its closest point, both directions");
+                "Also the attribute errors, for what A carries (B must carry it too), both directions: with vertex "
+                "colours, RMS and max of the RGB distance, 0..255 per channel, each sample's colour against the other "
+                "surface's at its closest point; with texture coordinates, the texture deviation: each sample's 3D "
+                "distance to the other surface's point of the same texture coordinate and material (the nearest one "
+                "where charts overlap)");
   cmd->add_flag("--overwrite", args->overwrite, "Replace the report and coloured mesh if they exist");
   cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
   cmd->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
@@ -160,24 +163,57 @@ Runner register_measure(CLI::App& app) {
 
     nlohmann::json result = distance_json(a, d);
     ColorError color;
+    TextureDeviation texture;
+    bool has_color = false, has_texture = false;
     if (a.attributes) {
-      note(a.quiet, "measuring the colour error");
       MeshAttributes colors_a, colors_b;
       const TriMesh cut_a = read_mesh(a.a, nullptr, &colors_a), cut_b = read_mesh(a.b, nullptr, &colors_b);
-      color = measure_color(cut_a, colors_a, cut_b, colors_b, a.samples, a.seed);
-      result["color"] = {{"rms", color.rms},
-                         {"max", color.max},
-                         {"a_to_b", {{"rms", color.forward.rms}, {"max", color.forward.max}, {"samples", color.forward.samples}}},
-                         {"b_to_a", {{"rms", color.backward.rms}, {"max", color.backward.max}, {"samples", color.backward.samples}}},
-                         {"units", "RGB distance, 0..255 per channel"}};
+      // What A carries is measured; B must carry it too.
+      has_color = colors_a.has_color(), has_texture = colors_a.has_texcoord();
+      if (!has_color && !has_texture)
+        throw OptionError("--attributes: mesh A has no vertex colours and no texture coordinates");
+      if (has_color) {
+        note(a.quiet, "measuring the colour error");
+        color = measure_color(cut_a, colors_a, cut_b, colors_b, a.samples, a.seed);
+        result["color"] = {{"rms", color.rms},
+                           {"max", color.max},
+                           {"a_to_b", {{"rms", color.forward.rms}, {"max", color.forward.max}, {"samples", color.forward.samples}}},
+                           {"b_to_a", {{"rms", color.backward.rms}, {"max", color.backward.max}, {"samples", color.backward.samples}}},
+                           {"units", "RGB distance, 0..255 per channel"}};
+      }
+      if (has_texture) {
+        note(a.quiet, "measuring the texture deviation");
+        texture = measure_texture_deviation(cut_a, colors_a, cut_b, colors_b, a.samples, a.seed);
+        const auto side = [](const OneSidedTextureDeviation& s) {
+          return nlohmann::json{{"rms", s.rms},
+                                 {"max", s.max},
+                                 {"samples", s.samples},
+                                 {"outside", s.outside},
+                                 {"outside_rms", s.outside_rms}};
+        };
+        result["texture_deviation"] = {
+            {"rms", texture.rms},
+            {"max", texture.max},
+            {"a_to_b", side(texture.forward)},
+            {"b_to_a", side(texture.backward)},
+            {"units", "model units: 3D distance to the other surface's point of the same texture coordinate and material"}};
+      }
     }
     print_result(
         result, a.json,
         [&] {
           print_human(a, d);
-          if (a.attributes)
+          if (has_color)
             std::printf("colour error (RGB distance, 0..255 per channel): rms %.6g  max %.6g  | A->B rms %.6g max %.6g | B->A rms %.6g max %.6g\n",
                         color.rms, color.max, color.forward.rms, color.forward.max, color.backward.rms, color.backward.max);
+          if (has_texture)
+            std::printf("texture deviation (3D distance to the point of the same texture coordinate and material, %% of "
+                        "bbox diagonal): rms %.6g (%.4f%%)  max %.6g (%.4f%%)  | A->B rms %.6g max %.6g, %zu of %zu samples "
+                        "outside B's atlas (rms %.6g) | B->A rms %.6g max %.6g, %zu of %zu outside A's (rms %.6g)\n",
+                        texture.rms, 100 * texture.rms / d.bbox_diagonal, texture.max, 100 * texture.max / d.bbox_diagonal,
+                        texture.forward.rms, texture.forward.max, texture.forward.outside, texture.forward.samples,
+                        texture.forward.outside_rms, texture.backward.rms, texture.backward.max, texture.backward.outside,
+                        texture.backward.samples, texture.backward.outside_rms);
         },
         a.report, a.quiet);
 

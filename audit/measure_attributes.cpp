@@ -5,10 +5,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "distance/point_triangle.h"
 #include "distance/surface_index.h"
 #include "mesh/errors.h"
 
@@ -48,15 +51,14 @@ Vec3 barycentric(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   return Vec3(1 - v - w, v, w);
 }
 
-OneSidedColorError one_side(const SurfaceIndex& from, const MeshAttributes& ca, const Rgb& rgb_a,
-                            const SurfaceIndex& to, const MeshAttributes& cb, const Rgb& rgb_b, std::size_t samples,
-                            std::uint64_t seed) {
-  // Sample points (triangle, barycentric): the vertices (as corners of a
-  // face using them), then area-weighted face points.
-  struct Sample {
-    std::uint32_t triangle;
-    Vec3 w;
-  };
+// Sample points (triangle, barycentric): the vertices (as corners of a face
+// using them), then area-weighted face points.
+struct Sample {
+  std::uint32_t triangle;
+  Vec3 w;
+};
+
+std::vector<Sample> surface_samples(const SurfaceIndex& from, std::size_t samples, std::uint64_t seed) {
   std::vector<Sample> points;
   const auto& tris = from.triangles();
   const auto& pos = from.vertices();
@@ -83,6 +85,15 @@ OneSidedColorError one_side(const SurfaceIndex& from, const MeshAttributes& ca, 
     if (u + v > 1) u = 1 - u, v = 1 - v;
     points.push_back({static_cast<std::uint32_t>(t), Vec3(1 - u - v, u, v)});
   }
+  return points;
+}
+
+OneSidedColorError one_side(const SurfaceIndex& from, const MeshAttributes& ca, const Rgb& rgb_a,
+                            const SurfaceIndex& to, const MeshAttributes& cb, const Rgb& rgb_b, std::size_t samples,
+                            std::uint64_t seed) {
+  const std::vector<Sample> points = surface_samples(from, samples, seed);
+  const auto& tris = from.triangles();
+  const auto& pos = from.vertices();
   std::vector<double> error(points.size());
   tbb::parallel_for(std::size_t(0), points.size(), [&](std::size_t i) {
     const auto& t = tris[points[i].triangle];
@@ -106,7 +117,193 @@ OneSidedColorError one_side(const SurfaceIndex& from, const MeshAttributes& ca, 
   return out;
 }
 
+// One mesh's triangles in texture space, per chart (a connected piece of the
+// mesh as read: cut at texture seams and material borders), in uniform grids.
+class Atlas {
+ public:
+  Atlas(const SurfaceIndex& mesh, const MeshAttributes& a, const char* which) : mesh_(mesh), a_(a) {
+    u_ = a.find(AttributeRole::tex_u), v_ = a.find(AttributeRole::tex_v);
+    if (u_ < 0 || v_ < 0)
+      throw OptionError(std::string("--attributes: mesh ") + which + " has no texture coordinates");
+    std::vector<std::uint32_t> parent(mesh.vertices().size());
+    for (std::uint32_t i = 0; i < parent.size(); ++i) parent[i] = i;
+    const auto root = [&](std::uint32_t x) {
+      while (parent[x] != x) x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    for (const auto& t : mesh.triangles())
+      for (int k = 1; k < 3; ++k) {
+        const std::uint32_t x = root(t[0]), y = root(t[k]);
+        if (x != y) parent[std::max(x, y)] = std::min(x, y);
+      }
+    chart_.resize(mesh.triangles().size());
+    std::map<std::uint32_t, std::vector<std::uint32_t>> by_material;
+    for (std::uint32_t t = 0; t < mesh.triangles().size(); ++t)
+      by_material[chart_[t] = root(mesh.triangles()[t][0])].push_back(t);
+    for (auto& [m, list] : by_material) {
+      Grid& g = grids_[m];
+      g.lo[0] = g.lo[1] = std::numeric_limits<double>::infinity();
+      double hi[2] = {-g.lo[0], -g.lo[1]};
+      for (const std::uint32_t t : list)
+        for (const std::uint32_t c : mesh.triangles()[t])
+          for (int k = 0; k < 2; ++k) g.lo[k] = std::min(g.lo[k], uv(c)[k]), hi[k] = std::max(hi[k], uv(c)[k]);
+      g.n = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(list.size()) / 2)));
+      g.cell = std::max({hi[0] - g.lo[0], hi[1] - g.lo[1], 1e-12}) / g.n;
+      g.cells.resize(static_cast<std::size_t>(g.n) * g.n);
+      for (const std::uint32_t t : list) {
+        int lo_cell[2] = {g.n, g.n}, hi_cell[2] = {-1, -1};
+        for (const std::uint32_t c : mesh.triangles()[t])
+          for (int k = 0; k < 2; ++k)
+            lo_cell[k] = std::min(lo_cell[k], g.at(uv(c)[k], k)), hi_cell[k] = std::max(hi_cell[k], g.at(uv(c)[k], k));
+        for (int i = lo_cell[0]; i <= hi_cell[0]; ++i)
+          for (int j = lo_cell[1]; j <= hi_cell[1]; ++j) g.cells[static_cast<std::size_t>(i) * g.n + j].push_back(t);
+      }
+    }
+  }
+  std::uint32_t chart(std::uint32_t triangle) const { return chart_[triangle]; }
+  const SurfaceIndex& mesh() const { return mesh_; }
+  Vec3 uv(std::uint32_t v) const { return Vec3(a_.vertex[u_].values[v], a_.vertex[v_].values[v], 0); }
+  // The point of these charts with texture coordinate `t` nearest `p`;
+  // false when they have no triangle near t. *outside: no triangle holds t,
+  // so the texture points within kSlack of the nearest one stand for it.
+  bool find(const std::vector<std::uint32_t>& charts, const Vec3& t, const Vec3& p, Vec3* out, bool* outside) const {
+    constexpr double kSlack = 1e-3;  // texture units: a texel of a 1024-texel map
+    thread_local std::vector<std::pair<double, double>> found;  // (texture distance, 3D distance)
+    thread_local std::vector<Vec3> where;
+    found.clear(), where.clear();
+    for (const std::uint32_t chart : charts) {
+    const auto it = grids_.find(chart);
+    if (it == grids_.end()) continue;
+    const Grid& g = it->second;
+    const int ci = g.at(t[0], 0), cj = g.at(t[1], 1);
+    const std::size_t first = found.size();
+    for (int ring = 0; ring <= 1; ++ring) {
+      for (int i = std::max(0, ci - ring); i <= std::min(g.n - 1, ci + ring); ++i)
+        for (int j = std::max(0, cj - ring); j <= std::min(g.n - 1, cj + ring); ++j) {
+          if (ring == 1 && i == ci && j == cj) continue;
+          for (const std::uint32_t tri : g.cells[static_cast<std::size_t>(i) * g.n + j]) {
+            const auto& c = mesh_.triangles()[tri];
+            const TrianglePoint q = closest_point_on_triangle(t, uv(c[0]), uv(c[1]), uv(c[2]));
+            const Vec3 w = barycentric(q.point, uv(c[0]), uv(c[1]), uv(c[2]));
+            const auto& x = mesh_.vertices();
+            const Vec3 at = w[0] * x[c[0]] + w[1] * x[c[1]] + w[2] * x[c[2]];
+            found.push_back({q.distance2 > 1e-20 ? std::sqrt(q.distance2) : 0.0, (at - p).norm()});
+            where.push_back(at);
+          }
+        }
+      bool holds = false;
+      for (std::size_t k = first; k < found.size(); ++k) holds = holds || found[k].first == 0;
+      if (holds) break;  // a triangle holds t: the ring around adds nothing nearer in texture space
+    }
+    }
+    if (found.empty()) return false;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const auto& f : found) nearest = std::min(nearest, f.first);
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < found.size(); ++k)
+      if (found[k].first <= (nearest == 0 ? 0 : nearest + kSlack) && found[k].second < best)
+        best = found[k].second, *out = where[k];
+    *outside = nearest > 0;
+    return true;
+  }
+
+ private:
+  struct Grid {
+    double lo[2] = {0, 0}, cell = 1;
+    int n = 1;
+    std::vector<std::vector<std::uint32_t>> cells;
+    int at(double x, int k) const { return std::clamp(static_cast<int>((x - lo[k]) / cell), 0, n - 1); }
+  };
+  const SurfaceIndex& mesh_;
+  const MeshAttributes& a_;
+  int u_ = -1, v_ = -1;
+  std::map<std::uint32_t, Grid> grids_;
+  std::vector<std::uint32_t> chart_;  // per triangle: its chart (a root vertex)
+};
+
+// The other surface's charts each chart of `own` shows its texture on: a
+// simplification keeps every chart (collapses neither split nor join the
+// pieces of the cut mesh), so each chart of `other` is matched to the chart
+// of `own` most of its face centroids lie closest to (centroids: a seam
+// vertex is as close to both sides). Mirrored charts sharing texture space
+// are far apart, so they are never confused.
+std::map<std::uint32_t, std::vector<std::uint32_t>> partners(const Atlas& own, const Atlas& other, bool own_side) {
+  std::map<std::uint32_t, std::map<std::uint32_t, std::size_t>> votes;  // other chart -> own chart -> faces
+  const auto& tris = other.mesh().triangles();
+  const auto& x = other.mesh().vertices();
+  std::vector<std::uint32_t> closest(tris.size(), UINT32_MAX);
+  tbb::parallel_for(std::size_t(0), tris.size(), [&](std::size_t t) {
+    const Vec3 centroid = (x[tris[t][0]] + x[tris[t][1]] + x[tris[t][2]]) / 3;
+    const SurfacePoint hit = own.mesh().closest(centroid);
+    if (hit.triangle != UINT32_MAX) closest[t] = own.chart(hit.triangle);
+  });
+  for (std::uint32_t t = 0; t < tris.size(); ++t)
+    if (closest[t] != UINT32_MAX) ++votes[other.chart(t)][closest[t]];
+  std::map<std::uint32_t, std::vector<std::uint32_t>> out;
+  for (const auto& [theirs, tally] : votes) {
+    std::uint32_t best = tally.begin()->first;
+    for (const auto& [mine, n] : tally)
+      if (n > tally.at(best)) best = mine;
+    if (own_side)
+      out[best].push_back(theirs);  // own chart -> the other's charts matched to it
+    else
+      out[theirs].push_back(best);  // other's chart -> own chart (the keys are the other's)
+  }
+  return out;
+}
+
+OneSidedTextureDeviation texture_side(const SurfaceIndex& from, const Atlas& own, const Atlas& other,
+                                      const std::map<std::uint32_t, std::vector<std::uint32_t>>& charts,
+                                      std::size_t samples, std::uint64_t seed) {
+  const std::vector<Sample> points = surface_samples(from, samples, seed);
+  const auto& tris = from.triangles();
+  const auto& pos = from.vertices();
+  std::vector<double> error(points.size(), -1);
+  std::vector<std::uint8_t> outside(points.size(), 0);
+  tbb::parallel_for(std::size_t(0), points.size(), [&](std::size_t i) {
+    const auto& t = tris[points[i].triangle];
+    const Vec3& w = points[i].w;
+    const Vec3 p = w[0] * pos[t[0]] + w[1] * pos[t[1]] + w[2] * pos[t[2]];
+    const Vec3 uv = w[0] * own.uv(t[0]) + w[1] * own.uv(t[1]) + w[2] * own.uv(t[2]);
+    Vec3 at;
+    bool out = false;
+    const auto it = charts.find(own.chart(points[i].triangle));
+    if (it != charts.end() && other.find(it->second, uv, p, &at, &out)) error[i] = (at - p).norm(), outside[i] = out;
+  });
+  OneSidedTextureDeviation result;
+  double sum2 = 0, outside2 = 0;
+  for (std::size_t i = 0; i < error.size(); ++i) {
+    if (error[i] < 0) continue;  // its chart has no match, or no triangle near there, on the other surface
+    ++result.samples;
+    if (outside[i]) {
+      ++result.outside, outside2 += error[i] * error[i];
+      continue;
+    }
+    sum2 += error[i] * error[i];
+    result.max = std::max(result.max, error[i]);
+  }
+  const std::size_t shown = result.samples - result.outside;
+  result.rms = shown == 0 ? 0 : std::sqrt(sum2 / static_cast<double>(shown));
+  result.outside_rms = result.outside == 0 ? 0 : std::sqrt(outside2 / static_cast<double>(result.outside));
+  return result;
+}
+
 }  // namespace
+
+TextureDeviation measure_texture_deviation(const TriMesh& a, const MeshAttributes& attributes_a, const TriMesh& b,
+                                           const MeshAttributes& attributes_b, std::size_t samples, std::uint64_t seed) {
+  const SurfaceIndex index_a(a), index_b(b);
+  const Atlas atlas_a(index_a, attributes_a, "A"), atlas_b(index_b, attributes_b, "B");
+  TextureDeviation out;
+  // B's charts are matched to A's (each B chart to one A chart; an A chart
+  // may show on several B charts).
+  const auto a_to_b = partners(atlas_a, atlas_b, true), b_to_a = partners(atlas_a, atlas_b, false);
+  out.forward = texture_side(index_a, atlas_a, atlas_b, a_to_b, samples, seed);
+  out.backward = texture_side(index_b, atlas_b, atlas_a, b_to_a, samples, seed + 1);
+  out.rms = std::sqrt(0.5 * (out.forward.rms * out.forward.rms + out.backward.rms * out.backward.rms));
+  out.max = std::max(out.forward.max, out.backward.max);
+  return out;
+}
 
 ColorError measure_color(const TriMesh& a, const MeshAttributes& colors_a, const TriMesh& b,
                          const MeshAttributes& colors_b, std::size_t samples, std::uint64_t seed) {

@@ -63,6 +63,58 @@ TEST(MeasureAttributes, CliPrintsTheColourErrorAndRefusesUncolouredMeshes) {
   const auto bad = test::run_meshsimp("measure '" + a + "' '" + plain + "' --attributes -q");
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("mesh B has no vertex colours"), std::string::npos) << bad.err;
+  const auto none = test::run_meshsimp("measure '" + plain + "' '" + a + "' --attributes -q");
+  EXPECT_EQ(none.code, 2);
+  EXPECT_NE(none.err.find("mesh A has no vertex colours and no texture coordinates"), std::string::npos) << none.err;
+  // Texture coordinates: the texture deviation (here B's texture is A's moved by 0.5 along x).
+  const std::string ta = dir.file("ta.obj"), tb = dir.file("tb.obj");
+  std::ofstream(ta) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n";
+  std::ofstream(tb) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt -0.5 0\nvt 0.5 0\nvt -0.5 1\nf 1/1 2/2 3/3\n";
+  const auto t = test::run_meshsimp("measure '" + ta + "' '" + tb + "' --attributes --json -q");
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("\"texture_deviation\""), std::string::npos) << t.out;
+  EXPECT_EQ(t.out.find("\"color\""), std::string::npos) << t.out;
+}
+
+// A 10 x 10 square (two triangles) at x offset `dx`, copies at x offsets
+// `dx + 100 k` for k < copies, every copy with texture coordinates (x/10, y/10)
+// of the first one (overlapping charts).
+TriMesh textured_squares(double dx, int copies, MeshAttributes* a) {
+  TriMesh m;
+  a->vertex = {{"texture_u", "float", AttributeRole::tex_u, {}}, {"texture_v", "float", AttributeRole::tex_v, {}}};
+  for (int k = 0; k < copies; ++k) {
+    OpenMesh::VertexHandle v[4];
+    const double corner[4][2] = {{0, 0}, {10, 0}, {10, 10}, {0, 10}};
+    for (int i = 0; i < 4; ++i) {
+      v[i] = m.add_vertex(Vec3(dx + 100 * k + corner[i][0], corner[i][1], 0));
+      a->vertex[0].values.push_back(corner[i][0] / 10);
+      a->vertex[1].values.push_back(corner[i][1] / 10);
+    }
+    m.add_face(v[0], v[1], v[2]);
+    m.add_face(v[0], v[2], v[3]);
+  }
+  return m;
+}
+
+TEST(MeasureAttributes, TextureDeviationIsHowFarEachTexelMoved) {
+  MeshAttributes a, b, twice;
+  const TriMesh mesh_a = textured_squares(0, 1, &a);
+  EXPECT_NEAR(measure_texture_deviation(mesh_a, a, mesh_a, a, 200).max, 0, 1e-9);
+  // The same texture on a square moved 1 along x: every texel moved by 1.
+  const TriMesh moved = textured_squares(1, 1, &b);
+  const TextureDeviation d = measure_texture_deviation(mesh_a, a, moved, b, 200);
+  EXPECT_NEAR(d.forward.rms, 1, 1e-9);
+  EXPECT_NEAR(d.forward.max, 1, 1e-9);
+  EXPECT_NEAR(d.backward.rms, 1, 1e-9);
+  EXPECT_EQ(d.forward.outside, 0u);
+  EXPECT_EQ(d.forward.samples, 4u + 200u);
+  // Overlapping charts: A's texels are all on B's first copy (the nearest),
+  // B's second copy is 100 away from where A shows its texels.
+  const TriMesh two = textured_squares(0, 2, &twice);
+  const TextureDeviation o = measure_texture_deviation(mesh_a, a, two, twice, 200);
+  EXPECT_NEAR(o.forward.max, 0, 1e-9);
+  EXPECT_NEAR(o.backward.max, 100, 1e-9);
+  EXPECT_THROW(measure_texture_deviation(mesh_a, a, square(), MeshAttributes(), 10), OptionError);
 }
 
 }  // namespace
