@@ -50,9 +50,10 @@ void spit(const std::string& path, const std::string& bytes) {
 
 std::string scratch(const std::string& name) { return meshsimp::test::scratch_path("hostile_" + name); }
 
-// The binary run in its own process group with a wall-clock limit; reports
-// the exit code (-1 when killed by a signal, -2 on timeout), output and peak
-// resident memory.
+// The binary run in its own process group with a wall-clock limit (against
+// hangs) and optionally an address-space limit (RLIMIT_AS, bytes: a larger
+// allocation fails even if never touched); reports the exit code (-1 when
+// killed by a signal, -2 on timeout), output and peak resident memory.
 struct BinaryRun {
   int code = -1;
   int signal = 0;
@@ -61,12 +62,15 @@ struct BinaryRun {
   long max_rss_kb = 0;
 };
 
-BinaryRun run_binary(const std::vector<std::string>& args, double timeout_seconds = 60) {
+BinaryRun run_binary(const std::vector<std::string>& args, double timeout_seconds = 60,
+                     rlim_t address_space_limit = RLIM_INFINITY) {
   const std::string out_path = scratch("out"), err_path = scratch("err");
   const auto start = std::chrono::steady_clock::now();
   const pid_t pid = ::fork();
   if (pid == 0) {
     ::setpgid(0, 0);
+    const struct rlimit limit {address_space_limit, address_space_limit};
+    if (address_space_limit != RLIM_INFINITY) ::setrlimit(RLIMIT_AS, &limit);
     const int o = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     const int e = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     const int n = ::open("/dev/null", O_RDONLY);
@@ -339,6 +343,22 @@ TEST(HostileInput, RepairsAreCountedOnTheCorpus) {
 // base process (TBB, Embree, OpenMesh; more under ASan) stays well below.
 constexpr long kMaxRssKb = 400 * 1024;
 
+// Address space for `meshsimp info` on a lying header: the program with its
+// libraries needs 50-100 MB of it. A sanitizer's shadow memory needs
+// terabytes, so there is no limit in those builds.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define MESHSIMP_TEST_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
+#define MESHSIMP_TEST_SANITIZED 1
+#endif
+#endif
+#ifdef MESHSIMP_TEST_SANITIZED
+constexpr rlim_t kLyingLimit = RLIM_INFINITY;
+#else
+constexpr rlim_t kLyingLimit = rlim_t{512} << 20;
+#endif
+
 TEST(HostileInput, CliInfoExitsThreeWithTheMessage) {
   for (const Case& c : corpus()) {
     const std::string path = kHostile + c.file;
@@ -602,19 +622,23 @@ TEST(HostileInput, NonRegularFilesAreRefused) {
   std::remove(zero_obj.c_str());
 }
 
-TEST(HostileInput, LyingHeadersFailFastWithoutAllocatingTheClaim) {
+TEST(HostileInput, LyingHeadersFailWithoutAllocatingTheClaim) {
   // A 2^40-face claim would need terabytes; the reader must refuse it from
-  // the file size, quickly and in little memory.
+  // the file size, before allocating for it. Under an address-space limit an
+  // allocation for the claim (even one never touched, which peak RSS does not
+  // see) is a bad_alloc, exit 1, not the InputError's exit 3; the peak RSS
+  // must stay within a small margin of reading a valid 908-face file.
+  const BinaryRun valid = run_binary({"info", std::string(MESHSIMP_TEST_DATA) + "/bun_zipper_res4.ply"}, 30, kLyingLimit);
+  ASSERT_EQ(valid.code, 0) << valid.err;
   for (const char* name : {"lying_vertices_2e40.ply", "lying_faces_2e40.ply", "lying_faces_2e40_ascii.ply",
                            "lying_faces_2e40.off", "lying_count.stl", "lying_binary_off.off", "huge_list_binary.ply",
                            "huge_list_ascii.ply", "huge_corner_count.off"}) {
     SCOPED_TRACE(name);
-    const auto start = std::chrono::steady_clock::now();
     EXPECT_THROW(read_mesh(kHostile + name), InputError);
-    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
-    const BinaryRun r = run_binary({"info", kHostile + name}, 30);
-    EXPECT_EQ(r.code, 3);
-    EXPECT_LT(r.max_rss_kb, kMaxRssKb);
+    const BinaryRun r = run_binary({"info", kHostile + name}, 30, kLyingLimit);
+    EXPECT_EQ(r.code, 3) << r.err;
+    EXPECT_NE(r.err.find("meshsimp: error: " + kHostile + name + ": "), std::string::npos) << r.err;
+    EXPECT_LT(r.max_rss_kb, valid.max_rss_kb + 16 * 1024);
   }
 }
 
