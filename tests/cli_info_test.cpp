@@ -5,13 +5,17 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
+
 #include "tests/support/cli_runner.h"
+#include "tests/support/scratch_dir.h"
 
 namespace {
 
@@ -69,6 +73,53 @@ TEST(CliInfo, ReportFileRefusesOverwrite) {
   r = run_meshsimp("info --quiet --overwrite " + input + " --report '" + report + "'");
   EXPECT_EQ(r.code, 0) << r.err;
   std::remove(report.c_str());
+}
+
+// A report that cannot be written: exit 4 (README: "an output cannot be
+// written"), the message names the file and the reason (errno's text), and no
+// report or temporary file is left. A missing folder is found before the work
+// (simplify writes no mesh then).
+TEST(CliReport, UnwritableReportNamesTheFileAndTheReason) {
+  const std::string input = "'" + kData + "/bun_zipper_res4.ply'";
+  meshsimp::test::ScratchDir dir;
+  const std::string missing = dir.file("no_such_dir"), out = dir.file("unwritten.ply");
+  for (const std::string command : {"info " + input, "check " + input, "measure " + input + " " + input,
+                                    "simplify " + input + " '" + out + "' --ratio 0.5"}) {
+    const RunResult r = run_meshsimp(command + " -q --report '" + missing + "/r.json'");
+    EXPECT_EQ(r.code, 4) << command << ": " << r.err;
+    EXPECT_NE(r.err.find(missing + "/r.json: cannot write into " + missing + ": No such file or directory"),
+              std::string::npos)
+        << command << ": " << r.err;
+    EXPECT_TRUE(dir.entries().empty()) << command;
+  }
+
+  // Failing while writing: a file size limit of 512 bytes (ulimit -f 1, the
+  // signal ignored so that write() fails with EFBIG); info's JSON is longer.
+  const std::string err = meshsimp::test::scratch_path("cli_info_report.err");
+  const std::string limited = "( trap '' XFSZ; ulimit -f 1; exec '" + meshsimp::test::meshsimp_binary() + "' info " +
+                              input + " -q --report '" + dir.file("r.json") + "' ) >/dev/null 2>'" + err + "'";
+  const int status = std::system(limited.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 4);
+  EXPECT_NE(slurp(err).find(dir.file("r.json") + ": cannot write report: File too large"), std::string::npos)
+      << slurp(err);
+  EXPECT_TRUE(dir.entries().empty());
+  std::remove(err.c_str());
+
+  // Failing at the rename: the report's path is a folder (with --overwrite).
+  // simplify has written its mesh by then, complete.
+  ASSERT_EQ(::mkdir(dir.file("r.json").c_str(), 0755), 0);
+  const RunResult r = run_meshsimp("simplify " + input + " '" + dir.file("out.ply") +
+                                   "' --ratio 0.5 -q --overwrite --report '" + dir.file("r.json") + "'");
+  EXPECT_EQ(r.code, 4) << r.err;
+  EXPECT_NE(r.err.find(dir.file("r.json") + ": cannot rename temporary file into place: Is a directory"),
+            std::string::npos)
+      << r.err;
+  std::vector<std::string> left = dir.entries();
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, (std::vector<std::string>{"out.ply", "r.json"}));
+  EXPECT_EQ(::rmdir(dir.file("r.json").c_str()), 0);  // still empty
+  EXPECT_EQ(run_meshsimp("info -q '" + dir.file("out.ply") + "'").code, 0);
 }
 
 // --samples is a count: -1 wrapped to 2^64 - 1 and 1e11 ran until killed.
