@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "audit/measure.h"
+#include "local_simplify/preset.h"
 #include "local_simplify/simplify.h"
 #include "local_simplify/simplify_attributes.h"
 #include "mesh/bounding_box.h"
@@ -108,8 +109,10 @@ void check_options(const Options& o) {
   if (!o.max_deviation.empty()) resolve_max_error(o.max_deviation, 1);  // a bad number is an OptionError
   require(o.ratio >= 0 && o.ratio <= 1, "ratio " + std::to_string(o.ratio) + " is not in (0, 1]");
   require(o.optimize_placement >= 0 && o.optimize_placement <= 100, "optimize_placement is not in [0, 100]");
-  require(o.fit >= 0 && o.fit <= 20, "fit is not in [0, 20]");
-  require(o.qem_until >= 0 && o.qem_until <= 1e6, "qem_until is not in [0, 1e6]");
+  simplify_preset(o.preset);  // throws OptionError naming the presets
+  require(o.fit.value_or(0) >= 0 && o.fit.value_or(0) <= 20, "fit is not in [0, 20]");
+  require(o.qem_until.value_or(0) >= 0 && o.qem_until.value_or(0) <= 1e6, "qem_until is not in [0, 1e6]");
+  require(o.flip_rounds.value_or(0) >= 0 && o.flip_rounds.value_or(0) <= 20, "flip_rounds is not in [0, 20]");
   require(o.min_subdivision >= 0 && o.min_subdivision <= 6, "min_subdivision is not in [0, 6]");
   require(o.max_subdivision >= 0 && o.max_subdivision <= 6, "max_subdivision is not in [0, 6]");
   require(o.threads >= 0 && o.threads <= 1024, "threads is not in [0, 1024]");
@@ -137,8 +140,10 @@ Report simplify_in_place(TriMesh& mesh, const Options& o, const MeshAttributes& 
   options.optimize_placement = o.optimize_placement;
   options.min_subdivision = o.min_subdivision;
   options.max_subdivision = o.max_subdivision;
-  options.fit_iterations = o.fit;
-  options.qem_until = o.qem_until;
+  const SimplifyPreset preset = simplify_preset(o.preset);
+  options.fit_iterations = o.fit.value_or(preset.fit_iterations);
+  options.qem_until = o.qem_until.value_or(preset.qem_until);
+  options.flip_rounds = o.flip_rounds.value_or(preset.flip_rounds);
   options.progress = o.progress;
   MeshAttributes none;
   const SimplifyResult r = simplify_with_attributes(mesh, options, attributes, {}, carried ? carried : &none);
@@ -154,6 +159,11 @@ Report simplify_in_place(TriMesh& mesh, const Options& o, const MeshAttributes& 
   report.stop_reason = stop_reason_name(r.stop);
   report.target_reached = target_reached(r.stop);
   report.refused = refusal_counts(r);
+  report.preset = o.preset;
+  report.qem_until = options.qem_until;
+  report.fit = options.fit_iterations;
+  report.flip_rounds = options.flip_rounds;
+  report.flips = r.flips;
   report.seconds = r.seconds;
   report.fit_seconds = r.fit_seconds;
   if (o.measure) report.distance = to_distance(measure_distance(original, mesh));

@@ -10,6 +10,7 @@
 
 #include "apps/cli.h"
 #include "audit/measure.h"
+#include "local_simplify/preset.h"
 #include "local_simplify/simplify_attributes.h"
 #include "local_simplify/simplify.h"
 #include "mesh/bounding_box.h"
@@ -30,19 +31,10 @@ struct SimplifyArgs {
   std::size_t vertices = 0, faces = 0;
   double ratio = 0;
   int optimize_placement = 0, threads = 0, min_subdivision = 1, max_subdivision = 4;
-  // The defaults chosen by benchmark (docs/RESULTS-engine.md): qem down to
-  // three times the target, the accurate metric after, then up to eight
-  // fitting solves. Horse, bunny, fandisk, kitten at 2% and 1%, two-sided RMS
-  // against CGAL Lindstrom-Turk's, median: 0.82x at --qem-until 2 --fit 4,
-  // 0.81x at 3 and 4; each fitting solve costs about as much as measuring.
-  int fit = 8;
-  int flip_rounds = SimplifyOptions{}.flip_rounds;
-  double qem_until = 3;
-  // --preset fast: the accurate metric for the last collapses only, one
-  // round of flips and fitting. engine_bench at fd24708 (18 summary cells,
-  // docs/RESULTS-engine.md): two-sided RMS against CGAL Lindstrom-Turk's
-  // median 0.81x, worst 0.90x, in 2.1x its time (median; 1.5x before the
-  // accurate phase measured against the input itself, 6fa347c).
+  // The preset's (local_simplify/preset.h) unless given.
+  int fit = simplify_preset("accurate").fit_iterations;
+  int flip_rounds = simplify_preset("accurate").flip_rounds;
+  double qem_until = simplify_preset("accurate").qem_until;
   std::string preset = "accurate";
   bool quiet = false, overwrite = false, measure = false, strict = false;
   bool recompute_normals = false, float_positions = false;
@@ -164,10 +156,10 @@ void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
       ->check(CLI::IsMember({"accurate", "fast"}))
       ->capture_default_str();
   cmd->parse_complete_callback([cmd, &a] {
-    if (a.preset != "fast") return;
-    if (cmd->count("--qem-until") == 0) a.qem_until = 1.3;
-    if (cmd->count("--fit") == 0) a.fit = 3;
-    if (cmd->count("--flip-rounds") == 0) a.flip_rounds = 1;
+    const SimplifyPreset preset = simplify_preset(a.preset);
+    if (cmd->count("--qem-until") == 0) a.qem_until = preset.qem_until;
+    if (cmd->count("--fit") == 0) a.fit = preset.fit_iterations;
+    if (cmd->count("--flip-rounds") == 0) a.flip_rounds = preset.flip_rounds;
   });
   cmd->add_option("--metric", a.metric, "Collapse cost: qem, amqe or smqe")
       ->check(CLI::IsMember({"qem", "amqe", "smqe"}))

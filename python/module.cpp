@@ -83,8 +83,8 @@ py::dict distance_dict(const meshsimp::Distance& d) {
 py::dict report_dict(const meshsimp::Report& r, const meshsimp::Options& o) {
   py::dict d("input"_a = py::dict("vertices"_a = r.input_vertices, "faces"_a = r.input_faces),
              "output"_a = py::dict("vertices"_a = r.vertices, "faces"_a = r.faces), "metric"_a = o.metric,
-             "optimize_placement"_a = o.optimize_placement, "qem_until"_a = o.qem_until, "fit"_a = o.fit,
-             "fit_seconds"_a = r.fit_seconds, "collapses"_a = r.collapses,
+             "preset"_a = r.preset, "optimize_placement"_a = o.optimize_placement, "qem_until"_a = r.qem_until,
+             "fit"_a = r.fit, "flip_rounds"_a = r.flip_rounds, "flips"_a = r.flips, "fit_seconds"_a = r.fit_seconds, "collapses"_a = r.collapses,
              "rejected_candidates"_a = r.rejected_candidates, "estimated_rms"_a = r.estimated_rms,
              "stop_reason"_a = r.stop_reason, "target_reached"_a = r.target_reached, "refused"_a = r.refused,
              "seconds"_a = r.seconds, "repairs"_a = repairs_dict(r.repairs),
@@ -105,11 +105,14 @@ meshsimp::Options to_options(const py::dict& kw, const py::object& progress) {
     else if (key == "faces") o.faces = value.cast<std::size_t>();
     else if (key == "ratio") o.ratio = value.cast<double>();
     else if (key == "max_error") o.max_error = py::str(value);
+    else if (key == "max_deviation") o.max_deviation = py::str(value);
+    else if (key == "preset") o.preset = value.cast<std::string>();
     else if (key == "optimize_placement") o.optimize_placement = value.cast<int>();
     else if (key == "min_subdivision") o.min_subdivision = value.cast<int>();
     else if (key == "max_subdivision") o.max_subdivision = value.cast<int>();
     else if (key == "fit") o.fit = value.cast<int>();
     else if (key == "qem_until") o.qem_until = value.cast<double>();
+    else if (key == "flip_rounds") o.flip_rounds = value.cast<int>();
     else if (key == "threads") o.threads = value.cast<int>();
     else if (key == "measure") o.measure = value.cast<bool>();
     else throw py::type_error("unexpected option '" + key + "'");

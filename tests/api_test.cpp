@@ -9,6 +9,7 @@
 #include <iterator>
 #include <limits>
 
+#include "tests/support/cli_runner.h"
 #include "tests/support/scratch_dir.h"
 
 namespace meshsimp {
@@ -85,6 +86,48 @@ TEST(Api, ImpossibleOptionsAreOptionErrors) {
   Options ratio;
   ratio.ratio = 1.5;
   EXPECT_THROW(simplify(octahedron(), ratio), OptionError);
+  Options flips;
+  flips.ratio = 0.5;
+  flips.flip_rounds = 21;
+  EXPECT_THROW(simplify(octahedron(), flips), OptionError);
+  Options preset;
+  preset.ratio = 0.5;
+  preset.preset = "quick";
+  EXPECT_THROW(simplify(octahedron(), preset), OptionError);
+}
+
+// Options::preset is the command's --preset: the same bytes, and an option
+// set overrides the preset's as one given on the command line does.
+TEST(Api, FastPresetGivesTheCommandsBytes) {
+  test::ScratchDir dir;
+  const std::string input = kData + "/bun_zipper_res4.ply";
+  auto cli = [&](const std::string& out, const std::string& args) {
+    const test::RunResult r =
+        test::run_meshsimp("simplify '" + input + "' '" + dir.file(out) + "' --vertices 120 -q " + args);
+    EXPECT_EQ(r.code, 0) << r.err;
+    return bytes(dir.file(out));
+  };
+  Options options;
+  options.vertices = 120;
+  const Report accurate = simplify_file(input, dir.file("accurate.off"), options);
+  EXPECT_EQ(accurate.preset, "accurate");
+  EXPECT_EQ(accurate.qem_until, 3);
+  EXPECT_EQ(accurate.fit, 8);
+  EXPECT_EQ(accurate.flip_rounds, 3);
+  options.preset = "fast";
+  const Report fast = simplify_file(input, dir.file("fast.off"), options);
+  EXPECT_EQ(fast.preset, "fast");
+  EXPECT_EQ(fast.qem_until, 1.3);
+  EXPECT_EQ(fast.fit, 3);
+  EXPECT_EQ(fast.flip_rounds, 1);
+  EXPECT_EQ(bytes(dir.file("fast.off")), cli("cli_fast.off", "--preset fast"));
+  options.fit = 5;
+  const Report fit5 = simplify_file(input, dir.file("fast_fit5.off"), options);
+  EXPECT_EQ(fit5.fit, 5);
+  EXPECT_EQ(fit5.qem_until, 1.3);
+  EXPECT_EQ(bytes(dir.file("fast_fit5.off")), cli("cli_fast_fit5.off", "--preset fast --fit 5"));
+  EXPECT_NE(bytes(dir.file("fast.off")), bytes(dir.file("accurate.off")));
+  EXPECT_NE(bytes(dir.file("fast_fit5.off")), bytes(dir.file("fast.off")));
 }
 
 TEST(Api, ProgressRisesToOne) {

@@ -62,10 +62,16 @@ struct Options {
   // may stop before the true distance reaches the bound, never after.
   // Report::distance's Hausdorff (sampled) is at most this.
   std::string max_deviation;
+  // "accurate" (the defaults: qem_until 3, fit 8, flip_rounds 3) or "fast"
+  // (--preset fast: qem_until 1.3, fit 3, flip_rounds 1; about 2/3 of the
+  // time, two-sided RMS a few % higher: README, docs/RESULTS-engine.md).
+  // fit, qem_until and flip_rounds set here override the preset's.
+  std::string preset = "accurate";
   int optimize_placement = 0, min_subdivision = 1, max_subdivision = 4;
-  int fit = 8;           // fitting solves after the last collapse (--fit)
-  double qem_until = 3;  // qem down to this multiple of the target, then `metric` (--qem-until)
-  int threads = 0;       // 0 = all cores; the result does not depend on it
+  std::optional<int> fit;           // fitting solves after the last collapse (--fit)
+  std::optional<double> qem_until;  // qem down to this multiple of the target, then `metric` (--qem-until)
+  std::optional<int> flip_rounds;   // rounds of edge flips toward the input, each then fitting (--flip-rounds)
+  int threads = 0;                  // 0 = all cores; the result does not depend on it
   bool measure = false;  // fill Report::distance (--measure)
   // Called with the fraction done (0..1), from the calling thread; last with 1.
   std::function<void(double)> progress;
@@ -90,6 +96,11 @@ struct Report {
   // them (rule name -> count, every rule listed).
   bool target_reached = false;
   std::map<std::string, std::size_t> refused;
+  // The schedule the run used: the preset's, or the Options' where set.
+  std::string preset;
+  double qem_until = 0;
+  int fit = 0, flip_rounds = 0;
+  std::size_t flips = 0;  // edges flipped in the fitting pass
   double seconds = 0, fit_seconds = 0;
   Repairs repairs;
   std::optional<Distance> distance;  // with Options::measure
@@ -113,7 +124,8 @@ Distance measure(const Mesh& a, const Mesh& b, std::size_t samples = 0, std::uin
 
 // `meshsimp simplify input output --job dir` (docs/pipeline.md): partition,
 // simplify the regions, stitch, seam pass; each stage resumes where a killed
-// run stopped. Options::fit, qem_until and measure do not apply out of core.
+// run stopped. Options::preset, fit, qem_until, flip_rounds and measure do
+// not apply out of core.
 struct JobReport {
   std::size_t input_vertices = 0, input_faces = 0, vertices = 0, faces = 0, regions = 0;
   std::size_t regions_computed = 0, regions_already_done = 0;

@@ -32,23 +32,28 @@ def write(path, V, F):
     _meshsimp.write(str(path), V, F)
 
 
-def simplify(V, F, *, ratio=None, vertices=None, faces=None, max_error=None, metric="smqe",
-             fit=8, qem_until=3, optimize_placement=0, min_subdivision=1, max_subdivision=4,
-             threads=0, measure=False, progress=None):
+def simplify(V, F, *, ratio=None, vertices=None, faces=None, max_error=None, max_deviation=None,
+             metric="smqe", preset="accurate", fit=None, qem_until=None, flip_rounds=None,
+             optimize_placement=0, min_subdivision=1, max_subdivision=4, threads=0, measure=False,
+             progress=None):
     """Simplifies in core as ``meshsimp simplify IN OUT``; returns (V2, F2, report).
 
     Stop conditions (at least one): ratio of the input vertex count,
     vertices, faces, max_error (model units, or "0.1%" of the bounding-box
-    diagonal). measure=True adds report["distance"] as ``--measure``.
-    progress(fraction) is called now and then with the GIL held; an
-    exception raised in it stops the run and is raised here.
+    diagonal), max_deviation (``--max-deviation``: a proved two-sided bound,
+    same syntax). preset "accurate" (qem_until 3, fit 8, flip_rounds 3) or
+    "fast" (``--preset fast``: 1.3, 3, 1); fit, qem_until and flip_rounds
+    given override the preset's. measure=True adds report["distance"] as
+    ``--measure``. progress(fraction) is called now and then with the GIL
+    held; an exception raised in it stops the run and is raised here.
     """
     return _meshsimp.simplify(V, F, progress, _options(locals()))
 
 
 def simplify_file(input, output, *, ratio=None, vertices=None, faces=None, max_error=None,
-                  metric="smqe", fit=8, qem_until=3, optimize_placement=0, min_subdivision=1,
-                  max_subdivision=4, threads=0, measure=False, progress=None):
+                  max_deviation=None, metric="smqe", preset="accurate", fit=None, qem_until=None,
+                  flip_rounds=None, optimize_placement=0, min_subdivision=1, max_subdivision=4,
+                  threads=0, measure=False, progress=None):
     """``meshsimp simplify input output`` (in core); returns the report."""
     return _meshsimp.simplify_file(str(input), str(output), progress, _options(locals()))
 

@@ -80,7 +80,7 @@ def test_simplify_gives_the_cli_bytes_and_report(tmp_path):
     for key in ("input", "output"):
         assert report[key] == {k: v for k, v in expected[key].items() if k != "path"}, key
     for key in ("collapses", "rejected_candidates", "estimated_rms", "stop_reason", "target_reached", "refused",
-                "metric", "fit"):
+                "metric", "preset", "qem_until", "fit", "flip_rounds", "flips"):
         assert report[key] == expected[key], key
     for key in ("hausdorff", "rms", "mean", "max_rms", "bbox_diagonal", "quadratic_error"):
         assert report["distance"][key] == expected["distance"][key], key
@@ -92,6 +92,34 @@ def test_simplify_gives_the_cli_bytes_and_report(tmp_path):
     assert (tmp_path / "file.ply").read_bytes() == (tmp_path / "cli.ply").read_bytes()
     assert b"property float confidence" in (tmp_path / "file.ply").read_bytes()
     assert file_report["output"] == report["output"]
+
+
+def test_preset_and_max_deviation_give_the_cli_bytes_and_report(tmp_path):
+    # --preset fast (an option given overrides the preset's) and
+    # --max-deviation: the command's bytes and report; each run differs.
+    V, F, _ = meshsimp.read(BUNNY_RES4)
+    runs = [(["--vertices", "120", "--preset", "fast"], dict(vertices=120, preset="fast")),
+            (["--vertices", "120", "--preset", "fast", "--fit", "5"], dict(vertices=120, preset="fast", fit=5)),
+            (["--max-deviation", "0.5%"], dict(max_deviation="0.5%"))]
+    outputs = set()
+    for args, kwargs in runs:
+        cli_out, cli_report = tmp_path / "cli.off", tmp_path / "cli.json"
+        cli("simplify", BUNNY_RES4, str(cli_out), *args, "--quiet", "--overwrite", "--report", str(cli_report))
+        V2, F2, report = meshsimp.simplify(V, F, **kwargs)
+        meshsimp.write(tmp_path / "py.off", V2, F2)
+        assert (tmp_path / "py.off").read_bytes() == cli_out.read_bytes(), args
+        expected = json.loads(cli_report.read_text())
+        del expected["output"]["path"]
+        for key in ("preset", "qem_until", "fit", "flip_rounds", "flips", "collapses", "stop_reason",
+                    "target_reached", "output"):
+            assert report[key] == expected[key], (args, key)
+        outputs.add(cli_out.read_bytes())
+    assert report["stop_reason"] == "max deviation"
+    d = meshsimp.measure(V, F, V2, F2)
+    assert 0 < d["hausdorff"] <= 0.005 * d["bbox_diagonal"]
+    assert len(outputs) == len(runs)
+    with pytest.raises(meshsimp.OptionError, match="preset"):
+        meshsimp.simplify(V, F, vertices=120, preset="quick")
 
 
 def test_measure_gives_the_cli_numbers(tmp_path):
