@@ -177,7 +177,7 @@ void write(const std::string& path, const std::string& text) { std::ofstream(pat
 
 TEST(Check, Cli) {
   using test::run_meshsimp;
-  const std::string dir = ::testing::TempDir() + "meshsimp_check_" + std::to_string(::getpid());
+  const std::string dir = test::scratch_path("check");
   ASSERT_EQ(std::system(("mkdir -p '" + dir + "'").c_str()), 0);
   const std::string ref = dir + "/ref.off", flipped = dir + "/flipped.off", book = dir + "/book.off";
   const std::string quad = "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n";

@@ -18,6 +18,7 @@
 #include "partition/partition.h"
 #include "partition/ply_stream.h"
 #include "storage/job_store.h"
+#include "tests/support/cli_runner.h"
 
 namespace meshsimp {
 namespace {
@@ -25,7 +26,7 @@ namespace {
 const std::string kData = MESHSIMP_TEST_DATA;
 
 std::string temp_dir(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + "meshsimp_partition_" + std::to_string(::getpid()) + "_" + name;
+  const std::string dir = test::scratch_path("partition_" + name);
   std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "/regions' '" + dir + "/results'").c_str());
   return dir;
 }

@@ -155,7 +155,7 @@ TEST(SeamRounds, CollapsesNeededFollowsTheFirstTarget) {
 // fandisk (closed) in 9 regions of 1,500 faces to 10%: the stitched mesh
 // (2,560 faces) exceeds the budget, so one seam round runs first.
 TEST(SeamRounds, PipelineWithRoundsStaysClosedManifoldAndHitsTheTarget) {
-  const std::string dir = ::testing::TempDir() + "meshsimp_rounds_" + std::to_string(::getpid());
+  const std::string dir = test::scratch_path("rounds");
   const std::string out = dir + ".ply";
   std::system(("rm -rf '" + dir + "'").c_str());
   JobOptions o;
@@ -190,7 +190,7 @@ TEST(SeamRounds, PipelineWithRoundsStaysClosedManifoldAndHitsTheTarget) {
 // replayed. They were not: exit 1 "region curve does not match its region
 // (collapse 0)".
 TEST(SeamRounds, NonManifoldCellsReplayTheirRecordedCurves) {
-  const std::string dir = ::testing::TempDir() + "meshsimp_rounds_nm_" + std::to_string(::getpid());
+  const std::string dir = test::scratch_path("rounds_nm");
   const std::string out = dir + ".ply";
   std::system(("rm -rf '" + dir + "'").c_str());
   JobOptions o;
@@ -210,8 +210,7 @@ TEST(SeamRounds, NonManifoldCellsReplayTheirRecordedCurves) {
 
 // A wavy n x n vertex grid as OBJ (the seam stage's inputs of two sizes).
 std::string wave_grid(int n) {
-  const std::string path = ::testing::TempDir() + "meshsimp_wave" + std::to_string(n) + "_" +
-                           std::to_string(::getpid()) + ".obj";
+  const std::string path = test::scratch_path("wave" + std::to_string(n) + ".obj");
   std::ofstream out(path);
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
@@ -235,8 +234,7 @@ TEST(SeamRounds, WorkingSetFollowsTheRegionSizeNotTheInput) {
   std::vector<std::size_t> stitched, held;
   for (int n : {100, 200}) {
     const std::string input = wave_grid(n);
-    const std::string dir = ::testing::TempDir() + "meshsimp_rounds_ws" + std::to_string(n) + "_" +
-                            std::to_string(::getpid());
+    const std::string dir = test::scratch_path("rounds_ws" + std::to_string(n));
     std::system(("rm -rf '" + dir + "'").c_str());
     JobOptions o;
     o.ratio = 0.1;
@@ -264,7 +262,7 @@ TEST(SeamRounds, WorkingSetFollowsTheRegionSizeNotTheInput) {
 // give the same bytes.
 TEST(SeamRounds, ThreadsAndResumedRoundsGiveTheSameBytes) {
   const std::string input = wave_grid(120);
-  const std::string dir = ::testing::TempDir() + "meshsimp_rounds_threads_" + std::to_string(::getpid());
+  const std::string dir = test::scratch_path("rounds_threads");
   std::system(("rm -rf '" + dir + "'").c_str());
   JobOptions o;
   o.ratio = 0.05;

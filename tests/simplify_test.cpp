@@ -31,6 +31,7 @@
 #include "local_simplify/simplify.h"
 #include "mesh/errors.h"
 #include "mesh/io/mesh_io.h"
+#include "tests/support/cli_runner.h"
 #include "tests/support/test_meshes.h"
 
 namespace meshsimp {
@@ -675,7 +676,7 @@ TEST(Simplify, NoSelfIntersectionsAddsNoCrossingPair) {
     o.metric = Metric::qem;
     o.no_self_intersections = rule;
     *result = simplify(mesh, o);
-    const std::string out = ::testing::TempDir() + "meshsimp_nsi_" + std::to_string(rule) + ".off";
+    const std::string out = test::scratch_path("nsi_" + std::to_string(rule) + ".off");
     write_mesh(mesh, out);
     const std::size_t pairs = check_mesh(read_triangle_soup(out)).self_intersecting_pairs;
     std::remove(out.c_str());

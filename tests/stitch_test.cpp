@@ -17,6 +17,7 @@
 #include "region/region_simplify.h"
 #include "stitch/seam_pass.h"
 #include "stitch/stitch.h"
+#include "tests/support/cli_runner.h"
 
 namespace meshsimp {
 namespace {
@@ -80,7 +81,7 @@ TEST(Stitch, SeamVertexAtTwoPositionsIsALogicError) {
 }
 
 TEST(Stitch, SimplifiedRegionsOfAClosedMeshCloseUp) {
-  const std::string dir = ::testing::TempDir() + "meshsimp_stitch_" + std::to_string(::getpid());
+  const std::string dir = test::scratch_path("stitch");
   std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "/regions'").c_str());
   PartitionOptions po;
   po.region_faces = 1500;
@@ -168,7 +169,7 @@ TEST(TargetSplit, OneCostThresholdForAllRegions) {
 TEST(TargetSplit, ReplayEqualsTheEngineStoppedThere) {
   // Replaying k collapses of a curve gives the mesh the engine leaves when
   // told to stop after k collapses.
-  const std::string dir = ::testing::TempDir() + "meshsimp_replay_" + std::to_string(::getpid());
+  const std::string dir = test::scratch_path("replay");
   std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "/regions'").c_str());
   PartitionOptions po;
   po.region_faces = 3000;

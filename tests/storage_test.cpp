@@ -19,7 +19,7 @@ namespace meshsimp {
 namespace {
 
 std::string temp_dir(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + "meshsimp_storage_" + std::to_string(::getpid()) + "_" + name;
+  const std::string dir = test::scratch_path("storage_" + name);
   std::system(("rm -rf '" + dir + "'").c_str());
   make_job_directory(dir);
   return dir;

@@ -13,6 +13,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/scratch_dir.h"
+
 namespace meshsimp::test {
 
 struct RunResult {
@@ -27,9 +29,12 @@ inline std::string slurp(const std::string& path) {
   return ss.str();
 }
 
-// A path in the test temp dir, unique per process and name.
+// A path in this test process's own folder (mkdtemp, removed at exit), unique
+// per process and name: a name holding only the pid met files that an earlier
+// process with the same pid left (exit 4 'already exists' in a full ctest run).
 inline std::string scratch_path(const std::string& name) {
-  return ::testing::TempDir() + "meshsimp_" + std::to_string(::getpid()) + "_" + name;
+  static const ScratchDir dir;
+  return dir.file(name);
 }
 
 inline bool file_exists(const std::string& path) { return std::ifstream(path).good(); }

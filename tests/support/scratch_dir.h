@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // A fresh directory under the test temp dir (gtest's TempDir: $TEST_TMPDIR or
-// /tmp), removed with everything in it when the object goes.
+// /tmp), removed with everything in it when the object goes (by the process
+// that made it: not by a forked child that exits).
 #pragma once
 
 #include <dirent.h>
@@ -23,7 +24,9 @@ class ScratchDir {
     if (!made) std::abort();
     path_ = made;
   }
-  ~ScratchDir() { std::system(("rm -rf '" + path_ + "'").c_str()); }
+  ~ScratchDir() {
+    if (::getpid() == owner_) std::system(("rm -rf '" + path_ + "'").c_str());
+  }
   ScratchDir(const ScratchDir&) = delete;
   ScratchDir& operator=(const ScratchDir&) = delete;
 
@@ -41,6 +44,7 @@ class ScratchDir {
 
  private:
   std::string path_;
+  pid_t owner_ = ::getpid();
 };
 
 }  // namespace meshsimp::test
