@@ -414,6 +414,30 @@ TEST(HostileInput, CliSimplifyExitsThreeOrWritesAFiniteMesh) {
 // apart (docs/pipeline.md), which leaves one zero-area triangle.
 constexpr const char* kWeldedFlat = "flat_grid_collapsed.ply";
 
+// A refusal by the streaming reader or the job stages against the file's
+// in-core verdict: the same words, but for the checks that run on the whole
+// mesh after decoding, which have the partitioner's own.
+void expect_in_core_verdict(const Case& c, const std::string& path, const std::string& what) {
+  EXPECT_EQ(what.rfind(path + ": ", 0), 0u) << what;
+  const std::string name = c.file;
+  if (name == "face_before_vertex.ply") {  // documented: the streaming reader needs the vertices first
+    EXPECT_NE(what.find("not supported by the streaming reader"), std::string::npos) << what;
+    return;
+  }
+  if (name == kWeldedFlat) {
+    EXPECT_NE(what.find("no usable faces"), std::string::npos) << what;
+    return;
+  }
+  ASSERT_NE(c.error, nullptr) << "refused what in core reads: " << what;
+  const std::string expected = c.error;
+  if (is_ply_path(name) && expected.find("no faces read") != std::string::npos)  // in core counts what it read
+    EXPECT_NE(what.find("not a mesh file (no faces)"), std::string::npos) << what;
+  else if (expected.find("no usable faces") != std::string::npos)
+    EXPECT_NE(what.find("no usable faces"), std::string::npos) << what;
+  else
+    EXPECT_NE(what.find(expected), std::string::npos) << what;
+}
+
 // The same corpus through the streaming reader (`job partition`, and any
 // PLY above --in-core-limit): every PLY file is read or refused as in core,
 // through the one decoder, with the same message; only the checks that run
@@ -437,24 +461,7 @@ TEST(HostileInput, StreamedPlyCorpusAgreesWithInCore) {
       EXPECT_TRUE(s.streamed);  // (counts differ: in core, non-manifold vertices are copied)
       EXPECT_EQ(s.trailing_bytes_ignored > 0, c.warning == kTrailing) << s.trailing_bytes_ignored;
     } catch (const InputError& e) {
-      const std::string what = e.what();
-      EXPECT_EQ(what.rfind(path + ": ", 0), 0u) << what;
-      if (name == "face_before_vertex.ply") {
-        EXPECT_NE(what.find("not supported by the streaming reader"), std::string::npos) << what;
-        continue;
-      }
-      if (name == kWeldedFlat) {
-        EXPECT_NE(what.find("no usable faces"), std::string::npos) << what;
-        continue;
-      }
-      ASSERT_NE(c.error, nullptr) << "streamed refused what in core reads: " << what;
-      const std::string expected = c.error;
-      if (expected.find("no faces read") != std::string::npos)  // in core counts what it read
-        EXPECT_NE(what.find("not a mesh file (no faces)"), std::string::npos) << what;
-      else if (expected.find("no usable faces") != std::string::npos)
-        EXPECT_NE(what.find("no usable faces"), std::string::npos) << what;
-      else
-        EXPECT_NE(what.find(expected), std::string::npos) << what;
+      expect_in_core_verdict(c, path, e.what());
     }
   }
   EXPECT_GT(streamed, 40u);
@@ -483,26 +490,9 @@ TEST(HostileInput, JobStagesGiveTheInCoreVerdicts) {
       EXPECT_GT(back.n_faces(), 0u);
       ++read;
     } catch (const InputError& e) {
-      const std::string what = e.what();
-      EXPECT_EQ(what.rfind(path + ": ", 0), 0u) << what;
       EXPECT_FALSE(std::ifstream(out).good()) << "an output was written";
       ++refused;
-      if (name == "face_before_vertex.ply") {  // documented: the streaming reader needs the vertices first
-        EXPECT_NE(what.find("not supported by the streaming reader"), std::string::npos) << what;
-        continue;
-      }
-      if (name == kWeldedFlat) {
-        EXPECT_NE(what.find("no usable faces"), std::string::npos) << what;
-        continue;
-      }
-      ASSERT_NE(c.error, nullptr) << "the job stages refused what in core reads: " << what;
-      const std::string expected = c.error;
-      if (is_ply_path(name) && expected.find("no faces read") != std::string::npos)
-        EXPECT_NE(what.find("not a mesh file (no faces)"), std::string::npos) << what;
-      else if (expected.find("no usable faces") != std::string::npos)
-        EXPECT_NE(what.find("no usable faces"), std::string::npos) << what;
-      else
-        EXPECT_NE(what.find(expected), std::string::npos) << what;
+      expect_in_core_verdict(c, path, e.what());
     }
   }
   EXPECT_EQ(read + refused, corpus().size());

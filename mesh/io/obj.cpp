@@ -171,20 +171,18 @@ Precheck check_obj(const std::string& path, const std::string& bytes) {
                      std::to_string(max_index - 1) + " (counting from 0; " + std::to_string(max_index) +
                      " in the file) but the file has only " + std::to_string(out.positions.size()) + " vertices");
   if (!obj.colors.empty()) obj.colors.resize(out.positions.size(), Vec3(0, 0, 0));
-  if (!bad_uv.empty()) {
-    obj.uvs.clear();
-    std::fill(obj.corner_uv.begin(), obj.corner_uv.end(), -1);
-    missing_uv = 0;
-    out.attributes.dropped.push_back("texture coordinates (" + bad_uv + ")");
-    out.hidden_lines.insert(out.hidden_lines.end(), uv_lines.begin(), uv_lines.end());
-  }
-  if (!bad_normal.empty()) {
-    obj.normals.clear();
-    std::fill(obj.corner_normal.begin(), obj.corner_normal.end(), -1);
-    missing_normal = 0;
-    out.attributes.dropped.push_back("normals (" + bad_normal + ")");
-    out.hidden_lines.insert(out.hidden_lines.end(), normal_lines.begin(), normal_lines.end());
-  }
+  // One bad vt (vn) drops them all, named, and their lines are hidden from OpenMesh.
+  auto drop_all = [&](const std::string& bad, auto& values, std::vector<int>& corners, std::size_t& missing,
+                      const std::vector<std::size_t>& lines, const std::string& what) {
+    if (bad.empty()) return;
+    values.clear();
+    std::fill(corners.begin(), corners.end(), -1);
+    missing = 0;
+    out.attributes.dropped.push_back(what + " (" + bad + ")");
+    out.hidden_lines.insert(out.hidden_lines.end(), lines.begin(), lines.end());
+  };
+  drop_all(bad_uv, obj.uvs, obj.corner_uv, missing_uv, uv_lines, "texture coordinates");
+  drop_all(bad_normal, obj.normals, obj.corner_normal, missing_normal, normal_lines, "normals");
   if (missing_uv > 0)
     out.attributes.dropped.push_back(std::to_string(missing_uv) + " face corners' texture coordinates (no such vt)");
   if (missing_normal > 0)
