@@ -288,7 +288,8 @@ int run_in_core(const SimplifyArgs& a) {
   transfer.recompute_normals = a.recompute_normals;
   MeshAttributes carried;
   if (!attributes.empty())
-    note(a.quiet, std::string("carrying the attributes: ") + (attributes.cut() ? "texture seams kept, " : "") +
+    note(a.quiet, std::string("carrying the attributes: ") +
+                      (attributes.cut() ? "texture seams and material borders simplified along themselves, " : "") +
                       "values from the input's closest points");
   const SimplifyResult result = simplify_with_attributes(mesh, options, attributes, transfer, &carried);
   progress.finish();
