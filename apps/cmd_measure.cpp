@@ -175,28 +175,30 @@ Runner register_measure(CLI::App& app) {
       if (has_color) {
         note(a.quiet, "measuring the colour error");
         color = measure_color(cut_a, colors_a, cut_b, colors_b, a.samples, a.seed);
-        result["color"] = {{"rms", color.rms},
-                           {"max", color.max},
-                           {"a_to_b", {{"rms", color.forward.rms}, {"max", color.forward.max}, {"samples", color.forward.samples}}},
-                           {"b_to_a", {{"rms", color.backward.rms}, {"max", color.backward.max}, {"samples", color.backward.samples}}},
-                           {"units", "RGB distance, 0..255 per channel"}};
+        result["color"] = {
+            {"rms", color.rms},
+            {"max", color.max},
+            {"a_to_b", {{"rms", color.forward.rms}, {"max", color.forward.max}, {"samples", color.forward.samples}}},
+            {"b_to_a", {{"rms", color.backward.rms}, {"max", color.backward.max}, {"samples", color.backward.samples}}},
+            {"units", "RGB distance, 0..255 per channel"}};
       }
       if (has_texture) {
         note(a.quiet, "measuring the texture deviation");
         texture = measure_texture_deviation(cut_a, colors_a, cut_b, colors_b, a.samples, a.seed);
         const auto side = [](const OneSidedTextureDeviation& s) {
           return nlohmann::json{{"rms", s.rms},
-                                 {"max", s.max},
-                                 {"samples", s.samples},
-                                 {"outside", s.outside},
-                                 {"outside_rms", s.outside_rms}};
+                                {"max", s.max},
+                                {"samples", s.samples},
+                                {"outside", s.outside},
+                                {"outside_rms", s.outside_rms}};
         };
         result["texture_deviation"] = {
             {"rms", texture.rms},
             {"max", texture.max},
             {"a_to_b", side(texture.forward)},
             {"b_to_a", side(texture.backward)},
-            {"units", "model units: 3D distance to the other surface's point of the same texture coordinate and material"}};
+            {"units",
+             "model units: 3D distance to the other surface's point of the same texture coordinate and material"}};
       }
     }
     print_result(
@@ -207,13 +209,14 @@ Runner register_measure(CLI::App& app) {
             std::printf("colour error (RGB distance, 0..255 per channel): rms %.6g  max %.6g  | A->B rms %.6g max %.6g | B->A rms %.6g max %.6g\n",
                         color.rms, color.max, color.forward.rms, color.forward.max, color.backward.rms, color.backward.max);
           if (has_texture)
-            std::printf("texture deviation (3D distance to the point of the same texture coordinate and material, %% of "
-                        "bbox diagonal): rms %.6g (%.4f%%)  max %.6g (%.4f%%)  | A->B rms %.6g max %.6g, %zu of %zu samples "
-                        "outside B's atlas (rms %.6g) | B->A rms %.6g max %.6g, %zu of %zu outside A's (rms %.6g)\n",
-                        texture.rms, 100 * texture.rms / d.bbox_diagonal, texture.max, 100 * texture.max / d.bbox_diagonal,
-                        texture.forward.rms, texture.forward.max, texture.forward.outside, texture.forward.samples,
-                        texture.forward.outside_rms, texture.backward.rms, texture.backward.max, texture.backward.outside,
-                        texture.backward.samples, texture.backward.outside_rms);
+            std::printf(
+                "texture deviation (3D distance to the point of the same texture coordinate and material, %% of "
+                "bbox diagonal): rms %.6g (%.4f%%)  max %.6g (%.4f%%)  | A->B rms %.6g max %.6g, %zu of %zu samples "
+                "outside B's atlas (rms %.6g) | B->A rms %.6g max %.6g, %zu of %zu outside A's (rms %.6g)\n",
+                texture.rms, 100 * texture.rms / d.bbox_diagonal, texture.max, 100 * texture.max / d.bbox_diagonal,
+                texture.forward.rms, texture.forward.max, texture.forward.outside, texture.forward.samples,
+                texture.forward.outside_rms, texture.backward.rms, texture.backward.max, texture.backward.outside,
+                texture.backward.samples, texture.backward.outside_rms);
         },
         a.report, a.quiet);
 

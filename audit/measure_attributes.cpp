@@ -123,8 +123,7 @@ class Atlas {
  public:
   Atlas(const SurfaceIndex& mesh, const MeshAttributes& a, const char* which) : mesh_(mesh), a_(a) {
     u_ = a.find(AttributeRole::tex_u), v_ = a.find(AttributeRole::tex_v);
-    if (u_ < 0 || v_ < 0)
-      throw OptionError(std::string("--attributes: mesh ") + which + " has no texture coordinates");
+    if (u_ < 0 || v_ < 0) throw OptionError(std::string("--attributes: mesh ") + which + " has no texture coordinates");
     std::vector<std::uint32_t> parent(mesh.vertices().size());
     for (std::uint32_t i = 0; i < parent.size(); ++i) parent[i] = i;
     const auto root = [&](std::uint32_t x) {
@@ -137,10 +136,10 @@ class Atlas {
         if (x != y) parent[std::max(x, y)] = std::min(x, y);
       }
     chart_.resize(mesh.triangles().size());
-    std::map<std::uint32_t, std::vector<std::uint32_t>> by_material;
+    std::map<std::uint32_t, std::vector<std::uint32_t>> by_chart;
     for (std::uint32_t t = 0; t < mesh.triangles().size(); ++t)
-      by_material[chart_[t] = root(mesh.triangles()[t][0])].push_back(t);
-    for (auto& [m, list] : by_material) {
+      by_chart[chart_[t] = root(mesh.triangles()[t][0])].push_back(t);
+    for (auto& [m, list] : by_chart) {
       Grid& g = grids_[m];
       g.lo[0] = g.lo[1] = std::numeric_limits<double>::infinity();
       double hi[2] = {-g.lo[0], -g.lo[1]};
@@ -167,34 +166,34 @@ class Atlas {
   // false when they have no triangle near t. *outside: no triangle holds t,
   // so the texture points within kSlack of the nearest one stand for it.
   bool find(const std::vector<std::uint32_t>& charts, const Vec3& t, const Vec3& p, Vec3* out, bool* outside) const {
-    constexpr double kSlack = 1e-3;  // texture units: a texel of a 1024-texel map
+    constexpr double kSlack = 1e-3;                             // texture units: a texel of a 1024-texel map
     thread_local std::vector<std::pair<double, double>> found;  // (texture distance, 3D distance)
     thread_local std::vector<Vec3> where;
     found.clear(), where.clear();
     for (const std::uint32_t chart : charts) {
-    const auto it = grids_.find(chart);
-    if (it == grids_.end()) continue;
-    const Grid& g = it->second;
-    const int ci = g.at(t[0], 0), cj = g.at(t[1], 1);
-    const std::size_t first = found.size();
-    for (int ring = 0; ring <= 1; ++ring) {
-      for (int i = std::max(0, ci - ring); i <= std::min(g.n - 1, ci + ring); ++i)
-        for (int j = std::max(0, cj - ring); j <= std::min(g.n - 1, cj + ring); ++j) {
-          if (ring == 1 && i == ci && j == cj) continue;
-          for (const std::uint32_t tri : g.cells[static_cast<std::size_t>(i) * g.n + j]) {
-            const auto& c = mesh_.triangles()[tri];
-            const TrianglePoint q = closest_point_on_triangle(t, uv(c[0]), uv(c[1]), uv(c[2]));
-            const Vec3 w = barycentric(q.point, uv(c[0]), uv(c[1]), uv(c[2]));
-            const auto& x = mesh_.vertices();
-            const Vec3 at = w[0] * x[c[0]] + w[1] * x[c[1]] + w[2] * x[c[2]];
-            found.push_back({q.distance2 > 1e-20 ? std::sqrt(q.distance2) : 0.0, (at - p).norm()});
-            where.push_back(at);
+      const auto it = grids_.find(chart);
+      if (it == grids_.end()) continue;
+      const Grid& g = it->second;
+      const int ci = g.at(t[0], 0), cj = g.at(t[1], 1);
+      const std::size_t first = found.size();
+      for (int ring = 0; ring <= 1; ++ring) {
+        for (int i = std::max(0, ci - ring); i <= std::min(g.n - 1, ci + ring); ++i)
+          for (int j = std::max(0, cj - ring); j <= std::min(g.n - 1, cj + ring); ++j) {
+            if (ring == 1 && i == ci && j == cj) continue;
+            for (const std::uint32_t tri : g.cells[static_cast<std::size_t>(i) * g.n + j]) {
+              const auto& c = mesh_.triangles()[tri];
+              const TrianglePoint q = closest_point_on_triangle(t, uv(c[0]), uv(c[1]), uv(c[2]));
+              const Vec3 w = barycentric(q.point, uv(c[0]), uv(c[1]), uv(c[2]));
+              const auto& x = mesh_.vertices();
+              const Vec3 at = w[0] * x[c[0]] + w[1] * x[c[1]] + w[2] * x[c[2]];
+              found.push_back({q.distance2 > 1e-20 ? std::sqrt(q.distance2) : 0.0, (at - p).norm()});
+              where.push_back(at);
+            }
           }
-        }
-      bool holds = false;
-      for (std::size_t k = first; k < found.size(); ++k) holds = holds || found[k].first == 0;
-      if (holds) break;  // a triangle holds t: the ring around adds nothing nearer in texture space
-    }
+        bool holds = false;
+        for (std::size_t k = first; k < found.size(); ++k) holds = holds || found[k].first == 0;
+        if (holds) break;  // a triangle holds t: the ring around adds nothing nearer in texture space
+      }
     }
     if (found.empty()) return false;
     double nearest = std::numeric_limits<double>::infinity();
@@ -291,7 +290,8 @@ OneSidedTextureDeviation texture_side(const SurfaceIndex& from, const Atlas& own
 }  // namespace
 
 TextureDeviation measure_texture_deviation(const TriMesh& a, const MeshAttributes& attributes_a, const TriMesh& b,
-                                           const MeshAttributes& attributes_b, std::size_t samples, std::uint64_t seed) {
+                                           const MeshAttributes& attributes_b, std::size_t samples,
+                                           std::uint64_t seed) {
   const SurfaceIndex index_a(a), index_b(b);
   const Atlas atlas_a(index_a, attributes_a, "A"), atlas_b(index_b, attributes_b, "B");
   TextureDeviation out;

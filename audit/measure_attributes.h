@@ -52,7 +52,7 @@ struct OneSidedTextureDeviation {
 
 struct TextureDeviation {
   OneSidedTextureDeviation forward, backward;  // samples on A vs B; on B vs A
-  double rms = 0, max = 0;                      // two-sided, of the shown samples
+  double rms = 0, max = 0;                     // two-sided, of the shown samples
 };
 
 // Samples as measure_color's. Each mesh's attributes must have texture

@@ -103,8 +103,7 @@ int border_loops(const std::string& obj) {
   for (const auto h : joined.halfedges()) {
     if (!joined.is_boundary(h) || seen.count(h.idx())) continue;
     ++loops;
-    for (auto x = h; seen.insert(x.idx()).second; x = x.next()) {
-    }
+    for (auto x = h; seen.insert(x.idx()).second; x = x.next()) {}
   }
   return loops;
 }
@@ -127,7 +126,8 @@ void expect_seam_simplified_along_itself(bool materials) {
   ASSERT_GE(u, 0);
   std::set<std::uint32_t> positions;
   std::map<std::uint32_t, std::vector<int>> copies;  // position -> its wedges
-  for (const auto vh : out.vertices()) positions.insert(a.position[vh.idx()]), copies[a.position[vh.idx()]].push_back(vh.idx());
+  for (const auto vh : out.vertices())
+    positions.insert(a.position[vh.idx()]), copies[a.position[vh.idx()]].push_back(vh.idx());
   EXPECT_LE(positions.size(), 9u);
   // The seam: exactly the positions with two wedges, all on the seam's
   // column at original grid points (they only collapse onto each other),
@@ -179,7 +179,9 @@ void expect_seam_simplified_along_itself(bool materials) {
   EXPECT_EQ(border_loops(dir.file("out.obj")), 1);
 }
 
-TEST(TransferAttributes, ATextureSeamIsSimplifiedAlongItselfAndStaysASeam) { expect_seam_simplified_along_itself(false); }
+TEST(TransferAttributes, ATextureSeamIsSimplifiedAlongItselfAndStaysASeam) {
+  expect_seam_simplified_along_itself(false);
+}
 
 TEST(TransferAttributes, AMaterialBorderIsSimplifiedAlongItselfAndStaysABorder) {
   expect_seam_simplified_along_itself(true);

@@ -6,8 +6,8 @@
 
 #include <algorithm>
 #include <map>
-#include <unordered_map>
 #include <tuple>
+#include <unordered_map>
 
 namespace meshsimp::io {
 
