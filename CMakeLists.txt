@@ -289,7 +289,7 @@ if(MESHSIMP_BUILD_TESTS)
   target_link_libraries(h5_raw_ranges PRIVATE ${HDF5_C_LIBRARIES})
   add_test(NAME FaultInjection.Quick COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check/fault_injection.sh)
   set_tests_properties(FaultInjection.Quick PROPERTIES
-    ENVIRONMENT "BIN=$<TARGET_FILE:meshsimp>;RANGES=$<TARGET_FILE:h5_raw_ranges>;INPUT=${PROJECT_SOURCE_DIR}/tests/data/fandisk.off;KILLS=4;FLIPS=3;BITFLIPS=40"
+    ENVIRONMENT "BIN=$<TARGET_FILE:meshsimp>;RANGES=$<TARGET_FILE:h5_raw_ranges>;INPUT=${PROJECT_SOURCE_DIR}/tests/data/fandisk.off;KILLS=4;SEAM_KILLS=3;FLIPS=3;BITFLIPS=40"
     TIMEOUT 900)
 endif()
 

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <stdexcept>
+#include <string>
 #include <unordered_map>
 
 namespace meshsimp {
@@ -294,6 +296,9 @@ RegionData seam_cell_region(const PieceSource& pieces, const SeamCells& cells, s
           x.lowest_cell = in;
           x.frozen = p.frozen[v] != 0;
           x.own = x.other = false;
+        } else if (!std::equal(x.p, x.p + 3, &p.positions[3 * v])) {
+          throw std::logic_error("seam round: vertex " + std::to_string(p.ids[v]) +
+                                 " has different positions in two pieces (it should have been frozen)");
         }
         x.lowest_cell = std::min(x.lowest_cell, in);
         (in == cell ? x.own : x.other) = true;

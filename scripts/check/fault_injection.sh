@@ -11,6 +11,10 @@
 #    the resumed run once more, then reruns to completion; the output must be
 #    byte-identical to the reference, and after a kill there is either no
 #    output or the complete one (killed after its rename).
+# 1b. Seam kills (issue 16): SEAM_KILLS trials of the same on `job finish`
+#    alone, from the stitched job (the reference job without seam/), killed
+#    after a random delay in [0, T_finish]: the seam rounds keep their cells,
+#    curves and pieces on disk and must resume to the reference bytes.
 # 2. Flips: after a complete job, random bytes of a random region or result
 #    file are overwritten; `job status` must report damage (or the file must
 #    still verify, when the flip hit unused bytes), and rerunning the stages
@@ -40,6 +44,7 @@ BIN=${BIN:-$PWD/build/meshsimp}
 INPUT=${INPUT:-$PWD/tests/data/fandisk.off}
 OPTIONS=${OPTIONS:---ratio 0.1 --region-faces 1500 --threads 2}
 KILLS=${KILLS:-24}
+SEAM_KILLS=${SEAM_KILLS:-12}
 FLIPS=${FLIPS:-12}
 BITFLIPS=${BITFLIPS:-2000}
 BITFLIP_INPUT=${BITFLIP_INPUT:-$PWD/tests/data/bun_zipper_res4.ply}
@@ -112,6 +117,53 @@ for ((i = 1; i <= KILLS; i++)); do
   fi
   rm -rf "$dir"
 done
+
+# 1b. Kills in the seam stage.
+seam_killed=0
+if [ "$SEAM_KILLS" -gt 0 ]; then
+  stitched="$WORK/stitched_job"
+  rm -rf "$stitched" && cp -r "$WORK/ref_job" "$stitched" && rm -rf "$stitched/seam"
+  cp -r "$stitched" "$WORK/seam_t_job"
+  t0=$(now_ms)
+  "$BIN" job finish "$WORK/seam_t_job" "$WORK/seam_t.ply" --overwrite --quiet || fail "seam reference: job finish failed"
+  T2=$(( $(now_ms) - t0 ))
+  cmp -s "$WORK/seam_t.ply" "$ref" || fail "seam reference: job finish differs from the one-shot run"
+  rounds=$(find "$WORK/seam_t_job/seam" -name 'round_*_piece_*' 2>/dev/null | wc -l)
+  echo "seam stage: $T2 ms, $rounds cell pieces" >&2
+  for ((i = 1; i <= SEAM_KILLS; i++)); do
+    dir="$WORK/seam_kill_$i" out="$WORK/seam_kill_$i.ply"
+    rm -rf "$dir" "$out" && cp -r "$stitched" "$dir"
+    delay=$(( (RANDOM * 32768 + RANDOM) % (T2 + 1) ))
+    kills=0
+    for round in 1 2; do
+      ( exec "$BIN" job finish "$dir" "$out" --overwrite --quiet 2>/dev/null ) &
+      pid=$!
+      sleep "$(printf '%d.%03d' $((delay / 1000)) $((delay % 1000)))"
+      if kill -KILL "$pid" 2>/dev/null; then
+        wait "$pid" 2>/dev/null
+        kills=$((kills + 1))
+        [ -e "$out" ] && ! cmp -s "$out" "$ref" && fail "seam trial $i: a partial output exists after a kill at $delay ms"
+      else
+        wait "$pid"
+        break
+      fi
+      [ $((RANDOM % 2)) -eq 0 ] || break
+      delay=$(( delay / 3 ))
+    done
+    left=$(find "$dir/seam" -name '*.h5' 2>/dev/null | wc -l)
+    "$BIN" job finish "$dir" "$out" --overwrite --quiet 2>"$WORK/seam_kill_$i.err"
+    rc=$?
+    seam_killed=$((seam_killed + kills))
+    if [ $rc -ne 0 ]; then
+      fail "seam trial $i: resume exit $rc: $(tail -1 "$WORK/seam_kill_$i.err")"
+    elif ! cmp -s "$out" "$ref"; then
+      fail "seam trial $i: resumed output differs from the reference"
+    else
+      echo "seam kill trial $i: $kills kill(s), last at $delay ms of $T2; $left seam files kept; resumed output identical" >&2
+    fi
+    rm -rf "$dir"
+  done
+fi
 
 # 2. Byte flips in region and result files.
 detected=0 harmless=0
@@ -243,6 +295,6 @@ where_text="anywhere in the file"
 [ "$BITFLIP_WHERE" = metadata ] && where_text="in the metadata (outside the datasets' chunks: $metadata_bytes of the $all_bytes bytes)"
 [ "$BITFLIPS" -gt 0 ] && echo "bit flips: $BITFLIPS single-bit flips $where_text over ${#bit_files[@]} files of $BITFLIP_INPUT ($BITFLIP_OPTIONS): job finish: $bit_caught exit 3 naming the file, $bit_identical identical output; $bit_silent silent differences, $bit_wrong wrong errors (finish or resume)" >&2
 
-echo "fault injection: $KILLS kill trials ($killed kills), $FLIPS flip trials ($detected detected, $harmless harmless), $BITFLIPS bit flips ($bit_silent silent, $bit_wrong wrong errors), disk full: $disk; $failures failure(s); work dir $WORK" >&2
+echo "fault injection: $KILLS kill trials ($killed kills), $SEAM_KILLS seam-stage kill trials ($seam_killed kills), $FLIPS flip trials ($detected detected, $harmless harmless), $BITFLIPS bit flips ($bit_silent silent, $bit_wrong wrong errors), disk full: $disk; $failures failure(s); work dir $WORK" >&2
 [ $failures -eq 0 ] && rm -rf "$WORK"
 [ $failures -eq 0 ]
