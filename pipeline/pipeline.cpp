@@ -448,10 +448,18 @@ void run_seam_rounds(const std::string& dir, const Manifest& m, const SeamRefere
                      const CellCurves& cell_curves, PieceSource* current, int* stitched_rings, FinishStage* stage) {
   const std::uint64_t key = job_key(m);
   const std::size_t budget = m.options.region_faces;
+  // The vertex count of the rounds' input, known once a round has counted
+  // it (the stitched pieces repeat their seam vertices): the target may be
+  // met already, then no round is cut.
+  std::size_t known_vertices = SIZE_MAX;
   for (int round = 0; round < max_seam_rounds; ++round) {
     const auto start = std::chrono::steady_clock::now();
     const std::size_t faces = total_faces(*current);
     if (faces <= budget) break;
+    if (known_vertices != SIZE_MAX &&
+        collapses_needed(known_vertices, faces, engine.target_vertices, std::max(engine.target_faces, budget * 9 / 10),
+                         std::isfinite(engine.max_error)) == 0)
+      break;
     const auto path = [&](const char* kind, std::size_t c) { return seam_path(dir, round, c, kind); };
     const auto slot = [&](std::size_t c) { return seam_slot(round, c); };
     SeamRoundIndex index;
@@ -529,6 +537,7 @@ void run_seam_rounds(const std::string& dir, const Manifest& m, const SeamRefere
     std::size_t collapses = 0;
     for (std::size_t n : kept) collapses += n;
     report.vertices = index.vertices - collapses;
+    known_vertices = report.vertices;
     report.most_faces_held = index.most_faces_held;
     *current = PieceSource{static_cast<std::size_t>(index.cells), [dir, key, round](std::size_t c) {
                              return read_piece(seam_path(dir, round, c, "piece"), key, seam_slot(round, c));
