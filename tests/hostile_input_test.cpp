@@ -9,6 +9,7 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -69,6 +70,8 @@ BinaryRun run_binary(const std::vector<std::string>& args, double timeout_second
   const pid_t pid = ::fork();
   if (pid == 0) {
     ::setpgid(0, 0);
+    // Its own group escapes a kill of ours (ctest's timeout): die with us.
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
     const struct rlimit limit {address_space_limit, address_space_limit};
     if (address_space_limit != RLIM_INFINITY) ::setrlimit(RLIMIT_AS, &limit);
     const int o = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
