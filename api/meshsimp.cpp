@@ -144,6 +144,7 @@ Report simplify_in_place(TriMesh& mesh, const Options& o, const MeshAttributes& 
   options.fit_iterations = o.fit.value_or(preset.fit_iterations);
   options.qem_until = o.qem_until.value_or(preset.qem_until);
   options.flip_rounds = o.flip_rounds.value_or(preset.flip_rounds);
+  options.fit_quartic = preset.fit_quartic;
   options.progress = o.progress;
   MeshAttributes none;
   const SimplifyResult r = simplify_with_attributes(mesh, options, attributes, {}, carried ? carried : &none);

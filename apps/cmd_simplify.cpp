@@ -34,6 +34,7 @@ struct SimplifyArgs {
   // The preset's (local_simplify/preset.h) unless given.
   int fit = simplify_preset("accurate").fit_iterations;
   int flip_rounds = simplify_preset("accurate").flip_rounds;
+  double fit_quartic = simplify_preset("accurate").fit_quartic;
   double qem_until = simplify_preset("accurate").qem_until;
   std::string preset = "accurate";
   bool quiet = false, overwrite = false, measure = false, strict = false;
@@ -151,7 +152,7 @@ void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
           },
           "T, T% or none"));
   cmd->add_option("--preset", a.preset,
-                  "accurate (the defaults below) or fast (--qem-until 1.3 --fit 3 --flip-rounds 1, "
+                  "accurate (the defaults below) or fast (--qem-until 1.3 --fit 3 --flip-rounds 1 --fit-quartic 0, "
                   "about 2x CGAL Lindstrom-Turk's time, 2/3 of the default's); options given explicitly override the preset's")
       ->check(CLI::IsMember({"accurate", "fast"}))
       ->capture_default_str();
@@ -160,6 +161,7 @@ void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
     if (cmd->count("--qem-until") == 0) a.qem_until = preset.qem_until;
     if (cmd->count("--fit") == 0) a.fit = preset.fit_iterations;
     if (cmd->count("--flip-rounds") == 0) a.flip_rounds = preset.flip_rounds;
+    if (cmd->count("--fit-quartic") == 0) a.fit_quartic = preset.fit_quartic;
   });
   cmd->add_option("--metric", a.metric, "Collapse cost: qem, amqe or smqe")
       ->check(CLI::IsMember({"qem", "amqe", "smqe"}))
@@ -171,6 +173,11 @@ void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
   cmd->add_option("--fit", a.fit,
                   "Final fitting pass: closest-point refreshes moving the vertices toward the input, both directions")
       ->check(CLI::Range(0, 20))
+      ->capture_default_str();
+  cmd->add_option("--fit-quartic", a.fit_quartic,
+                  "Weight of the fitting pass's quartic term (d^2 + W d^4 / mean d^2): pulls in the largest "
+                  "distances, the Hausdorff distance; 0 = plain least squares")
+      ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
   cmd->add_option("--flip-rounds", a.flip_rounds,
                   "Rounds of edge flips toward the input, each followed by fitting, in the fitting pass (0 = no flips)")
@@ -273,6 +280,7 @@ int run_in_core(const SimplifyArgs& a) {
   options.fit_iterations = a.fit;
   options.qem_until = a.qem_until;
   options.flip_rounds = a.flip_rounds;
+  options.fit_quartic = a.fit_quartic;
   options.no_self_intersections = a.no_self_intersections;
   options.max_deviation = resolve_max_deviation(a.max_deviation, bounding_box(mesh).diagonal());
   if (a.float_positions && std::isfinite(options.max_deviation)) {
@@ -319,6 +327,7 @@ int run_in_core(const SimplifyArgs& a) {
       {"qem_until", a.qem_until},
       {"fit", a.fit},
       {"flip_rounds", a.flip_rounds},
+      {"fit_quartic", a.fit_quartic},
       {"no_self_intersections", a.no_self_intersections},
       {"max_deviation", std::isfinite(options.max_deviation) ? nlohmann::json(options.max_deviation) : nlohmann::json()},
       {"flips", result.flips},

@@ -157,13 +157,37 @@ void reverse_samples(const TriMesh& mesh, const std::vector<Vec3>& points, const
 }
 
 // The squared distances (point to point) of the samples, with their weights.
-double energy(const std::vector<Sample>& samples, const std::vector<Vec3>& x) {
+double distance2(const Sample& s, const std::vector<Vec3>& x) {
+  const Vec3 p = s.bary[0] * x[s.vertex[0]] + s.bary[1] * x[s.vertex[1]] + s.bary[2] * x[s.vertex[2]];
+  return (p - s.target).sqrnorm();
+}
+
+// The pass's energy without the spring term: sum of w (d^2 + quartic d^4).
+double energy(const std::vector<Sample>& samples, const std::vector<Vec3>& x, double quartic) {
   double e = 0;
   for (const Sample& s : samples) {
-    const Vec3 p = s.bary[0] * x[s.vertex[0]] + s.bary[1] * x[s.vertex[1]] + s.bary[2] * x[s.vertex[2]];
-    e += s.weight * (p - s.target).sqrnorm();
+    const double d2 = distance2(s, x);
+    e += s.weight * (d2 + quartic * d2 * d2);
   }
   return e;
+}
+
+// The quartic term's coefficient: options.quartic_weight over the weighted
+// mean squared distance at the pass's start, so the weight is scale-free
+// (a sample at the mean distance gains that fraction of its weight).
+double quartic_coefficient(const std::vector<Sample>& samples, const std::vector<Vec3>& x, double quartic_weight) {
+  if (!(quartic_weight > 0)) return 0;
+  double w = 0, wd2 = 0;
+  for (const Sample& s : samples) w += s.weight, wd2 += s.weight * distance2(s, x);
+  return wd2 > 0 ? quartic_weight * w / wd2 : 0;
+}
+
+// The solve is quadratic: at the current distances, w (d^2 + q d^4) is
+// replaced by the quadratic with the same gradient, weight w (1 + 2 q d^2)
+// (iteratively reweighted least squares).
+void reweight(std::vector<Sample>& samples, const std::vector<Vec3>& x, double quartic) {
+  if (quartic == 0) return;
+  for (Sample& s : samples) s.weight *= 1 + 2 * quartic * distance2(s, x);
 }
 
 // The factorisation kept across the solves of one pass: the connectivity is
@@ -394,13 +418,16 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
   double from_energy = std::numeric_limits<double>::infinity(), step = 1;
   double tangential = std::clamp(options.tangential_weight, 0.0, 1.0);
   int solves = 0;
+  double quartic = 0;  // fixed at the first refresh, so every round's energy is the same function
+  bool quartic_set = false;
   while (true) {
     forward_samples(mesh, original, lattice, tiny, forward);
     reverse_samples(mesh, reverse_points, reverse_weights, tiny, reverse);
     all = forward;
     all.insert(all.end(), reverse.begin(), reverse.end());
     const std::vector<Vec3> x = positions(mesh);
-    const double e = energy(all, x);
+    if (solves == 0 && !quartic_set) quartic = quartic_coefficient(all, x, options.quartic_weight), quartic_set = true;
+    const double e = energy(all, x, quartic);
     if (solves == 0) result.energy_before = e;
     if (!(e < from_energy)) {  // the last step went up: stiffer, shorter, or stop
       std::vector<Vec3> target(from.size());
@@ -425,6 +452,7 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
     if (solves == options.iterations || converged) break;
     from = x;
     from_samples.swap(all);  // `all` is rebuilt by the next refresh
+    reweight(from_samples, x, quartic);
     step = 1;
     solved = solve(mesh, from_samples, x, options.frozen, options.relative_spring, tangential, factorisation);
     ++solves;

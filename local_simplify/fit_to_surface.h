@@ -52,12 +52,18 @@ struct FitOptions {
   // it converges slowly; 0 leaves sliding unconstrained. Horse at 2%, 4
   // iterations: energy -25% at 1, -31% at 0.1, -33% at 0.03.
   double tangential_weight = 0.03;
+  // Weight of a quartic term: E_dist sums w (d^2 + q d^4) with q = quartic_weight
+  // / (the weighted mean d^2 at the pass's start), solved by reweighting (each
+  // solve's sample weight w (1 + 2 q d^2)). The largest distances then weigh
+  // most, so the fit pulls in the Hausdorff distance, which plain least
+  // squares leaves to a few samples. 0 = Hoppe's E_dist.
+  double quartic_weight = 0;
   double max_normal_angle_deg = 60;
   std::vector<std::uint8_t> frozen;  // by vertex index; empty or n_vertices()
 };
 
 struct FitResult {
-  double energy_before = 0, energy_after = 0;  // E without the spring term
+  double energy_before = 0, energy_after = 0;  // E without the spring term (with the quartic term)
   std::size_t vertices_moved = 0;
   std::size_t vertices_held = 0;  // solved position refused by the validity rule
   int iterations = 0;             // solves kept (a solve that raised the energy ends the pass)

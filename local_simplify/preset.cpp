@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "local_simplify/preset.h"
 
+#include "local_simplify/simplify.h"
 #include "mesh/errors.h"
 
 namespace meshsimp {
@@ -11,14 +12,15 @@ SimplifyPreset simplify_preset(const std::string& name) {
   // three rounds of flips. Horse, bunny, fandisk, kitten at 2% and 1%,
   // two-sided RMS against CGAL Lindstrom-Turk's, median: 0.82x at qem_until 2
   // fit 4, 0.81x at 3 and 4; each fitting solve costs about as much as
-  // measuring.
-  if (name == "accurate") return {3, 8, 3};
+  // measuring. The fit's quartic term: SimplifyOptions::fit_quartic.
+  if (name == "accurate") return {3, 8, 3, SimplifyOptions{}.fit_quartic};
   // The accurate metric for the last collapses only, one round of flips and
   // fitting. engine_bench at fd24708 (18 summary cells): two-sided RMS
   // against CGAL Lindstrom-Turk's median 0.81x, worst 0.90x, in 2.1x its time
   // (median; 1.5x before the accurate phase measured against the input
-  // itself, 6fa347c).
-  if (name == "fast") return {1.3, 3, 1};
+  // itself, 6fa347c). No quartic term: three solves do not converge with it
+  // (19 cells: RMS / CGAL LT median 0.80 -> 0.86).
+  if (name == "fast") return {1.3, 3, 1, 0};
   throw OptionError("unknown preset '" + name + "' (accurate or fast)");
 }
 

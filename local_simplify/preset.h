@@ -8,12 +8,13 @@
 namespace meshsimp {
 
 // The schedule and fitting pass a preset chooses (SimplifyOptions'
-// qem_until, fit_iterations, flip_rounds); options given explicitly override
-// them.
+// qem_until, fit_iterations, flip_rounds, fit_quartic); options given
+// explicitly override them.
 struct SimplifyPreset {
   double qem_until;
   int fit_iterations;
   int flip_rounds;
+  double fit_quartic;
 };
 
 // "accurate" (the defaults) or "fast"; OptionError naming the presets

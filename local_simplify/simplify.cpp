@@ -337,6 +337,8 @@ void Simplifier::check_options() {
   if (!(opt_.max_error >= 0)) throw OptionError("max error must be >= 0");
   if (opt_.min_subdivision < 0 || opt_.max_subdivision > 6 || opt_.min_subdivision > opt_.max_subdivision)
     throw OptionError("subdivision levels must satisfy 0 <= min <= max <= 6");
+  if (!(opt_.fit_quartic >= 0) || !std::isfinite(opt_.fit_quartic))
+    throw OptionError("fit quartic weight must be finite and >= 0");
   if (opt_.optimize_placement < 0 || opt_.optimize_placement > 100)
     throw OptionError("placement iterations must be in [0, 100]");
   if (!opt_.frozen.empty() && opt_.frozen.size() != mesh_.n_vertices())
@@ -1644,6 +1646,7 @@ double Simplifier::fit(OpenMesh::VPropHandleT<std::uint8_t> frozen_prop) {
   const auto start = std::chrono::steady_clock::now();
   FitOptions fo;
   fo.iterations = opt_.fit_iterations;
+  fo.quartic_weight = opt_.fit_quartic;
   int level = 1;
   while (level < 3 && mesh_.n_faces() * (std::size_t(1) << (2 * level)) <= original_faces_) ++level;
   fo.level = std::max(level, 2);

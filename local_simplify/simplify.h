@@ -128,6 +128,12 @@ struct SimplifyOptions {
   // Measured (default options, 6 meshes x 10/2/1%): two-sided RMS -0.5 to
   // -3% in 17 of 18 cells at 3 rounds; Hausdorff mixed (-18% to +31%).
   int flip_rounds = 3;
+  // The fit's quartic term (FitOptions::quartic_weight): the squared
+  // distance plus fit_quartic * d^4 / (mean d^2), so the fit also pulls in the
+  // largest deviations. Measured on 19 cells (6 meshes + 5 more, 10/2/1%):
+  // Hausdorff / best peer median 0.73 -> 0.60, worst 1.14 -> 0.87; two-sided
+  // RMS median +1%; 0 = plain least squares.
+  double fit_quartic = 2;
   // Refuse every collapse after which a moved face would cross another
   // current face (distance/triangle_intersect.h, the test `meshsimp check`
   // counts), against a grid of the current faces. The fitting pass and its

@@ -190,5 +190,31 @@ TEST(CollapseSchedule, WithFitReachesTheTargetValidAndDeterministic) {
   EXPECT_EQ(results[0], results[1]);
 }
 
+// The fit's quartic term (SimplifyOptions::fit_quartic) on three real meshes
+// at 3% of their vertices, with the command's default schedule and fit:
+// plain least squares leaves the largest distance to a few samples; the
+// term pulls it in (measured: Hausdorff -18% beethoven, -19% bones, -29%
+// fandisk; two-sided RMS +2%, +2%, -2%). Pinned: at least 10% lower
+// Hausdorff in each, RMS at most 5% higher.
+TEST(CollapseSchedule, FitQuarticTermLowersTheHausdorffDistance) {
+  for (const char* name : {"beethoven.ply", "bones.off", "fandisk.off"}) {
+    const TriMesh input = test::load(name);
+    auto run = [&](double quartic) {
+      TriMesh m = input;
+      SimplifyOptions o;
+      o.target_ratio = 0.03;
+      o.qem_until = 3;
+      o.fit_iterations = 8;
+      o.fit_quartic = quartic;
+      simplify(m, o);
+      m.garbage_collection();
+      return measure_distance(input, m);
+    };
+    const MeshDistance plain = run(0), quartic = run(SimplifyOptions{}.fit_quartic);
+    EXPECT_LT(quartic.hausdorff, 0.9 * plain.hausdorff) << name;
+    EXPECT_LT(quartic.rms, 1.05 * plain.rms) << name;
+  }
+}
+
 }  // namespace
 }  // namespace meshsimp

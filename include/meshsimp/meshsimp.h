@@ -63,7 +63,7 @@ struct Options {
   // Report::distance's Hausdorff (sampled) is at most this.
   std::string max_deviation;
   // "accurate" (the defaults: qem_until 3, fit 8, flip_rounds 3) or "fast"
-  // (--preset fast: qem_until 1.3, fit 3, flip_rounds 1; about 2/3 of the
+  // (--preset fast: qem_until 1.3, fit 3, flip_rounds 1, no quartic fit term; about 2/3 of the
   // time, two-sided RMS a few % higher: README, docs/RESULTS-engine.md).
   // fit, qem_until and flip_rounds set here override the preset's.
   std::string preset = "accurate";
