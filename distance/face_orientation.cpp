@@ -6,7 +6,8 @@
 
 namespace meshsimp {
 
-bool opposes_surface(const SurfaceIndex& reference, const Vec3& a, const Vec3& b, const Vec3& c) {
+bool opposes_surface(const SurfaceIndex& reference, const Vec3& a, const Vec3& b, const Vec3& c,
+                     double centroid_hint) {
   const Vec3 n = OpenMesh::cross(b - a, c - a);
   if (OpenMesh::sqrnorm(n) == 0) return false;
   const Vec3 centroid = (a + b + c) / 3;
@@ -15,7 +16,7 @@ bool opposes_surface(const SurfaceIndex& reference, const Vec3& a, const Vec3& b
   // The engine asks this at every collapse: stop as soon as the points left
   // cannot change the answer (a face lying along the surface is decided
   // after two), and bound each search by the previous point's closest point.
-  double hint = std::numeric_limits<double>::infinity();
+  double hint = centroid_hint;
   Vec3 previous(0, 0, 0);
   bool have_previous = false;
   for (std::size_t i = 0; i < points.size(); ++i) {

@@ -4,6 +4,8 @@
 // collapse loop, fitting pass and flips refuse to create.
 #pragma once
 
+#include <limits>
+
 #include "distance/surface_index.h"
 #include "mesh/triangle_mesh.h"
 
@@ -12,7 +14,11 @@ namespace meshsimp {
 // At more of 4 points (the centroid and the midpoints from it to each
 // corner) than not, the closest reference triangle's normal points against
 // the face's (a zero dot product counts for neither). A degenerate face is
-// never opposed.
-bool opposes_surface(const SurfaceIndex& reference, const Vec3& a, const Vec3& b, const Vec3& c);
+// never opposed. `centroid_hint`, when finite, bounds the centroid's
+// distance to the reference from above (e.g. a corner's distance plus its
+// distance to the centroid); it only prunes the first search (a wrong one
+// costs a full search, never a wrong answer).
+bool opposes_surface(const SurfaceIndex& reference, const Vec3& a, const Vec3& b, const Vec3& c,
+                     double centroid_hint = std::numeric_limits<double>::infinity());
 
 }  // namespace meshsimp

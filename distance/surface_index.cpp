@@ -93,6 +93,15 @@ bool query_triangle(RTCPointQueryFunctionArguments* args) {
 }  // namespace
 
 namespace {
+// One Embree device for the process: creating one starts its build threads,
+// and the fitting pass builds an index of the current mesh at every
+// closest-point refresh (bunny at 10%: 25 indices, a device each cost 8% of
+// the run). Embree devices are thread-safe; each index retains it.
+RTCDevice shared_device() {
+  static const RTCDevice device = rtcNewDevice("threads=0");  // Embree's own threads only for the build
+  return device;
+}
+
 std::vector<Vec3> mesh_vertices(const TriMesh& mesh) {
   std::vector<Vec3> vertices(mesh.n_vertices());
   for (auto v : mesh.all_vertices()) vertices[v.idx()] = mesh.point(v);
@@ -110,9 +119,11 @@ std::vector<std::array<std::uint32_t, 3>> mesh_triangles(const TriMesh& mesh) {
 }
 }  // namespace
 
-SurfaceIndex::SurfaceIndex(const TriMesh& mesh) : SurfaceIndex(mesh_vertices(mesh), mesh_triangles(mesh)) {}
+SurfaceIndex::SurfaceIndex(const TriMesh& mesh, IndexBuild build)
+    : SurfaceIndex(mesh_vertices(mesh), mesh_triangles(mesh), build) {}
 
-SurfaceIndex::SurfaceIndex(std::vector<Vec3> vertices, std::vector<std::array<std::uint32_t, 3>> triangles)
+SurfaceIndex::SurfaceIndex(std::vector<Vec3> vertices, std::vector<std::array<std::uint32_t, 3>> triangles,
+                           IndexBuild build)
     : impl_(std::make_unique<Impl>()) {
   for (const auto& t : triangles)
     for (std::uint32_t i : t)
@@ -143,10 +154,12 @@ SurfaceIndex::SurfaceIndex(std::vector<Vec3> vertices, std::vector<std::array<st
         std::max({(a - bound.center).norm(), (b - bound.center).norm(), (c - bound.center).norm()}) * (1 + 1e-12) +
         1e-12 * scale;
   }
-  m.device = rtcNewDevice("threads=0");  // Embree's own threads only for the build
+  m.device = shared_device();
   if (!m.device) throw std::runtime_error("Embree: cannot create device");
+  rtcRetainDevice(m.device);
   m.scene = rtcNewScene(m.device);
-  rtcSetSceneBuildQuality(m.scene, RTC_BUILD_QUALITY_HIGH);
+  rtcSetSceneBuildQuality(m.scene,
+                          build == IndexBuild::queried_often ? RTC_BUILD_QUALITY_HIGH : RTC_BUILD_QUALITY_MEDIUM);
   RTCGeometry geometry = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
   auto* points = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                                              3 * sizeof(float), m.vertices.size() + 1));

@@ -21,11 +21,19 @@ struct SurfacePoint {
   std::uint32_t triangle = UINT32_MAX;  // index into the triangles the index was built from
 };
 
+// How much the tree build may spend: `queried_often` (Embree's high
+// quality, the default) for an index queried millions of times, `rebuilt_often`
+// (medium) for one built at every refresh of a changing mesh, where the build
+// costs more than the better tree saves. The answers are the same either way
+// (closest point, ties to the lowest triangle index).
+enum class IndexBuild { queried_often, rebuilt_often };
+
 class SurfaceIndex {
  public:
   // Indexes the non-deleted faces of `mesh`, in face-index order.
-  explicit SurfaceIndex(const TriMesh& mesh);
-  SurfaceIndex(std::vector<Vec3> vertices, std::vector<std::array<std::uint32_t, 3>> triangles);
+  explicit SurfaceIndex(const TriMesh& mesh, IndexBuild build = IndexBuild::queried_often);
+  SurfaceIndex(std::vector<Vec3> vertices, std::vector<std::array<std::uint32_t, 3>> triangles,
+               IndexBuild build = IndexBuild::queried_often);
   ~SurfaceIndex();
   SurfaceIndex(const SurfaceIndex&) = delete;
   SurfaceIndex& operator=(const SurfaceIndex&) = delete;

@@ -83,12 +83,27 @@ std::vector<Vec3> positions(const TriMesh& mesh) {
 void forward_samples(const TriMesh& mesh, const SurfaceIndex& original, const FaceLattice& lattice, double tiny,
                      std::vector<Sample>& out) {
   const std::size_t per_face = lattice.weight.size();
+  // `out` may hold the previous refresh's samples of this same mesh (the
+  // connectivity is fixed during a pass): each one's closest point, a point
+  // of the original, bounds the distance of the same sample now, which has
+  // moved by one step. The answers do not depend on the bounds.
+  const bool have_previous = out.size() == mesh.n_faces() * per_face;
   out.resize(mesh.n_faces() * per_face);
+  std::vector<double> vertex_hint(mesh.n_vertices(), std::numeric_limits<double>::infinity());
+  if (have_previous) {
+    for (std::size_t fi = 0; fi < mesh.n_faces(); ++fi)
+      for (std::size_t i = 0; i < per_face; ++i)
+        if (lattice.corner[i] >= 0) {
+          const Sample& s = out[fi * per_face + i];
+          const std::uint32_t v = s.vertex[lattice.corner[i]];
+          vertex_hint[v] = std::min(vertex_hint[v], (mesh.point(VH(static_cast<int>(v))) - s.target).norm());
+        }
+  }
   // Each vertex is a corner sample of all its faces: queried once, and its
   // distance bounds every sample of those faces.
   std::vector<SurfacePoint> at_vertex(mesh.n_vertices());
   tbb::parallel_for(std::size_t(0), mesh.n_vertices(), [&](std::size_t i) {
-    at_vertex[i] = original.closest(mesh.point(VH(static_cast<int>(i))));
+    at_vertex[i] = original.closest(mesh.point(VH(static_cast<int>(i))), vertex_hint[i]);
   });
   tbb::parallel_for(
       tbb::blocked_range<std::size_t>(0, mesh.n_faces(), 64), [&](const tbb::blocked_range<std::size_t>& r) {
@@ -99,8 +114,8 @@ void forward_samples(const TriMesh& mesh, const SurfaceIndex& original, const Fa
           const double area = 0.5 * OpenMesh::cross(b - a, c - a).norm();
           const std::array<const SurfacePoint*, 3> corner{&at_vertex[v[0]], &at_vertex[v[1]], &at_vertex[v[2]]};
           const std::array<const Vec3*, 3> x{&a, &b, &c};
-          Vec3 previous(0, 0, 0);
-          bool have_previous = false;
+          Vec3 sibling(0, 0, 0);  // the closest point of the face's previous sample
+          bool have_sibling = false;
           for (std::size_t i = 0; i < per_face; ++i) {
             const auto& w = lattice.barycentric[i];
             const Vec3 p = w[0] * a + w[1] * b + w[2] * c;
@@ -109,12 +124,13 @@ void forward_samples(const TriMesh& mesh, const SurfaceIndex& original, const Fa
               q = *corner[lattice.corner[i]];
             } else {
               // The corners' and the previous sample's closest points bound this one's distance.
-              double hint = have_previous ? (p - previous).norm() : std::numeric_limits<double>::infinity();
+              double hint = have_sibling ? (p - sibling).norm() : std::numeric_limits<double>::infinity();
               for (int k = 0; k < 3; ++k) hint = std::min(hint, (p - *x[k]).norm() + std::sqrt(corner[k]->distance2));
+              if (have_previous) hint = std::min(hint, (p - out[fi * per_face + i].target).norm());
               q = original.closest(p, hint);
             }
-            previous = q.point;
-            have_previous = true;
+            sibling = q.point;
+            have_sibling = true;
             out[fi * per_face + i] = Sample{static_cast<std::uint32_t>(fi),
                                             v,
                                             w,
@@ -130,7 +146,7 @@ void forward_samples(const TriMesh& mesh, const SurfaceIndex& original, const Fa
 // as a face and barycentric coordinates; the point itself is the target.
 void reverse_samples(const TriMesh& mesh, const std::vector<Vec3>& points, const std::vector<double>& weights,
                      double tiny, std::vector<Sample>& out) {
-  const SurfaceIndex current(mesh);  // face-index order: triangle t is face t
+  const SurfaceIndex current(mesh, IndexBuild::rebuilt_often);  // face-index order: triangle t is face t
   // `out` may hold the previous refresh's samples of this same mesh: a
   // sample's old face, where it is now, bounds the sample's distance.
   const bool have_previous = out.size() == points.size();
@@ -345,9 +361,13 @@ std::size_t apply_valid(TriMesh& mesh, const std::vector<Vec3>& x, std::vector<V
   for (FH f : mesh.faces()) faces[f.idx()] = face_vertices(mesh, f);
   std::size_t held = 0;
   std::vector<char> bad(faces.size());
+  // A face is checked again only when a corner was reverted in the last
+  // round: the others' targets, hence their verdicts, did not change.
+  std::vector<char> reverted(target.size(), 1);
   for (int round = 0; round < 64; ++round) {
     tbb::parallel_for(std::size_t(0), faces.size(), [&](std::size_t f) {
       const auto& v = faces[f];
+      if (!reverted[v[0]] && !reverted[v[1]] && !reverted[v[2]]) return;
       const std::array<Vec3, 3> p{target[v[0]], target[v[1]], target[v[2]]};
       const Vec3 n = normal_of(p);
       const double len = n.norm(), ref = reference[f].norm();
@@ -367,7 +387,8 @@ std::size_t apply_valid(TriMesh& mesh, const std::vector<Vec3>& x, std::vector<V
     if (revert.empty()) break;
     std::sort(revert.begin(), revert.end());
     revert.erase(std::unique(revert.begin(), revert.end()), revert.end());
-    for (std::uint32_t i : revert) target[i] = x[i];
+    std::fill(reverted.begin(), reverted.end(), 0);
+    for (std::uint32_t i : revert) target[i] = x[i], reverted[i] = 1;
     held += revert.size();
   }
   for (VH v : mesh.vertices()) mesh.set_point(v, target[v.idx()]);

@@ -104,7 +104,7 @@ FlipResult flip_to_surface(TriMesh& mesh, const SurfaceIndex& original, const st
   std::vector<double> d2(reverse_points.size());
   std::vector<std::uint32_t> nearest(reverse_points.size());
   {
-    const SurfaceIndex current(mesh);  // triangle t is face t
+    const SurfaceIndex current(mesh, IndexBuild::rebuilt_often);  // triangle t is face t
     tbb::parallel_for(std::size_t(0), reverse_points.size(), [&](std::size_t i) {
       const SurfacePoint q = current.closest(reverse_points[i]);
       d2[i] = q.distance2;

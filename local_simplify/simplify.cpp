@@ -395,7 +395,7 @@ void Simplifier::attribute_to_current_faces() {
     triangles.push_back(t);
     face_of.push_back(f);
   }
-  const SurfaceIndex current(points, triangles);
+  const SurfaceIndex current(points, triangles, IndexBuild::rebuilt_often);
   const std::size_t n = input_points_.size();
   sample_point_ = input_points_;
   sample_weight_ = input_weights_;
@@ -457,11 +457,25 @@ bool Simplifier::turns_against_original(const Candidate& c) const {
 // The same for a post-kernel with the moved corner at p (a twin group's step).
 bool Simplifier::turns_against_original(const std::vector<PostFace>& post, const Vec3& p) const {
   if (opt_.reference) return false;
+  // The unmoved corners' distances bound the centroids' (any value is safe:
+  // a bound too small only costs a full search; vertex_d2_ is kept for the
+  // distance metrics only).
+  const bool known = distance_metric_;
+  auto centroid_hint = [&](const std::array<Vec3, 3>& x, const PostFace& f) {
+    double hint = std::numeric_limits<double>::infinity();
+    if (!known) return hint;
+    const Vec3 centroid = (x[0] + x[1] + x[2]) / 3;
+    for (int k = 0; k < 3; ++k)
+      if (k != f.moved) hint = std::min(hint, (centroid - x[k]).norm() + std::sqrt(vertex_d2_[f.corners[k].idx()]));
+    return hint;
+  };
   for (const PostFace& f : post) {
-    const Vec3 a = corner_position(f, 0, p), b = corner_position(f, 1, p), d = corner_position(f, 2, p);
-    if (opposes_surface(*original_, a, b, d) &&
-        !opposes_surface(*original_, mesh_.point(f.corners[0]), mesh_.point(f.corners[1]), mesh_.point(f.corners[2])))
-      return true;
+    const std::array<Vec3, 3> after{corner_position(f, 0, p), corner_position(f, 1, p), corner_position(f, 2, p)};
+    if (!opposes_surface(*original_, after[0], after[1], after[2], centroid_hint(after, f))) continue;
+    const std::array<Vec3, 3> before{mesh_.point(f.corners[0]), mesh_.point(f.corners[1]), mesh_.point(f.corners[2])};
+    PostFace unmoved = f;
+    unmoved.moved = -1;
+    if (!opposes_surface(*original_, before[0], before[1], before[2], centroid_hint(before, unmoved))) return true;
   }
   return false;
 }
