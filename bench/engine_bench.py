@@ -33,7 +33,7 @@ ROOT = os.path.dirname(HERE)
 
 # name -> arguments of `meshsimp simplify` (ours) or a peer binary.
 TOOLS = {
-    "default": [],  # the defaults (--preset accurate): --metric smqe --qem-until 3 --fit 8 --flip-rounds 3
+    "default": [],  # the defaults (--preset accurate): --metric smqe --qem-until 3 --fit 8 --flip-rounds 3 --fit-quartic 2
     "fast": ["--preset", "fast"],  # smqe for the last collapses, one round of flips and fitting
     "qem": ["--metric", "qem", "--fit", "0"],
     "amqe": ["--metric", "amqe", "--qem-until", "0", "--fit", "0"],
@@ -203,8 +203,8 @@ def report(args, load):
              % (" ".join(sys.argv[1:]) or "no options", cpu, os.cpu_count(), platform.python_version(),
                 "%.2f to %.2f" % (min(loads), max(loads)) if loads else "%.2f" % load), "",
              "Presets: `default` = `meshsimp simplify` with no options (`--preset accurate`: smqe, "
-             "`--qem-until 3 --fit 8 --flip-rounds 3`); `fast` = `--preset fast` (smqe, `--qem-until 1.3 --fit 3 "
-             "--flip-rounds 1`); `qem`, `amqe`, `smqe` = the plain "
+             "`--qem-until 3 --fit 8 --flip-rounds 3 --fit-quartic 2`); `fast` = `--preset fast` (smqe, "
+             "`--qem-until 1.3 --fit 3 --flip-rounds 1 --fit-quartic 0`); `qem`, `amqe`, `smqe` = the plain "
              "metrics (`--qem-until 0 --fit 0`). Peers: bench/README.md.", ""]
     if args.note:
         lines += ["Note on this run: " + args.note, ""]
