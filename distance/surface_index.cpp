@@ -94,9 +94,9 @@ bool query_triangle(RTCPointQueryFunctionArguments* args) {
 
 namespace {
 // One Embree device for the process: creating one starts its build threads,
-// and the fitting pass builds an index of the current mesh at every
-// closest-point refresh (bunny at 10%: 25 indices, a device each cost 8% of
-// the run). Embree devices are thread-safe; each index retains it.
+// and the fitting pass and the flips build an index of the current mesh at
+// every closest-point refresh. Embree devices are thread-safe; each index
+// retains it.
 RTCDevice shared_device() {
   static const RTCDevice device = rtcNewDevice("threads=0");  // Embree's own threads only for the build
   return device;

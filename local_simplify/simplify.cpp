@@ -460,22 +460,19 @@ bool Simplifier::turns_against_original(const std::vector<PostFace>& post, const
   // The unmoved corners' distances bound the centroids' (any value is safe:
   // a bound too small only costs a full search; vertex_d2_ is kept for the
   // distance metrics only).
-  const bool known = distance_metric_;
-  auto centroid_hint = [&](const std::array<Vec3, 3>& x, const PostFace& f) {
+  auto centroid_hint = [&](const std::array<Vec3, 3>& x, const PostFace& f, int moved) {
     double hint = std::numeric_limits<double>::infinity();
-    if (!known) return hint;
+    if (!distance_metric_) return hint;
     const Vec3 centroid = (x[0] + x[1] + x[2]) / 3;
     for (int k = 0; k < 3; ++k)
-      if (k != f.moved) hint = std::min(hint, (centroid - x[k]).norm() + std::sqrt(vertex_d2_[f.corners[k].idx()]));
+      if (k != moved) hint = std::min(hint, (centroid - x[k]).norm() + std::sqrt(vertex_d2_[f.corners[k].idx()]));
     return hint;
   };
   for (const PostFace& f : post) {
     const std::array<Vec3, 3> after{corner_position(f, 0, p), corner_position(f, 1, p), corner_position(f, 2, p)};
-    if (!opposes_surface(*original_, after[0], after[1], after[2], centroid_hint(after, f))) continue;
+    if (!opposes_surface(*original_, after[0], after[1], after[2], centroid_hint(after, f, f.moved))) continue;
     const std::array<Vec3, 3> before{mesh_.point(f.corners[0]), mesh_.point(f.corners[1]), mesh_.point(f.corners[2])};
-    PostFace unmoved = f;
-    unmoved.moved = -1;
-    if (!opposes_surface(*original_, before[0], before[1], before[2], centroid_hint(before, unmoved))) return true;
+    if (!opposes_surface(*original_, before[0], before[1], before[2], centroid_hint(before, f, -1))) return true;
   }
   return false;
 }

@@ -130,7 +130,7 @@ struct SimplifyOptions {
   int flip_rounds = 3;
   // The fit's quartic term (FitOptions::quartic_weight): the squared
   // distance plus fit_quartic * d^4 / (mean d^2), so the fit also pulls in the
-  // largest deviations. Measured on 19 cells (6 meshes + 5 more, 10/2/1%):
+  // largest deviations. Measured on 19 cells (11 meshes at 10/2/1%, vs CGAL and meshoptimizer):
   // Hausdorff / best peer median 0.73 -> 0.60, worst 1.14 -> 0.87; two-sided
   // RMS median +1%; 0 = plain least squares.
   double fit_quartic = 2;
