@@ -417,14 +417,9 @@ int run_with_job(const SimplifyArgs& a, const std::string& job) {
   if (!a.weld_tolerance.empty()) throw OptionError("--weld-tolerance is not available with --job (in core only)");
   if (a.no_self_intersections) throw OptionError("--no-self-intersections is not available with --job (in core only)");
   if (!a.max_deviation.empty()) throw OptionError("--max-deviation is not available with --job (in core only)");
-  // Out of core the output holds geometry only (docs/attributes.md): said, not silent.
-  const std::vector<std::string> dropped = attributes_in_file(a.input);
-  if (!dropped.empty() && !a.quiet) {
-    std::string list;
-    for (const std::string& d : dropped) list += (list.empty() ? "" : ", ") + d;
-    std::fprintf(stderr, "meshsimp: warning: %s: out of core, only positions and faces are carried; not carried: %s\n",
-                 a.input.c_str(), list.c_str());
-  }
+  // Out of core the attributes are carried as in core (docs/attributes.md);
+  // what is not is named, as in core.
+  const std::vector<std::string> dropped = dropped_attributes(a, attribute_names(a.input));
   JobOptions o;
   o.region_faces = a.region_faces;
   o.metric = a.metric;

@@ -9,8 +9,6 @@
 
 namespace meshsimp {
 
-namespace {
-
 // Barycentric coordinates of p (on or near triangle a b c) in it.
 Vec3 barycentric(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   const Vec3 v0 = b - a, v1 = c - a, v2 = p - a;
@@ -26,6 +24,8 @@ Vec3 barycentric(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   }
   return Vec3(1 - v - w, v, w);
 }
+
+namespace {
 
 bool is_normal(AttributeRole r) {
   return r == AttributeRole::normal_x || r == AttributeRole::normal_y || r == AttributeRole::normal_z;
@@ -65,6 +65,49 @@ void interpolate_attributes(const SurfaceIndex& index, const MeshAttributes& att
     const auto& v = attributes.vertex[k].values;
     (*values)[k] = w[0] * v[t[0]] + w[1] * v[t[1]] + w[2] * v[t[2]];
   }
+}
+
+void finish_attributes(const TriMesh& simplified, const TransferOptions& options, MeshAttributes* attributes) {
+  MeshAttributes& out = *attributes;
+  const std::size_t n = simplified.n_vertices();
+  // Normals: renormalised, or the output's own (area-weighted, summed over
+  // a cut mesh's copies of one position so a seam shows no crease).
+  const int nx = out.find(AttributeRole::normal_x), ny = out.find(AttributeRole::normal_y),
+            nz = out.find(AttributeRole::normal_z);
+  if (nx >= 0 && ny >= 0 && nz >= 0) {
+    std::vector<Vec3> normal(n, Vec3(0, 0, 0));
+    if (options.recompute_normals) {
+      std::map<std::uint32_t, Vec3> by_position;
+      for (const auto f : simplified.faces()) {
+        auto h = f.halfedge();
+        const Vec3 a = simplified.point(h.from()), b = simplified.point(h.to()), c = simplified.point(h.next().to());
+        const Vec3 area_normal = OpenMesh::cross(b - a, c - a);
+        for (const auto fv : simplified.fv_range(f)) {
+          if (out.cut())
+            by_position[out.position[fv.idx()]] += area_normal;
+          else
+            normal[fv.idx()] += area_normal;
+        }
+      }
+      if (out.cut())
+        for (std::size_t v = 0; v < n; ++v) {
+          const auto it = by_position.find(out.position[v]);
+          if (it != by_position.end()) normal[v] = it->second;
+        }
+    } else {
+      for (std::size_t v = 0; v < n; ++v)
+        normal[v] = Vec3(out.vertex[nx].values[v], out.vertex[ny].values[v], out.vertex[nz].values[v]);
+    }
+    for (std::size_t v = 0; v < n; ++v) {
+      const double len = normal[v].norm();
+      if (len > 0) normal[v] /= len;
+      out.vertex[nx].values[v] = normal[v][0], out.vertex[ny].values[v] = normal[v][1],
+      out.vertex[nz].values[v] = normal[v][2];
+    }
+  }
+  for (VertexProperty& p : out.vertex)
+    if (!is_normal(p.role))
+      for (double& x : p.values) x = clamp_to_type(p.type, x);
 }
 
 MeshAttributes transfer_attributes(const TriMesh& original, const MeshAttributes& attributes,
@@ -156,44 +199,7 @@ MeshAttributes transfer_attributes(const TriMesh& original, const MeshAttributes
     });
   }
 
-  // Normals: renormalised, or the output's own (area-weighted, summed over
-  // a cut mesh's copies of one position so a seam shows no crease).
-  const int nx = attributes.find(AttributeRole::normal_x), ny = attributes.find(AttributeRole::normal_y),
-            nz = attributes.find(AttributeRole::normal_z);
-  if (nx >= 0 && ny >= 0 && nz >= 0) {
-    std::vector<Vec3> normal(n, Vec3(0, 0, 0));
-    if (options.recompute_normals) {
-      std::map<std::uint32_t, Vec3> by_position;
-      for (const auto f : simplified.faces()) {
-        auto h = f.halfedge();
-        const Vec3 a = simplified.point(h.from()), b = simplified.point(h.to()), c = simplified.point(h.next().to());
-        const Vec3 area_normal = OpenMesh::cross(b - a, c - a);
-        for (const auto fv : simplified.fv_range(f)) {
-          if (attributes.cut())
-            by_position[out.position[fv.idx()]] += area_normal;
-          else
-            normal[fv.idx()] += area_normal;
-        }
-      }
-      if (attributes.cut())
-        for (std::size_t v = 0; v < n; ++v) {
-          const auto it = by_position.find(out.position[v]);
-          if (it != by_position.end()) normal[v] = it->second;
-        }
-    } else {
-      for (std::size_t v = 0; v < n; ++v)
-        normal[v] = Vec3(out.vertex[nx].values[v], out.vertex[ny].values[v], out.vertex[nz].values[v]);
-    }
-    for (std::size_t v = 0; v < n; ++v) {
-      const double len = normal[v].norm();
-      if (len > 0) normal[v] /= len;
-      out.vertex[nx].values[v] = normal[v][0], out.vertex[ny].values[v] = normal[v][1],
-      out.vertex[nz].values[v] = normal[v][2];
-    }
-  }
-  for (VertexProperty& p : out.vertex)
-    if (!is_normal(p.role))
-      for (double& x : p.values) x = clamp_to_type(p.type, x);
+  finish_attributes(simplified, options, &out);
   return out;
 }
 

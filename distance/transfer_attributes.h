@@ -32,6 +32,16 @@ MeshAttributes transfer_attributes(const TriMesh& original, const MeshAttributes
                                    const SurfaceIndex& index, const TriMesh& simplified,
                                    const std::vector<std::uint32_t>& origin, const TransferOptions& options = {});
 
+// The last step of a transfer, on attributes already indexed by
+// `simplified`'s vertex handles: normals renormalised (or recomputed from
+// its faces, summed over a cut mesh's copies of one position), the other
+// values rounded and clamped to their types.
+void finish_attributes(const TriMesh& simplified, const TransferOptions& options, MeshAttributes* attributes);
+
+// Barycentric coordinates of p (on or near triangle a b c) in it, clamped
+// into the triangle; a degenerate triangle gives its corners' mean.
+Vec3 barycentric(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+
 // The attributes at a point of triangle `triangle` of `index` (barycentric
 // over its corners' values; `attributes` indexed like index.vertices()).
 // values[k] is property k's value.

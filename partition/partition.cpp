@@ -14,12 +14,15 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <memory>
 #include <tuple>
+#include <unordered_map>
 #include <vector>
 
 #include "mesh/bounding_box.h"
 #include "mesh/errors.h"
 #include "mesh/io/mesh_io.h"
+#include "mesh/io/ply_decoder.h"
 #include "mesh/io/scan.h"
 #include "mesh/io/writer.h"
 #include "partition/external_sort.h"
@@ -105,17 +108,34 @@ void progress(const PartitionOptions& options, double fraction) {
 // What pass 1 leaves for the others besides the scratch files.
 struct ScratchInput {
   std::uint64_t vertices = 0, faces = 0;  // in the file / after dropping degenerate ones
+  std::size_t extras = 0;                 // doubles per vertex in extras.bin (0: no file)
+  std::uint64_t positions = 0;            // a cut mesh's distinct positions (what a ratio is of, as in core)
   float centroid_lo[3] = {1e30f, 1e30f, 1e30f}, centroid_hi[3] = {-1e30f, -1e30f, -1e30f};
 };
 
 // A referenced vertex's position and id, ordered by position, then id.
+// `values`: a hash of its attribute values (0 without attributes), so only
+// vertices with equal values are welded, as read_mesh's weld classes do.
 struct PositionId {
   double p[3];
+  std::uint64_t values;
   std::uint32_t id;
   bool operator<(const PositionId& o) const {
-    return std::tie(p[0], p[1], p[2], id) < std::tie(o.p[0], o.p[1], o.p[2], o.id);
+    return std::tie(p[0], p[1], p[2], values, id) < std::tie(o.p[0], o.p[1], o.p[2], o.values, o.id);
   }
 };
+
+// FNV-1a over the values' bits: equal values, equal hash (a collision would
+// weld two differently valued vertices: 2^-64 per pair at one position).
+std::uint64_t hash_values(const double* values, std::size_t n) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &values[i], sizeof bits);
+    h = (h ^ bits) * 0x100000001b3ull;
+  }
+  return n == 0 ? 0 : h;
+}
 
 // Pass 1b (streamed PLY): the exact weld read_mesh does by default
 // (ReadOptions: referenced vertices at the same position become the first of
@@ -129,23 +149,29 @@ struct PositionId {
 // twins (the regions' soups copy it per fan). Memory: one 4-byte id per file
 // vertex while it runs (as the region labels of pass 3), freed after.
 void weld_streamed(const std::string& scratch_dir, const std::string& vertices_path, const std::string& faces_path,
-                   std::vector<std::uint64_t>& referenced, std::uint64_t nv, std::uint64_t& nf, std::size_t memory,
-                   PartitionSummary& summary) {
+                   const std::string& hashes_path, std::vector<std::uint64_t>& referenced, std::uint64_t nv,
+                   std::uint64_t& nf, std::size_t memory, PartitionSummary& summary) {
   auto is_referenced = [&](std::uint64_t v) { return (referenced[v >> 6] >> (v & 63)) & 1; };
   std::vector<std::uint32_t> first(static_cast<std::size_t>(nv));
   for (std::uint64_t v = 0; v < nv; ++v) first[v] = static_cast<std::uint32_t>(v);
   {
     scratch::ExternalSort<PositionId> sorted(scratch_dir + "/weld", memory);
     Reader<Vec3> vertices(vertices_path);
+    std::unique_ptr<Reader<std::uint64_t>> hashes;
+    if (!hashes_path.empty()) hashes = std::make_unique<Reader<std::uint64_t>>(hashes_path);
     std::vector<Vec3> buffer(1 << 16);
+    std::vector<std::uint64_t> hash_buffer(buffer.size(), 0);
     std::uint64_t v = 0;
-    for (std::size_t n; (n = vertices.next(buffer)) > 0;)
+    for (std::size_t n; (n = vertices.next(buffer)) > 0;) {
+      if (hashes && hashes->next(hash_buffer) != n) throw OutputError(hashes_path + ": short scratch file");
       for (std::size_t k = 0; k < n; ++k, ++v)
-        if (is_referenced(v)) sorted.add({{buffer[k][0], buffer[k][1], buffer[k][2]}, static_cast<std::uint32_t>(v)});
+        if (is_referenced(v))
+          sorted.add({{buffer[k][0], buffer[k][1], buffer[k][2]}, hash_buffer[k], static_cast<std::uint32_t>(v)});
+    }
     bool have = false;
     PositionId run{};
     sorted.for_each_sorted([&](const PositionId& r) {
-      if (have && r.p[0] == run.p[0] && r.p[1] == run.p[1] && r.p[2] == run.p[2]) {
+      if (have && r.p[0] == run.p[0] && r.p[1] == run.p[1] && r.p[2] == run.p[2] && r.values == run.values) {
         first[r.id] = run.id;
         ++summary.vertices_welded;
         return;
@@ -180,11 +206,56 @@ void weld_streamed(const std::string& scratch_dir, const std::string& vertices_p
     throw OutputError(faces_path + ": cannot replace scratch file: " + std::strerror(errno));
 }
 
+// A mesh read by read_mesh: per live vertex (twins as one, as written) its
+// attribute values, and for a cut mesh its position, whether that position
+// has several copies, its chart (connected piece of the cut mesh) and
+// material (-1: none), all as doubles (exact for 32-bit values), into
+// extras.bin. Returns the doubles per vertex (0: nothing written).
+std::size_t write_extras(const std::string& path, const io::LiveMesh& live, const MeshAttributes& a) {
+  const std::size_t k = a.vertex.size(), record = k + (a.cut() ? 4 : 0);
+  if (record == 0) return 0;
+  const std::size_t n = live.vertices.size();
+  std::vector<std::uint32_t> copies, chart;
+  if (a.cut()) {
+    std::unordered_map<std::uint32_t, std::uint32_t> count;
+    for (std::size_t i = 0; i < n; ++i) ++count[a.position[live.vertices[i]]];
+    for (std::size_t i = 0; i < n; ++i) copies.push_back(count[a.position[live.vertices[i]]]);
+    std::vector<std::uint32_t> parent(n);
+    for (std::uint32_t i = 0; i < n; ++i) parent[i] = i;
+    const auto find = [&](std::uint32_t x) {
+      while (parent[x] != x) x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    for (const auto& t : live.faces)
+      for (int c = 1; c < 3; ++c) {
+        const std::uint32_t r0 = find(static_cast<std::uint32_t>(t[0])), r1 = find(static_cast<std::uint32_t>(t[c]));
+        if (r0 != r1) parent[std::max(r0, r1)] = std::min(r0, r1);
+      }
+    chart.resize(n);
+    for (std::uint32_t i = 0; i < n; ++i) chart[i] = find(i);  // the piece's lowest vertex
+  }
+  Writer out(path);
+  std::vector<double> r(record);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int h = live.vertices[i];
+    for (std::size_t j = 0; j < k; ++j) r[j] = a.vertex[j].values[h];
+    if (a.cut()) {
+      r[k] = a.position[h];
+      r[k + 1] = copies[i] > 1;
+      r[k + 2] = chart[i];
+      r[k + 3] = a.material.empty() ? -1 : a.material[h];
+    }
+    out.put(r.data(), r.size() * sizeof(double));
+  }
+  out.close();
+  return record;
+}
+
 // Pass 1: vertices and faces into the scratch files (faces as corner ids and
 // float centroids); the summary's input counts, bounding box and mean edge.
 ScratchInput write_scratch_input(const std::string& input, const std::string& vertices_path,
-                                 const std::string& faces_path, const PartitionOptions& options,
-                                 PartitionSummary& summary) {
+                                 const std::string& faces_path, const std::string& extras_path,
+                                 const PartitionOptions& options, PartitionSummary& summary) {
   std::vector<std::uint64_t> referenced;
   double edge_sum = 0;
   BoundingBox box;
@@ -218,6 +289,15 @@ ScratchInput write_scratch_input(const std::string& input, const std::string& ve
     if (is_ply_path(input)) {
       summary.streamed = true;
       PlyStream ply(input);
+      std::vector<int> carried;
+      summary.attributes = ply.attributes(&carried);
+      in.extras = carried.size();
+      std::unique_ptr<Writer> extras, hashes;
+      std::vector<double> record(carried.size());
+      if (in.extras > 0) {
+        extras = std::make_unique<Writer>(extras_path);
+        hashes = std::make_unique<Writer>(extras_path + ".hash");
+      }
       nv = ply.vertex_count();
       if (nv >= (1ull << 32) - 1) throw InputError(input + ": more than 2^32 - 2 vertices are not supported");
       // Grown with the vertices read, not sized from the header: a
@@ -267,12 +347,20 @@ ScratchInput write_scratch_input(const std::string& input, const std::string& ve
               pending.push_back(t);
             }
             if ((i & 0xfffff) == 0) progress(options, 0.3 * static_cast<double>(nv + i) / total);
-          });
+          },
+          !extras ? ply::ValuesFn() : ply::ValuesFn([&](std::uint64_t, const std::vector<double>& values) {
+            for (std::size_t k = 0; k < carried.size(); ++k) record[k] = values[carried[k]];
+            extras->put(record.data(), record.size() * sizeof(double));
+            const std::uint64_t h = hash_values(record.data(), record.size());
+            hashes->put(&h, sizeof h);
+          }));
       flush();
       vertices.close();
+      if (extras) extras->close(), hashes->close();
     } else {
       ReadReport report;
-      const TriMesh mesh = read_mesh(input, &report);
+      MeshAttributes attributes;
+      const TriMesh mesh = read_mesh(input, &report, &attributes);
       summary.polygons_triangulated = report.polygons_triangulated;
       summary.degenerate_faces_dropped = report.degenerate_faces_dropped;
       summary.duplicate_faces_dropped = report.duplicate_faces_dropped;
@@ -291,6 +379,18 @@ ScratchInput write_scratch_input(const std::string& input, const std::string& ve
         for (const Vec3& p : point) vertices.put(&p, sizeof p);
         vertices.close();
       }
+      in.extras = write_extras(extras_path, live, attributes);
+      summary.cut = attributes.cut();
+      if (summary.cut) {
+        std::vector<std::uint32_t> p;
+        for (const int v : live.vertices) p.push_back(attributes.position[v]);
+        std::sort(p.begin(), p.end());
+        in.positions = static_cast<std::uint64_t>(std::unique(p.begin(), p.end()) - p.begin());
+      }
+      summary.attributes = std::move(attributes);
+      for (VertexProperty& p : summary.attributes.vertex) p.values = {};
+      summary.attributes.position = {};
+      summary.attributes.material = {};
       for (const auto& t : live.faces) {
         const std::uint32_t a = static_cast<std::uint32_t>(t[0]), b = static_cast<std::uint32_t>(t[1]),
                             c = static_cast<std::uint32_t>(t[2]);
@@ -300,12 +400,14 @@ ScratchInput write_scratch_input(const std::string& input, const std::string& ve
     faces.close();
   }
   if (summary.streamed)
-    weld_streamed(std::filesystem::path(faces_path).parent_path().string(), vertices_path, faces_path, referenced, nv,
-                  nf, options.cache_bytes, summary);
+    weld_streamed(std::filesystem::path(faces_path).parent_path().string(), vertices_path, faces_path,
+                  in.extras > 0 ? extras_path + ".hash" : std::string(), referenced, nv, nf, options.cache_bytes,
+                  summary);
   if (nf == 0) throw InputError(input + ": no usable faces (all faces are degenerate)");
   io::check_extent(input, (box.hi - box.lo).max());  // the in-core reader's floor, on the faces' corners
   summary.file_vertices = nv;
-  summary.input_vertices = bit_count(referenced);
+  // In core a cut mesh's copies of one position count once (twins).
+  summary.input_vertices = summary.cut ? in.positions : bit_count(referenced);
   referenced = {};
   summary.bbox_diagonal = box.diagonal();
   summary.mean_edge = edge_sum / static_cast<double>(nf);
@@ -534,6 +636,32 @@ struct RegionBuffers {
   std::vector<std::uint64_t> corners, scratch;
 };
 
+// The region's vertices' records of extras.bin (write_extras, or a streamed
+// PLY's values): `record` doubles per vertex, `cut` when the last 4 are the
+// wedge fields.
+void add_extras(int fd, const std::string& path, std::size_t record, bool cut, RegionData& region) {
+  region.attributes.clear();
+  region.position.clear();
+  region.wedge.clear();
+  region.chart.clear();
+  region.material.clear();
+  if (record == 0) return;
+  const std::size_t k = record - (cut ? 4 : 0);
+  std::vector<double> r(record);
+  for (const std::uint64_t v : region.ids) {
+    const std::size_t bytes = record * sizeof(double);
+    if (::pread(fd, r.data(), bytes, static_cast<off_t>(v * bytes)) != static_cast<ssize_t>(bytes))
+      throw OutputError(path + ": short scratch file");
+    region.attributes.insert(region.attributes.end(), r.begin(), r.begin() + static_cast<std::ptrdiff_t>(k));
+    if (cut) {
+      region.position.push_back(static_cast<std::uint64_t>(r[k]));
+      region.wedge.push_back(static_cast<std::uint8_t>(r[k + 1]));
+      region.chart.push_back(static_cast<std::uint32_t>(r[k + 2]));
+      region.material.push_back(r[k + 3] < 0 ? UINT32_MAX : static_cast<std::uint32_t>(r[k + 3]));
+    }
+  }
+}
+
 void region_from_records(const std::vector<RegionRecord>& records, const std::vector<std::uint32_t>& label,
                          VertexCache& cache, PartitionSummary& summary, RegionBuffers& buffers, RegionData& region) {
   // Drop exact duplicates (same corner set), keeping the first: sorted by
@@ -601,9 +729,18 @@ void region_from_records(const std::vector<RegionRecord>& records, const std::ve
 
 // Pass 4: the region files of the job store.
 void write_region_files(const std::string& dir, const std::string& scratch, const std::string& vertices_path,
-                        std::size_t regions, const std::vector<std::uint32_t>& label, const PartitionOptions& options,
+                        const std::string& extras_path, std::size_t extras, std::size_t regions,
+                        const std::vector<std::uint32_t>& label, const PartitionOptions& options,
                         PartitionSummary& summary) {
   VertexCache cache(vertices_path, label.size(), options.cache_bytes);
+  struct Fd {
+    int fd = -1;
+    ~Fd() {
+      if (fd >= 0) ::close(fd);
+    }
+  } extras_file;
+  if (extras > 0 && (extras_file.fd = ::open(extras_path.c_str(), O_RDONLY | O_CLOEXEC)) < 0)
+    throw OutputError(extras_path + ": cannot reopen scratch file: " + std::strerror(errno));
   summary.smallest_region = SIZE_MAX;
   std::vector<RegionRecord> records;
   RegionBuffers buffers;
@@ -621,6 +758,7 @@ void write_region_files(const std::string& dir, const std::string& scratch, cons
     }
     std::remove(part.c_str());
     region_from_records(records, label, cache, summary, buffers, region);
+    add_extras(extras_file.fd, extras_path, extras, summary.cut, region);
     summary.halo_faces += region.halo.size() / 3;
     summary.largest_region = std::max(summary.largest_region, region.triangles.size() / 3);
     summary.smallest_region = std::min(summary.smallest_region, region.triangles.size() / 3);
@@ -639,7 +777,8 @@ PartitionSummary partition_mesh(const std::string& input, const std::string& dir
   const std::string scratch = dir + "/scratch";
   if (::mkdir(scratch.c_str(), 0777) != 0 && errno != EEXIST)
     throw OutputError(scratch + ": cannot create directory: " + std::strerror(errno));
-  const std::string vertices_path = scratch + "/vertices.bin", faces_path = scratch + "/faces.bin";
+  const std::string vertices_path = scratch + "/vertices.bin", faces_path = scratch + "/faces.bin",
+                    extras_path = scratch + "/extras.bin";
   // Scratch files go whatever happens: after a full disk they would keep the
   // space the next attempt needs.
   struct ScratchCleanup {
@@ -656,7 +795,7 @@ PartitionSummary partition_mesh(const std::string& input, const std::string& dir
     seconds = static_cast<double>(now - clock) / CLOCKS_PER_SEC;
     clock = now;
   };
-  const ScratchInput in = write_scratch_input(input, vertices_path, faces_path, options, summary);
+  const ScratchInput in = write_scratch_input(input, vertices_path, faces_path, extras_path, options, summary);
   lap(summary.cpu_seconds.read);
   KdTree tree = build_kd_tree(faces_path, in, options.region_faces, options, summary);
   const std::size_t regions = number_regions(tree);
@@ -667,7 +806,7 @@ PartitionSummary partition_mesh(const std::string& input, const std::string& dir
   const std::vector<std::uint32_t> label =
       assign_faces(scratch, faces_path, in, tree, regions, options.halo_width * summary.mean_edge, options, summary);
   lap(summary.cpu_seconds.assign);
-  write_region_files(dir, scratch, vertices_path, regions, label, options, summary);
+  write_region_files(dir, scratch, vertices_path, extras_path, in.extras, regions, label, options, summary);
   lap(summary.cpu_seconds.regions);
   summary.input_faces = in.faces - summary.duplicate_faces_dropped;
   summary.regions = regions;

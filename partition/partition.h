@@ -33,12 +33,21 @@
 //
 // Vertices used by faces of more than one region get role kBoundary (frozen
 // while regions are simplified); vertices of halo faces only get kHaloOnly.
+//
+// Attributes (mesh/attributes.h) go with their vertices: per file vertex a
+// record of its values (and, for a mesh cut at texture wedges, its position,
+// wedge flag, chart and material) in DIR/scratch/extras.bin, copied into each
+// region file for the region's vertices. A streamed PLY's vertex scalars are
+// read as read_mesh reads them, and its weld, like read_mesh's, joins only
+// vertices whose values are equal too.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <string>
+
+#include "mesh/attributes.h"
 
 namespace meshsimp {
 
@@ -64,6 +73,10 @@ struct PartitionSummary {
   std::size_t tree_passes = 0;
   double bbox_diagonal = 0, mean_edge = 0;
   bool streamed = false;  // false: went through read_mesh
+  // What the input carries besides geometry, values left out (they go into
+  // the region files: RegionData::attributes and the wedge arrays).
+  MeshAttributes attributes;
+  bool cut = false;  // cut at texture wedges (read_mesh's MeshAttributes::cut())
   double seconds = 0;
   // CPU time (user + system) of each pass: reading the input, the k-d tree,
   // assigning faces, writing the region files.

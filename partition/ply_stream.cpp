@@ -5,6 +5,7 @@
 #include <cctype>
 
 #include "mesh/errors.h"
+#include "mesh/io/formats.h"
 #include "mesh/io/ply_decoder.h"
 
 namespace meshsimp {
@@ -43,8 +44,15 @@ std::uint64_t PlyStream::face_count() const {
 }
 
 std::uint64_t PlyStream::read(const std::function<void(std::uint64_t, const Vec3&)>& on_vertex,
-                     const std::function<void(std::uint64_t, const std::uint32_t*, std::size_t)>& on_face) {
-  return ply::read_body(impl_->path, impl_->header, impl_->input, on_vertex, on_face).trailing_bytes;
+                              const std::function<void(std::uint64_t, const std::uint32_t*, std::size_t)>& on_face,
+                              const std::function<void(std::uint64_t, const std::vector<double>&)>& on_values) {
+  return ply::read_body(impl_->path, impl_->header, impl_->input, on_vertex, on_face, on_values).trailing_bytes;
+}
+
+MeshAttributes PlyStream::attributes(std::vector<int>* carried) const {
+  MeshAttributes a;
+  io::describe_attributes(impl_->header, &a, carried);
+  return a;
 }
 
 }  // namespace meshsimp

@@ -15,7 +15,9 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "mesh/attributes.h"
 #include "mesh/triangle_mesh.h"
 
 namespace meshsimp {
@@ -36,8 +38,14 @@ class PlyStream {
   // body, a non-finite or out-of-range coordinate or a corner index out of
   // range. Returns the bytes after the declared records that are not white
   // space (ply::BodyEnd::trailing_bytes: records the counts leave out).
+  // on_values, when given, receives every vertex's scalar property values
+  // before on_vertex (ply::ValuesFn: one per vertex property).
   std::uint64_t read(const std::function<void(std::uint64_t, const Vec3&)>& on_vertex,
-            const std::function<void(std::uint64_t, const std::uint32_t*, std::size_t)>& on_face);
+                     const std::function<void(std::uint64_t, const std::uint32_t*, std::size_t)>& on_face,
+                     const std::function<void(std::uint64_t, const std::vector<double>&)>& on_values = nullptr);
+  // The vertex properties read_mesh carries (their index among the vertex
+  // element's properties in `carried`) and what it drops, as read_mesh names them.
+  MeshAttributes attributes(std::vector<int>* carried) const;
 
  private:
   struct Impl;

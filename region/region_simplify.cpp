@@ -29,7 +29,11 @@ RegionMesh build_region_mesh(const RegionData& region, int strip_rings) {
   r.frozen.assign(mesh.n_vertices(), 0);
   for (auto v : mesh.vertices()) {
     const std::uint32_t s = mesh.property(r.soup.source, v);
-    const bool frozen = region.roles[s] != kInterior || r.soup.split_source[s];
+    // A texture seam or material border vertex (a copy of a position that
+    // has others) is frozen like a border: its copies may lie in other
+    // regions; the seam pass collapses them together (stitch/seam_pass.h).
+    const bool frozen =
+        region.roles[s] != kInterior || r.soup.split_source[s] || (!region.wedge.empty() && region.wedge[s]);
     r.frozen[v.idx()] = frozen;
   }
   // The strip along the border: breadth-first from the boundary vertices.
@@ -81,7 +85,10 @@ MeshPiece extract(const RegionData& region, const SoupMesh& soup) {
       const Vec3 p = mesh.point(TriMesh::VertexHandle(v));
       piece.positions.insert(piece.positions.end(), {p[0], p[1], p[2]});
       piece.ids.push_back(id);
-      piece.frozen.push_back(region.roles[mesh.property(soup.source, TriMesh::VertexHandle(v))] == kBoundary);
+      const std::uint32_t s = mesh.property(soup.source, TriMesh::VertexHandle(v));
+      piece.frozen.push_back(region.roles[s] == kBoundary);
+      if (!region.position.empty())
+        piece.position.push_back(region.position[s]), piece.wedge.push_back(region.wedge[s]);
     }
     index[v] = static_cast<int>(piece.ids.size() - 1);
   }

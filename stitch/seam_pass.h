@@ -14,12 +14,21 @@
 // (stitch/seam_rounds.h).
 #pragma once
 
+#include <cstdint>
+#include <vector>
+
 #include "local_simplify/simplify.h"
 #include "storage/job_store.h"
 
 namespace meshsimp {
 
-// Returns the simplified mesh; `result` (optional) gets the engine's report.
-TriMesh seam_pass(const MeshPiece& stitched, const SimplifyOptions& options, SimplifyResult* result = nullptr);
+// A cut job's stitched mesh (MeshPiece::position) collapses the copies of a
+// position together, as one twin group, along the seam.
+//
+// Returns the simplified mesh; `result` (optional) gets the engine's report,
+// `ids` (optional) the global id of every output vertex handle's vertex (the
+// input vertex it descends from).
+TriMesh seam_pass(const MeshPiece& stitched, const SimplifyOptions& options, SimplifyResult* result = nullptr,
+                  std::vector<std::uint64_t>* ids = nullptr);
 
 }  // namespace meshsimp

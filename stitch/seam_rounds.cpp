@@ -271,7 +271,10 @@ RegionData seam_cell_region(const PieceSource& pieces, const SeamCells& cells, s
     double p[3];
     std::uint32_t lowest_cell;  // lowest cell whose faces use it
     bool frozen, own, other;   // frozen in its piece; used by own / another cell's faces
+    std::uint64_t position;    // a cut job's wedge fields (MeshPiece), else unused
+    std::uint8_t wedge;
   };
+  bool cut = false;
   std::unordered_map<std::uint64_t, Vertex> vertex;
   std::vector<std::uint64_t> own, near;  // faces as global ids, stream order
   std::size_t largest_piece = 0;
@@ -296,6 +299,9 @@ RegionData seam_cell_region(const PieceSource& pieces, const SeamCells& cells, s
           x.lowest_cell = in;
           x.frozen = p.frozen[v] != 0;
           x.own = x.other = false;
+          cut = !p.position.empty();
+          x.position = cut ? p.position[v] : 0;
+          x.wedge = cut ? p.wedge[v] : 0;
         } else if (!std::equal(x.p, x.p + 3, &p.positions[3 * v])) {
           throw std::logic_error("seam round: vertex " + std::to_string(p.ids[v]) +
                                  " has different positions in two pieces (it should have been frozen)");
@@ -317,6 +323,7 @@ RegionData seam_cell_region(const PieceSource& pieces, const SeamCells& cells, s
       r.positions.insert(r.positions.end(), {x.p[0], x.p[1], x.p[2]});
       const bool shared = x.own && x.other;
       r.roles.push_back(!x.own ? kHaloOnly : shared ? kBoundary : kInterior);
+      if (cut) r.position.push_back(x.position), r.wedge.push_back(x.wedge);
       if (x.own) {
         n.free_vertices += !shared;
         if (x.lowest_cell == cell) {
@@ -345,6 +352,7 @@ RegionData seam_cell_region(const PieceSource& pieces, const SeamCells& cells, s
         r.ids.push_back(UINT64_MAX);
         r.positions.insert(r.positions.end(), {p[0], p[1], p[2]});
         r.roles.push_back(kHaloOnly);
+        if (cut) r.position.push_back(UINT64_MAX), r.wedge.push_back(0);
       }
       r.halo.push_back(l);
     }

@@ -13,13 +13,20 @@ MeshPiece stitch_pieces(std::size_t count, const std::function<MeshPiece(std::si
   struct Vertex {
     double p[3];
     std::uint8_t frozen;
+    std::uint64_t position;  // a cut job's wedge fields
+    std::uint8_t wedge;
   };
+  bool cut = false;
   std::unordered_map<std::uint64_t, Vertex> vertices;
   std::vector<std::uint64_t> faces;  // global ids, 3 per face
   for (std::size_t r = 0; r < count; ++r) {
     const MeshPiece piece = load(r);
     for (std::size_t i = 0; i < piece.vertex_count(); ++i) {
-      const Vertex v{{piece.positions[3 * i], piece.positions[3 * i + 1], piece.positions[3 * i + 2]}, piece.frozen[i]};
+      cut = !piece.position.empty();
+      const Vertex v{{piece.positions[3 * i], piece.positions[3 * i + 1], piece.positions[3 * i + 2]},
+                     piece.frozen[i],
+                     cut ? piece.position[i] : 0,
+                     cut ? piece.wedge[i] : std::uint8_t(0)};
       auto [it, inserted] = vertices.emplace(piece.ids[i], v);
       if (!inserted) {
         if (it->second.p[0] != v.p[0] || it->second.p[1] != v.p[1] || it->second.p[2] != v.p[2])
@@ -42,6 +49,7 @@ MeshPiece stitch_pieces(std::size_t count, const std::function<MeshPiece(std::si
     const Vertex& v = vertices.at(id);
     out.positions.insert(out.positions.end(), {v.p[0], v.p[1], v.p[2]});
     out.frozen.push_back(v.frozen);
+    if (cut) out.position.push_back(v.position), out.wedge.push_back(v.wedge);
   }
   vertices.clear();
   out.triangles.reserve(faces.size());

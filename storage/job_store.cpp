@@ -214,6 +214,7 @@ void write_manifest(const std::string& dir, const Manifest& m) {
     f.set_attr("input_faces", m.input_faces);
     f.set_attr("bbox_diagonal", m.bbox_diagonal);
     f.set_attr("mean_edge", m.mean_edge);
+    f.set_attr("attributes", m.attributes.dump());
   });
 }
 
@@ -259,6 +260,7 @@ Manifest read_manifest(const std::string& dir) {
     m.input_faces = f.attr_u64("input_faces");
     m.bbox_diagonal = f.attr_double("bbox_diagonal");
     m.mean_edge = f.attr_double("mean_edge");
+    m.attributes = nlohmann::json::parse(f.attr_string("attributes"));
     return m;
   } catch (const StoreCorrupt& e) {
     throw InputError(std::string(e.what()) +
@@ -267,6 +269,23 @@ Manifest read_manifest(const std::string& dir) {
     throw InputError(path + ": damaged options: " + e.what());
   }
 }
+
+// Attribute datasets exist only when the job has them; `has_NAME` says so
+// (written either way, so a missing dataset is damage, not absence).
+template <class T>
+void write_optional(H5File& f, const std::string& name, const std::vector<T>& data, std::size_t cols) {
+  f.set_attr("has_" + name, static_cast<std::uint64_t>(!data.empty()));
+  if (!data.empty()) f.write(name, data, cols);
+}
+
+template <class T>
+std::vector<T> read_optional(const H5File& f, const std::string& name, std::size_t cols) {
+  if (f.attr_u64("has_" + name) == 0) return {};
+  return f.read<T>(name, cols);
+}
+
+// An optional per-vertex array of `cols` columns: absent or one row per vertex.
+bool optional_sized(std::size_t size, std::size_t n) { return size == 0 || size == n; }
 
 void write_region(const std::string& path, const RegionData& r, std::uint64_t key, std::size_t index) {
   write_h5_atomically(path, [&](H5File& f) {
@@ -277,6 +296,13 @@ void write_region(const std::string& path, const RegionData& r, std::uint64_t ke
     f.write("roles", r.roles, 1);
     f.write("triangles", r.triangles, 3);
     f.write("halo", r.halo, 3);
+    const std::size_t k = r.ids.empty() ? 0 : r.attributes.size() / r.ids.size();
+    f.set_attr("attribute_count", static_cast<std::uint64_t>(k));
+    write_optional(f, "attributes", r.attributes, std::max<std::size_t>(k, 1));
+    write_optional(f, "position", r.position, 1);
+    write_optional(f, "wedge", r.wedge, 1);
+    write_optional(f, "chart", r.chart, 1);
+    write_optional(f, "material", r.material, 1);
   });
 }
 
@@ -289,8 +315,19 @@ RegionData read_region(const std::string& path, std::uint64_t key, std::size_t i
   r.roles = f.read<std::uint8_t>("roles", 1);
   r.triangles = f.read<std::uint32_t>("triangles", 3);
   r.halo = f.read<std::uint32_t>("halo", 3);
+  const std::size_t k = f.attr_u64("attribute_count");
+  r.attributes = read_optional<double>(f, "attributes", std::max<std::size_t>(k, 1));
+  r.position = read_optional<std::uint64_t>(f, "position", 1);
+  r.wedge = read_optional<std::uint8_t>(f, "wedge", 1);
+  r.chart = read_optional<std::uint32_t>(f, "chart", 1);
+  r.material = read_optional<std::uint32_t>(f, "material", 1);
   const std::size_t n = r.ids.size();
   check_sizes(path, r.positions.size() == 3 * n && r.roles.size() == n, "vertex arrays");
+  check_sizes(path,
+              (k == 0 ? r.attributes.empty() : r.attributes.size() == k * n) && optional_sized(r.position.size(), n) &&
+                  r.wedge.size() == r.position.size() && optional_sized(r.chart.size(), n) &&
+                  r.material.size() == r.chart.size(),
+              "attribute arrays");
   for (std::uint32_t v : r.triangles) check_sizes(path, v < n, "triangle indices");
   for (std::uint32_t v : r.halo) check_sizes(path, v < n, "halo indices");
   return r;
@@ -305,6 +342,8 @@ void write_piece(const std::string& path, const MeshPiece& p, std::uint64_t key,
     f.write("ids", p.ids, 1);
     f.write("frozen", p.frozen, 1);
     f.write("triangles", p.triangles, 3);
+    write_optional(f, "position", p.position, 1);
+    write_optional(f, "wedge", p.wedge, 1);
   });
 }
 
@@ -321,8 +360,11 @@ MeshPiece read_piece(const std::string& path, std::uint64_t key, std::size_t ind
   p.ids = f.read<std::uint64_t>("ids", 1);
   p.frozen = f.read<std::uint8_t>("frozen", 1);
   p.triangles = f.read<std::uint32_t>("triangles", 3);
+  p.position = read_optional<std::uint64_t>(f, "position", 1);
+  p.wedge = read_optional<std::uint8_t>(f, "wedge", 1);
   const std::size_t n = p.ids.size();
   check_sizes(path, p.positions.size() == 3 * n && p.frozen.size() == n, "vertex arrays");
+  check_sizes(path, optional_sized(p.position.size(), n) && p.wedge.size() == p.position.size(), "attribute arrays");
   for (std::uint32_t v : p.triangles) check_sizes(path, v < n, "triangle indices");
   return p;
 }

@@ -31,7 +31,7 @@ namespace meshsimp {
 
 // Bumped whenever a file of the store changes meaning; a job directory of
 // another version is refused, never half-read (the versions: docs/storage.md).
-constexpr std::uint64_t kJobFormatVersion = 5;
+constexpr std::uint64_t kJobFormatVersion = 6;
 
 // An input file by size and content hash. The hash is a 64-bit FNV-1a variant
 // over the file's raw bytes taken 8 at a time (plus an xor-shift per word):
@@ -81,6 +81,11 @@ struct Manifest {
   std::uint64_t input_vertices = 0;  // referenced vertices (what a ratio is of)
   std::uint64_t input_faces = 0;     // triangles after fan-splitting and dropping degenerate ones
   double bbox_diagonal = 0, mean_edge = 0;
+  // What the input carries besides geometry (mesh/attributes.h), values left
+  // out: names, types and roles of the vertex properties (their values are in
+  // the region files, in this order), whether the mesh is cut at texture
+  // wedges, the materials and material libraries, what is not carried.
+  nlohmann::json attributes = nlohmann::json::object();
 };
 
 // What ties a file to its job: the input's hash and the job's options,
@@ -137,6 +142,16 @@ struct RegionData {
   std::vector<std::uint64_t> ids;              // global vertex id: index in the input
   std::vector<std::uint8_t> roles;             // VertexRole
   std::vector<std::uint32_t> triangles, halo;  // 3 per face
+  // Attributes (empty for a geometry-only job): the original values, K per
+  // vertex in the manifest's order; for a mesh cut at texture wedges the file
+  // position each vertex is a copy of, whether that position has several
+  // copies (a seam or material border vertex: frozen like a region border),
+  // its chart (connected piece of the cut mesh) and material (UINT32_MAX: none).
+  // Seam-round cells carry `position` and `wedge` only.
+  std::vector<double> attributes;
+  std::vector<std::uint64_t> position;
+  std::vector<std::uint8_t> wedge;
+  std::vector<std::uint32_t> chart, material;
   std::size_t vertex_count() const { return ids.size(); }
 };
 void write_region(const std::string& path, const RegionData& region, std::uint64_t job_key, std::size_t index);
@@ -150,6 +165,9 @@ struct MeshPiece {
   std::vector<std::uint64_t> ids;
   std::vector<std::uint8_t> frozen;
   std::vector<std::uint32_t> triangles;
+  // A cut job's `position` and `wedge` per vertex (RegionData), empty otherwise.
+  std::vector<std::uint64_t> position;
+  std::vector<std::uint8_t> wedge;
   nlohmann::json stats;  // what produced it (counts, stop reason, error estimate)
   std::size_t vertex_count() const { return ids.size(); }
   std::size_t face_count() const { return triangles.size() / 3; }

@@ -4,6 +4,7 @@
 // wedges), OFF colours; what is not carried is named.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
@@ -165,17 +166,39 @@ TEST(Attributes, SimplifyNamesWhatItDropsInTheWarningAndTheReport) {
   EXPECT_EQ(quiet.err, "");
 }
 
-TEST(Attributes, OutOfCoreSaysItCarriesGeometryOnly) {
+// Out of core the scalars are carried as in core (job format 6); what the
+// output cannot hold is named, as in core.
+TEST(Attributes, OutOfCoreCarriesTheScalarsAndNamesWhatItCannot) {
   test::ScratchDir dir;
-  const auto r = test::run_meshsimp("simplify '" + std::string(MESHSIMP_TEST_DATA) + "/bun_zipper_res4.ply' '" +
-                                    dir.file("out.ply") + "' --ratio 0.3 --job '" + dir.file("job") + "' --report '" +
-                                    dir.file("r.json") + "'");
+  const std::string input = std::string(MESHSIMP_TEST_DATA) + "/bun_zipper_res4.ply";
+  auto r = test::run_meshsimp("simplify '" + input + "' '" + dir.file("out.ply") + "' --ratio 0.3 --job '" +
+                              dir.file("job") + "' --region-faces 300 --report '" + dir.file("r.json") + "'");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.err.find("out of core, only positions and faces are carried; not carried: vertex property "
-                       "'confidence', vertex property 'intensity'"),
+  EXPECT_EQ(r.err.find("not carried"), std::string::npos) << r.err;
+  EXPECT_NE(test::slurp(dir.file("r.json")).find("\"dropped\": []"), std::string::npos)
+      << test::slurp(dir.file("r.json"));
+  MeshAttributes a;
+  const TriMesh out = read_mesh(dir.file("out.ply"), nullptr, &a);
+  ASSERT_EQ(a.vertex.size(), 2u);
+  EXPECT_EQ(a.vertex[0].name, "confidence");
+  EXPECT_EQ(a.vertex[1].name, "intensity");
+  // Every value lies within the input's range (interpolated, not invented).
+  MeshAttributes in;
+  read_mesh(input, nullptr, &in);
+  for (std::size_t k = 0; k < 2; ++k) {
+    const auto [lo, hi] = std::minmax_element(in.vertex[k].values.begin(), in.vertex[k].values.end());
+    for (const double x : a.vertex[k].values) {
+      EXPECT_GE(x, *lo);
+      EXPECT_LE(x, *hi);
+    }
+  }
+  r = test::run_meshsimp("simplify '" + input + "' '" + dir.file("out.off") + "' --ratio 0.3 --job '" +
+                         dir.file("job2") + "' --region-faces 300");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("not carried to the output: vertex property 'confidence' (" + dir.file("out.off") +
+                       " cannot hold it)"),
             std::string::npos)
       << r.err;
-  EXPECT_NE(test::slurp(dir.file("r.json")).find("\"vertex property 'confidence'\""), std::string::npos);
 }
 
 }  // namespace

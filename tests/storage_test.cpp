@@ -51,6 +51,42 @@ TEST(Storage, RegionRoundTripIsExact) {
   EXPECT_EQ(back.roles, r.roles);
   EXPECT_EQ(back.triangles, r.triangles);
   EXPECT_EQ(back.halo, r.halo);
+  EXPECT_TRUE(back.attributes.empty() && back.position.empty() && back.chart.empty());
+}
+
+// Format 6: a region of a job with attributes holds every vertex's values
+// (K per vertex) and, for a mesh cut at texture wedges, its position, wedge
+// flag, chart and material; a piece holds position and wedge.
+TEST(Storage, AttributeArraysRoundTrip) {
+  const std::string dir = temp_dir("attributes");
+  RegionData r = sample_region(2000);
+  const std::size_t n = r.vertex_count();
+  for (std::size_t v = 0; v < n; ++v) {
+    r.attributes.insert(r.attributes.end(), {v * 0.5, 255.0 - v % 256, -1.25});
+    r.position.push_back(v / 2);
+    r.wedge.push_back(v % 3 == 0);
+    r.chart.push_back(static_cast<std::uint32_t>(v % 7));
+    r.material.push_back(v % 5 == 0 ? UINT32_MAX : 2);
+  }
+  write_region(region_path(dir, 1), r, 42, 1);
+  const RegionData back = read_region(region_path(dir, 1), 42, 1);
+  EXPECT_EQ(back.attributes, r.attributes);
+  EXPECT_EQ(back.position, r.position);
+  EXPECT_EQ(back.wedge, r.wedge);
+  EXPECT_EQ(back.chart, r.chart);
+  EXPECT_EQ(back.material, r.material);
+
+  MeshPiece p;
+  p.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  p.ids = {5, 9, 11};
+  p.frozen = {1, 0, 1};
+  p.triangles = {0, 1, 2};
+  p.position = {4, 4, 7};
+  p.wedge = {1, 1, 0};
+  write_piece(result_path(dir, 0), p, 42, 0);
+  const MeshPiece piece = read_piece(result_path(dir, 0), 42, 0);
+  EXPECT_EQ(piece.position, p.position);
+  EXPECT_EQ(piece.wedge, p.wedge);
 }
 
 TEST(Storage, EmptyDatasetsRoundTrip) {
@@ -131,6 +167,7 @@ TEST(Storage, ManifestRoundTripAndVersionCheck) {
   m.options.ratio = 0.01;
   m.options.max_error = "0.5%";
   m.state = "partitioned";
+  m.attributes = {{"vertex", {{{"name", "red"}, {"type", "uchar"}, {"role", 1}}}}, {"cut", false}};
   m.region_count = 12;
   m.input_vertices = 100;
   m.input_faces = 196;
@@ -143,20 +180,24 @@ TEST(Storage, ManifestRoundTripAndVersionCheck) {
   EXPECT_TRUE(back.options == m.options);
   EXPECT_EQ(back.region_count, 12u);
   EXPECT_EQ(back.state, "partitioned");
+  EXPECT_EQ(back.attributes, m.attributes);
   EXPECT_DOUBLE_EQ(resolve_max_error(back.options.max_error, back.bbox_diagonal), 0.0125);
 
   // Version 4 merged the stitched mesh into one stitched.h5 (job stitch and
-  // finish held it whole): refused by name, never half-read.
-  m.format_version = 4;
-  write_manifest(dir, m);
-  try {
-    read_manifest(dir);
-    FAIL() << "a version-4 manifest was accepted";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("job directory has format version 4, this meshsimp reads version 5; re-run "
-                                         "the job in a new directory"),
-              std::string::npos)
-        << e.what();
+  // finish held it whole); version 5 held geometry only (its output dropped
+  // the input's attributes): both refused by name, never half-read.
+  for (const std::uint64_t old : {4u, 5u}) {
+    m.format_version = old;
+    write_manifest(dir, m);
+    try {
+      read_manifest(dir);
+      FAIL() << "a version-" << old << " manifest was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("job directory has format version " + std::to_string(old) +
+                                           ", this meshsimp reads version 6; re-run the job in a new directory"),
+                std::string::npos)
+          << e.what();
+    }
   }
   m.format_version = kJobFormatVersion + 1;
   write_manifest(dir, m);
@@ -310,7 +351,7 @@ TEST(Storage, ManifestOfTheOldLayoutIsRefusedByVersion) {
     read_manifest(dir);
     FAIL() << "an old manifest was accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("job directory has format version 3, this meshsimp reads version 5"),
+    EXPECT_NE(std::string(e.what()).find("job directory has format version 3, this meshsimp reads version 6"),
               std::string::npos)
         << e.what();
   }

@@ -6,8 +6,10 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "mesh/io/mesh_io.h"
+#include "mesh/io/ply_decoder.h"
 #include "mesh/io/scan.h"
 #include "mesh/io/writer.h"
 
@@ -20,6 +22,9 @@ Precheck check_ply(const std::string& path, bool with_attributes = false);
 // The attributes check_ply(path, true) would carry and drop, without their
 // values: from the header alone.
 MeshAttributes ply_attribute_names(const std::string& path);
+// The vertex scalars of `header` check_ply carries (their property index in
+// `carried`) and what it drops, named in a->dropped.
+void describe_attributes(const ply::Header& header, MeshAttributes* a, std::vector<int>* carried);
 Precheck check_off(const std::string& path, const std::string& bytes, bool with_attributes = false);
 Precheck check_obj(const std::string& path, const std::string& bytes);
 Precheck check_stl(const std::string& path, const std::string& bytes);

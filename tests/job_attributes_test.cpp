@@ -1,0 +1,243 @@
+// SPDX-License-Identifier: Apache-2.0
+// Attributes out of core (job format 6, stitch/job_attributes.h): a coloured
+// and a textured input through `simplify --job` in small regions give
+// attributes within the in-core run's error bounds (`measure --attributes`),
+// every output colour is the input's at the vertex's closest point (the
+// in-core rule), texture seams and material borders stay seams, and the
+// bytes do not depend on threads or on a kill and resume.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+#include <thread>
+
+#include "distance/surface_index.h"
+#include "distance/transfer_attributes.h"
+#include "mesh/attributes.h"
+#include "mesh/io/mesh_io.h"
+#include "tests/support/cli_runner.h"
+
+namespace meshsimp {
+namespace {
+
+using test::file_exists;
+using test::run_meshsimp;
+using test::slurp;
+
+std::string scratch(const std::string& name) { return test::scratch_path("jobattr_" + name); }
+
+constexpr int kGrid = 60;  // 7,200 faces: 10 regions of at most 800
+
+double wave(double x, double y) { return 0.1 * std::sin(6 * x) * std::cos(5 * y); }
+
+// A wavy grid whose vertices carry a smooth colour (uchar RGB).
+const std::string& coloured_input() {
+  static const std::string path = [] {
+    const std::string p = scratch("coloured.ply");
+    std::ofstream out(p);
+    const int n = kGrid + 1;
+    out << "ply\nformat ascii 1.0\nelement vertex " << n * n
+        << "\nproperty double x\nproperty double y\nproperty double z\nproperty uchar red\nproperty uchar green\n"
+           "property uchar blue\nelement face "
+        << 2 * kGrid * kGrid << "\nproperty list uchar int vertex_indices\nend_header\n";
+    out.precision(17);
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const double x = static_cast<double>(i) / kGrid, y = static_cast<double>(j) / kGrid;
+        out << x << ' ' << y << ' ' << wave(x, y) << ' ' << std::lround(127.5 + 127.5 * std::sin(4 * x)) << ' '
+            << std::lround(127.5 + 127.5 * std::cos(3 * y)) << ' ' << std::lround(255 * x * y) << '\n';
+      }
+    for (int j = 0; j < kGrid; ++j)
+      for (int i = 0; i < kGrid; ++i) {
+        const int a = j * n + i;
+        out << "3 " << a << ' ' << a + 1 << ' ' << a + n + 1 << "\n3 " << a << ' ' << a + n + 1 << ' ' << a + n << '\n';
+      }
+    return p;
+  }();
+  return path;
+}
+
+// The same grid as an OBJ with two texture charts (x < 0.5 at u in [0, 0.45],
+// x > 0.5 at u in [0.55, 1]: a seam along x = 0.5) and two materials (a
+// border along y = 0.5).
+const std::string& textured_input() {
+  static const std::string path = [] {
+    const std::string p = scratch("textured.obj");
+    std::ofstream(scratch("textured.mtl")) << "newmtl top\nKd 1 0 0\nnewmtl bottom\nKd 0 0 1\n";
+    std::ofstream out(p);
+    out.precision(17);
+    out << "mtllib jobattr_textured.mtl\n";
+    const int n = kGrid + 1, half = kGrid / 2;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const double x = static_cast<double>(i) / kGrid, y = static_cast<double>(j) / kGrid;
+        out << "v " << x << ' ' << y << ' ' << wave(x, y) << '\n';
+      }
+    // vt rows: chart 0 for columns 0..half, chart 1 for columns half..kGrid.
+    const auto vt = [&](int chart, int i, int j) {
+      return chart == 0 ? j * (half + 1) + i + 1 : n * (half + 1) + j * (kGrid - half + 1) + (i - half) + 1;
+    };
+    for (int chart = 0; chart < 2; ++chart)
+      for (int j = 0; j < n; ++j)
+        for (int i = chart == 0 ? 0 : half; i <= (chart == 0 ? half : kGrid); ++i) {
+          const double x = static_cast<double>(i) / kGrid, y = static_cast<double>(j) / kGrid;
+          out << "vt " << (chart == 0 ? 0.9 * x : 0.55 + 0.9 * (x - 0.5)) << ' ' << y << '\n';
+        }
+    for (int part = 0; part < 2; ++part) {
+      out << "usemtl " << (part == 0 ? "bottom" : "top") << '\n';
+      for (int j = part * half; j < (part + 1) * half; ++j)
+        for (int i = 0; i < kGrid; ++i) {
+          const int chart = i < half ? 0 : 1;
+          const auto c = [&](int ii, int jj) {
+            return std::to_string(jj * n + ii + 1) + "/" + std::to_string(vt(chart, ii, jj));
+          };
+          out << "f " << c(i, j) << ' ' << c(i + 1, j) << ' ' << c(i + 1, j + 1) << '\n';
+          out << "f " << c(i, j) << ' ' << c(i + 1, j + 1) << ' ' << c(i, j + 1) << '\n';
+        }
+    }
+    return p;
+  }();
+  return path;
+}
+
+const std::string kRegions = " --ratio 0.05 --region-faces 800";
+
+nlohmann::json measure(const std::string& a, const std::string& b) {
+  const test::RunResult r = run_meshsimp("measure '" + a + "' '" + b + "' --attributes --json");
+  EXPECT_EQ(r.code, 0) << r.err;
+  return nlohmann::json::parse(r.out);
+}
+
+std::string job_output(const std::string& input, const std::string& name, int threads) {
+  const std::string out = scratch(name), dir = scratch(name + ".job");
+  std::system(("rm -rf '" + dir + "' '" + out + "'").c_str());
+  const test::RunResult r = run_meshsimp("simplify '" + input + "' '" + out + "'" + kRegions + " --job '" + dir +
+                                         "' --threads " + std::to_string(threads) + " -q");
+  EXPECT_EQ(r.code, 0) << r.err;
+  return out;
+}
+
+TEST(JobAttributes, ColoursOutOfCoreAreWithinTheInCoreBoundsAndTheClosestPointRule) {
+  const std::string input = coloured_input(), core = scratch("coloured_core.ply");
+  ASSERT_EQ(run_meshsimp("simplify '" + input + "' '" + core + "' --ratio 0.05 -q --overwrite").code, 0);
+  const std::string job = job_output(input, "coloured_job.ply", 2);
+  const nlohmann::json c = measure(input, core), j = measure(input, job);
+  ASSERT_TRUE(j.contains("color")) << j.dump();
+  const double core_rms = c["color"]["rms"], job_rms = j["color"]["rms"];
+  // Measured: in core 1.70, out of core (10 regions) 1.88 colour units, geometric RMS +29%.
+  EXPECT_GT(core_rms, 0.5);
+  EXPECT_LE(job_rms, 1.5 * core_rms) << "in core " << core_rms;
+  EXPECT_LE(static_cast<double>(j["rms"]), 1.5 * static_cast<double>(c["rms"]));
+
+  // Every output vertex holds the input's colour at its closest point.
+  MeshAttributes in, out;
+  const TriMesh original = read_mesh(input, nullptr, &in);
+  const TriMesh simplified = read_mesh(job, nullptr, &out);
+  ASSERT_EQ(out.vertex.size(), 3u);
+  const SurfaceIndex index(original);
+  std::size_t exact = 0;
+  for (const auto v : simplified.vertices()) {
+    const Vec3 p = simplified.point(v);
+    const SurfacePoint hit = index.closest(p);
+    std::vector<double> values;
+    interpolate_attributes(index, in, hit.triangle, hit.point, &values);
+    bool same = true;
+    for (int k = 0; k < 3; ++k) {
+      const double expected = clamp_to_type("uchar", values[k]), got = out.vertex[k].values[v.idx()];
+      EXPECT_LE(std::abs(expected - got), 1.0) << "vertex " << v.idx() << " channel " << k;
+      same = same && expected == got;
+    }
+    exact += same;
+  }
+  EXPECT_GE(exact, simplified.n_vertices() * 99 / 100);  // the rest: a rounding tie
+}
+
+TEST(JobAttributes, TextureSeamsAndMaterialBordersStaySeamsWithinTheInCoreBounds) {
+  const std::string input = textured_input(), core = scratch("textured_core.obj");
+  ASSERT_EQ(run_meshsimp("simplify '" + input + "' '" + core + "' --ratio 0.05 -q --overwrite").code, 0);
+  const std::string job = job_output(input, "textured_job.obj", 2);
+  const nlohmann::json c = measure(input, core), j = measure(input, job);
+  ASSERT_TRUE(j.contains("texture_deviation")) << j.dump();
+  const double core_dev = c["texture_deviation"]["rms"], job_dev = j["texture_deviation"]["rms"];
+  EXPECT_LE(job_dev, 1.5 * core_dev + 1e-4) << "in core " << core_dev;
+  EXPECT_LE(static_cast<double>(j["rms"]), 1.5 * static_cast<double>(c["rms"]) + 1e-4);
+
+  MeshAttributes a;
+  const TriMesh mesh = read_mesh(job, nullptr, &a);
+  ASSERT_TRUE(a.cut());
+  ASSERT_EQ(a.materials.size(), 2u);
+  const int u = a.find(AttributeRole::tex_u);
+  ASSERT_GE(u, 0);
+  // No face spans the seam (its corners' u all in one chart) or the material border.
+  std::map<std::uint32_t, int> copies;
+  for (const auto v : mesh.vertices()) ++copies[a.position[v.idx()]];
+  std::size_t seam_positions = 0;
+  for (const auto& [p, n] : copies) seam_positions += n > 1;
+  EXPECT_GT(seam_positions, 4u) << "the seam and the border kept some vertices";
+  for (const auto f : mesh.faces()) {
+    int left = 0, right = 0;
+    std::set<std::int32_t> materials;
+    for (const auto v : mesh.fv_range(f)) {
+      (a.vertex[u].values[v.idx()] < 0.5 ? left : right)++;
+      materials.insert(a.material[v.idx()]);
+    }
+    EXPECT_TRUE(left == 3 || right == 3) << "face " << f.idx() << " spans the seam";
+    EXPECT_EQ(materials.size(), 1u) << "face " << f.idx() << " spans the material border";
+  }
+  EXPECT_EQ(slurp(job_output(input, "textured_job1.obj", 1)), slurp(job)) << "1 and 2 threads differ";
+}
+
+TEST(JobAttributes, KilledColouredRunResumesToTheSameBytes) {
+  const std::string input = coloured_input();
+  const std::string reference_path = job_output(input, "coloured_ref.ply", 1);
+  const std::string reference = slurp(reference_path);
+  ASSERT_FALSE(reference.empty());
+  MeshAttributes carried;
+  read_mesh(reference_path, nullptr, &carried);
+  ASSERT_EQ(carried.vertex.size(), 3u) << "the job's output has its colours";
+  EXPECT_EQ(slurp(job_output(input, "coloured_t2.ply", 2)), reference) << "1 and 2 threads differ";
+  const std::string dir = scratch("coloured_killed.job"), out = scratch("coloured_killed.ply");
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    std::system(("rm -rf '" + dir + "' '" + out + "'").c_str());
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      const int null = ::open("/dev/null", O_WRONLY);
+      ::dup2(null, 1);
+      ::dup2(null, 2);
+      const std::string& binary = test::meshsimp_binary();
+      ::execl(binary.c_str(), binary.c_str(), "simplify", input.c_str(), out.c_str(), "--ratio", "0.05",
+              "--region-faces", "800", "--job", dir.c_str(), "--threads", "1", static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    const auto start = std::chrono::steady_clock::now();
+    while (!file_exists(dir + "/results/result_00002.h5") &&
+           std::chrono::steady_clock::now() - start < std::chrono::seconds(60))
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    if (!WIFSIGNALED(status)) continue;  // finished before the kill: try again
+    EXPECT_FALSE(file_exists(out));
+    const test::RunResult r =
+        run_meshsimp("simplify '" + input + "' '" + out + "'" + kRegions + " --job '" + dir + "' --threads 2");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.err.find("partition already done, resuming"), std::string::npos) << r.err;
+    EXPECT_TRUE(slurp(out) == reference) << "resumed output differs";
+    return;
+  }
+  GTEST_SKIP() << "the run always finished before it could be killed";
+}
+
+}  // namespace
+}  // namespace meshsimp
