@@ -18,6 +18,7 @@
 #include <fstream>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <sstream>
 
 #include "distance/surface_index.h"
@@ -28,6 +29,7 @@
 #include "mesh/soup_mesh.h"
 #include "region/region_simplify.h"
 #include "stitch/job_attributes.h"
+#include "stitch/piece_cache.h"
 #include "stitch/seam_pass.h"
 #include "stitch/seam_reference.h"
 #include "stitch/seam_rounds.h"
@@ -126,10 +128,14 @@ void make_directory(const std::string& path) {
     throw OutputError(path + ": cannot create the directory: " + std::strerror(errno));
 }
 
-std::size_t total_faces(const PieceSource& pieces) {
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < pieces.count; ++i) n += pieces.load(i).face_count();
-  return n;
+// The piece at `path` when it exists and verifies (else it is recomputed).
+std::optional<MeshPiece> valid_piece(const std::string& path, std::uint64_t key, std::size_t slot) {
+  if (!file_exists(path)) return std::nullopt;
+  try {
+    return read_piece(path, key, slot);
+  } catch (const StoreCorrupt&) {
+    return std::nullopt;
+  }
 }
 
 std::string read_text(const std::string& path) {
@@ -306,9 +312,33 @@ StitchStage job_stitch(const std::string& dir, const NoteFn& note) {
   const Manifest m = read_partitioned(dir);
   const std::uint64_t key = job_key(m);
   StitchStage stage;
+  // Counts: a seam vertex is in every piece that uses it; the seam ids (8
+  // bytes per seam vertex and piece) are the one array here that follows the
+  // input. Each piece is counted from its one read (a resumed stitch) or as
+  // it is replayed.
+  std::vector<std::size_t> faces(m.region_count), free_vertices(m.region_count);
+  std::vector<std::vector<std::uint64_t>> seams(m.region_count);
+  const auto count = [&](std::size_t r, const MeshPiece& p) {
+    faces[r] = p.face_count();
+    for (std::size_t v = 0; v < p.vertex_count(); ++v)
+      if (p.frozen[v])
+        seams[r].push_back(p.ids[v]);
+      else
+        ++free_vertices[r];
+  };
+  std::vector<char> valid(m.region_count, 0);
+  tbb::parallel_for(
+      std::size_t(0), static_cast<std::size_t>(m.region_count),
+      [&](std::size_t r) {
+        if (const std::optional<MeshPiece> p = valid_piece(stitched_path(dir, r), key, r)) {
+          count(r, *p);
+          valid[r] = 1;
+        }
+      },
+      tbb::simple_partitioner());
   std::vector<std::size_t> todo;
   for (std::size_t r = 0; r < m.region_count; ++r)
-    if (!piece_is_valid(stitched_path(dir, r), key, r)) todo.push_back(r);
+    if (!valid[r]) todo.push_back(r);
   stage.reused = todo.empty();
   if (!todo.empty()) {
     std::vector<std::size_t> missing;
@@ -348,25 +378,21 @@ StitchStage job_stitch(const std::string& dir, const NoteFn& note) {
           const std::size_t r = todo[i];
           const RegionData region = load_region(dir, m, r);
           const RegionCurve curve = read_curve(result_path(dir, r), key, r);
-          write_piece(stitched_path(dir, r), replay_region(region, curve, std::min(k[r], curve.size())), key, r);
+          const MeshPiece piece = replay_region(region, curve, std::min(k[r], curve.size()));
+          write_piece(stitched_path(dir, r), piece, key, r);
+          count(r, piece);
         },
         tbb::simple_partitioner());
   }
-  // Counts: a seam vertex is in every piece that uses it; the sorted seam ids
-  // (8 bytes per seam vertex) are the one array here that follows the input.
-  std::vector<std::uint64_t> seams;
-  const PieceSource pieces = stitched_pieces(dir, m);
-  for (std::size_t r = 0; r < pieces.count; ++r) {
-    const MeshPiece p = pieces.load(r);
-    stage.faces += p.face_count();
-    for (std::size_t v = 0; v < p.vertex_count(); ++v)
-      if (p.frozen[v])
-        seams.push_back(p.ids[v]);
-      else
-        ++stage.vertices;
+  std::vector<std::uint64_t> all_seams;
+  for (std::size_t r = 0; r < m.region_count; ++r) {
+    stage.faces += faces[r];
+    stage.vertices += free_vertices[r];
+    all_seams.insert(all_seams.end(), seams[r].begin(), seams[r].end());
+    std::vector<std::uint64_t>().swap(seams[r]);
   }
-  std::sort(seams.begin(), seams.end());
-  stage.seam_vertices = static_cast<std::size_t>(std::unique(seams.begin(), seams.end()) - seams.begin());
+  std::sort(all_seams.begin(), all_seams.end());
+  stage.seam_vertices = static_cast<std::size_t>(std::unique(all_seams.begin(), all_seams.end()) - all_seams.begin());
   stage.vertices += stage.seam_vertices;
   stage.seconds = seconds_since(start);
   return stage;
@@ -447,7 +473,8 @@ void seam_cell_curve(const std::string& dir, const Manifest& m, std::size_t roun
 // `stitched_rings` becomes 0.
 void run_seam_rounds(const std::string& dir, const Manifest& m, const SeamReference& band,
                      const SimplifyOptions& engine, int max_seam_rounds, const NoteFn& note,
-                     const CellCurves& cell_curves, PieceSource* current, int* stitched_rings, FinishStage* stage) {
+                     const CellCurves& cell_curves, std::shared_ptr<PieceCache>* current, int* stitched_rings,
+                     FinishStage* stage) {
   const std::uint64_t key = job_key(m);
   const std::size_t budget = m.options.region_faces;
   // The vertex count of the rounds' input, known once a round has counted
@@ -456,8 +483,9 @@ void run_seam_rounds(const std::string& dir, const Manifest& m, const SeamRefere
   std::size_t known_vertices = SIZE_MAX;
   for (int round = 0; round < max_seam_rounds; ++round) {
     const auto start = std::chrono::steady_clock::now();
-    const std::size_t faces = total_faces(*current);
+    const std::size_t faces = (*current)->total_faces();
     if (faces <= budget) break;
+    const PieceSource pieces = cached_pieces(*current);
     if (known_vertices != SIZE_MAX &&
         collapses_needed(known_vertices, faces, engine.target_vertices, std::max(engine.target_faces, budget * 9 / 10),
                          std::isfinite(engine.max_error)) == 0)
@@ -469,14 +497,14 @@ void run_seam_rounds(const std::string& dir, const Manifest& m, const SeamRefere
       say(note, "seam round " + std::to_string(round + 1) + ": " + std::to_string(faces) +
                     " faces, more than the region budget (" + std::to_string(budget) + "); cutting it into cells");
       make_directory(seam_dir(dir));
-      const SeamCells cells = seam_round_cells(*current, budget);
+      const SeamCells cells = seam_round_cells(pieces, budget);
       std::vector<SeamCellCounts> counts(cells.count());
       const double margin = 4 * cells.width;
       tbb::parallel_for(
           std::size_t(0), cells.count(),
           [&](std::size_t c) {
             const RegionData region =
-                seam_cell_region(*current, cells, static_cast<std::uint32_t>(c), band, margin, &counts[c]);
+                seam_cell_region(pieces, cells, static_cast<std::uint32_t>(c), band, margin, &counts[c]);
             write_region(path("region", c), region, key, slot(c));
           },
           tbb::simple_partitioner());
@@ -520,14 +548,21 @@ void run_seam_rounds(const std::string& dir, const Manifest& m, const SeamRefere
       samples[c] = sample_curve(read_curve(path("curve", c), key, slot(c)).costs, 1);
     const std::vector<std::size_t> k = split_by_threshold(samples, needed);
     samples.clear();
-    std::vector<std::size_t> piece_faces(index.cells), kept(index.cells);
+    // The next round's input: each piece cached as it is replayed (or from
+    // its one read when a resumed round wrote it already).
+    auto next = std::make_shared<PieceCache>(dir, static_cast<std::size_t>(index.cells));
+    std::vector<std::size_t> kept(index.cells);
     tbb::parallel_for(
         std::size_t(0), static_cast<std::size_t>(index.cells),
         [&](std::size_t c) {
           const RegionCurve curve = read_curve(path("curve", c), key, slot(c));
           kept[c] = std::min(k[c], curve.size());
-          if (!piece_is_valid(path("piece", c), key, slot(c)))
-            write_piece(path("piece", c), replay_region(region_of(c), curve, kept[c]), key, slot(c));
+          std::optional<MeshPiece> piece = valid_piece(path("piece", c), key, slot(c));
+          if (!piece) {
+            piece = replay_region(region_of(c), curve, kept[c]);
+            write_piece(path("piece", c), *piece, key, slot(c));
+          }
+          next->put(c, *piece);
         },
         tbb::simple_partitioner());
     SeamRoundReport report;
@@ -541,10 +576,8 @@ void run_seam_rounds(const std::string& dir, const Manifest& m, const SeamRefere
     report.vertices = index.vertices - collapses;
     known_vertices = report.vertices;
     report.most_faces_held = index.most_faces_held;
-    *current = PieceSource{static_cast<std::size_t>(index.cells), [dir, key, round](std::size_t c) {
-                             return read_piece(seam_path(dir, round, c, "piece"), key, seam_slot(round, c));
-                           }};
-    report.faces = total_faces(*current);
+    *current = std::move(next);
+    report.faces = (*current)->total_faces();
     report.seconds = seconds_since(start);
     stage->rounds.push_back(report);
     stage->most_faces_held = std::max(stage->most_faces_held, report.most_faces_held);
@@ -632,13 +665,16 @@ FinishStage job_finish(const std::string& dir, const std::string& output, const 
   refuse_job_input_as_output(m, output);
   FinishStage stage;
   const SimplifyOptions engine = finish_engine_options(m, progress);
-  PieceSource pieces = stitched_pieces(dir, m);
+  // Every stitched piece is read from the store once; the passes below read the cache.
+  std::shared_ptr<PieceCache> pieces = cache_pieces(stitched_pieces(dir, m), dir);
   int stitched_rings = 0;
-  SeamReference band = original_seam_band(dir, m, pieces, engine, reference_rings, note, &stitched_rings, &stage);
+  SeamReference band =
+      original_seam_band(dir, m, cached_pieces(pieces), engine, reference_rings, note, &stitched_rings, &stage);
   if (max_seam_rounds < 0) max_seam_rounds = kMaxSeamRounds;
   run_seam_rounds(dir, m, band, engine, max_seam_rounds, note, cell_curves, &pieces, &stitched_rings, &stage);
   // Within the budget now (unless the rounds stopped short or are off): merged in memory.
-  const MeshPiece s = stitch_pieces(pieces.count, pieces.load);
+  const PieceSource last = cached_pieces(std::move(pieces));
+  const MeshPiece s = stitch_pieces(last.count, last.load);
   stage.most_faces_held = std::max(stage.most_faces_held, s.face_count() + band.triangles.size());
   const bool attributes = layout_has_attributes(m.attributes);
   std::vector<std::uint64_t> ids;
