@@ -79,10 +79,14 @@ std::vector<Vec3> positions(const TriMesh& mesh) {
 }
 
 // Forward samples: the lattice points of every face, each with its closest
-// original point; weight = face area x quadrature weight.
+// original point; weight = face area x quadrature weight. Corners and the
+// points inside an edge are shared by the faces around them: each is queried
+// once (the same point bit for bit from either face, as the lattice weights
+// are i/n on both sides, so the answer is the same too).
 void forward_samples(const TriMesh& mesh, const SurfaceIndex& original, const FaceLattice& lattice, double tiny,
-                     std::vector<Sample>& out) {
+                     std::vector<Sample>& out, std::vector<SurfacePoint>& at_edge) {
   const std::size_t per_face = lattice.weight.size();
+  const int n = 1 << lattice.level;
   // `out` may hold the previous refresh's samples of this same mesh (the
   // connectivity is fixed during a pass): each one's closest point, a point
   // of the original, bounds the distance of the same sample now, which has
@@ -105,6 +109,32 @@ void forward_samples(const TriMesh& mesh, const SurfaceIndex& original, const Fa
   tbb::parallel_for(std::size_t(0), mesh.n_vertices(), [&](std::size_t i) {
     at_vertex[i] = original.closest(mesh.point(VH(static_cast<int>(i))), vertex_hint[i]);
   });
+  // The inner points of every edge, s = 1 .. n - 1 steps from halfedge 0's
+  // tail; `at_edge` holds the previous refresh's, whose closest points bound
+  // the new distances.
+  const std::size_t inner = static_cast<std::size_t>(n - 1);
+  const bool have_edges = at_edge.size() == mesh.n_edges() * inner;
+  at_edge.resize(mesh.n_edges() * inner);
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, mesh.n_edges(), 64), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t ei = r.begin(); ei != r.end(); ++ei) {
+          const auto h = mesh.halfedge_handle(TriMesh::EdgeHandle(static_cast<int>(ei)), 0);
+          const VH va = mesh.from_vertex_handle(h), vb = mesh.to_vertex_handle(h);
+          const Vec3 &a = mesh.point(va), &b = mesh.point(vb);
+          const double da = std::sqrt(at_vertex[va.idx()].distance2), db = std::sqrt(at_vertex[vb.idx()].distance2);
+          Vec3 sibling(0, 0, 0);
+          for (std::size_t k = 0; k < inner; ++k) {
+            const int step = static_cast<int>(k) + 1;
+            const Vec3 p = double(n - step) / n * a + double(step) / n * b;
+            double hint = std::min((p - a).norm() + da, (p - b).norm() + db);
+            if (k > 0) hint = std::min(hint, (p - sibling).norm());
+            SurfacePoint& slot = at_edge[ei * inner + k];
+            if (have_edges) hint = std::min(hint, (p - slot.point).norm());
+            slot = original.closest(p, hint);
+            sibling = slot.point;
+          }
+        }
+      });
   tbb::parallel_for(
       tbb::blocked_range<std::size_t>(0, mesh.n_faces(), 64), [&](const tbb::blocked_range<std::size_t>& r) {
         for (std::size_t fi = r.begin(); fi != r.end(); ++fi) {
@@ -114,18 +144,33 @@ void forward_samples(const TriMesh& mesh, const SurfaceIndex& original, const Fa
           const double area = 0.5 * OpenMesh::cross(b - a, c - a).norm();
           const std::array<const SurfacePoint*, 3> corner{&at_vertex[v[0]], &at_vertex[v[1]], &at_vertex[v[2]]};
           const std::array<const Vec3*, 3> x{&a, &b, &c};
+          // Side k runs from corner k to corner k + 1: its edge, and whether
+          // the edge's halfedge 0 runs the other way.
+          std::array<std::size_t, 3> side_edge{};
+          std::array<bool, 3> side_reversed{};
+          for (int k = 0; k < 3; ++k) {
+            const auto h = mesh.find_halfedge(VH(v[k]), VH(v[(k + 1) % 3]));
+            const auto e = mesh.edge_handle(h);
+            side_edge[k] = static_cast<std::size_t>(e.idx());
+            side_reversed[k] = h != mesh.halfedge_handle(e, 0);
+          }
           Vec3 sibling(0, 0, 0);  // the closest point of the face's previous sample
           bool have_sibling = false;
           for (std::size_t i = 0; i < per_face; ++i) {
             const auto& w = lattice.barycentric[i];
             const Vec3 p = w[0] * a + w[1] * b + w[2] * c;
+            // Side k holds the points without corner k + 2.
+            const int k = lattice.corner[i] >= 0 ? -1 : w[2] == 0 ? 0 : w[0] == 0 ? 1 : w[1] == 0 ? 2 : -1;
             SurfacePoint q;
             if (lattice.corner[i] >= 0) {
               q = *corner[lattice.corner[i]];
+            } else if (k >= 0) {
+              const int step = static_cast<int>(std::lround(w[(k + 1) % 3] * n));
+              q = at_edge[side_edge[k] * inner + static_cast<std::size_t>(side_reversed[k] ? n - 1 - step : step - 1)];
             } else {
               // The corners' and the previous sample's closest points bound this one's distance.
               double hint = have_sibling ? (p - sibling).norm() : std::numeric_limits<double>::infinity();
-              for (int k = 0; k < 3; ++k) hint = std::min(hint, (p - *x[k]).norm() + std::sqrt(corner[k]->distance2));
+              for (int j = 0; j < 3; ++j) hint = std::min(hint, (p - *x[j]).norm() + std::sqrt(corner[j]->distance2));
               if (have_previous) hint = std::min(hint, (p - out[fi * per_face + i].target).norm());
               q = original.closest(p, hint);
             }
@@ -354,9 +399,12 @@ Vec3 normal_of(const std::array<Vec3, 3>& x) { return OpenMesh::cross(x[1] - x[0
 // opposes_surface, what `meshsimp check --reference` counts as flipped) must
 // not come to oppose it (dragon_vrip_res3 at 2%: 56 flipped faces, 5 without
 // the fitting pass).
+//
+// `near` bounds each face's search: the original point of a forward sample
+// (any refresh's: each is a point of the original) near the face's centroid.
 std::size_t apply_valid(TriMesh& mesh, const std::vector<Vec3>& x, std::vector<Vec3>& target,
                         const std::vector<Vec3>& reference, double min_cos, double min_area,
-                        const SurfaceIndex& original, const std::vector<char>& opposed) {
+                        const SurfaceIndex& original, const std::vector<char>& opposed, const std::vector<Vec3>& near) {
   std::vector<std::array<std::uint32_t, 3>> faces(mesh.n_faces());
   for (FH f : mesh.faces()) faces[f.idx()] = face_vertices(mesh, f);
   std::size_t held = 0;
@@ -376,7 +424,8 @@ std::size_t apply_valid(TriMesh& mesh, const std::vector<Vec3>& x, std::vector<V
       bad[f] = !(len > 1e-6 * edges2) || !(0.5 * len > min_area) ||
                (ref > 0 && OpenMesh::dot(n, reference[f]) < min_cos * len * ref);
       const bool moved = target[v[0]] != x[v[0]] || target[v[1]] != x[v[1]] || target[v[2]] != x[v[2]];
-      if (!bad[f] && moved && !opposed[f]) bad[f] = opposes_surface(original, p[0], p[1], p[2]);
+      if (!bad[f] && moved && !opposed[f])
+        bad[f] = opposes_surface(original, p[0], p[1], p[2], ((p[0] + p[1] + p[2]) / 3 - near[f]).norm());
     });
     std::vector<std::uint32_t> revert;
     for (std::size_t f = 0; f < faces.size(); ++f) {
@@ -414,11 +463,20 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
     const auto v = face_vertices(mesh, f);
     reference[f.idx()] = normal_of({mesh.point(VH(v[0])), mesh.point(VH(v[1])), mesh.point(VH(v[2]))});
   }
-  std::vector<char> opposed(mesh.n_faces(), 0);
-  tbb::parallel_for(std::size_t(0), opposed.size(), [&](std::size_t f) {
-    const auto v = face_vertices(mesh, FH(static_cast<int>(f)));
-    opposed[f] = opposes_surface(original, mesh.point(VH(v[0])), mesh.point(VH(v[1])), mesh.point(VH(v[2])));
-  });
+  // The lattice point nearest the centroid, whose closest original point
+  // bounds the searches of opposes_surface (see apply_valid).
+  std::size_t central = 0;
+  for (std::size_t i = 1; i < lattice.barycentric.size(); ++i) {
+    auto off = [&](std::size_t j) {
+      double sum = 0;
+      for (double w : lattice.barycentric[j]) sum += (w - 1.0 / 3) * (w - 1.0 / 3);
+      return sum;
+    };
+    if (off(i) < off(central)) central = i;
+  }
+  const std::size_t per_face = lattice.weight.size();
+  std::vector<Vec3> near(mesh.n_faces());
+  std::vector<char> opposed;  // at the start, set after the first refresh
   const std::vector<Vec3> start = positions(mesh);
   Vec3 lo(start[0]), hi(start[0]);
   for (const Vec3& p : start) lo.minimize(p), hi.maximize(p);
@@ -434,6 +492,7 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
   // the length (backtracking), at most kHalvings times; then the pass ends.
   constexpr int kHalvings = 3;
   std::vector<Sample> forward, reverse, all, from_samples;
+  std::vector<SurfacePoint> at_edge;  // forward_samples' edge points, kept for its bounds
   Factorisation factorisation;
   std::vector<Vec3> from, solved;  // the step: from -> from + step * (solved - from)
   double from_energy = std::numeric_limits<double>::infinity(), step = 1;
@@ -442,11 +501,20 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
   double quartic = 0;  // fixed at the first refresh, so every round's energy is the same function
   bool quartic_set = false;
   while (true) {
-    forward_samples(mesh, original, lattice, tiny, forward);
+    forward_samples(mesh, original, lattice, tiny, forward, at_edge);
     reverse_samples(mesh, reverse_points, reverse_weights, tiny, reverse);
     all = forward;
     all.insert(all.end(), reverse.begin(), reverse.end());
     const std::vector<Vec3> x = positions(mesh);
+    for (std::size_t f = 0; f < near.size(); ++f) near[f] = forward[f * per_face + central].target;
+    if (opposed.empty()) {
+      opposed.resize(mesh.n_faces());
+      tbb::parallel_for(std::size_t(0), opposed.size(), [&](std::size_t f) {
+        const auto v = face_vertices(mesh, FH(static_cast<int>(f)));
+        const Vec3 &a = x[v[0]], &b = x[v[1]], &c = x[v[2]];
+        opposed[f] = opposes_surface(original, a, b, c, ((a + b + c) / 3 - near[f]).norm());
+      });
+    }
     if (solves == 0 && !quartic_set) quartic = quartic_coefficient(all, x, options.quartic_weight), quartic_set = true;
     const double e = energy(all, x, quartic);
     if (solves == 0) result.energy_before = e;
@@ -463,7 +531,7 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
         for (VH v : mesh.vertices()) mesh.set_point(v, from[v.idx()]);
         break;
       }
-      result.vertices_held += apply_valid(mesh, from, target, reference, min_cos, min_area, original, opposed);
+      result.vertices_held += apply_valid(mesh, from, target, reference, min_cos, min_area, original, opposed, near);
       continue;
     }
     const bool converged = e > (1 - options.min_gain) * from_energy;
@@ -478,7 +546,7 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
     solved = solve(mesh, from_samples, x, options.frozen, options.relative_spring, tangential, factorisation);
     ++solves;
     std::vector<Vec3> target = solved;
-    result.vertices_held += apply_valid(mesh, x, target, reference, min_cos, min_area, original, opposed);
+    result.vertices_held += apply_valid(mesh, x, target, reference, min_cos, min_area, original, opposed, near);
   }
   for (VH v : mesh.vertices()) {
     if (mesh.point(v) != start[v.idx()]) ++result.vertices_moved;

@@ -165,8 +165,17 @@ FlipResult flip_to_surface(TriMesh& mesh, const SurfaceIndex& original, const st
       }
     out.valid = out.delta < -1e-12 * (forward[q.f0.idx()] + forward[q.f1.idx()]);
     // No flip may turn a face against the original (what `meshsimp check --reference` counts).
+    // The corners' distances bound each centroid's (only the search's start).
+    auto centroid_bound = [&](const Triangle& t, std::array<VH, 3> v) {
+      const Vec3 centroid = (t[0] + t[1] + t[2]) / 3;
+      double bound = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < 3; ++k)
+        bound = std::min(bound, (centroid - t[k]).norm() + std::sqrt(samples.vertex_d2[v[k].idx()]));
+      return bound;
+    };
     if (out.valid)
-      out.valid = !opposes_surface(original, t0[0], t0[1], t0[2]) && !opposes_surface(original, t1[0], t1[1], t1[2]);
+      out.valid = !opposes_surface(original, t0[0], t0[1], t0[2], centroid_bound(t0, {q.a, q.d, q.c})) &&
+                  !opposes_surface(original, t1[0], t1[1], t1[2], centroid_bound(t1, {q.d, q.b, q.c}));
   };
 
   // Each pass visits the edges in index order and flips where it pays, as a
