@@ -4,6 +4,7 @@
 #include <unordered_map>
 
 #include "distance/surface_index.h"
+#include "local_simplify/fit_attributes.h"
 #include "mesh/twin_vertices.h"
 
 namespace meshsimp {
@@ -61,6 +62,7 @@ SimplifyResult simplify_with_attributes(TriMesh& mesh, SimplifyOptions options, 
   }
   const SurfaceIndex index(original);
   *carried = transfer_attributes(original, attributes, index, mesh, from, transfer);
+  fit_attributes(original, attributes, index, mesh, carried);
   return result;
 }
 

@@ -2,9 +2,8 @@
 // Attributes out of core (job format 6, stitch/job_attributes.h): a coloured
 // and a textured input through `simplify --job` in small regions give
 // attributes within the in-core run's error bounds (`measure --attributes`),
-// every output colour is the input's at the vertex's closest point (the
-// in-core rule), texture seams and material borders stay seams, and the
-// bytes do not depend on threads or on a kill and resume.
+// the colours are what the in-core fit gives on the same geometry, texture seams and material borders stay seams, and
+// the bytes do not depend on threads or on a kill and resume.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -23,6 +22,7 @@
 
 #include "distance/surface_index.h"
 #include "distance/transfer_attributes.h"
+#include "local_simplify/fit_attributes.h"
 #include "mesh/attributes.h"
 #include "mesh/io/mesh_io.h"
 #include "tests/support/cli_runner.h"
@@ -127,39 +127,45 @@ std::string job_output(const std::string& input, const std::string& name, int th
   return out;
 }
 
-TEST(JobAttributes, ColoursOutOfCoreAreWithinTheInCoreBoundsAndTheClosestPointRule) {
+TEST(JobAttributes, ColoursOutOfCoreAreWithinTheInCoreBoundsAndTheInCoreFit) {
   const std::string input = coloured_input(), core = scratch("coloured_core.ply");
   ASSERT_EQ(run_meshsimp("simplify '" + input + "' '" + core + "' --ratio 0.05 -q --overwrite").code, 0);
   const std::string job = job_output(input, "coloured_job.ply", 2);
   const nlohmann::json c = measure(input, core), j = measure(input, job);
   ASSERT_TRUE(j.contains("color")) << j.dump();
   const double core_rms = c["color"]["rms"], job_rms = j["color"]["rms"];
-  // Measured: in core 1.70, out of core (10 regions) 1.88 colour units, geometric RMS +29%.
+  // Measured: in core 1.05, out of core (10 regions) 1.25 colour units, geometric RMS +29%.
   EXPECT_GT(core_rms, 0.5);
   EXPECT_LE(job_rms, 1.5 * core_rms) << "in core " << core_rms;
   EXPECT_LE(static_cast<double>(j["rms"]), 1.5 * static_cast<double>(c["rms"]));
 
-  // Every output vertex holds the input's colour at its closest point.
+  // The colours are the in-core fit's on the job's geometry
+  // (local_simplify/fit_attributes.h): closest-point values, then the
+  // least-squares fit over both surfaces, here computed in memory.
   MeshAttributes in, out;
   const TriMesh original = read_mesh(input, nullptr, &in);
   const TriMesh simplified = read_mesh(job, nullptr, &out);
   ASSERT_EQ(out.vertex.size(), 3u);
   const SurfaceIndex index(original);
-  std::size_t exact = 0;
+  MeshAttributes expected = out;
   for (const auto v : simplified.vertices()) {
-    const Vec3 p = simplified.point(v);
-    const SurfacePoint hit = index.closest(p);
+    const SurfacePoint hit = index.closest(simplified.point(v));
     std::vector<double> values;
     interpolate_attributes(index, in, hit.triangle, hit.point, &values);
+    for (int k = 0; k < 3; ++k) expected.vertex[k].values[v.idx()] = clamp_to_type("uchar", values[k]);
+  }
+  fit_attributes(original, in, index, simplified, &expected);
+  std::size_t exact = 0;
+  for (const auto v : simplified.vertices()) {
     bool same = true;
     for (int k = 0; k < 3; ++k) {
-      const double expected = clamp_to_type("uchar", values[k]), got = out.vertex[k].values[v.idx()];
-      EXPECT_LE(std::abs(expected - got), 1.0) << "vertex " << v.idx() << " channel " << k;
-      same = same && expected == got;
+      const double e = expected.vertex[k].values[v.idx()], got = out.vertex[k].values[v.idx()];
+      EXPECT_LE(std::abs(e - got), 1.0) << "vertex " << v.idx() << " channel " << k;
+      same = same && e == got;
     }
     exact += same;
   }
-  EXPECT_GE(exact, simplified.n_vertices() * 99 / 100);  // the rest: a rounding tie
+  EXPECT_GE(exact, simplified.n_vertices() * 95 / 100);  // the rest: a rounding tie (summation order)
 }
 
 TEST(JobAttributes, TextureSeamsAndMaterialBordersStaySeamsWithinTheInCoreBounds) {
