@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
@@ -34,6 +35,7 @@
 #include "stitch/seam_reference.h"
 #include "stitch/seam_rounds.h"
 #include "stitch/stitch.h"
+#include "stitch/write_pieces.h"
 #include "storage/job_lock.h"
 
 namespace meshsimp {
@@ -590,6 +592,20 @@ void run_seam_rounds(const std::string& dir, const Manifest& m, const SeamRefere
   }
 }
 
+bool last_faces_over_budget(const PieceSource& pieces, std::size_t budget) {
+  std::size_t faces = 0;
+  for (std::size_t i = 0; i < pieces.count && faces <= budget; ++i) faces += pieces.load(i).face_count();
+  return faces > budget;
+}
+
+// A .ply name (any case); write_mesh decides the format by the same extension.
+bool is_ply(const std::string& path) {
+  if (path.size() < 4) return false;
+  std::string ext = path.substr(path.size() - 4);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext == ".ply";
+}
+
 // Step 4: the output mesh. The seam pass to the exact target, measuring
 // against the band plus the stitched mesh elsewhere; or, when the result of
 // the rounds is itself larger than a region, that result as it is.
@@ -672,8 +688,27 @@ FinishStage job_finish(const std::string& dir, const std::string& output, const 
       original_seam_band(dir, m, cached_pieces(pieces), engine, reference_rings, note, &stitched_rings, &stage);
   if (max_seam_rounds < 0) max_seam_rounds = kMaxSeamRounds;
   run_seam_rounds(dir, m, band, engine, max_seam_rounds, note, cell_curves, &pieces, &stitched_rings, &stage);
-  // Within the budget now (unless the rounds stopped short or are off): merged in memory.
   const PieceSource last = cached_pieces(std::move(pieces));
+  // The rounds reached the target with more faces than the budget: no
+  // in-core pass, and a PLY output is written piece by piece.
+  if (max_seam_rounds > 0 && last_faces_over_budget(last, m.options.region_faces) && is_ply(output)) {
+    const WrittenPieces counted = count_pieces(last);
+    if (collapses_needed(counted.vertices, counted.faces, engine.target_vertices, engine.target_faces, false) == 0) {
+      say(note, "the simplified mesh has " + std::to_string(counted.faces) +
+                    " faces, more than the region budget; writing the seam rounds' result piece by piece");
+      const WrittenPieces written = write_pieces_ply(last, output);
+      stage.seam.input_vertices = stage.seam.vertices = written.vertices;
+      stage.seam.input_faces = stage.seam.faces = written.faces;
+      stage.target_reached = true;  // stage.seam.stop stays not_run: no in-core seam pass
+      stage.most_faces_held = std::max(stage.most_faces_held, written.most_faces_held);
+      stage.vertices = written.vertices;
+      stage.faces = written.faces;
+      stage.seconds = seconds_since(start);
+      return stage;
+    }
+  }
+  // Within the budget now (unless the rounds stopped short or are off, or
+  // the output is not a PLY file): merged in memory.
   const MeshPiece s = stitch_pieces(last.count, last.load);
   stage.most_faces_held = std::max(stage.most_faces_held, s.face_count() + band.triangles.size());
   const bool attributes = layout_has_attributes(m.attributes);

@@ -247,9 +247,10 @@ TEST(SeamRounds, WorkingSetFollowsTheRegionSizeNotTheInput) {
     stitched.push_back(run.stitch.faces);
     held.push_back(most);
     EXPECT_LE(most, 4 * o.region_faces) << n << " x " << n;
-    // What the finish holds besides the rounds: the merged result, here the
-    // output itself (the rounds reached the target).
-    EXPECT_EQ(run.finish.most_faces_held, std::max(most, run.finish.faces));
+    // The rounds reached the target with more faces than the budget: the
+    // output is written piece by piece (stitch/write_pieces.h), never held.
+    EXPECT_GT(run.finish.faces, o.region_faces);
+    EXPECT_LE(run.finish.most_faces_held, 4 * o.region_faces) << n << " x " << n;
     std::system(("rm -rf '" + dir + "' '" + dir + ".ply' '" + input + "'").c_str());
   }
   EXPECT_GT(stitched[1], 4 * stitched[0] * 9 / 10) << "the stitched mesh follows the input";
