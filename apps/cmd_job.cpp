@@ -15,6 +15,7 @@
 #include "apps/cli.h"
 #include "mesh/errors.h"
 #include "mesh/io/file_bytes.h"
+#include "local_simplify/preset.h"
 #include "pipeline/pipeline.h"
 
 namespace meshsimp::cli {
@@ -230,6 +231,21 @@ CLI::App* bind_partition(CLI::App* job, JobArgs& a) {
   part->add_option("--metric", a.options.metric, "Collapse cost: qem, amqe or smqe")
       ->check(CLI::IsMember({"qem", "amqe", "smqe"}))
       ->capture_default_str();
+  part->add_option("--qem-until", a.options.qem_until,
+                   "Order a region's collapses by qem until it is down to this multiple of its share of the "
+                   "target, then by --metric (0 = --metric throughout)")
+      ->check(finite_range(0.0, 1000.0))
+      ->capture_default_str();
+  // Out of core only a preset's schedule applies (regions keep their
+  // curves replayable: no fitting, no flips); --qem-until given wins.
+  part->add_option_function<std::string>(
+          "--preset",
+          [&a, part](const std::string& name) {
+            if (part->count("--qem-until") == 0) a.options.qem_until = simplify_preset(name).qem_until;
+          },
+          "fast: --qem-until 1.3, the schedule of `meshsimp simplify --preset fast` (its fitting does not run "
+          "out of core); accurate: 3")
+      ->check(CLI::IsMember({"accurate", "fast"}));
   part->add_option("--optimize-placement", a.options.optimize_placement, "Volume-based placement refinement iterations")
       ->check(CLI::Range(0, 100))
       ->capture_default_str();

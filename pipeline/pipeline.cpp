@@ -91,6 +91,7 @@ SimplifyOptions engine_options(const JobOptions& o) {
   e.optimize_placement = o.optimize_placement;
   e.min_subdivision = o.min_subdivision;
   e.max_subdivision = o.max_subdivision;
+  e.qem_until = o.qem_until;
   return e;
 }
 

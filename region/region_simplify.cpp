@@ -127,6 +127,12 @@ RegionCurve region_curve(const RegionData& region, const RegionSimplifyOptions& 
   if (r.free_vertices > 0 && (count_target || std::isfinite(options.max_error))) {
     // With no count target the engine still needs one: everything free may go.
     engine.target_vertices = mesh.n_vertices() - r.free_vertices + std::max<std::size_t>(floor, 1);
+    // qem_until counts in shares of the target (the vertices the region
+    // keeps at the global threshold, about), not in the floor it runs to.
+    if (engine.qem_until > 1 && count_target)
+      engine.qem_until *= (static_cast<double>(mesh.n_vertices() - r.free_vertices) +
+                           options.keep_fraction * static_cast<double>(r.free_vertices)) /
+                          static_cast<double>(engine.target_vertices);
     result = simplify(mesh, engine);
   }
   curve.stats = {{"input_vertices", region.vertex_count()},

@@ -114,6 +114,7 @@ nlohmann::json JobOptions::to_json() const {
                       {"min_subdivision", min_subdivision},
                       {"max_subdivision", max_subdivision}};
   j["max_error"] = max_error;
+  if (qem_until > 0) j["qem_until"] = qem_until;
   return j;
 }
 
@@ -130,6 +131,7 @@ JobOptions JobOptions::from_json(const nlohmann::json& j) {
   o.optimize_placement = j.at("optimize_placement").get<int>();
   o.min_subdivision = j.at("min_subdivision").get<int>();
   o.max_subdivision = j.at("max_subdivision").get<int>();
+  o.qem_until = j.value("qem_until", 0.0);
   return o;
 }
 

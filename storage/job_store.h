@@ -60,6 +60,11 @@ struct JobOptions {
   // bounding-box diagonal (resolved with the manifest's bbox_diagonal).
   std::string max_error;
   int optimize_placement = 0, min_subdivision = 1, max_subdivision = 4;
+  // The engine's schedule (SimplifyOptions::qem_until): collapses by qem
+  // until a region (or seam cell) is down to this multiple of its share of
+  // the target, then by `metric`; 0 = `metric` throughout. In the options
+  // (and the job key) only when set, so older jobs keep their key.
+  double qem_until = 0;
 
   nlohmann::json to_json() const;
   static JobOptions from_json(const nlohmann::json& j);

@@ -13,6 +13,8 @@
 #include <fstream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "tests/support/cli_runner.h"
 
 namespace {
@@ -228,6 +230,47 @@ TEST(JobIntegrity, SmallRegionsReachTheTargetOrAreRefused) {
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("--region-faces 20 is too small for this job"), std::string::npos) << r.err;
   EXPECT_FALSE(file_exists(tiny_out));
+}
+
+}  // namespace
+
+namespace {
+
+// `job partition --preset fast` stores the preset's schedule (qem until 1.3x
+// a region's share), an explicit --qem-until wins in either order, and the
+// regions follow it: the output differs from the metric throughout.
+TEST(JobIntegrity, PresetAndQemUntilSetTheRegionsSchedule) {
+  const std::string input = kData + "/bun_zipper_res4.ply";
+  const auto options_of = [&](const std::string& args) {
+    const std::string dir = scratch("schedule.job");
+    std::system(("rm -rf '" + dir + "'").c_str());
+    RunResult r = run("job partition '" + input + "' '" + dir + "' " + kOptions + " " + args + " -q");
+    EXPECT_EQ(r.code, 0) << r.err;
+    r = run("job status '" + dir + "' --json");
+    EXPECT_EQ(r.code, 0) << r.err;
+    const nlohmann::json options = nlohmann::json::parse(r.out).at("options");
+    return options.contains("qem_until") ? options.at("qem_until").get<double>() : -1.0;
+  };
+  EXPECT_EQ(options_of(""), -1.0) << "unset: not in the options";
+  EXPECT_EQ(options_of("--preset fast"), 1.3);
+  EXPECT_EQ(options_of("--preset fast --qem-until 2"), 2.0);
+  EXPECT_EQ(options_of("--qem-until 2 --preset fast"), 2.0);
+  const auto output_of = [&](const std::string& args) {
+    const std::string dir = scratch("schedule_run.job"), out = scratch("schedule_run.ply");
+    std::system(("rm -rf '" + dir + "' '" + out + "'").c_str());
+    for (const std::string& stage : {"job partition '" + input + "' '" + dir + "' " + kOptions + " " + args,
+                                     "job simplify '" + dir + "' --all", "job stitch '" + dir + "'",
+                                     "job finish '" + dir + "' '" + out + "'"}) {
+      const RunResult r = run(stage + " -q");
+      EXPECT_EQ(r.code, 0) << stage << ": " << r.err;
+    }
+    return slurp(out);
+  };
+  // At --ratio 0.3 the qem phase exists up to about 3x 0.3 of a region (above it: none).
+  const std::string metric = output_of(""), scheduled = output_of("--qem-until 1.5");
+  EXPECT_FALSE(metric.empty());
+  EXPECT_FALSE(scheduled.empty());
+  EXPECT_TRUE(metric != scheduled) << "--qem-until 1.5 changed nothing";
 }
 
 }  // namespace

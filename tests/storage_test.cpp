@@ -241,6 +241,14 @@ TEST(Storage, FilesAreTiedToTheirJobAndRegion) {
   m.options.ratio = 0;
   m.input.hash = 8;
   EXPECT_NE(job_key(m), key);
+  // qem_until is in the options (and the key) only when set: jobs made
+  // before it existed keep their key; set, it is kept and changes the key.
+  m.input.hash = 7;
+  EXPECT_EQ(m.options.to_json().count("qem_until"), 0u);
+  EXPECT_EQ(job_key(m), key);
+  m.options.qem_until = 1.3;
+  EXPECT_NE(job_key(m), key);
+  EXPECT_EQ(JobOptions::from_json(m.options.to_json()).qem_until, 1.3);
 }
 
 // Issue 13, item 1: HDF5's fletcher32 covers chunk data only, so a flipped
