@@ -690,9 +690,11 @@ FinishStage job_finish(const std::string& dir, const std::string& output, const 
   if (max_seam_rounds < 0) max_seam_rounds = kMaxSeamRounds;
   run_seam_rounds(dir, m, band, engine, max_seam_rounds, note, cell_curves, &pieces, &stitched_rings, &stage);
   const PieceSource last = cached_pieces(std::move(pieces));
+  const bool attributes = layout_has_attributes(m.attributes);
   // The rounds reached the target with more faces than the budget: no
-  // in-core pass, and a PLY output is written piece by piece.
-  if (max_seam_rounds > 0 && last_faces_over_budget(last, m.options.region_faces) && is_ply(output)) {
+  // in-core pass, and a PLY output of geometry alone is written piece by
+  // piece (attributes are given from the regions to the merged mesh).
+  if (max_seam_rounds > 0 && !attributes && is_ply(output) && last_faces_over_budget(last, m.options.region_faces)) {
     const WrittenPieces counted = count_pieces(last);
     if (collapses_needed(counted.vertices, counted.faces, engine.target_vertices, engine.target_faces, false) == 0) {
       say(note, "the simplified mesh has " + std::to_string(counted.faces) +
@@ -709,10 +711,9 @@ FinishStage job_finish(const std::string& dir, const std::string& output, const 
     }
   }
   // Within the budget now (unless the rounds stopped short or are off, or
-  // the output is not a PLY file): merged in memory.
+  // the output is not a geometry-only PLY file): merged in memory.
   const MeshPiece s = stitch_pieces(last.count, last.load);
   stage.most_faces_held = std::max(stage.most_faces_held, s.face_count() + band.triangles.size());
-  const bool attributes = layout_has_attributes(m.attributes);
   std::vector<std::uint64_t> ids;
   const TriMesh mesh = finish_mesh(s, std::move(band), stitched_rings, engine, m.options.region_faces, max_seam_rounds,
                                    note, &stage, attributes ? &ids : nullptr);
