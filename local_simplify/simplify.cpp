@@ -2,6 +2,14 @@
 // The collapse loop. Read simplify.h first: it states what is computed; this
 // file is the how, top to bottom: setup, candidate evaluation (read-only,
 // parallel), the queue, committing a collapse (sequential), re-evaluation.
+// The units it drives, as in CGAL's and OpenMesh's decimaters:
+//   cost        collapse_cost.h (qem_cost.h, surface_cost.h): one object, swapped
+//               by the schedule; the loop never asks which metric runs
+//   placement   placement.h (quadrics, their optimum, the volume refinement)
+//   validity    collapse_kernel.h (the faces a collapse changes),
+//               post_kernel_refusal.h, original_orientation.h, deviation_bound.h,
+//               vertex_kind.h and the kind/twin rules below
+//   stop        the targets and max_error in run(), StopReason
 #include "local_simplify/simplify.h"
 
 #include <tbb/parallel_for.h>
@@ -19,10 +27,14 @@
 #include "distance/point_triangle.h"
 #include "distance/surface_index.h"
 #include "distance/triangle_intersect.h"
+#include "local_simplify/collapse_cost.h"
+#include "local_simplify/collapse_kernel.h"
 #include "local_simplify/deviation_bound.h"
-#include "local_simplify/face_lattice.h"
 #include "local_simplify/fit_to_surface.h"
 #include "local_simplify/flip_to_surface.h"
+#include "local_simplify/original_orientation.h"
+#include "local_simplify/placement.h"
+#include "local_simplify/post_kernel_refusal.h"
 #include "local_simplify/quadric.h"
 #include "local_simplify/vertex_kind.h"
 #include "mesh/errors.h"
@@ -106,25 +118,6 @@ using FH = TriMesh::FaceHandle;
 using EH = TriMesh::EdgeHandle;
 using HH = TriMesh::HalfedgeHandle;
 
-// A face of the post-kernel: an existing face with one corner moved to the
-// new position. `moved` is the corner (0..2) that moves.
-struct PostFace {
-  FH face;
-  std::array<VH, 3> corners;
-  std::array<HH, 3> sides;  // sides[k] runs from corner k to corner k + 1
-  int moved = -1;
-};
-
-struct Candidate {
-  bool valid = false;
-  Refusal refusal = Refusal::link_condition;  // why not, when !valid
-  HH halfedge;                                // collapse from -> to (from is removed)
-  Vec3 position{0, 0, 0};
-  double position_d2 = 0;  // squared distance of `position` to the original
-  double cost = 0;
-  double delta_forward = 0, delta_reverse = 0, delta_area = 0;
-};
-
 struct QueueEntry {
   double cost;
   std::uint32_t edge, version;
@@ -133,8 +126,6 @@ struct QueueEntry {
     return edge > o.edge;
   }
 };
-
-Vec3 triangle_normal(const Vec3& a, const Vec3& b, const Vec3& c) { return OpenMesh::cross(b - a, c - a); }
 
 class Simplifier {
  public:
@@ -145,9 +136,6 @@ class Simplifier {
  private:
   // --- setup ---
   void check_options();
-  void init_quadrics();
-  void init_distance_terms();
-  void attribute_to_current_faces();
   // Once: the schedule's switch to the accurate metric calls this again, and
   // rebuilding then indexed the partly simplified mesh as the "original".
   void build_reference() {
@@ -159,7 +147,6 @@ class Simplifier {
       original_ = owned_original_.get();
     }
   }
-  int level_for(std::size_t faces) const;
 
   // --- evaluation (thread-safe, reads only) ---
   Candidate evaluate(EH e) const;
@@ -197,7 +184,7 @@ class Simplifier {
   bool crosses_after(HH h, const Vec3& p) const {
     std::vector<PostFace> post;
     std::vector<FH> pre;
-    post_kernel(h, post, pre);
+    collapse_kernel(mesh_, h, post, pre);
     return crosses_after(post, pre, mesh_.to_vertex_handle(h), p);
   }
   bool lone_triangle(FH f) const;
@@ -210,61 +197,40 @@ class Simplifier {
     if (twin_.empty() || twin_[v.idx()] == kNoTwin) return;
     if (--twin_live_[twin_[v.idx()]] >= 1) --twin_extra_;
   }
-  void post_kernel(HH h, std::vector<PostFace>& post, std::vector<FH>& pre) const;
-  Refusal post_kernel_refusal(const std::vector<PostFace>& post, const Vec3& p) const;
   Vec3 corner_position(const PostFace& f, int k, const Vec3& p) const {
-    return k == f.moved ? p : mesh_.point(f.corners[k]);
+    return meshsimp::corner_position(mesh_, f, k, p);
   }
-  double corner_d2(const PostFace& f, int k, double p_d2) const {
-    return k == f.moved ? p_d2 : vertex_d2_[f.corners[k].idx()];
+  Refusal post_kernel_refusal(const std::vector<PostFace>& post, const Vec3& p) const {
+    return meshsimp::post_kernel_refusal(mesh_, post, p, opt_.max_normal_angle_deg);
   }
-  // The face term of a current face, its side samples from edge_samples_.
-  double face_term(FH f) const;
-  // The n - 1 lattice samples inside segment a -> b (n = 2^level), from a.
-  void sample_segment(const Vec3& a, double a_d2, const Vec3& b, double b_d2, EdgeSample* out) const;
-  void sample_edge(EH e);
-  SideSamples edge_side(HH h) const;
-  // Sum of the post-kernel's face terms; NaN when a face would be folded
-  // over (most of its samples' closest original triangles face the other way).
-  double post_forward(const std::vector<PostFace>& post, const Vec3& p, double p_d2, double* area) const;
-  bool faces_original(const std::array<Vec3, 3>& x, double hint) const;
-  double point_d2(const Vec3& x, double hint) const { return original_->closest(x, hint).distance2; }
-  Vec3 refine_position(const std::vector<PostFace>& post, Vec3 p) const;
-  void ring_faces(const std::vector<PostFace>& post, const std::vector<FH>& pre, std::vector<FH>& ring) const;
-  // Nearest face among post (moved) + ring for each reverse sample of `pre`;
-  // calls visit(sample, face, d2).
-  template <class Visit>
-  void attribute_samples(const std::vector<PostFace>& post, const std::vector<FH>& pre, const std::vector<FH>& ring,
-                         const Vec3& p, Visit visit) const;
+  // In core only: a caller's reference (a region and its halo, the seams'
+  // faces) does not cover every face, and a far closest triangle says nothing.
+  bool turns_against_original(const std::vector<PostFace>& post, const Vec3& p) const {
+    return !opt_.reference && meshsimp::turns_against_original(mesh_, *original_, post, p, cost_->vertex_distance2());
+  }
 
   // --- queue and commit ---
   void evaluate_and_queue(std::vector<EH>& edges);
   void mark_dirty(std::vector<EH>& edges);
   bool pop_clean(QueueEntry& top);
-  void recompute_face_terms();
   void refresh_all();
-  void refresh_level();
   void commit(const Candidate& c);
   double fit(OpenMesh::VPropHandleT<std::uint8_t> frozen_prop);
-  double running_rms(double d_forward, double d_reverse, double d_area) const;
 
   TriMesh& mesh_;
   const SimplifyOptions& opt_;
-  // The metric ordering the collapses now: qem while the schedule's cheap
-  // phase runs (SimplifyOptions::accurate_from_vertices), then opt_.metric.
-  Metric metric_ = opt_.metric;
-  bool distance_metric_ = false, reverse_ = false;
-  void set_metric(Metric m) {
-    metric_ = m;
-    distance_metric_ = m != Metric::qem;
-    reverse_ = m == Metric::smqe;
-  }
+  // The cost ordering the collapses now (collapse_cost.h): qem while the
+  // schedule's cheap phase runs, until accurate_from_ vertices are left (0:
+  // no such phase), then opt_.metric's.
+  std::unique_ptr<CostInputs> cost_inputs_;
+  std::unique_ptr<CollapseCost> cost_;
+  std::size_t accurate_from_ = 0;
   void switch_to_accurate();
-  bool folds_original(const Candidate& c) const;
-  bool turns_against_original(const Candidate& c) const;
-  bool turns_against_original(const std::vector<PostFace>& post, const Vec3& p) const;
+  // The rules against the original's orientation at the top of the queue
+  // (original_orientation.h): the cost's fold check, then the turn check.
+  bool against_original(const Candidate& c) const;
 
-  std::vector<Quadric> quadric_;
+  std::vector<Quadric> quadric_;  // per vertex (placement.h), merged by each collapse
   // The input's vertices and their area weights, the fitting pass's reverse samples.
   std::vector<Vec3> input_points_;
   std::vector<double> input_weights_;
@@ -296,23 +262,6 @@ class Simplifier {
   const SurfaceIndex* original_ = nullptr;  // options.reference or owned_original_
   std::size_t original_faces_ = 0;
   double original_area_ = 0;
-  int level_ = 0;
-  std::vector<FaceLattice> lattices_;
-  std::vector<double> vertex_d2_, face_error_, face_area_;
-  // Each live edge's 2^level - 1 inner lattice samples, from the from-vertex of
-  // its halfedge 0. A post-kernel face's outer side (between its two unmoved
-  // corners) is such an edge: every candidate reads them instead of querying.
-  // Stored by slot (edge_slot_): only the edges live when the level was set
-  // get one (collapses only remove edges), not every edge of the input.
-  std::vector<EdgeSample> edge_samples_;
-  std::vector<std::uint32_t> edge_slot_;
-  double total_forward_ = 0, total_area_ = 0, total_quadric_ = 0;
-
-  // SMQE reverse samples: the original vertices, each attributed to a face.
-  std::vector<Vec3> sample_point_;
-  std::vector<double> sample_weight_, sample_d2_;
-  std::vector<std::vector<std::uint32_t>> face_samples_;
-  double total_reverse_ = 0;
 
   std::vector<Candidate> candidate_;
   std::vector<std::uint32_t> version_;
@@ -321,8 +270,7 @@ class Simplifier {
   std::size_t vertices_ = 0, faces_ = 0;
   std::size_t rejected_ = 0;
   std::size_t flips_ = 0;
-  // SimplifyResult::work; evaluations run in parallel.
-  mutable std::atomic<std::uint64_t> evaluations_{0}, kernels_{0}, kernel_faces_{0}, reverse_pairs_{0};
+  mutable WorkCounters work_;  // SimplifyResult::work; evaluations run in parallel
 };
 
 void Simplifier::check_options() {
@@ -346,183 +294,20 @@ void Simplifier::check_options() {
                       std::to_string(mesh_.n_vertices()) + " vertices");
 }
 
-// Area-weighted face planes (a third of each face's area to each corner) plus
-// boundary constraint planes through each boundary edge, perpendicular to its
-// face, weighted by the squared edge length (Garland-Heckbert 1997, 6.2).
-void Simplifier::init_quadrics() {
-  quadric_.assign(mesh_.n_vertices(), Quadric{});
-  for (FH f : mesh_.faces()) {
-    auto h = mesh_.halfedge_handle(f);
-    const Vec3 &a = mesh_.point(mesh_.to_vertex_handle(h)),
-               &b = mesh_.point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h))),
-               &c = mesh_.point(mesh_.from_vertex_handle(h));
-    const Vec3 n = triangle_normal(a, b, c);
-    const double len = n.norm();
-    if (!(len > 0)) continue;
-    const Quadric q = Quadric::plane(n / len, a, len / 6);  // area/3 = |n|/6
-    for (VH v : mesh_.fv_range(f)) quadric_[v.idx()] += q;
-  }
-  if (opt_.boundary_weight > 0)
-    for (HH h : mesh_.halfedges()) {
-      if (!mesh_.is_boundary(h)) continue;
-      const FH f = mesh_.face_handle(mesh_.opposite_halfedge_handle(h));
-      const VH va = mesh_.from_vertex_handle(h), vb = mesh_.to_vertex_handle(h);
-      const Vec3 e = mesh_.point(vb) - mesh_.point(va);
-      auto fh = mesh_.halfedge_handle(f);
-      Vec3 n = triangle_normal(mesh_.point(mesh_.to_vertex_handle(fh)),
-                               mesh_.point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(fh))),
-                               mesh_.point(mesh_.from_vertex_handle(fh)));
-      Vec3 m = OpenMesh::cross(e, n);
-      const double len = m.norm();
-      if (!(len > 0)) continue;
-      const Quadric q = Quadric::plane(m / len, mesh_.point(va), opt_.boundary_weight * e.sqrnorm());
-      quadric_[va.idx()] += q;
-      quadric_[vb.idx()] += q;
-    }
-}
-
-// SMQE's reverse samples when the accurate phase starts on an already
-// simplified mesh: every input vertex goes to its nearest current face.
-void Simplifier::attribute_to_current_faces() {
-  std::vector<Vec3> points(mesh_.n_vertices(), Vec3(0, 0, 0));  // deleted vertices' slots stay unused
-  std::vector<std::array<std::uint32_t, 3>> triangles;
-  std::vector<FH> face_of;
-  for (VH v : mesh_.vertices()) points[v.idx()] = mesh_.point(v);
-  for (FH f : mesh_.faces()) {
-    std::array<std::uint32_t, 3> t{};
-    int k = 0;
-    for (VH v : mesh_.fv_range(f)) t[k++] = static_cast<std::uint32_t>(v.idx());
-    triangles.push_back(t);
-    face_of.push_back(f);
-  }
-  const SurfaceIndex current(points, triangles, IndexBuild::rebuilt_often);
-  const std::size_t n = input_points_.size();
-  sample_point_ = input_points_;
-  sample_weight_ = input_weights_;
-  sample_d2_.assign(n, 0.0);
-  std::vector<FH> nearest(n);
-  tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
-    const SurfacePoint q = current.closest(input_points_[i]);
-    sample_d2_[i] = q.distance2;
-    nearest[i] = q.triangle < face_of.size() ? face_of[q.triangle] : FH();
-  });
-  face_samples_.assign(mesh_.n_faces(), {});
-  total_reverse_ = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!nearest[i].is_valid() || !(sample_weight_[i] > 0)) continue;
-    face_samples_[nearest[i].idx()].push_back(static_cast<std::uint32_t>(i));
-    total_reverse_ += sample_weight_[i] * sample_d2_[i];
-  }
-}
-
 // The thesis's schedule: the cheap phase is over, the accurate metric takes
 // the remaining collapses from the mesh as it is now.
 void Simplifier::switch_to_accurate() {
-  set_metric(opt_.metric);
-  init_distance_terms();
+  cost_ = make_collapse_cost(opt_.metric, *cost_inputs_);
+  cost_->start(faces_, vertices_ < mesh_.n_vertices());
+  accurate_from_ = 0;
   refresh_all();
 }
 
-// QEM has no samples of its own: a collapse whose post-kernel face centroid
-// lies over an original triangle facing the other way folds the surface.
-// Checked when the candidate reaches the top of the queue (once per
-// collapse, not once per evaluation); a refused edge waits for its
-// neighbourhood to change, as an invalid one does.
-bool Simplifier::folds_original(const Candidate& c) const {
+bool Simplifier::against_original(const Candidate& c) const {
   thread_local std::vector<PostFace> post;
   thread_local std::vector<FH> pre;
-  post_kernel(c.halfedge, post, pre);
-  for (const PostFace& f : post) {
-    const std::array<Vec3, 3> x{corner_position(f, 0, c.position), corner_position(f, 1, c.position),
-                                corner_position(f, 2, c.position)};
-    if (!faces_original(x, std::numeric_limits<double>::infinity())) return true;
-  }
-  return false;
-}
-
-// Whether a post-kernel face that did not oppose the original comes to
-// oppose it (opposes_surface: what `meshsimp check --reference` counts as a
-// flipped face; the metrics' own fold rules sample differently and let a few
-// through: dragon_vrip_res3 at 2% without the fit, 5). At the top of the queue.
-// In core only: a caller's reference (a region and its halo, the seams'
-// faces) does not cover every face, and a far closest triangle says nothing.
-bool Simplifier::turns_against_original(const Candidate& c) const {
-  if (opt_.reference) return false;
-  thread_local std::vector<PostFace> post;
-  thread_local std::vector<FH> pre;
-  post_kernel(c.halfedge, post, pre);
-  return turns_against_original(post, c.position);
-}
-
-// The same for a post-kernel with the moved corner at p (a twin group's step).
-bool Simplifier::turns_against_original(const std::vector<PostFace>& post, const Vec3& p) const {
-  if (opt_.reference) return false;
-  // The unmoved corners' distances bound the centroids' (any value is safe:
-  // a bound too small only costs a full search; vertex_d2_ is kept for the
-  // distance metrics only).
-  auto centroid_hint = [&](const std::array<Vec3, 3>& x, const PostFace& f, int moved) {
-    double hint = std::numeric_limits<double>::infinity();
-    if (!distance_metric_) return hint;
-    const Vec3 centroid = (x[0] + x[1] + x[2]) / 3;
-    for (int k = 0; k < 3; ++k)
-      if (k != moved) hint = std::min(hint, (centroid - x[k]).norm() + std::sqrt(vertex_d2_[f.corners[k].idx()]));
-    return hint;
-  };
-  for (const PostFace& f : post) {
-    const std::array<Vec3, 3> after{corner_position(f, 0, p), corner_position(f, 1, p), corner_position(f, 2, p)};
-    if (!opposes_surface(*original_, after[0], after[1], after[2], centroid_hint(after, f, f.moved))) continue;
-    const std::array<Vec3, 3> before{mesh_.point(f.corners[0]), mesh_.point(f.corners[1]), mesh_.point(f.corners[2])};
-    if (!opposes_surface(*original_, before[0], before[1], before[2], centroid_hint(before, f, -1))) return true;
-  }
-  return false;
-}
-
-int Simplifier::level_for(std::size_t faces) const {
-  int k = 0;
-  // largest k with faces * 4^k <= original faces, i.e. floor(log4(F_o / F_s))
-  while (k < opt_.max_subdivision && faces * (std::size_t(4) << (2 * k)) <= original_faces_) ++k;
-  // Without the reverse term nothing sees a face bridging a gap whose
-  // corners and edge midpoints all lie on the surface (fandisk at 10%: amqe's
-  // Hausdorff 1.38% of the diagonal at level 1, 0.036% at level 2, qem's
-  // 0.045%): amqe samples face interiors from the start.
-  constexpr int kOneSidedMinLevel = 2;
-  const int floor = reverse_ ? opt_.min_subdivision : std::max(opt_.min_subdivision, kOneSidedMinLevel);
-  return std::min(std::max(k, floor), opt_.max_subdivision);
-}
-
-void Simplifier::init_distance_terms() {
-  build_reference();
-  lattices_.clear();
-  for (int k = 0; k <= opt_.max_subdivision; ++k) lattices_.push_back(make_face_lattice(k));
-  vertex_d2_.assign(mesh_.n_vertices(), 0.0);              // every vertex lies on its own surface
-  if (opt_.reference || vertices_ < mesh_.n_vertices()) {  // ... but maybe not on a given reference, or after collapses
-    std::vector<VH> vertices(mesh_.vertices_sbegin(), mesh_.vertices_end());
-    tbb::parallel_for(std::size_t(0), vertices.size(), [&](std::size_t i) {
-      vertex_d2_[vertices[i].idx()] = original_->closest(mesh_.point(vertices[i])).distance2;
-    });
-  }
-  face_error_.assign(mesh_.n_faces(), 0.0);
-  face_area_.assign(mesh_.n_faces(), 0.0);
-  total_area_ = 0;
-  for (FH f : mesh_.faces()) face_area_[f.idx()] = mesh_.calc_face_area(f), total_area_ += face_area_[f.idx()];
-  if (vertices_ == mesh_.n_vertices()) total_area_ = original_area_;  // the same sum, in the same order
-  level_ = level_for(faces_);
-  if (!reverse_) return;
-  if (vertices_ < mesh_.n_vertices()) return attribute_to_current_faces();
-  const std::size_t n = mesh_.n_vertices();
-  sample_point_.resize(n);
-  sample_weight_.assign(n, 0.0);
-  sample_d2_.assign(n, 0.0);
-  face_samples_.assign(mesh_.n_faces(), {});
-  for (VH v : mesh_.vertices()) {
-    sample_point_[v.idx()] = mesh_.point(v);
-    FH first;
-    for (FH f : mesh_.vf_range(v)) {
-      sample_weight_[v.idx()] += face_area_[f.idx()] / 3;
-      if (!first.is_valid() || f.idx() < first.idx()) first = f;
-    }
-    if (first.is_valid()) face_samples_[first.idx()].push_back(static_cast<std::uint32_t>(v.idx()));
-  }
+  collapse_kernel(mesh_, c.halfedge, post, pre);
+  return cost_->folds(post, c.position) || turns_against_original(post, c.position);
 }
 
 // ---------------------------------------------------------------------------
@@ -630,29 +415,7 @@ void Simplifier::remove_lone_triangle(FH f, VH anchor) {
   std::array<VH, 3> corners;
   int k = 0;
   for (VH v : mesh_.fv_range(f)) corners[k++] = v;
-  if (distance_metric_) total_forward_ -= face_error_[f.idx()], total_area_ -= face_area_[f.idx()];
-  std::vector<FH> near;
-  if (reverse_) {
-    for (FH g : mesh_.vf_range(anchor))
-      if (g != f) near.push_back(g);
-    for (std::uint32_t sample : face_samples_[f.idx()]) {
-      total_reverse_ -= sample_weight_[sample] * sample_d2_[sample];
-      FH best;
-      double best_d2 = std::numeric_limits<double>::infinity();
-      for (FH g : near) {
-        std::array<Vec3, 3> x;
-        int j = 0;
-        for (VH v : mesh_.fv_range(g)) x[j++] = mesh_.point(v);
-        const double d2 = closest_point_on_triangle(sample_point_[sample], x[0], x[1], x[2]).distance2;
-        if (d2 < best_d2) best_d2 = d2, best = g;
-      }
-      if (!best.is_valid()) continue;  // anchor has no other face: the sample is dropped
-      sample_d2_[sample] = best_d2;
-      total_reverse_ += sample_weight_[sample] * best_d2;
-      face_samples_[best.idx()].push_back(sample);
-    }
-    face_samples_[f.idx()].clear();
-  }
+  cost_->remove_face(f, anchor);
   if (opt_.no_self_intersections) grid_erase(f);
   mesh_.delete_face(f, true);
   --faces_;
@@ -762,7 +525,7 @@ bool Simplifier::commit_group(const Candidate& c) {
     step_collapse.refusal = Refusal::none;
     step_collapse.halfedge = x;
     step_collapse.position = mesh_.point(n);
-    step_collapse.position_d2 = distance_metric_ ? vertex_d2_[n.idx()] : 0;
+    if (const std::vector<double>* d2 = cost_->vertex_distance2()) step_collapse.position_d2 = (*d2)[n.idx()];
     step_collapse.cost = 0;  // the group's cost is the candidate's
     commit(step_collapse);
   }
@@ -990,8 +753,10 @@ bool Simplifier::keeps_edge_ties(HH h) const {
   for (std::uint32_t i = 0; i < n; ++i) {
     if (!survives[i]) continue;
     const std::uint32_t b = root(set_before, i), a = root(set_after, i);
-    if (class_after[b] < 0) class_after[b] = a;
-    else if (class_after[b] != static_cast<std::int64_t>(a)) return false;
+    if (class_after[b] < 0)
+      class_after[b] = a;
+    else if (class_after[b] != static_cast<std::int64_t>(a))
+      return false;
   }
   return true;
 }
@@ -1094,7 +859,7 @@ bool Simplifier::twin_steps(HH h, std::vector<GroupStep>* steps) const {
         step.island = true;
       } else {
         if (!link_condition_ok(x) || joins_twin(x)) continue;
-        post_kernel(x, post, pre);
+        collapse_kernel(mesh_, x, post, pre);
         if (post_kernel_refusal(post, mesh_.point(n)) != Refusal::none) continue;
         if (opt_.no_self_intersections && crosses_after(post, pre, n, mesh_.point(n))) continue;
         if (turns_against_original(post, mesh_.point(n))) continue;
@@ -1108,253 +873,8 @@ bool Simplifier::twin_steps(HH h, std::vector<GroupStep>* steps) const {
   return true;
 }
 
-// pre: every face touching v0 or v1. post: those not containing both, with
-// the corner at v0 or v1 marked as moved.
-void Simplifier::post_kernel(HH h, std::vector<PostFace>& post, std::vector<FH>& pre) const {
-  const VH v0 = mesh_.from_vertex_handle(h), v1 = mesh_.to_vertex_handle(h);
-  post.clear();
-  pre.clear();
-  for (VH v : {v0, v1})
-    for (FH f : mesh_.vf_range(v)) {
-      PostFace pf;
-      pf.face = f;
-      pf.moved = -1;
-      bool has0 = false, has1 = false;
-      auto fh = mesh_.halfedge_handle(f);
-      for (int k = 0; k < 3; ++k, fh = mesh_.next_halfedge_handle(fh)) {
-        const VH c = mesh_.from_vertex_handle(fh);
-        pf.corners[k] = c;
-        pf.sides[k] = fh;
-        if (c == v0) has0 = true, pf.moved = k;
-        if (c == v1) has1 = true, pf.moved = k;
-      }
-      if (has0 && has1) {
-        if (v == v0) pre.push_back(f);
-        continue;
-      }
-      pre.push_back(f);
-      post.push_back(pf);
-    }
-}
-
-Refusal Simplifier::post_kernel_refusal(const std::vector<PostFace>& post, const Vec3& p) const {
-  const double min_cos = std::cos(opt_.max_normal_angle_deg * M_PI / 180.0);
-  for (const PostFace& f : post) {
-    const Vec3 &a = mesh_.point(f.corners[0]), &b = mesh_.point(f.corners[1]), &c = mesh_.point(f.corners[2]);
-    const Vec3 before = triangle_normal(a, b, c);
-    const Vec3 after = triangle_normal(corner_position(f, 0, p), corner_position(f, 1, p), corner_position(f, 2, p));
-    const double la = after.norm(), lb = before.norm();
-    // Degenerate: twice the area tiny against the squared edge lengths.
-    const Vec3 x0 = corner_position(f, 0, p), x1 = corner_position(f, 1, p), x2 = corner_position(f, 2, p);
-    const double edges2 = (x1 - x0).sqrnorm() + (x2 - x1).sqrnorm() + (x0 - x2).sqrnorm();
-    if (!(la > 1e-6 * edges2)) return Refusal::degenerate;
-    if (lb > 0 && OpenMesh::dot(before, after) < min_cos * la * lb) return Refusal::flip;
-  }
-  return Refusal::none;
-}
-
-void Simplifier::sample_segment(const Vec3& a, double a_d2, const Vec3& b, double b_d2, EdgeSample* out) const {
-  meshsimp::sample_segment(*original_, a, a_d2, b, b_d2, 1 << level_, out);
-}
-
-void Simplifier::sample_edge(EH e) {
-  const int n = 1 << level_;
-  if (n == 1) return;
-  const HH h = mesh_.halfedge_handle(e, 0);
-  const VH a = mesh_.from_vertex_handle(h), b = mesh_.to_vertex_handle(h);
-  sample_segment(mesh_.point(a), vertex_d2_[a.idx()], mesh_.point(b), vertex_d2_[b.idx()],
-                 &edge_samples_[static_cast<std::size_t>(edge_slot_[e.idx()]) * (n - 1)]);
-}
-
-SideSamples Simplifier::edge_side(HH h) const {
-  const int n = 1 << level_;
-  if (n == 1) return {};
-  const EH e = mesh_.edge_handle(h);
-  return {&edge_samples_[static_cast<std::size_t>(edge_slot_[e.idx()]) * (n - 1)], h != mesh_.halfedge_handle(e, 0)};
-}
-
-double Simplifier::face_term(FH f) const {
-  std::array<Vec3, 3> x;
-  std::array<double, 3> d2;
-  std::array<SideSamples, 3> sides;
-  HH h = mesh_.halfedge_handle(f);
-  for (int k = 0; k < 3; ++k, h = mesh_.next_halfedge_handle(h)) {
-    const VH v = mesh_.from_vertex_handle(h);
-    x[k] = mesh_.point(v), d2[k] = vertex_d2_[v.idx()], sides[k] = edge_side(h);
-  }
-  return face_error(lattices_[level_], x, d2, *original_, nullptr, &sides);
-}
-
-// The post-kernel's faces share their spokes (new position -> unmoved
-// corner): each spoke's samples are computed once, and each face's outer side
-// is an edge of the mesh as it is, read from edge_samples_. At level 1 this
-// is one query per face instead of three, at level 2 six instead of twelve.
-double Simplifier::post_forward(const std::vector<PostFace>& post, const Vec3& p, double p_d2, double* area) const {
-  const int n = 1 << level_;
-  thread_local std::vector<std::pair<int, std::size_t>> spoke_of;  // corner vertex -> offset in spoke_samples
-  thread_local std::vector<EdgeSample> spoke_samples;
-  spoke_of.clear();
-  spoke_samples.clear();
-  if (n > 1) {
-    for (const PostFace& f : post)
-      for (int k = 0; k < 3; ++k)
-        if (k != f.moved) spoke_of.push_back({f.corners[k].idx(), 0});
-    std::sort(spoke_of.begin(), spoke_of.end());
-    spoke_of.erase(std::unique(spoke_of.begin(), spoke_of.end()), spoke_of.end());
-    spoke_samples.resize(spoke_of.size() * (n - 1));
-    for (std::size_t i = 0; i < spoke_of.size(); ++i) {
-      spoke_of[i].second = i * (n - 1);
-      const VH o(spoke_of[i].first);
-      sample_segment(p, p_d2, mesh_.point(o), vertex_d2_[o.idx()], &spoke_samples[spoke_of[i].second]);
-    }
-  }
-  auto spoke = [&](VH o, bool reversed) {
-    const auto it = std::lower_bound(spoke_of.begin(), spoke_of.end(), std::pair<int, std::size_t>{o.idx(), 0});
-    return SideSamples{&spoke_samples[it->second], reversed};
-  };
-  double sum = 0, a = 0;
-  for (const PostFace& f : post) {
-    const std::array<Vec3, 3> x{corner_position(f, 0, p), corner_position(f, 1, p), corner_position(f, 2, p)};
-    std::array<SideSamples, 3> sides;
-    if (n > 1) {
-      const int m = f.moved, next = (m + 1) % 3, prev = (m + 2) % 3;
-      sides[m] = spoke(f.corners[next], false);    // from the new position
-      sides[prev] = spoke(f.corners[prev], true);  // toward the new position
-      sides[next] = edge_side(f.sides[next]);      // the outer side, unmoved
-    }
-    Facing facing;
-    sum += face_error(lattices_[level_], x, {corner_d2(f, 0, p_d2), corner_d2(f, 1, p_d2), corner_d2(f, 2, p_d2)},
-                      *original_, &facing, &sides);
-    if (facing.folded()) return std::numeric_limits<double>::quiet_NaN();
-    a += 0.5 * triangle_normal(x[0], x[1], x[2]).norm();
-  }
-  if (area) *area = a;
-  return sum;
-}
-
-// QEM has no samples: check the closest original triangle of the centroid.
-bool Simplifier::faces_original(const std::array<Vec3, 3>& x, double hint) const {
-  const Vec3 centroid = (x[0] + x[1] + x[2]) / 3;
-  const SurfacePoint q = original_->closest(centroid, hint);
-  return OpenMesh::dot(triangle_normal(x[0], x[1], x[2]), original_->unit_normal(q.triangle)) >= 0;
-}
-
-// Thesis eq. 4.33-4.34: move p by the average of the vectors from the
-// post-kernel's samples to their closest original points, each weighted by
-// its area share and by its barycentric weight toward p (the shape function).
-Vec3 Simplifier::refine_position(const std::vector<PostFace>& post, Vec3 p) const {
-  const FaceLattice& lattice = lattices_[std::max(level_, 1)];
-  for (int iteration = 0; iteration < opt_.optimize_placement; ++iteration) {
-    Vec3 sum(0, 0, 0);
-    double weight_sum = 0;
-    for (const PostFace& f : post) {
-      const std::array<Vec3, 3> x{corner_position(f, 0, p), corner_position(f, 1, p), corner_position(f, 2, p)};
-      const double area = 0.5 * triangle_normal(x[0], x[1], x[2]).norm();
-      bool have_previous = false;
-      Vec3 previous(0, 0, 0);
-      for (std::size_t i = 0; i < lattice.weight.size(); ++i) {
-        const auto& w = lattice.barycentric[i];
-        const double shape = w[f.moved];
-        if (shape == 0) continue;
-        const Vec3 point = w[0] * x[0] + w[1] * x[1] + w[2] * x[2];
-        // Bound the search by the unmoved corners' nearest points and the
-        // previous sample's, as face_error does.
-        double hint = have_previous ? (point - previous).norm() : std::numeric_limits<double>::infinity();
-        for (int k = 0; k < 3; ++k)
-          if (k != f.moved) hint = std::min(hint, (point - x[k]).norm() + std::sqrt(vertex_d2_[f.corners[k].idx()]));
-        const SurfacePoint q = original_->closest(point, hint);
-        previous = q.point;
-        have_previous = true;
-        const double weight = area * lattice.weight[i] * shape;
-        sum += weight * (q.point - point);
-        weight_sum += weight;
-      }
-    }
-    if (!(weight_sum > 0)) break;
-    p += sum / weight_sum;
-  }
-  return p;
-}
-
-// Faces sharing a vertex with the post-kernel, outside the pre-kernel: the
-// ring the reverse samples may move to.
-void Simplifier::ring_faces(const std::vector<PostFace>& post, const std::vector<FH>& pre,
-                            std::vector<FH>& ring) const {
-  // Sorted lists, not linear searches: around a vertex of valence n the ring
-  // has O(n) faces, and n^2 membership tests made high-valence fans quadratic.
-  thread_local std::vector<FH> pre_sorted;
-  pre_sorted.assign(pre.begin(), pre.end());
-  std::sort(pre_sorted.begin(), pre_sorted.end());
-  ring.clear();
-  for (const PostFace& f : post)
-    for (int k = 0; k < 3; ++k) {
-      if (k == f.moved) continue;
-      for (FH g : mesh_.vf_range(f.corners[k]))
-        if (!std::binary_search(pre_sorted.begin(), pre_sorted.end(), g)) ring.push_back(g);
-    }
-  std::sort(ring.begin(), ring.end());
-  ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
-}
-
-template <class Visit>
-void Simplifier::attribute_samples(const std::vector<PostFace>& post, const std::vector<FH>& pre,
-                                   const std::vector<FH>& ring, const Vec3& p, Visit visit) const {
-  // Scratch reused across evaluations on this thread (this runs for every candidate).
-  thread_local std::vector<std::array<Vec3, 3>> triangles;
-  thread_local std::vector<FH> faces;
-  thread_local std::vector<Vec3> center;
-  thread_local std::vector<double> radius;
-  triangles.clear();
-  faces.clear();
-  for (const PostFace& f : post) {
-    triangles.push_back({corner_position(f, 0, p), corner_position(f, 1, p), corner_position(f, 2, p)});
-    faces.push_back(f.face);
-  }
-  for (FH g : ring) {
-    auto gh = mesh_.halfedge_handle(g);
-    triangles.push_back({mesh_.point(mesh_.from_vertex_handle(gh)), mesh_.point(mesh_.to_vertex_handle(gh)),
-                         mesh_.point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(gh)))});
-    faces.push_back(g);
-  }
-  // Bounding spheres let most triangles be skipped: start from the triangle
-  // with the nearest centre, then test only those whose sphere can beat it.
-  center.resize(triangles.size());
-  radius.resize(triangles.size());
-  for (std::size_t t = 0; t < triangles.size(); ++t) {
-    center[t] = (triangles[t][0] + triangles[t][1] + triangles[t][2]) / 3;
-    radius[t] = std::sqrt(std::max({(triangles[t][0] - center[t]).sqrnorm(), (triangles[t][1] - center[t]).sqrnorm(),
-                                    (triangles[t][2] - center[t]).sqrnorm()}));
-  }
-  std::uint64_t pairs = 0;
-  for (FH f : pre)
-    for (std::uint32_t s : face_samples_[f.idx()]) {
-      const Vec3& x = sample_point_[s];
-      std::size_t best_face = 0;
-      double nearest_center = std::numeric_limits<double>::infinity();
-      for (std::size_t t = 0; t < triangles.size(); ++t) {
-        const double d = (x - center[t]).sqrnorm();
-        if (d < nearest_center) nearest_center = d, best_face = t;
-      }
-      double best = std::numeric_limits<double>::infinity();
-      if (!triangles.empty()) {
-        const auto& t0 = triangles[best_face];
-        best = closest_point_on_triangle(x, t0[0], t0[1], t0[2]).distance2;
-      }
-      for (std::size_t t = 0; t < triangles.size(); ++t) {
-        if (t == best_face) continue;
-        const double gap = (x - center[t]).norm() - radius[t];
-        if (gap > 0 && gap * gap >= best) continue;
-        const double d2 = closest_point_on_triangle(x, triangles[t][0], triangles[t][1], triangles[t][2]).distance2;
-        if (d2 < best || (d2 == best && t < best_face)) best = d2, best_face = t;
-      }
-      visit(s, faces.empty() ? FH() : faces[best_face], best);
-      pairs += triangles.size();
-    }
-  reverse_pairs_.fetch_add(pairs, std::memory_order_relaxed);
-}
-
 Candidate Simplifier::evaluate(EH e) const {
-  evaluations_.fetch_add(1, std::memory_order_relaxed);
+  work_.evaluations.fetch_add(1, std::memory_order_relaxed);
   Candidate c;
   if (mesh_.status(e).deleted()) return c;
   auto refuse = [&c](Refusal why) {
@@ -1389,59 +909,14 @@ Candidate Simplifier::evaluate(EH e) const {
     if ((frozen_a || frozen_b) && joins_frozen(h)) return refuse(Refusal::frozen_border);
   }
 
-  const Quadric q = quadric_[a.idx()] + quadric_[b.idx()];
-  Vec3 p = keep_a   ? mesh_.point(a)
-           : keep_b ? mesh_.point(b)
-                    : quadric_minimizer(q, 0.5 * (mesh_.point(a) + mesh_.point(b)));
+  Vec3 p = collapse_position(mesh_, quadric_, a, b, keep_a, keep_b);
   thread_local std::vector<PostFace> post;
-  thread_local std::vector<FH> pre, ring;
-  post_kernel(h, post, pre);
-  kernels_.fetch_add(1, std::memory_order_relaxed);
-  kernel_faces_.fetch_add(post.size() + pre.size(), std::memory_order_relaxed);
-
-  auto forward_cost = [&](const Vec3& x, double* x_d2, double* area) {
-    const double hint = std::min((x - mesh_.point(a)).norm() + std::sqrt(vertex_d2_[a.idx()]),
-                                 (x - mesh_.point(b)).norm() + std::sqrt(vertex_d2_[b.idx()]));
-    *x_d2 = point_d2(x, hint);
-    return post_forward(post, x, *x_d2, area);
-  };
-
-  double pre_forward = 0, pre_area = 0;
-  if (distance_metric_) {
-    for (FH f : pre) pre_forward += face_error_[f.idx()], pre_area += face_area_[f.idx()];
-  }
-
-  if (metric_ == Metric::qem) {
-    if (const Refusal why = post_kernel_refusal(post, p); why != Refusal::none) return refuse(why);
-    c.cost = q(p) - quadric_[a.idx()](mesh_.point(a)) - quadric_[b.idx()](mesh_.point(b));
-  } else {
-    double p_d2 = 0, area = 0;
-    double forward = forward_cost(p, &p_d2, &area);
-    Refusal why = std::isnan(forward) ? Refusal::folds_original : post_kernel_refusal(post, p);
-    if (opt_.optimize_placement > 0 && !keep_a && !keep_b) {
-      const Vec3 refined = refine_position(post, p);
-      double r_d2 = 0, r_area = 0;
-      if (post_kernel_refusal(post, refined) == Refusal::none) {
-        const double r_forward = forward_cost(refined, &r_d2, &r_area);
-        if (!std::isnan(r_forward) && (why != Refusal::none || r_forward < forward))
-          p = refined, p_d2 = r_d2, area = r_area, forward = r_forward, why = Refusal::none;
-      }
-    }
-    if (why != Refusal::none) return refuse(why);
-    c.position_d2 = p_d2;
-    c.delta_forward = forward - pre_forward;
-    c.delta_area = area - pre_area;
-    c.cost = c.delta_forward;
-    if (reverse_) {
-      ring_faces(post, pre, ring);
-      kernel_faces_.fetch_add(ring.size(), std::memory_order_relaxed);
-      double delta = 0;
-      attribute_samples(post, pre, ring, p,
-                        [&](std::uint32_t s, FH, double d2) { delta += sample_weight_[s] * (d2 - sample_d2_[s]); });
-      c.delta_reverse = delta;
-      c.cost += delta;
-    }
-  }
+  thread_local std::vector<FH> pre;
+  collapse_kernel(mesh_, h, post, pre);
+  work_.kernels.fetch_add(1, std::memory_order_relaxed);
+  work_.kernel_faces.fetch_add(post.size() + pre.size(), std::memory_order_relaxed);
+  if (const Refusal why = cost_->evaluate(a, b, post, pre, !keep_a && !keep_b, &p, &c); why != Refusal::none)
+    return refuse(why);
   if (opt_.no_self_intersections && crosses_after(post, pre, mesh_.to_vertex_handle(h), p))
     return refuse(Refusal::self_intersection);
   if (!std::isfinite(c.cost)) return refuse(Refusal::not_finite);
@@ -1517,89 +992,21 @@ bool Simplifier::pop_clean(QueueEntry& top) {
   }
 }
 
-// Every edge's samples and face term at the current level, in parallel; the
-// total in face order.
-void Simplifier::recompute_face_terms() {
-  const std::size_t steps = (std::size_t(1) << level_) - 1;
-  std::vector<EH> edges(mesh_.edges_sbegin(), mesh_.edges_end());
-  edge_slot_.assign(mesh_.n_edges(), UINT32_MAX);
-  for (std::size_t i = 0; i < edges.size(); ++i) edge_slot_[edges[i].idx()] = static_cast<std::uint32_t>(i);
-  edge_samples_.assign(edges.size() * steps, EdgeSample{0, 0});
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, edges.size(), 64),
-                    [&](const tbb::blocked_range<std::size_t>& r) {
-                      for (std::size_t i = r.begin(); i != r.end(); ++i) sample_edge(edges[i]);
-                    });
-  std::vector<FH> faces(mesh_.faces_sbegin(), mesh_.faces_end());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.size(), 64),
-                    [&](const tbb::blocked_range<std::size_t>& r) {
-                      for (std::size_t i = r.begin(); i != r.end(); ++i)
-                        face_error_[faces[i].idx()] = face_term(faces[i]);
-                    });
-  total_forward_ = 0;
-  for (FH f : faces) total_forward_ += face_error_[f.idx()];
-}
-
-// A new metric: every candidate is evaluated now (the old keys are another
-// metric's costs, not comparable).
+// A new cost: every candidate is evaluated now (the old keys are another
+// cost's, not comparable).
 void Simplifier::refresh_all() {
-  if (distance_metric_) recompute_face_terms();
   queue_ = {};
   std::vector<EH> edges(mesh_.edges_sbegin(), mesh_.edges_end());
   evaluate_and_queue(edges);
-}
-
-// A new subdivision level changes every face term a little: recompute them,
-// then treat every edge as dirty. Its old key is a cost of the same metric at
-// the coarser level, so the lazy order stays close to the eager one while
-// only the edges that reach the top are evaluated again (most never do).
-void Simplifier::refresh_level() {
-  recompute_face_terms();
-  std::vector<EH> edges(mesh_.edges_sbegin(), mesh_.edges_end());
-  mark_dirty(edges);
-}
-
-double Simplifier::running_rms(double d_forward, double d_reverse, double d_area) const {
-  double sum = 0, area = 0;
-  switch (metric_) {
-    case Metric::qem:
-      sum = total_quadric_ + d_forward, area = original_area_;
-      break;
-    case Metric::amqe:
-      sum = total_forward_ + d_forward, area = total_area_ + d_area;
-      break;
-    case Metric::smqe:
-      sum = total_forward_ + d_forward + total_reverse_ + d_reverse, area = total_area_ + d_area + original_area_;
-      break;
-  }
-  sum = std::max(0.0, sum);
-  // An all-degenerate mesh has no area: its error is 0 if nothing moved off it.
-  if (!(area > 0)) return sum > 0 ? std::numeric_limits<double>::infinity() : 0.0;
-  return std::sqrt(sum / area);
 }
 
 void Simplifier::commit(const Candidate& c) {
   const HH h = c.halfedge;
   const VH removed = mesh_.from_vertex_handle(h), kept = mesh_.to_vertex_handle(h);
   std::vector<PostFace> post;
-  std::vector<FH> pre, ring;
-  post_kernel(h, post, pre);
-  // Reverse samples of the pre-kernel move to their nearest face of the new
-  // neighbourhood; decide before the collapse changes the handles' meaning.
-  std::vector<std::pair<std::uint32_t, FH>> moved_samples;
-  std::vector<FH> touched;
-  if (reverse_) {
-    ring_faces(post, pre, ring);
-    attribute_samples(post, pre, ring, c.position, [&](std::uint32_t s, FH f, double d2) {
-      total_reverse_ += sample_weight_[s] * (d2 - sample_d2_[s]);
-      sample_d2_[s] = d2;
-      moved_samples.push_back({s, f});
-    });
-    for (FH f : pre) face_samples_[f.idx()].clear();
-  }
-  if (metric_ == Metric::qem) total_quadric_ += c.cost;
-  if (distance_metric_) {
-    for (FH f : pre) total_forward_ -= face_error_[f.idx()], total_area_ -= face_area_[f.idx()];
-  }
+  std::vector<FH> pre;
+  collapse_kernel(mesh_, h, post, pre);
+  cost_->before_collapse(c, post, pre);
   const std::size_t removed_faces =
       mesh_.is_boundary(h) || mesh_.is_boundary(mesh_.opposite_halfedge_handle(h)) ? 1 : 2;
 
@@ -1613,23 +1020,8 @@ void Simplifier::commit(const Candidate& c) {
   --vertices_;
   count_removed(removed);
   faces_ -= removed_faces;
-  if (distance_metric_) {
-    vertex_d2_[kept.idx()] = c.position_d2;
-    for (EH e : mesh_.ve_range(kept)) sample_edge(e);
-    for (FH f : mesh_.vf_range(kept)) {
-      std::array<Vec3, 3> x;
-      int k = 0;
-      for (VH v : mesh_.fv_range(f)) x[k++] = mesh_.point(v);
-      face_error_[f.idx()] = face_term(f);
-      face_area_[f.idx()] = 0.5 * triangle_normal(x[0], x[1], x[2]).norm();
-      total_forward_ += face_error_[f.idx()];
-      total_area_ += face_area_[f.idx()];
-    }
-  }
-  for (auto [s, f] : moved_samples) {
-    face_samples_[f.idx()].push_back(s);
-    touched.push_back(f);
-  }
+  std::vector<FH> touched;
+  cost_->after_collapse(kept, c, touched);
   if (opt_.audit)
     opt_.audit(CollapseRecord{static_cast<std::uint32_t>(removed.idx()), static_cast<std::uint32_t>(kept.idx()),
                               c.position, c.cost});
@@ -1734,17 +1126,15 @@ SimplifyResult Simplifier::run() {
   faces_ = mesh_.n_faces();
   original_faces_ = mesh_.n_faces();  // every metric: the levels of the fit and of AMQE/SMQE
 
-  init_quadrics();
+  quadric_ = vertex_quadrics(mesh_, opt_.boundary_weight);
   for (FH f : mesh_.faces()) original_area_ += mesh_.calc_face_area(f);
-  // The schedule: qem first, down to accurate_from_vertices (never below the target).
-  std::size_t accurate_from = 0;
+  // The schedule: qem first, down to accurate_from_ vertices (never below the target).
   if (opt_.metric != Metric::qem && opt_.qem_until > 1 && !std::isfinite(opt_.max_error)) {
     const std::size_t target = std::max(target_v, opt_.target_faces / 2);
     if (target > 0)
-      accurate_from = static_cast<std::size_t>(std::llround(opt_.qem_until * static_cast<double>(target)));
-    if (accurate_from >= vertices_) accurate_from = 0;
+      accurate_from_ = static_cast<std::size_t>(std::llround(opt_.qem_until * static_cast<double>(target)));
+    if (accurate_from_ >= vertices_) accurate_from_ = 0;
   }
-  set_metric(accurate_from > 0 ? Metric::qem : opt_.metric);
   if (opt_.fit_iterations > 0 || opt_.metric == Metric::smqe) {
     input_points_.resize(mesh_.n_vertices());
     input_weights_.assign(mesh_.n_vertices(), 0.0);
@@ -1762,10 +1152,11 @@ SimplifyResult Simplifier::run() {
       }
     }
   }
-  if (distance_metric_)
-    init_distance_terms();
-  else
-    build_reference();  // for the fold check
+  build_reference();
+  cost_inputs_.reset(new CostInputs{mesh_, opt_, *original_, quadric_, original_faces_, original_area_, input_points_,
+                                    input_weights_, work_});
+  cost_ = make_collapse_cost(accurate_from_ > 0 ? Metric::qem : opt_.metric, *cost_inputs_);
+  cost_->start(faces_, false);
   candidate_.assign(mesh_.n_edges(), Candidate());
   version_.assign(mesh_.n_edges(), 0);
   dirty_.assign(mesh_.n_edges(), 0);
@@ -1803,13 +1194,12 @@ SimplifyResult Simplifier::run() {
       candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::link_condition;
       continue;
     }
-    if ((metric_ == Metric::qem && folds_original(c)) || turns_against_original(c)) {
+    if (against_original(c)) {
       ++rejected_;
       candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::folds_original;
       continue;
     }
-    if (std::isfinite(opt_.max_error) && running_rms(c.delta_forward + (metric_ == Metric::qem ? c.cost : 0),
-                                                     c.delta_reverse, c.delta_area) > opt_.max_error) {
+    if (std::isfinite(opt_.max_error) && cost_->rms_after(c) > opt_.max_error) {
       result.stop = StopReason::max_error;
       break;
     }
@@ -1832,8 +1222,7 @@ SimplifyResult Simplifier::run() {
       }
     } else {
       // Onto a twin: its other copies' faces may have changed since the evaluation.
-      if (has_kinds_ && kind(mesh_.to_vertex_handle(c.halfedge)) == VertexKind::twin &&
-          !keeps_edge_ties(c.halfedge)) {
+      if (has_kinds_ && kind(mesh_.to_vertex_handle(c.halfedge)) == VertexKind::twin && !keeps_edge_ties(c.halfedge)) {
         ++rejected_;
         candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::last_shared_edge;
         continue;
@@ -1848,16 +1237,20 @@ SimplifyResult Simplifier::run() {
     if (deviation_) deviation_->commit();
     ++result.collapses;
     if (opt_.no_self_intersections && 2 * faces_ < grid_faces_) grid_build();
-    if (metric_ != opt_.metric && vertices_ <= accurate_from) {
+    if (accurate_from_ > 0 && vertices_ <= accurate_from_) {
       switch_to_accurate();
-    } else if (distance_metric_ && level_for(faces_) != level_) {
-      level_ = level_for(faces_);
-      refresh_level();
+    } else if (cost_->update_level(faces_)) {
+      // Every face term changed a little: every edge is dirty. Its old key is
+      // a cost of the same metric at the coarser level, so the lazy order
+      // stays close to the eager one while only the edges that reach the top
+      // are evaluated again (most never do).
+      std::vector<EH> edges(mesh_.edges_sbegin(), mesh_.edges_end());
+      mark_dirty(edges);
     }
     if (opt_.progress && (result.collapses & 255) == 0)
       opt_.progress(static_cast<double>(result.input_vertices - vertices_) / span);
   }
-  result.estimated_rms = running_rms(0, 0, 0);
+  result.estimated_rms = cost_->rms();
   // Why the edges left could not collapse: every live edge's last refusal
   // (an edge still in the queue when a target stopped the run is not counted).
   for (EH e : mesh_.edges())
@@ -1872,8 +1265,7 @@ SimplifyResult Simplifier::run() {
     mesh_.add_property(frozen_prop);
     for (VH v : mesh_.vertices()) {
       const VertexKind k = has_kinds_ ? kind(v) : VertexKind::manifold;
-      mesh_.property(frozen_prop, v) =
-          (!frozen_.empty() && frozen_[v.idx()]) || k == VertexKind::twin;
+      mesh_.property(frozen_prop, v) = (!frozen_.empty() && frozen_[v.idx()]) || k == VertexKind::twin;
     }
   }
   const std::size_t written = written_vertices();
@@ -1883,7 +1275,7 @@ SimplifyResult Simplifier::run() {
   result.vertices = twin_.empty() ? mesh_.n_vertices() : written;
   result.faces = mesh_.n_faces();
   result.rejected_candidates = rejected_;
-  result.work = {evaluations_.load(), kernels_.load(), kernel_faces_.load(), reverse_pairs_.load()};
+  result.work = {work_.evaluations.load(), work_.kernels.load(), work_.kernel_faces.load(), work_.reverse_pairs.load()};
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
