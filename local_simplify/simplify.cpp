@@ -9,7 +9,7 @@
 //   validity    collapse_kernel.h (the faces a collapse changes),
 //               post_kernel_refusal.h, original_orientation.h, deviation_bound.h,
 //               vertex_kind.h and the kind/twin rules below
-//   stop        the targets and max_error in run(), StopReason
+//   stop        stop_condition.h (the targets, max_error; StopReason)
 #include "local_simplify/simplify.h"
 
 #include <tbb/parallel_for.h>
@@ -30,12 +30,15 @@
 #include "local_simplify/collapse_cost.h"
 #include "local_simplify/collapse_kernel.h"
 #include "local_simplify/deviation_bound.h"
+#include "local_simplify/face_grid.h"
 #include "local_simplify/fit_to_surface.h"
 #include "local_simplify/flip_to_surface.h"
+#include "local_simplify/link_condition.h"
 #include "local_simplify/original_orientation.h"
 #include "local_simplify/placement.h"
 #include "local_simplify/post_kernel_refusal.h"
 #include "local_simplify/quadric.h"
+#include "local_simplify/stop_condition.h"
 #include "local_simplify/vertex_kind.h"
 #include "mesh/errors.h"
 #include "mesh/twin_vertices.h"
@@ -118,6 +121,23 @@ using FH = TriMesh::FaceHandle;
 using EH = TriMesh::EdgeHandle;
 using HH = TriMesh::HalfedgeHandle;
 
+// A twin group's key in merged_key: above every vertex index (32 bits).
+constexpr std::uint64_t kTwinGroupKey = std::uint64_t(1) << 32;
+// The limits check_options enforces: SimplifyOptions::max_subdivision (a face
+// at level 6 has 2145 lattice samples; the thesis saw no gain above 4) and
+// optimize_placement.
+constexpr int kMaxSubdivision = 6, kMaxPlacementIterations = 100;
+// Edges per task when candidates are evaluated in parallel: one evaluation
+// costs tens to hundreds of closest-point queries, so small tasks balance.
+constexpr std::size_t kEvaluationsPerTask = 4;
+// Dirty entries met at the top of the queue are re-evaluated together, up to
+// this many: enough to keep both threads busy, few enough to stay near the top.
+constexpr std::size_t kDirtyBatch = 32;
+// The progress callback runs every this many collapses.
+constexpr std::size_t kProgressEvery = 256;
+// max_deviation's rounding room: this many ulps of the largest coordinate.
+constexpr double kDeviationRoundingUlps = 16;
+
 struct QueueEntry {
   double cost;
   std::uint32_t edge, version;
@@ -150,13 +170,13 @@ class Simplifier {
 
   // --- evaluation (thread-safe, reads only) ---
   Candidate evaluate(EH e) const;
-  bool link_condition_ok(HH h) const;
+  bool link_condition_ok(HH h) const { return meshsimp::link_condition_ok(mesh_, h); }
   bool joins_frozen(HH h) const;
   // --- vertex kinds (local_simplify/vertex_kind.h; only when has_kinds_) ---
   VertexKind kind(VH v) const;
   void setup_kinds();
   std::size_t written_vertices() const { return vertices_ - twin_extra_; }
-  Refusal link_refusal(HH h) const;  // link_condition, or hole_of_three when that is why
+  Refusal link_refusal(HH h) const { return meshsimp::link_refusal(mesh_, h); }
   Refusal kind_refusal(HH h) const;  // every rule that decides whether h may collapse
   bool joins_twin(HH h) const;
   // One more collapse of a twin group: `halfedge` collapses (island: its face,
@@ -173,13 +193,8 @@ class Simplifier {
   // --- no_self_intersections: the current faces in a uniform grid ---
   std::uint64_t merged_key(VH v) const {
     const std::uint32_t g = twin_.empty() ? kNoTwin : twin_[v.idx()];
-    return g != kNoTwin ? (std::uint64_t(1) << 32) | g : static_cast<std::uint64_t>(v.idx());
+    return g != kNoTwin ? kTwinGroupKey | g : static_cast<std::uint64_t>(v.idx());
   }
-  void grid_build();
-  void grid_insert(FH f);
-  void grid_erase(FH f);
-  template <class Visit>
-  void grid_visit(const Vec3& lo, const Vec3& hi, Visit visit) const;
   bool crosses_after(const std::vector<PostFace>& post, const std::vector<FH>& pre, VH kept, const Vec3& p) const;
   bool crosses_after(HH h, const Vec3& p) const {
     std::vector<PostFace> post;
@@ -248,12 +263,7 @@ class Simplifier {
   // Per vertex: its piece, the part of the halfedge mesh it is joined to by
   // edges (collapses never split a piece; twins join pieces).
   std::vector<std::uint32_t> piece_;
-  // no_self_intersections: cell size, cell -> faces, face -> its cells; rebuilt
-  // with a larger cell when the face count halves (faces grow as they go).
-  double grid_cell_ = 0;
-  std::size_t grid_faces_ = 0;
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid_;
-  std::vector<std::vector<std::uint64_t>> grid_of_face_;
+  FaceGrid grid_;  // no_self_intersections: the current faces
 
   // max_deviation: the bound, over original_ (the input itself: face i = triangle i).
   std::unique_ptr<DeviationBound> deviation_;
@@ -283,12 +293,12 @@ void Simplifier::check_options() {
   if (std::isfinite(opt_.max_deviation) && opt_.reference)
     throw OptionError("max deviation is measured against the input itself (no reference surface)");
   if (!(opt_.max_error >= 0)) throw OptionError("max error must be >= 0");
-  if (opt_.min_subdivision < 0 || opt_.max_subdivision > 6 || opt_.min_subdivision > opt_.max_subdivision)
-    throw OptionError("subdivision levels must satisfy 0 <= min <= max <= 6");
+  if (opt_.min_subdivision < 0 || opt_.max_subdivision > kMaxSubdivision || opt_.min_subdivision > opt_.max_subdivision)
+    throw OptionError("subdivision levels must satisfy 0 <= min <= max <= " + std::to_string(kMaxSubdivision));
   if (!(opt_.fit_quartic >= 0) || !std::isfinite(opt_.fit_quartic))
     throw OptionError("fit quartic weight must be finite and >= 0");
-  if (opt_.optimize_placement < 0 || opt_.optimize_placement > 100)
-    throw OptionError("placement iterations must be in [0, 100]");
+  if (opt_.optimize_placement < 0 || opt_.optimize_placement > kMaxPlacementIterations)
+    throw OptionError("placement iterations must be in [0, " + std::to_string(kMaxPlacementIterations) + "]");
   if (!opt_.frozen.empty() && opt_.frozen.size() != mesh_.n_vertices())
     throw OptionError("frozen mask has " + std::to_string(opt_.frozen.size()) + " entries for " +
                       std::to_string(mesh_.n_vertices()) + " vertices");
@@ -312,31 +322,6 @@ bool Simplifier::against_original(const Candidate& c) const {
 
 // ---------------------------------------------------------------------------
 // Candidate evaluation
-
-// The link condition (Dey et al.) and the degeneracies it misses, checked
-// without touching the mesh so it can run on many threads (OpenMesh's own
-// is_collapse_ok tags vertices and is not thread-safe; commit re-checks with it).
-bool Simplifier::link_condition_ok(HH h) const {
-  const VH v0 = mesh_.from_vertex_handle(h), v1 = mesh_.to_vertex_handle(h);
-  const HH o = mesh_.opposite_halfedge_handle(h);
-  const bool edge_boundary = mesh_.is_boundary(h) || mesh_.is_boundary(o);
-  if (!edge_boundary && mesh_.is_boundary(v0) && mesh_.is_boundary(v1)) return false;
-  VH vl, vr;
-  if (!mesh_.is_boundary(h)) vl = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h));
-  if (!mesh_.is_boundary(o)) vr = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o));
-  if (vl == vr) return false;
-  // An opposite vertex must keep at least 3 edges (interior) or 2 (boundary):
-  // fewer folds two faces onto each other or leaves a dangling edge.
-  for (VH w : {vl, vr})
-    if (w.is_valid() && mesh_.valence(w) <= (mesh_.is_boundary(w) ? 2u : 3u)) return false;
-  // Common neighbours of v0 and v1 must be exactly the opposite vertices.
-  for (VH a : mesh_.vv_range(v0)) {
-    if (a == v1 || a == vl || a == vr) continue;
-    for (VH b : mesh_.vv_range(v1))
-      if (a == b) return false;
-  }
-  return true;
-}
 
 // Collapsing v0 into a frozen v1 must not create an edge between v1 and
 // another frozen vertex: frozen vertices are the borders the pieces are
@@ -416,7 +401,7 @@ void Simplifier::remove_lone_triangle(FH f, VH anchor) {
   int k = 0;
   for (VH v : mesh_.fv_range(f)) corners[k++] = v;
   cost_->remove_face(f, anchor);
-  if (opt_.no_self_intersections) grid_erase(f);
+  if (opt_.no_self_intersections) grid_.erase(f);
   mesh_.delete_face(f, true);
   --faces_;
   for (VH v : corners)
@@ -539,20 +524,6 @@ bool Simplifier::commit_group(const Candidate& c) {
   return true;
 }
 
-// Why the link condition refuses h: a boundary edge whose hole has three
-// edges cannot collapse without closing the hole, which the engine never
-// does; a mesh with H such holes keeps at least 3H vertices.
-Refusal Simplifier::link_refusal(HH h) const {
-  const HH b = mesh_.is_boundary(h) ? h : mesh_.opposite_halfedge_handle(h);
-  if (!mesh_.is_boundary(b)) return Refusal::link_condition;
-  const HH third = mesh_.next_halfedge_handle(b);
-  if (mesh_.next_halfedge_handle(mesh_.next_halfedge_handle(third)) != b) return Refusal::link_condition;
-  // Not a lone triangle (its boundary is a 3-edge loop too): the last face of an island.
-  const HH inside = mesh_.opposite_halfedge_handle(b);
-  const VH opposite = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(inside));
-  return opposite == mesh_.to_vertex_handle(third) ? Refusal::link_condition : Refusal::hole_of_three;
-}
-
 Refusal Simplifier::kind_refusal(HH h) const {
   const VH from = mesh_.from_vertex_handle(h), to = mesh_.to_vertex_handle(h);
   const VertexKind kf = kind(from), kt = kind(to);
@@ -566,60 +537,6 @@ Refusal Simplifier::kind_refusal(HH h) const {
   if ((kf == VertexKind::twin || kt == VertexKind::twin) && !keeps_edge_ties(h)) return Refusal::last_shared_edge;
   if (!merged_link_ok(h)) return Refusal::link_condition;
   return Refusal::none;
-}
-
-// The grid's cell: twice the mean edge length of the current mesh.
-void Simplifier::grid_build() {
-  double length = 0;
-  std::size_t edges = 0;
-  for (EH e : mesh_.edges())
-    if (!mesh_.status(e).deleted()) length += mesh_.calc_edge_length(e), ++edges;
-  grid_cell_ = edges > 0 && length > 0 ? 2 * length / static_cast<double>(edges) : 1;
-  grid_.clear();
-  grid_of_face_.assign(mesh_.n_faces(), {});
-  for (FH f : mesh_.faces())
-    if (!mesh_.status(f).deleted()) grid_insert(f);
-  grid_faces_ = faces_;
-}
-
-template <class Visit>
-void Simplifier::grid_visit(const Vec3& lo, const Vec3& hi, Visit visit) const {
-  std::int64_t a[3], b[3];
-  for (int k = 0; k < 3; ++k)
-    a[k] = static_cast<std::int64_t>(std::floor(lo[k] / grid_cell_)),
-    b[k] = static_cast<std::int64_t>(std::floor(hi[k] / grid_cell_));
-  for (std::int64_t x = a[0]; x <= b[0]; ++x)
-    for (std::int64_t y = a[1]; y <= b[1]; ++y)
-      for (std::int64_t z = a[2]; z <= b[2]; ++z)  // 21 bits each: a wrapped key only adds candidates
-        visit((static_cast<std::uint64_t>(x) & 0x1FFFFF) << 42 | (static_cast<std::uint64_t>(y) & 0x1FFFFF) << 21 |
-              (static_cast<std::uint64_t>(z) & 0x1FFFFF));
-}
-
-void Simplifier::grid_insert(FH f) {
-  Vec3 lo, hi;
-  int k = 0;
-  for (VH v : mesh_.fv_range(f)) {
-    const Vec3& x = mesh_.point(v);
-    if (k++ == 0) lo = hi = x;
-    lo.minimize(x), hi.maximize(x);
-  }
-  auto& cells = grid_of_face_[f.idx()];
-  cells.clear();
-  grid_visit(lo, hi, [&](std::uint64_t key) {
-    grid_[key].push_back(static_cast<std::uint32_t>(f.idx()));
-    cells.push_back(key);
-  });
-}
-
-void Simplifier::grid_erase(FH f) {
-  for (std::uint64_t key : grid_of_face_[f.idx()]) {
-    auto it = grid_.find(key);
-    if (it == grid_.end()) continue;
-    auto& list = it->second;
-    const auto at = std::find(list.begin(), list.end(), static_cast<std::uint32_t>(f.idx()));
-    if (at != list.end()) *at = list.back(), list.pop_back();
-  }
-  grid_of_face_[f.idx()].clear();
 }
 
 // Whether a post-kernel face, its moved corner at p (the vertex `kept`),
@@ -637,13 +554,7 @@ bool Simplifier::crosses_after(const std::vector<PostFace>& post, const std::vec
     }
     Vec3 lo = x[0], hi = x[0];
     for (const Vec3& y : x) lo.minimize(y), hi.maximize(y);
-    near.clear();
-    grid_visit(lo, hi, [&](std::uint64_t key) {
-      const auto it = grid_.find(key);
-      if (it != grid_.end()) near.insert(near.end(), it->second.begin(), it->second.end());
-    });
-    std::sort(near.begin(), near.end());
-    near.erase(std::unique(near.begin(), near.end()), near.end());
+    grid_.faces_near(lo, hi, near);
     for (std::uint32_t gi : near) {
       const FH g(static_cast<int>(gi));
       if (std::find(pre.begin(), pre.end(), g) != pre.end()) continue;
@@ -676,10 +587,7 @@ bool Simplifier::crosses_after(const std::vector<PostFace>& post, const std::vec
 bool Simplifier::keeps_edge_ties(HH h) const {
   const VH from = mesh_.from_vertex_handle(h), to = mesh_.to_vertex_handle(h);
   // A merged vertex: its twin group, or the vertex itself (not a twin).
-  auto key = [this](VH v) {
-    const std::uint32_t g = twin_[v.idx()];
-    return g != kNoTwin ? (std::uint64_t(1) << 32) | g : static_cast<std::uint64_t>(v.idx());
-  };
+  const auto key = [this](VH v) { return merged_key(v); };
   const std::uint64_t kf = key(from), kt = key(to);
   thread_local std::vector<FH> faces;
   faces.clear();
@@ -933,9 +841,11 @@ Candidate Simplifier::evaluate(EH e) const {
 void Simplifier::evaluate_and_queue(std::vector<EH>& edges) {
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, edges.size(), 4), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) candidate_[edges[i].idx()] = evaluate(edges[i]);
-  });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, edges.size(), kEvaluationsPerTask),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t i = r.begin(); i != r.end(); ++i)
+                        candidate_[edges[i].idx()] = evaluate(edges[i]);
+                    });
   for (EH e : edges) {
     const std::uint32_t id = static_cast<std::uint32_t>(e.idx());
     ++version_[id];
@@ -969,7 +879,7 @@ bool Simplifier::pop_clean(QueueEntry& top) {
   std::vector<EH> batch;
   while (true) {
     batch.clear();
-    while (!queue_.empty() && batch.size() < 32) {
+    while (!queue_.empty() && batch.size() < kDirtyBatch) {
       const QueueEntry entry = queue_.top();
       const bool stale = entry.version != version_[entry.edge] || mesh_.status(EH(entry.edge)).deleted();
       if (stale) {
@@ -1011,12 +921,12 @@ void Simplifier::commit(const Candidate& c) {
       mesh_.is_boundary(h) || mesh_.is_boundary(mesh_.opposite_halfedge_handle(h)) ? 1 : 2;
 
   if (opt_.no_self_intersections)
-    for (FH f : pre) grid_erase(f);
+    for (FH f : pre) grid_.erase(f);
   quadric_[kept.idx()] = quadric_[removed.idx()] + quadric_[kept.idx()];
   mesh_.collapse(h);
   mesh_.set_point(kept, c.position);
   if (opt_.no_self_intersections)
-    for (FH f : mesh_.vf_range(kept)) grid_insert(f);
+    for (FH f : mesh_.vf_range(kept)) grid_.insert(mesh_, f);
   --vertices_;
   count_removed(removed);
   faces_ -= removed_faces;
@@ -1050,9 +960,10 @@ double Simplifier::fit(OpenMesh::VPropHandleT<std::uint8_t> frozen_prop) {
   FitOptions fo;
   fo.iterations = opt_.fit_iterations;
   fo.quartic_weight = opt_.fit_quartic;
+  constexpr int kFitMinLevel = 2, kFitMaxLevel = 3;
   int level = 1;
-  while (level < 3 && mesh_.n_faces() * (std::size_t(1) << (2 * level)) <= original_faces_) ++level;
-  fo.level = std::max(level, 2);
+  while (level < kFitMaxLevel && mesh_.n_faces() * (std::size_t(1) << (2 * level)) <= original_faces_) ++level;
+  fo.level = std::max(level, kFitMinLevel);
   if (frozen_prop.is_valid()) {
     fo.frozen.resize(mesh_.n_vertices());
     for (VH v : mesh_.vertices()) fo.frozen[v.idx()] = mesh_.property(frozen_prop, v);
@@ -1118,10 +1029,7 @@ SimplifyResult Simplifier::run() {
   frozen_ = opt_.frozen;
   setup_kinds();
   result.input_vertices -= twin_extra_;
-  std::size_t target_v = opt_.target_vertices;
-  if (opt_.target_ratio > 0)
-    target_v = std::max(target_v, static_cast<std::size_t>(std::llround(
-                                      opt_.target_ratio * static_cast<double>(mesh_.n_vertices() - twin_extra_))));
+  const StopCondition stop(opt_, mesh_.n_vertices() - twin_extra_);
   vertices_ = mesh_.n_vertices();
   faces_ = mesh_.n_faces();
   original_faces_ = mesh_.n_faces();  // every metric: the levels of the fit and of AMQE/SMQE
@@ -1129,8 +1037,8 @@ SimplifyResult Simplifier::run() {
   quadric_ = vertex_quadrics(mesh_, opt_.boundary_weight);
   for (FH f : mesh_.faces()) original_area_ += mesh_.calc_face_area(f);
   // The schedule: qem first, down to accurate_from_ vertices (never below the target).
-  if (opt_.metric != Metric::qem && opt_.qem_until > 1 && !std::isfinite(opt_.max_error)) {
-    const std::size_t target = std::max(target_v, opt_.target_faces / 2);
+  if (opt_.metric != Metric::qem && opt_.qem_until > 1 && !stop.has_max_error()) {
+    const std::size_t target = stop.vertex_equivalent();
     if (target > 0)
       accurate_from_ = static_cast<std::size_t>(std::llround(opt_.qem_until * static_cast<double>(target)));
     if (accurate_from_ >= vertices_) accurate_from_ = 0;
@@ -1161,26 +1069,22 @@ SimplifyResult Simplifier::run() {
   version_.assign(mesh_.n_edges(), 0);
   dirty_.assign(mesh_.n_edges(), 0);
   queued_.assign(mesh_.n_edges(), 0);
-  if (opt_.no_self_intersections) grid_build();
+  if (opt_.no_self_intersections) grid_.build(mesh_, faces_);
   if (std::isfinite(opt_.max_deviation)) {
     // Rounding room: a few ulps of the coordinates' magnitude.
     double extent = 0;
     for (VH v : mesh_.vertices())
       for (int k = 0; k < 3; ++k) extent = std::max(extent, std::abs(mesh_.point(v)[k]));
-    const double bound = opt_.max_deviation - 16 * std::numeric_limits<double>::epsilon() * extent;
+    const double bound = opt_.max_deviation - kDeviationRoundingUlps * std::numeric_limits<double>::epsilon() * extent;
     deviation_ = std::make_unique<DeviationBound>(*original_, std::max(0.0, bound));
   }
   refresh_all();
 
-  const std::size_t span = vertices_ > target_v ? vertices_ - target_v : 1;
+  const std::size_t span = vertices_ > stop.target_vertices ? vertices_ - stop.target_vertices : 1;
   result.stop = StopReason::no_valid_collapse;
   while (true) {
-    if (target_v > 0 && written_vertices() <= target_v) {
-      result.stop = StopReason::target_vertices;
-      break;
-    }
-    if (opt_.target_faces > 0 && faces_ <= opt_.target_faces) {
-      result.stop = StopReason::target_faces;
+    if (const StopReason reached = stop.reached(written_vertices(), faces_); reached != StopReason::not_run) {
+      result.stop = reached;
       break;
     }
     QueueEntry top;
@@ -1199,7 +1103,7 @@ SimplifyResult Simplifier::run() {
       candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::folds_original;
       continue;
     }
-    if (std::isfinite(opt_.max_error) && cost_->rms_after(c) > opt_.max_error) {
+    if (stop.has_max_error() && cost_->rms_after(c) > stop.max_error) {
       result.stop = StopReason::max_error;
       break;
     }
@@ -1236,7 +1140,7 @@ SimplifyResult Simplifier::run() {
     }
     if (deviation_) deviation_->commit();
     ++result.collapses;
-    if (opt_.no_self_intersections && 2 * faces_ < grid_faces_) grid_build();
+    if (opt_.no_self_intersections && grid_.stale(faces_)) grid_.build(mesh_, faces_);
     if (accurate_from_ > 0 && vertices_ <= accurate_from_) {
       switch_to_accurate();
     } else if (cost_->update_level(faces_)) {
@@ -1247,7 +1151,7 @@ SimplifyResult Simplifier::run() {
       std::vector<EH> edges(mesh_.edges_sbegin(), mesh_.edges_end());
       mark_dirty(edges);
     }
-    if (opt_.progress && (result.collapses & 255) == 0)
+    if (opt_.progress && result.collapses % kProgressEvery == 0)
       opt_.progress(static_cast<double>(result.input_vertices - vertices_) / span);
   }
   result.estimated_rms = cost_->rms();
@@ -1255,8 +1159,7 @@ SimplifyResult Simplifier::run() {
   // (an edge still in the queue when a target stopped the run is not counted).
   for (EH e : mesh_.edges())
     if (!candidate_[e.idx()].valid) ++result.refused[static_cast<std::size_t>(candidate_[e.idx()].refusal)];
-  if (result.stop == StopReason::no_valid_collapse && result.refused[static_cast<std::size_t>(Refusal::deviation)] > 0)
-    result.stop = StopReason::max_deviation;
+  result.stop = final_reason(result.stop, result.refused[static_cast<std::size_t>(Refusal::deviation)]);
   result.unproved_steps = unproved_steps_;
   OpenMesh::VPropHandleT<std::uint8_t> frozen_prop;
   // The fit moves vertices without the self-intersection test or the deviation proof.
