@@ -33,6 +33,7 @@
 #include "local_simplify/face_grid.h"
 #include "local_simplify/fit_to_surface.h"
 #include "local_simplify/flip_to_surface.h"
+#include "local_simplify/kind_rules.h"
 #include "local_simplify/link_condition.h"
 #include "local_simplify/original_orientation.h"
 #include "local_simplify/placement.h"
@@ -121,8 +122,6 @@ using FH = TriMesh::FaceHandle;
 using EH = TriMesh::EdgeHandle;
 using HH = TriMesh::HalfedgeHandle;
 
-// A twin group's key in merged_key: above every vertex index (32 bits).
-constexpr std::uint64_t kTwinGroupKey = std::uint64_t(1) << 32;
 // The limits check_options enforces: SimplifyOptions::max_subdivision (a face
 // at level 6 has 2145 lattice samples; the thesis saw no gain above 4) and
 // optimize_placement.
@@ -171,14 +170,9 @@ class Simplifier {
   // --- evaluation (thread-safe, reads only) ---
   Candidate evaluate(EH e) const;
   bool link_condition_ok(HH h) const { return meshsimp::link_condition_ok(mesh_, h); }
-  bool joins_frozen(HH h) const;
-  // --- vertex kinds (local_simplify/vertex_kind.h; only when has_kinds_) ---
-  VertexKind kind(VH v) const;
-  void setup_kinds();
-  std::size_t written_vertices() const { return vertices_ - twin_extra_; }
   Refusal link_refusal(HH h) const { return meshsimp::link_refusal(mesh_, h); }
-  Refusal kind_refusal(HH h) const;  // every rule that decides whether h may collapse
-  bool joins_twin(HH h) const;
+  // --- vertex kinds (kind_rules.h; the group steps' geometry is here) ---
+  std::size_t written_vertices() const { return vertices_ - kinds_->extra_copies(); }
   // One more collapse of a twin group: `halfedge` collapses (island: its face,
   // a lone triangle, is deleted instead).
   struct GroupStep {
@@ -188,13 +182,7 @@ class Simplifier {
   // The other copies' steps when h collapses a twin; false when a copy has no
   // partner it may collapse onto.
   bool twin_steps(HH h, std::vector<GroupStep>* steps) const;
-  bool keeps_edge_ties(HH h) const;
-  bool merged_link_ok(HH h) const;  // SimplifyOptions::twins_join_manifold
   // --- no_self_intersections: the current faces in a uniform grid ---
-  std::uint64_t merged_key(VH v) const {
-    const std::uint32_t g = twin_.empty() ? kNoTwin : twin_[v.idx()];
-    return g != kNoTwin ? kTwinGroupKey | g : static_cast<std::uint64_t>(v.idx());
-  }
   bool crosses_after(const std::vector<PostFace>& post, const std::vector<FH>& pre, VH kept, const Vec3& p) const;
   bool crosses_after(HH h, const Vec3& p) const {
     std::vector<PostFace> post;
@@ -208,10 +196,6 @@ class Simplifier {
   bool deviation_allows(const Candidate& c);
   void remove_lone_triangle(FH f, VH anchor);
   bool commit_group(const Candidate& c);
-  void count_removed(VH v) {
-    if (twin_.empty() || twin_[v.idx()] == kNoTwin) return;
-    if (--twin_live_[twin_[v.idx()]] >= 1) --twin_extra_;
-  }
   Vec3 corner_position(const PostFace& f, int k, const Vec3& p) const {
     return meshsimp::corner_position(mesh_, f, k, p);
   }
@@ -250,20 +234,8 @@ class Simplifier {
   std::vector<Vec3> input_points_;
   std::vector<double> input_weights_;
   std::vector<std::array<std::uint32_t, 3>> input_triangles_;  // for the fitting pass's reverse samples
-  std::vector<std::uint8_t> frozen_;
-  // Vertex kinds: seams from the options, twins from the mesh (group id per
-  // vertex, each group's members and live count, and the copies beyond the
-  // first of every group, which the written file merges away).
-  bool has_kinds_ = false;
-  std::vector<std::uint8_t> seam_;
-  std::vector<std::uint32_t> twin_;
-  std::unordered_map<std::uint32_t, std::vector<VH>> twin_members_;
-  std::unordered_map<std::uint32_t, std::uint32_t> twin_live_;
-  std::size_t twin_extra_ = 0;
-  // Per vertex: its piece, the part of the halfedge mesh it is joined to by
-  // edges (collapses never split a piece; twins join pieces).
-  std::vector<std::uint32_t> piece_;
-  FaceGrid grid_;  // no_self_intersections: the current faces
+  std::unique_ptr<KindRules> kinds_;                           // frozen vertices, seams, twins
+  FaceGrid grid_;                                              // no_self_intersections: the current faces
 
   // max_deviation: the bound, over original_ (the input itself: face i = triangle i).
   std::unique_ptr<DeviationBound> deviation_;
@@ -323,75 +295,6 @@ bool Simplifier::against_original(const Candidate& c) const {
 // ---------------------------------------------------------------------------
 // Candidate evaluation
 
-// Collapsing v0 into a frozen v1 must not create an edge between v1 and
-// another frozen vertex: frozen vertices are the borders the pieces are
-// stitched along, and a piece on the far side may hold that edge already
-// (the border zigzags through faces), which would give the stitched mesh an
-// edge with four faces. The link condition leaves vl and vr as the only
-// common neighbours, already joined to v1.
-bool Simplifier::joins_frozen(HH h) const {
-  const VH v0 = mesh_.from_vertex_handle(h), v1 = mesh_.to_vertex_handle(h);
-  const HH o = mesh_.opposite_halfedge_handle(h);
-  const VH vl = mesh_.is_boundary(h) ? VH() : mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h));
-  const VH vr = mesh_.is_boundary(o) ? VH() : mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o));
-  for (VH w : mesh_.vv_range(v0))
-    if (w != v1 && w != vl && w != vr && frozen_[w.idx()]) return true;
-  return false;
-}
-
-VertexKind Simplifier::kind(VH v) const {
-  if (!frozen_.empty() && frozen_[v.idx()]) return VertexKind::locked;
-  if (!twin_.empty() && twin_[v.idx()] != kNoTwin && twin_live_.at(twin_[v.idx()]) >= 2) return VertexKind::twin;
-  if (!seam_.empty() && seam_[v.idx()]) return VertexKind::seam;
-  return mesh_.is_boundary(v) ? VertexKind::border : VertexKind::manifold;
-}
-
-// Kinds the options give (seam, locked) and the reader's twins. Without
-// either, has_kinds_ stays false and the engine runs its rules as before.
-void Simplifier::setup_kinds() {
-  const std::size_t n = mesh_.n_vertices();
-  if (!opt_.vertex_kind.empty()) {
-    if (opt_.vertex_kind.size() != n)
-      throw OptionError("vertex kinds have " + std::to_string(opt_.vertex_kind.size()) + " entries for " +
-                        std::to_string(n) + " vertices");
-    for (std::size_t i = 0; i < n; ++i) {
-      const auto k = static_cast<VertexKind>(opt_.vertex_kind[i]);
-      if (k == VertexKind::seam) seam_.resize(n, 0), seam_[i] = 1;
-      if (k == VertexKind::locked) frozen_.resize(n, 0), frozen_[i] = 1;
-    }
-  }
-  const auto twin = twin_property(mesh_);
-  if (twin.is_valid()) {
-    twin_.assign(n, kNoTwin);
-    for (VH v : mesh_.vertices()) {
-      const std::uint32_t g = mesh_.property(twin, v);
-      if (g == kNoTwin) continue;
-      twin_[v.idx()] = g;
-      twin_members_[g].push_back(v);
-    }
-    for (const auto& [g, members] : twin_members_) {
-      twin_live_[g] = static_cast<std::uint32_t>(members.size());
-      twin_extra_ += members.size() - 1;
-    }
-    if (twin_members_.empty()) twin_.clear();
-  }
-  if (!twin_.empty()) {
-    piece_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) piece_[i] = static_cast<std::uint32_t>(i);
-    auto root = [this](std::uint32_t x) {
-      while (piece_[x] != x) x = piece_[x] = piece_[piece_[x]];
-      return x;
-    };
-    for (EH e : mesh_.edges()) {
-      const std::uint32_t a = root(mesh_.from_vertex_handle(mesh_.halfedge_handle(e, 0)).idx()),
-                          b = root(mesh_.to_vertex_handle(mesh_.halfedge_handle(e, 0)).idx());
-      if (a != b) piece_[std::max(a, b)] = std::min(a, b);
-    }
-    for (std::size_t i = 0; i < n; ++i) piece_[i] = root(static_cast<std::uint32_t>(i));
-  }
-  has_kinds_ = !seam_.empty() || !twin_.empty();
-}
-
 // A lone triangle left behind by its group's collapse (two of its corners
 // now stand for one vertex): its error and area leave the totals, its
 // reverse samples go to the nearest face around `anchor`, and its corners
@@ -405,7 +308,7 @@ void Simplifier::remove_lone_triangle(FH f, VH anchor) {
   mesh_.delete_face(f, true);
   --faces_;
   for (VH v : corners)
-    if (mesh_.status(v).deleted()) --vertices_, count_removed(v);
+    if (mesh_.status(v).deleted()) --vertices_, kinds_->count_removed(v);
 }
 
 // The faces c changes: every face around a vertex that goes to c.position
@@ -417,7 +320,7 @@ bool Simplifier::deviation_allows(const Candidate& c) {
   const VH from = mesh_.from_vertex_handle(h), to = mesh_.to_vertex_handle(h);
   std::vector<VH> movers{from, to};
   std::vector<FH> deleted;
-  if (has_kinds_ && kind(from) == VertexKind::twin) {
+  if (kinds_->active() && kinds_->kind(from) == VertexKind::twin) {
     std::vector<GroupStep> steps;
     if (!twin_steps(h, &steps)) return true;  // commit_group refuses it
     for (const GroupStep& step : steps) {
@@ -482,11 +385,12 @@ bool Simplifier::deviation_allows(const Candidate& c) {
 // since the candidate was evaluated).
 bool Simplifier::commit_group(const Candidate& c) {
   std::vector<GroupStep> steps;
-  if (!twin_steps(c.halfedge, &steps) || !keeps_edge_ties(c.halfedge) || !merged_link_ok(c.halfedge)) return false;
+  if (!twin_steps(c.halfedge, &steps) || !kinds_->keeps_edge_ties(c.halfedge) || !kinds_->merged_link_ok(c.halfedge))
+    return false;
   for (const GroupStep& step : steps)
     if (!step.island && !mesh_.is_collapse_ok(step.halfedge)) return false;
   const VH from = mesh_.from_vertex_handle(c.halfedge), to = mesh_.to_vertex_handle(c.halfedge);
-  const std::uint32_t group = twin_[from.idx()], target = twin_[to.idx()];
+  const std::uint32_t group = kinds_->group(from), target = kinds_->group(to);
   commit(c);
   for (const GroupStep& step : steps) {
     const HH x = step.halfedge;
@@ -517,26 +421,11 @@ bool Simplifier::commit_group(const Candidate& c) {
   // Kinds changed where a group shrank to one live copy: its edges again.
   std::vector<EH> edges;
   for (std::uint32_t g : {group, target})
-    for (VH m : twin_members_.at(g))
+    for (VH m : kinds_->members(g))
       if (!mesh_.status(m).deleted())
         for (EH e : mesh_.ve_range(m)) edges.push_back(e);
   mark_dirty(edges);
   return true;
-}
-
-Refusal Simplifier::kind_refusal(HH h) const {
-  const VH from = mesh_.from_vertex_handle(h), to = mesh_.to_vertex_handle(h);
-  const VertexKind kf = kind(from), kt = kind(to);
-  if (kf == VertexKind::locked && kt == VertexKind::locked) return Refusal::frozen;
-  if (!can_collapse(kf, kt)) return Refusal::vertex_kind;
-  if (kf == VertexKind::twin && twin_[from.idx()] == twin_[to.idx()]) return Refusal::vertex_kind;
-  if (!link_condition_ok(h)) return link_refusal(h);
-  if (kt == VertexKind::locked && joins_frozen(h)) return Refusal::frozen_border;
-  if (kt == VertexKind::twin && joins_twin(h)) return Refusal::vertex_kind;
-  if (kf == VertexKind::twin && !twin_steps(h, nullptr)) return Refusal::vertex_kind;
-  if ((kf == VertexKind::twin || kt == VertexKind::twin) && !keeps_edge_ties(h)) return Refusal::last_shared_edge;
-  if (!merged_link_ok(h)) return Refusal::link_condition;
-  return Refusal::none;
 }
 
 // Whether a post-kernel face, its moved corner at p (the vertex `kept`),
@@ -550,7 +439,7 @@ bool Simplifier::crosses_after(const std::vector<PostFace>& post, const std::vec
     std::uint64_t k[3];
     for (int c = 0; c < 3; ++c) {
       x[c] = corner_position(f, c, p);
-      k[c] = merged_key(c == f.moved ? kept : f.corners[c]);
+      k[c] = kinds_->merged_key(c == f.moved ? kept : f.corners[c]);
     }
     Vec3 lo = x[0], hi = x[0];
     for (const Vec3& y : x) lo.minimize(y), hi.maximize(y);
@@ -562,7 +451,7 @@ bool Simplifier::crosses_after(const std::vector<PostFace>& post, const std::vec
       int shared[3] = {-1, -1, -1}, c = 0;
       for (VH v : mesh_.fv_range(g)) {
         y[c] = mesh_.point(v);
-        const std::uint64_t kv = merged_key(v);
+        const std::uint64_t kv = kinds_->merged_key(v);
         for (int a = 0; a < 3; ++a)
           if (k[a] == kv) shared[a] = c;
         ++c;
@@ -570,170 +459,6 @@ bool Simplifier::crosses_after(const std::vector<PostFace>& post, const std::vec
       if (triangles_intersect(x, y, shared)) return true;
     }
   }
-  return false;
-}
-
-// Whether collapsing h keeps every edge tie of the written (merged) mesh
-// around it. With twins, faces that share a merged edge (the copies' edges
-// between the same two groups) are joined in the written file even when the
-// halfedge mesh holds them apart; a collapse deletes the faces on the merged
-// edge from-to, and pages joined only through them would afterwards touch
-// at a point: more edge-connected pieces in the file (dragon_vrip_res3 at
-// 2%: 6 against the input's 2). So, over the faces around every copy of
-// `from` and `to`: faces joined across a merged edge through from or to
-// before must still be joined after (across a merged edge through to, or
-// by lying in one piece of the halfedge mesh, which collapses never split).
-// Local, so it may refuse faces that are also joined far away.
-bool Simplifier::keeps_edge_ties(HH h) const {
-  const VH from = mesh_.from_vertex_handle(h), to = mesh_.to_vertex_handle(h);
-  // A merged vertex: its twin group, or the vertex itself (not a twin).
-  const auto key = [this](VH v) { return merged_key(v); };
-  const std::uint64_t kf = key(from), kt = key(to);
-  thread_local std::vector<FH> faces;
-  faces.clear();
-  for (VH end : {from, to}) {
-    const std::uint32_t g = twin_[end.idx()];
-    if (g == kNoTwin) {
-      for (FH f : mesh_.vf_range(end)) faces.push_back(f);
-      continue;
-    }
-    for (VH m : twin_members_.at(g))
-      if (!mesh_.status(m).deleted())
-        for (FH f : mesh_.vf_range(m)) faces.push_back(f);
-  }
-  std::sort(faces.begin(), faces.end());
-  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
-  const std::size_t n = faces.size();
-  // (merged edge, face) for every edge through from or to, before and after.
-  struct Use {
-    std::uint64_t lo, hi;
-    std::uint32_t face;
-    bool operator<(const Use& o) const { return std::tie(lo, hi, face) < std::tie(o.lo, o.hi, o.face); }
-  };
-  thread_local std::vector<Use> before, after;
-  thread_local std::vector<std::uint8_t> survives;
-  before.clear(), after.clear();
-  survives.assign(n, 1);
-  for (std::uint32_t i = 0; i < n; ++i) {
-    std::array<std::uint64_t, 3> k;
-    int j = 0;
-    for (VH v : mesh_.fv_range(faces[i])) k[j++] = key(v);
-    std::array<std::uint64_t, 3> moved = k;
-    for (auto& x : moved)
-      if (x == kf) x = kt;
-    if (moved[0] == moved[1] || moved[1] == moved[2] || moved[0] == moved[2]) survives[i] = 0;
-    for (int c = 0; c < 3; ++c) {
-      const std::uint64_t a = k[c], b = k[(c + 1) % 3];
-      if (a == kf || a == kt || b == kf || b == kt) before.push_back({std::min(a, b), std::max(a, b), i});
-      const std::uint64_t x = moved[c], y = moved[(c + 1) % 3];
-      if (survives[i] && (x == kt || y == kt)) after.push_back({std::min(x, y), std::max(x, y), i});
-    }
-  }
-  thread_local std::vector<std::uint32_t> set_before, set_after;
-  auto root = [](std::vector<std::uint32_t>& set, std::uint32_t x) {
-    while (set[x] != x) x = set[x] = set[set[x]];
-    return x;
-  };
-  auto join_shared = [&](std::vector<Use>& uses, std::vector<std::uint32_t>& set) {
-    set.resize(n);
-    for (std::uint32_t i = 0; i < n; ++i) set[i] = i;
-    std::sort(uses.begin(), uses.end());
-    for (std::size_t i = 1; i < uses.size(); ++i)
-      if (uses[i].lo == uses[i - 1].lo && uses[i].hi == uses[i - 1].hi) {
-        const std::uint32_t a = root(set, uses[i].face), b = root(set, uses[i - 1].face);
-        if (a != b) set[std::max(a, b)] = std::min(a, b);
-      }
-  };
-  join_shared(before, set_before);
-  join_shared(after, set_after);
-  // One piece of the halfedge mesh stays joined whatever happens here.
-  for (std::uint32_t i = 0; i < n; ++i)
-    for (std::uint32_t j = i + 1; j < n; ++j)
-      if (survives[i] && survives[j] &&
-          piece_[mesh_.to_vertex_handle(mesh_.halfedge_handle(faces[i])).idx()] ==
-              piece_[mesh_.to_vertex_handle(mesh_.halfedge_handle(faces[j])).idx()]) {
-        const std::uint32_t a = root(set_after, i), b = root(set_after, j);
-        if (a != b) set_after[std::max(a, b)] = std::min(a, b);
-      }
-  // Every class before: its surviving faces in one class after.
-  thread_local std::vector<std::int64_t> class_after;
-  class_after.assign(n, -1);
-  for (std::uint32_t i = 0; i < n; ++i) {
-    if (!survives[i]) continue;
-    const std::uint32_t b = root(set_before, i), a = root(set_after, i);
-    if (class_after[b] < 0)
-      class_after[b] = a;
-    else if (class_after[b] != static_cast<std::int64_t>(a))
-      return false;
-  }
-  return true;
-}
-
-// With SimplifyOptions::twins_join_manifold, the link condition of the
-// written mesh (twins merged: a cut mesh's seam sides joined): the halfedge
-// mesh's own test sees each side of a seam alone, so a hole a seam reaches
-// could close (its corner there is two copies, neighbours of one end each),
-// or two borders a seam joins could pinch together. The merged endpoints' common neighbours must be the opposite
-// corners of the faces on their edge, and two border vertices only collapse
-// along a border edge.
-bool Simplifier::merged_link_ok(HH h) const {
-  if (!opt_.twins_join_manifold) return true;
-  const VH from = mesh_.from_vertex_handle(h), to = mesh_.to_vertex_handle(h);
-  const std::uint64_t kf = merged_key(from), kt = merged_key(to);
-  thread_local std::vector<std::uint64_t> near_from, near_to, opposite;
-  thread_local std::vector<std::pair<std::uint64_t, std::uint64_t>> sides;  // merged face halfedges at from, to
-  near_from.clear(), near_to.clear(), opposite.clear(), sides.clear();
-  for (VH end : {from, to}) {
-    const std::uint32_t g = twin_[end.idx()];
-    const std::vector<VH> alone{end};
-    for (VH m : g == kNoTwin ? alone : twin_members_.at(g)) {
-      if (mesh_.status(m).deleted()) continue;
-      for (VH w : mesh_.vv_range(m)) (end == from ? near_from : near_to).push_back(merged_key(w));
-      for (FH f : mesh_.vf_range(m)) {
-        std::array<std::uint64_t, 3> k;
-        int j = 0;
-        for (VH v : mesh_.fv_range(f)) k[j++] = merged_key(v);
-        for (int c = 0; c < 3; ++c) sides.push_back({k[c], k[(c + 1) % 3]});
-        if (end == from)
-          for (int c = 0; c < 3; ++c)
-            if (k[c] != kf && k[c] != kt && (k[(c + 1) % 3] == kt || k[(c + 2) % 3] == kt)) opposite.push_back(k[c]);
-      }
-    }
-  }
-  for (auto* v : {&near_from, &near_to, &opposite}) {
-    std::sort(v->begin(), v->end());
-    v->erase(std::unique(v->begin(), v->end()), v->end());
-  }
-  std::sort(sides.begin(), sides.end());
-  sides.erase(std::unique(sides.begin(), sides.end()), sides.end());
-  std::size_t common = 0;
-  for (std::uint64_t x : near_from)
-    if (x != kt && std::binary_search(near_to.begin(), near_to.end(), x)) {
-      if (!std::binary_search(opposite.begin(), opposite.end(), x)) return false;
-      ++common;
-    }
-  if (common != opposite.size()) return false;
-  // A merged edge a-b is a border edge when only one of its directions has a face.
-  const auto border_edge = [&](std::uint64_t a, std::uint64_t b) {
-    return std::binary_search(sides.begin(), sides.end(), std::make_pair(a, b)) !=
-           std::binary_search(sides.begin(), sides.end(), std::make_pair(b, a));
-  };
-  const auto border_vertex = [&](std::uint64_t a, const std::vector<std::uint64_t>& near) {
-    for (std::uint64_t x : near)
-      if (border_edge(a, x)) return true;
-    return false;
-  };
-  return border_edge(kf, kt) || !border_vertex(kf, near_from) || !border_vertex(kt, near_to);
-}
-
-// Collapsing into the twin `to` must not make it a neighbour of another copy
-// of itself: the written file merges the copies, and that edge would be a
-// point (its faces degenerate).
-bool Simplifier::joins_twin(HH h) const {
-  const VH v0 = mesh_.from_vertex_handle(h), v1 = mesh_.to_vertex_handle(h);
-  const std::uint32_t group = twin_[v1.idx()];
-  for (VH w : mesh_.vv_range(v0))
-    if (w != v1 && twin_[w.idx()] == group) return true;
   return false;
 }
 
@@ -750,23 +475,23 @@ bool Simplifier::lone_triangle(FH f) const {
 // the copy, in OpenMesh's order, is its step.
 bool Simplifier::twin_steps(HH h, std::vector<GroupStep>* steps) const {
   const VH from = mesh_.from_vertex_handle(h), to = mesh_.to_vertex_handle(h);
-  const std::uint32_t group = twin_[from.idx()], target = twin_[to.idx()];
+  const std::uint32_t group = kinds_->group(from), target = kinds_->group(to);
   std::vector<PostFace> post;
   std::vector<FH> pre;
   if (steps) steps->clear();
-  for (VH m : twin_members_.at(group)) {
+  for (VH m : kinds_->members(group)) {
     if (m == from || mesh_.status(m).deleted()) continue;
     bool found = false;
     for (HH x : mesh_.voh_range(m)) {
       const VH n = mesh_.to_vertex_handle(x);
-      if (twin_[n.idx()] != target) continue;
+      if (kinds_->group(n) != target) continue;
       GroupStep step{x, false};
       const FH left = mesh_.face_handle(x), right = mesh_.face_handle(mesh_.opposite_halfedge_handle(x));
       if ((left.is_valid() && lone_triangle(left) && !right.is_valid()) ||
           (right.is_valid() && lone_triangle(right) && !left.is_valid())) {
         step.island = true;
       } else {
-        if (!link_condition_ok(x) || joins_twin(x)) continue;
+        if (!link_condition_ok(x) || kinds_->joins_twin(x)) continue;
         collapse_kernel(mesh_, x, post, pre);
         if (post_kernel_refusal(post, mesh_.point(n)) != Refusal::none) continue;
         if (opt_.no_self_intersections && crosses_after(post, pre, n, mesh_.point(n))) continue;
@@ -791,21 +516,22 @@ Candidate Simplifier::evaluate(EH e) const {
   };
   const HH h0 = mesh_.halfedge_handle(e, 0), h1 = mesh_.halfedge_handle(e, 1);
   const VH a = mesh_.from_vertex_handle(h0), b = mesh_.to_vertex_handle(h0);
-  const bool frozen_a = !frozen_.empty() && frozen_[a.idx()], frozen_b = !frozen_.empty() && frozen_[b.idx()];
+  const bool frozen_a = kinds_->frozen(a), frozen_b = kinds_->frozen(b);
   if (frozen_a && frozen_b) return refuse(Refusal::frozen);
   // Direction: the removed vertex is `from`. A frozen endpoint must be kept.
   HH h;
   bool keep_a = frozen_a, keep_b = frozen_b;  // the kept endpoint stays where it is
-  if (has_kinds_) {
+  if (kinds_->active()) {
     // The kind table picks the direction: h0 (a removed) unless only h1 may.
-    const Refusal why0 = kind_refusal(h0);
-    const Refusal why1 = why0 == Refusal::none ? Refusal::none : kind_refusal(h1);
+    const auto steps_ok = [this](HH x) { return twin_steps(x, nullptr); };
+    const Refusal why0 = kinds_->refusal(h0, steps_ok);
+    const Refusal why1 = why0 == Refusal::none ? Refusal::none : kinds_->refusal(h1, steps_ok);
     if (why0 != Refusal::none && why1 != Refusal::none)
       return refuse(why0 == Refusal::vertex_kind || why0 == Refusal::frozen ? why1 : why0);
     h = why0 == Refusal::none ? h0 : h1;
     const VH kept = mesh_.to_vertex_handle(h);
-    keep_a = kept == a && keeps_position(kind(a));
-    keep_b = kept == b && keeps_position(kind(b));
+    keep_a = kept == a && keeps_position(kinds_->kind(a));
+    keep_b = kept == b && keeps_position(kinds_->kind(b));
   } else {
     if (frozen_a)
       h = link_condition_ok(h1) ? h1 : HH();
@@ -814,7 +540,7 @@ Candidate Simplifier::evaluate(EH e) const {
     else
       h = link_condition_ok(h0) ? h0 : (link_condition_ok(h1) ? h1 : HH());
     if (!h.is_valid()) return refuse(link_refusal(h0));
-    if ((frozen_a || frozen_b) && joins_frozen(h)) return refuse(Refusal::frozen_border);
+    if ((frozen_a || frozen_b) && kinds_->joins_frozen(h)) return refuse(Refusal::frozen_border);
   }
 
   Vec3 p = collapse_position(mesh_, quadric_, a, b, keep_a, keep_b);
@@ -928,7 +654,7 @@ void Simplifier::commit(const Candidate& c) {
   if (opt_.no_self_intersections)
     for (FH f : mesh_.vf_range(kept)) grid_.insert(mesh_, f);
   --vertices_;
-  count_removed(removed);
+  kinds_->count_removed(removed);
   faces_ -= removed_faces;
   std::vector<FH> touched;
   cost_->after_collapse(kept, c, touched);
@@ -1026,10 +752,9 @@ SimplifyResult Simplifier::run() {
   SimplifyResult result;
   result.input_vertices = mesh_.n_vertices();
   result.input_faces = mesh_.n_faces();
-  frozen_ = opt_.frozen;
-  setup_kinds();
-  result.input_vertices -= twin_extra_;
-  const StopCondition stop(opt_, mesh_.n_vertices() - twin_extra_);
+  kinds_ = std::make_unique<KindRules>(mesh_, opt_);
+  result.input_vertices -= kinds_->extra_copies();
+  const StopCondition stop(opt_, mesh_.n_vertices() - kinds_->extra_copies());
   vertices_ = mesh_.n_vertices();
   faces_ = mesh_.n_faces();
   original_faces_ = mesh_.n_faces();  // every metric: the levels of the fit and of AMQE/SMQE
@@ -1118,7 +843,7 @@ SimplifyResult Simplifier::run() {
       candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::deviation;
       continue;
     }
-    if (has_kinds_ && kind(mesh_.from_vertex_handle(c.halfedge)) == VertexKind::twin) {
+    if (kinds_->active() && kinds_->kind(mesh_.from_vertex_handle(c.halfedge)) == VertexKind::twin) {
       if (!commit_group(Candidate(c))) {  // a copy lost its partner since the evaluation
         ++rejected_;
         candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::vertex_kind;
@@ -1126,12 +851,13 @@ SimplifyResult Simplifier::run() {
       }
     } else {
       // Onto a twin: its other copies' faces may have changed since the evaluation.
-      if (has_kinds_ && kind(mesh_.to_vertex_handle(c.halfedge)) == VertexKind::twin && !keeps_edge_ties(c.halfedge)) {
+      if (kinds_->active() && kinds_->kind(mesh_.to_vertex_handle(c.halfedge)) == VertexKind::twin &&
+          !kinds_->keeps_edge_ties(c.halfedge)) {
         ++rejected_;
         candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::last_shared_edge;
         continue;
       }
-      if (!merged_link_ok(c.halfedge)) {  // a seam's copies may have moved since the evaluation
+      if (!kinds_->merged_link_ok(c.halfedge)) {  // a seam's copies may have moved since the evaluation
         ++rejected_;
         candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::link_condition;
         continue;
@@ -1164,18 +890,18 @@ SimplifyResult Simplifier::run() {
   OpenMesh::VPropHandleT<std::uint8_t> frozen_prop;
   // The fit moves vertices without the self-intersection test or the deviation proof.
   const bool fitting = opt_.fit_iterations > 0 && !opt_.no_self_intersections && !deviation_;
-  if (fitting && (!frozen_.empty() || !twin_.empty())) {  // twins stay with their copies
+  if (fitting && (kinds_->any_frozen() || kinds_->has_twins())) {  // twins stay with their copies
     mesh_.add_property(frozen_prop);
     for (VH v : mesh_.vertices()) {
-      const VertexKind k = has_kinds_ ? kind(v) : VertexKind::manifold;
-      mesh_.property(frozen_prop, v) = (!frozen_.empty() && frozen_[v.idx()]) || k == VertexKind::twin;
+      const VertexKind k = kinds_->active() ? kinds_->kind(v) : VertexKind::manifold;
+      mesh_.property(frozen_prop, v) = kinds_->frozen(v) || k == VertexKind::twin;
     }
   }
   const std::size_t written = written_vertices();
   mesh_.garbage_collection();
   if (fitting) result.fit_seconds = fit(frozen_prop);
   result.flips = flips_;
-  result.vertices = twin_.empty() ? mesh_.n_vertices() : written;
+  result.vertices = kinds_->has_twins() ? written : mesh_.n_vertices();
   result.faces = mesh_.n_faces();
   result.rejected_candidates = rejected_;
   result.work = {work_.evaluations.load(), work_.kernels.load(), work_.kernel_faces.load(), work_.reverse_pairs.load()};

@@ -2,6 +2,14 @@
 // The collapse engine: iterative edge collapse on an OpenMesh triangle mesh,
 // ordered by one of three costs, with QEM placement.
 //
+// The parts, each its own unit as in CGAL's and OpenMesh's decimaters (cost,
+// placement, validity rules, stop conditions), driven by simplify.cpp:
+//   cost        collapse_cost.h, one interface: qem_cost.h, surface_cost.h (amqe, smqe)
+//   placement   placement.h
+//   validity    link_condition.h, post_kernel_refusal.h, original_orientation.h,
+//               kind_rules.h, face_grid.h, deviation_bound.h
+//   stop        stop_condition.h
+//
 //   qem   Garland-Heckbert quadric error (area-weighted face planes plus
 //         boundary constraint planes). Our baseline on identical machinery.
 //   amqe  Accurate Measure of Quadratic Error (thesis 4.3): every face of the
@@ -20,15 +28,16 @@
 //         attributed to its pre-kernel, against the post-kernel and one ring of
 //         faces around it; a committed collapse re-attributes them the same way.
 //
-// Placement: the QEM optimum of the edge's summed quadric, Lindstrom's SVD
-// fallback (eq. 4.28) when the quadric is rank-deficient, optionally refined
-// by the thesis's volume-based iterations (eq. 4.33-4.34).
+// Placement (placement.h): the QEM optimum of the edge's summed quadric,
+// Lindstrom's SVD fallback (eq. 4.28) when the quadric is rank-deficient,
+// optionally refined by the thesis's volume-based iterations (eq. 4.33-4.34).
 //
 // Schedule (qem_until): the thesis simplified Horse with AMQE to 2000
 // vertices before SMQE; here collapses are ordered by qem until the vertex
 // count reaches qem_until x the target, then by the chosen metric, whose
 // terms are set up from the mesh as it is then (every vertex's distance to
-// the original, every input vertex attributed to its nearest current face).
+// the original, every input vertex attributed to its nearest current face):
+// the engine replaces its cost object.
 // The accurate metric decides the collapses that matter most, the last ones,
 // at a fraction of its cost from the start.
 //

@@ -40,7 +40,7 @@
 //
 // Edge ties: faces on copies of the same two groups share one edge in the
 // written file. A collapse with a twin at either end must keep every such
-// tie around it (Refusal::last_shared_edge in simplify.cpp): pages held only
+// tie around it (Refusal::last_shared_edge, kind_rules.h): pages held only
 // by the collapsed edge would afterwards touch at one point, and the file
 // would fall into more edge-connected pieces.
 //

@@ -1,0 +1,76 @@
+// SPDX-License-Identifier: Apache-2.0
+// The vertex-kind rules of the engine (simplify.h, "Vertex kinds"; the kinds
+// and their table in vertex_kind.h): which endpoint of an edge may be
+// removed, what a collapse with a frozen or twin end must keep (no edge
+// between frozen vertices, no copy joined to its own twin, every edge tie of
+// the written mesh, the written mesh's link condition), and the twin groups
+// themselves (members, live copies, the copies the written file merges away).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <unordered_map>
+#include <vector>
+
+#include "local_simplify/simplify.h"
+#include "local_simplify/vertex_kind.h"
+#include "mesh/triangle_mesh.h"
+#include "mesh/twin_vertices.h"
+
+namespace meshsimp {
+
+class KindRules {
+ public:
+  // Frozen vertices and kinds the options give (frozen, vertex_kind: seam,
+  // locked) and the reader's twins (mesh/twin_vertices.h). Throws
+  // OptionError when vertex_kind has the wrong size.
+  KindRules(const TriMesh& mesh, const SimplifyOptions& options);
+
+  // Whether any seam or twin is known: without, the engine's plain rules
+  // (frozen ends only) decide.
+  bool active() const { return active_; }
+  VertexKind kind(TriMesh::VertexHandle v) const;
+  bool any_frozen() const { return !frozen_.empty(); }
+  bool frozen(TriMesh::VertexHandle v) const { return !frozen_.empty() && frozen_[v.idx()]; }
+
+  // Twin groups: v's group (kNoTwin if none), a group's members (deleted
+  // ones included), the copies beyond the first of every live group.
+  bool has_twins() const { return !twin_.empty(); }
+  std::uint32_t group(TriMesh::VertexHandle v) const { return twin_.empty() ? kNoTwin : twin_[v.idx()]; }
+  const std::vector<TriMesh::VertexHandle>& members(std::uint32_t group) const { return members_.at(group); }
+  std::size_t extra_copies() const { return extra_; }
+  // A vertex as written: its twin group, or itself.
+  std::uint64_t merged_key(TriMesh::VertexHandle v) const;
+  // v was deleted by a collapse.
+  void count_removed(TriMesh::VertexHandle v);
+
+  // Every rule that decides whether h (from -> to) may collapse, the
+  // topology's included (link_condition.h); group_steps_ok(h) says whether
+  // every other copy of a twin `from` has a step (the engine's geometry).
+  Refusal refusal(TriMesh::HalfedgeHandle h, const std::function<bool(TriMesh::HalfedgeHandle)>& group_steps_ok) const;
+  // Collapsing into a frozen `to` would join it by a new edge to another frozen vertex.
+  bool joins_frozen(TriMesh::HalfedgeHandle h) const;
+  // Collapsing into the twin `to` would make it a neighbour of its own copy.
+  bool joins_twin(TriMesh::HalfedgeHandle h) const;
+  // Whether the collapse keeps every edge tie of the written mesh around it.
+  bool keeps_edge_ties(TriMesh::HalfedgeHandle h) const;
+  // SimplifyOptions::twins_join_manifold: the written mesh's link condition.
+  bool merged_link_ok(TriMesh::HalfedgeHandle h) const;
+
+ private:
+  const TriMesh& mesh_;
+  const bool twins_join_manifold_;
+  bool active_ = false;
+  std::vector<std::uint8_t> frozen_, seam_;
+  // Twins: group id per vertex, each group's members and live count.
+  std::vector<std::uint32_t> twin_;
+  std::unordered_map<std::uint32_t, std::vector<TriMesh::VertexHandle>> members_;
+  std::unordered_map<std::uint32_t, std::uint32_t> live_;
+  std::size_t extra_ = 0;
+  // Per vertex: its piece, the part of the halfedge mesh it is joined to by
+  // edges (collapses never split a piece; twins join pieces).
+  std::vector<std::uint32_t> piece_;
+};
+
+}  // namespace meshsimp
