@@ -225,9 +225,13 @@ class Simplifier {
   std::unique_ptr<CollapseCost> cost_;
   std::size_t accurate_from_ = 0;
   void switch_to_accurate();
-  // The rules against the original's orientation at the top of the queue
-  // (original_orientation.h): the cost's fold check, then the turn check.
-  bool against_original(const Candidate& c) const;
+  // The rules checked when c reaches the top of the queue, once per
+  // collapse: OpenMesh's link condition, the cost's fold check and the turn
+  // against the original (original_orientation.h).
+  Refusal refusal_at_top(const Candidate& c) const;
+  // Then, once max_error allows c, the rules whose inputs may have changed
+  // since the evaluation (faces moved close, twin copies' links, the bound).
+  Refusal refusal_before_commit(const Candidate& c);
 
   std::vector<Quadric> quadric_;  // per vertex (placement.h), merged by each collapse
   // The input's vertices and their area weights, the fitting pass's reverse samples.
@@ -285,11 +289,28 @@ void Simplifier::switch_to_accurate() {
   refresh_all();
 }
 
-bool Simplifier::against_original(const Candidate& c) const {
+Refusal Simplifier::refusal_at_top(const Candidate& c) const {
+  if (!mesh_.is_collapse_ok(c.halfedge)) return Refusal::link_condition;  // OpenMesh's own check, a second opinion
   thread_local std::vector<PostFace> post;
   thread_local std::vector<FH> pre;
   collapse_kernel(mesh_, c.halfedge, post, pre);
-  return cost_->folds(post, c.position) || turns_against_original(post, c.position);
+  if (cost_->folds(post, c.position) || turns_against_original(post, c.position)) return Refusal::folds_original;
+  return Refusal::none;
+}
+
+Refusal Simplifier::refusal_before_commit(const Candidate& c) {
+  // Faces far away may have moved close since the evaluation.
+  if (opt_.no_self_intersections && crosses_after(c.halfedge, c.position)) return Refusal::self_intersection;
+  if (deviation_ && !deviation_allows(c)) return Refusal::deviation;
+  const HH h = c.halfedge;
+  if (kinds_->active() && kinds_->kind(mesh_.from_vertex_handle(h)) == VertexKind::twin)
+    return Refusal::none;  // commit_group checks the group again
+  // Onto a twin: its other copies' faces may have changed since the evaluation.
+  if (kinds_->active() && kinds_->kind(mesh_.to_vertex_handle(h)) == VertexKind::twin && !kinds_->keeps_edge_ties(h))
+    return Refusal::last_shared_edge;
+  // A seam's copies may have moved since the evaluation.
+  if (!kinds_->merged_link_ok(h)) return Refusal::link_condition;
+  return Refusal::none;
 }
 
 // ---------------------------------------------------------------------------
@@ -818,50 +839,28 @@ SimplifyResult Simplifier::run() {
     if (!c.valid) continue;
     // A refusal at the top keeps the edge out of the queue until its
     // neighbourhood changes (mark_dirty evaluates unqueued edges again).
-    if (!mesh_.is_collapse_ok(c.halfedge)) {  // OpenMesh's own check, as a second opinion
+    auto refuse = [&](Refusal why) {
       ++rejected_;
-      candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::link_condition;
-      continue;
-    }
-    if (against_original(c)) {
-      ++rejected_;
-      candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::folds_original;
+      candidate_[top.edge].valid = false, candidate_[top.edge].refusal = why;
+    };
+    if (const Refusal why = refusal_at_top(c); why != Refusal::none) {
+      refuse(why);
       continue;
     }
     if (stop.has_max_error() && cost_->rms_after(c) > stop.max_error) {
       result.stop = StopReason::max_error;
       break;
     }
-    // Faces far away may have moved close since the evaluation.
-    if (opt_.no_self_intersections && crosses_after(c.halfedge, c.position)) {
-      ++rejected_;
-      candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::self_intersection;
-      continue;
-    }
-    if (deviation_ && !deviation_allows(c)) {
-      ++rejected_;
-      candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::deviation;
+    if (const Refusal why = refusal_before_commit(c); why != Refusal::none) {
+      refuse(why);
       continue;
     }
     if (kinds_->active() && kinds_->kind(mesh_.from_vertex_handle(c.halfedge)) == VertexKind::twin) {
       if (!commit_group(Candidate(c))) {  // a copy lost its partner since the evaluation
-        ++rejected_;
-        candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::vertex_kind;
+        refuse(Refusal::vertex_kind);
         continue;
       }
     } else {
-      // Onto a twin: its other copies' faces may have changed since the evaluation.
-      if (kinds_->active() && kinds_->kind(mesh_.to_vertex_handle(c.halfedge)) == VertexKind::twin &&
-          !kinds_->keeps_edge_ties(c.halfedge)) {
-        ++rejected_;
-        candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::last_shared_edge;
-        continue;
-      }
-      if (!kinds_->merged_link_ok(c.halfedge)) {  // a seam's copies may have moved since the evaluation
-        ++rejected_;
-        candidate_[top.edge].valid = false, candidate_[top.edge].refusal = Refusal::link_condition;
-        continue;
-      }
       commit(Candidate(c));
     }
     if (deviation_) deviation_->commit();
