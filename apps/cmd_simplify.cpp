@@ -417,6 +417,11 @@ int run_with_job(const SimplifyArgs& a, const std::string& job) {
   if (!a.weld_tolerance.empty()) throw OptionError("--weld-tolerance is not available with --job (in core only)");
   if (a.no_self_intersections) throw OptionError("--no-self-intersections is not available with --job (in core only)");
   if (!a.max_deviation.empty()) throw OptionError("--max-deviation is not available with --job (in core only)");
+  // The job writes its output as job finish does (binary PLY, double
+  // coordinates, normals renormalised): refused, not ignored.
+  if (a.recompute_normals) throw OptionError("--recompute-normals is not available with --job (in core only)");
+  if (a.float_positions) throw OptionError("--float is not available with --job (in core only)");
+  if (a.ply_format != "binary") throw OptionError("--ply-format ascii is not available with --job (in core only)");
   // Out of core the attributes are carried as in core (docs/attributes.md);
   // what is not is named, as in core.
   const std::vector<std::string> dropped = dropped_attributes(a, attribute_names(a.input));

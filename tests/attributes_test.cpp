@@ -192,6 +192,14 @@ TEST(Attributes, OutOfCoreCarriesTheScalarsAndNamesWhatItCannot) {
       EXPECT_LE(x, *hi);
     }
   }
+  // What the job cannot do is refused, not ignored.
+  for (const std::string option : {"--recompute-normals", "--float", "--ply-format ascii"}) {
+    r = test::run_meshsimp("simplify '" + input + "' '" + dir.file("x.ply") + "' --ratio 0.3 --job '" +
+                           dir.file("job3") + "' " + option);
+    EXPECT_EQ(r.code, 2) << option;
+    EXPECT_NE(r.err.find(option + " is not available with --job"), std::string::npos) << r.err;
+    EXPECT_FALSE(test::file_exists(dir.file("x.ply")));
+  }
   r = test::run_meshsimp("simplify '" + input + "' '" + dir.file("out.off") + "' --ratio 0.3 --job '" +
                          dir.file("job2") + "' --region-faces 300");
   ASSERT_EQ(r.code, 0) << r.err;
