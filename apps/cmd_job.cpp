@@ -176,6 +176,7 @@ nlohmann::json finish_json(const FinishStage& f) {
                       {"most_faces_held", r.most_faces_held},
                       {"seconds", r.seconds}});
   return {{"seam_rounds", rounds},
+          {"dropped", f.dropped},
           {"most_faces_held", f.most_faces_held},
           {"vertices", f.vertices},
           {"faces", f.faces},
@@ -373,6 +374,11 @@ int run_finish(const JobArgs& a, const NoteFn& note_fn) {
   auto bar = std::make_shared<Progress>("seam pass", quiet);
   const FinishStage f = job_finish(a.dir, a.output, progress_of(bar), note_fn, a.reference_rings, a.seam_rounds);
   bar->finish();
+  if (!f.dropped.empty() && !quiet) {
+    std::string list;
+    for (const std::string& d : f.dropped) list += (list.empty() ? "" : ", ") + d;
+    std::fprintf(stderr, "meshsimp: warning: %s: not carried to the output: %s\n", a.dir.c_str(), list.c_str());
+  }
   note(quiet, "wrote " + a.output + ": " + std::to_string(f.vertices) + " vertices, " + std::to_string(f.faces) +
                   " faces (seam pass stopped: " + stop_reason_name(f.seam.stop) + ")");
   finish_report(a, {{"command", "job finish"}, {"dir", a.dir}, {"output", a.output}, {"finish", finish_json(f)}});

@@ -11,9 +11,9 @@
 #include <cctype>
 #include <cerrno>
 #include <chrono>
-#include <cstring>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -691,6 +691,12 @@ FinishStage job_finish(const std::string& dir, const std::string& output, const 
   run_seam_rounds(dir, m, band, engine, max_seam_rounds, note, cell_curves, &pieces, &stitched_rings, &stage);
   const PieceSource last = cached_pieces(std::move(pieces));
   const bool attributes = layout_has_attributes(m.attributes);
+  {
+    const MeshAttributes layout = layout_attributes(m.attributes);
+    stage.dropped = layout.dropped;
+    for (const std::string& d : unwritable_attributes(layout, output))
+      stage.dropped.push_back(d + " (" + output + " cannot hold it)");
+  }
   // The rounds reached the target with more faces than the budget: no
   // in-core pass, and a PLY output of geometry alone is written piece by
   // piece (attributes are given from the regions to the merged mesh).

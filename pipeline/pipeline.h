@@ -72,6 +72,9 @@ struct FinishStage {
   // cell with its halo, the in-core pass with its reference): what bounds the
   // stage's memory per thread, set by the region size, not the input's.
   std::size_t most_faces_held = 0;
+  // What the output does not carry of the input's attributes (the manifest's
+  // `dropped` and what OUT's format cannot hold), as the warning names it.
+  std::vector<std::string> dropped;
   double seconds = 0;
 };
 // Seam pass on the stitched mesh to the job's global target, written to

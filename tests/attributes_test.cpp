@@ -192,6 +192,15 @@ TEST(Attributes, OutOfCoreCarriesTheScalarsAndNamesWhatItCannot) {
       EXPECT_LE(x, *hi);
     }
   }
+  // `job finish` into a format that cannot hold them names them too.
+  r = test::run_meshsimp("job finish '" + dir.file("job") + "' '" + dir.file("finished.off") + "' --report '" +
+                         dir.file("f.json") + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("not carried to the output: vertex property 'confidence' (" + dir.file("finished.off") +
+                       " cannot hold it)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(test::slurp(dir.file("f.json")).find("vertex property 'intensity'"), std::string::npos);
   // What the job cannot do is refused, not ignored.
   for (const std::string option : {"--recompute-normals", "--float", "--ply-format ascii"}) {
     r = test::run_meshsimp("simplify '" + input + "' '" + dir.file("x.ply") + "' --ratio 0.3 --job '" +
