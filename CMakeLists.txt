@@ -263,6 +263,10 @@ if(MESHSIMP_BUILD_TESTS)
   file(WRITE ${CMAKE_BINARY_DIR}/spdx_missing/unlicensed.cpp "int main() { return 0; }\n")
   add_test(NAME License.SpdxCheckNamesAFileWithoutIt COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check/spdx.sh ${CMAKE_BINARY_DIR}/spdx_missing)
   set_tests_properties(License.SpdxCheckNamesAFileWithoutIt PROPERTIES PASS_REGULAR_EXPRESSION "unlicensed.cpp: no 'SPDX")
+  # The output audit (docs/AUDIT.md) from engine_bench's CSV and run folder,
+  # an earlier AUDIT.md's rows kept beside the new ones (issue 12).
+  add_test(NAME Scripts.AuditOutputsFromEngineBench
+           COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check/audit_outputs_test.py $<TARGET_FILE:meshsimp>)
   # The installed tree as a program uses it (docs/api.md): cmake --install into
   # a scratch prefix, tests/consumer configured with find_package(meshsimp),
   # built and run; its output against the installed command's. Not in the

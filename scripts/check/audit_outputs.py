@@ -1,28 +1,41 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: Apache-2.0
-"""Output validity audit of benchmark results (issue 5): runs
+"""Output validity audit of benchmark results (issues 5, 12): runs
 `meshsimp check OUTPUT --reference INPUT --json` on every output listed in a
 benchmark JSON (bench/out/compare/sweep.json from bench/compare, or
-bench/out/core_bench.json from bench/core_bench.sh) and writes per-tool counts
-to docs/AUDIT.md (and the raw results next to the JSON, *.audit.json).
+bench/out/core_bench.json from bench/core_bench.sh) or in bench/engine_bench.py's
+CSV, and writes per-tool counts to docs/AUDIT.md (and the raw results next to
+the JSON or CSV, *.audit.json).
 
   python3 scripts/check/audit_outputs.py bench/out/compare/sweep.json
   python3 scripts/check/audit_outputs.py RESULTS.json --meshes ../shared/meshes --md docs/AUDIT.md
+  python3 scripts/check/audit_outputs.py bench/out/engine_bench.csv --runs bench/out/engine_bench/runs \
+      --previous docs/AUDIT.md
 
-Rows' "output" paths are relative to bench/, "input" to the meshes folder.
+A JSON's rows' "output" paths are relative to bench/, "input" to the meshes
+folder. A CSV's rows (mesh, pct, tool, status) name the outputs
+RUNS/MESH_PCT_TOOL.ply as engine_bench writes them and the inputs by their
+MANIFEST.tsv entry; our presets are listed as meshsimp-TOOL. --previous keeps
+an earlier AUDIT.md's rows for meshsimp and for the tools this run does not
+have, marked with that file's date, beside the new ones.
 Python 3 standard library only; checks run two at a time.
 """
 import argparse
 import collections
 import concurrent.futures
+import csv
 import datetime
 import json
 import os
+import re
 import subprocess
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BENCH = os.path.join(ROOT, "bench")
+
+# engine_bench's tools that are meshsimp presets (bench/engine_bench.py OURS).
+OUR_PRESETS = {"default", "fast", "qem", "amqe", "smqe"}
 
 COUNTS = ["nonmanifold_edges", "nonmanifold_vertices", "inconsistent_edges", "flipped_faces",
           "self_intersecting_pairs", "degenerate_faces", "duplicate_faces", "unreferenced_vertices"]
@@ -36,23 +49,70 @@ def check(binary, output, reference):
     return json.loads(p.stdout)
 
 
+def engine_bench_rows(csv_path, runs, meshes):
+    """engine_bench's CSV as the JSON's rows: output relative to runs, input to meshes."""
+    inputs = {}
+    with open(os.path.join(meshes, "MANIFEST.tsv")) as f:
+        for row in csv.DictReader(f, delimiter="\t"):
+            inputs.setdefault(os.path.basename(row["file"]).split(".")[0], row["file"])
+    rows = []
+    with open(csv_path) as f:
+        for r in csv.DictReader(f):
+            rows.append({"tool": ("meshsimp-" if r["tool"] in OUR_PRESETS else "") + r["tool"], "mesh": r["mesh"],
+                         "target_pct": r["pct"], "status": r["status"], "input": inputs.get(r["mesh"], r["mesh"]),
+                         "output": "%s_%s_%s.ply" % (r["mesh"], r["pct"], r["tool"])})
+    return rows
+
+
+def previous_tables(md):
+    """An earlier AUDIT.md: its date and, per section (manifold, non-manifold), its meshes and its own table rows."""
+    text = open(md).read()
+    date = re.search(r" on (\d{4}-\d{2}-\d{2})", text)
+    sections = {}
+    for part in re.split(r"^### ", text, flags=re.M)[1:]:
+        head = part.splitlines()[0]
+        key = "non-manifold" if head.startswith("Outputs of non-manifold") else "manifold" if head.startswith("Outputs of manifold") else None
+        if key:
+            meshes = re.search(r"\((.*)\)", head)
+            rows = [l for l in part.splitlines() if l.startswith("| ") and not l.startswith("| tool ")
+                    and not re.match(r"\| [^|]*\(\d{4}-", l)]  # an earlier file's previous rows are not carried twice
+            sections[key] = (meshes.group(1) if meshes else "", rows)
+    return (date.group(1) if date else os.path.basename(md)), sections
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("results", help="benchmark JSON with rows (tool, mesh, target_pct, input, output)")
+    ap.add_argument("results", help="benchmark JSON with rows (tool, mesh, target_pct, input, output), "
+                    "or bench/engine_bench.py's CSV (with --runs)")
     ap.add_argument("--meshes", default=os.path.join(ROOT, "..", "shared", "meshes"), help="root of the inputs")
     ap.add_argument("--binary", default=os.path.join(ROOT, "build", "meshsimp"))
     ap.add_argument("--md", default=os.path.join(ROOT, "docs", "AUDIT.md"))
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--bench", default=BENCH, help="folder the rows' output paths are relative to")
+    ap.add_argument("--runs", default=os.path.join(BENCH, "out", "engine_bench", "runs"),
+                    help="for a CSV: engine_bench's folder of outputs (its --work's runs/)")
+    ap.add_argument("--previous", help="an earlier AUDIT.md whose rows (meshsimp's, and tools not in this run) "
+                    "are kept beside the new ones")
+    ap.add_argument("--note", help="a sentence for the header (where the outputs came from)")
     ap.add_argument("--reuse", action="store_true", help="reuse the *.audit.json of an earlier run (only rewrite the table)")
     a = ap.parse_args(argv)
 
-    with open(a.results) as f:
-        data = json.load(f)
-    rows = [r for r in (data["rows"] if isinstance(data, dict) else data) if r.get("status") == "ok" and r.get("output")]
+    previous = previous_tables(a.previous) if a.previous else None
+    commit = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True,
+                            text=True).stdout.strip() or "unknown"
+    if a.results.endswith(".csv"):
+        rows, base, command = engine_bench_rows(a.results, a.runs, a.meshes), a.runs, "%s --runs %s" % (
+            os.path.relpath(a.results, ROOT), os.path.relpath(a.runs, ROOT))
+    else:
+        with open(a.results) as f:
+            data = json.load(f)
+        rows, base, command = data["rows"] if isinstance(data, dict) else data, a.bench, os.path.relpath(a.results, ROOT)
+    if a.previous:
+        command += " --previous %s" % os.path.relpath(a.previous, ROOT)
+    rows = [r for r in rows if r.get("status") == "ok" and r.get("output")]
     todo = []
     for r in rows:
-        out = os.path.join(a.bench, r["output"])
+        out = os.path.join(base, r["output"])
         ref = os.path.join(a.meshes, r["input"])
         if os.path.exists(out) and os.path.exists(ref):
             todo.append((r, out, ref))
@@ -80,7 +140,7 @@ def main(argv=None):
     manifold = {m for m, c in input_check.items()
                 if "error" not in c and c["nonmanifold_edges"] == 0 and c["nonmanifold_vertices"] == 0}
 
-    def table(subset):
+    def table(subset, section):
         per_tool = collections.OrderedDict()
         for res in sorted(subset, key=lambda x: x["tool"]):
             t = per_tool.setdefault(res["tool"], {"outputs": 0, "errors": 0, "clean": 0,
@@ -100,32 +160,79 @@ def main(argv=None):
         for tool, t in per_tool.items():
             cells = ["%d (%d)" % (t[k], t[k + "_outputs"]) for k in COUNTS[:7]]
             out.append("| %s | %d | %d | %s | %d |" % (tool, t["outputs"], t["clean"], " | ".join(cells), t["errors"]))
+        if previous and section in previous[1]:
+            # The earlier run's rows of meshsimp and of tools this run does not have, marked with its date.
+            for row in previous[1][section][1]:
+                tool = row.split("|")[1].strip()
+                if tool.startswith("meshsimp") or tool not in per_tool:
+                    out.append(row.replace("| %s |" % tool, "| %s (%s) |" % (tool, previous[0]), 1))
         return out
 
+    def kept(subset):
+        """Per tool: the inputs' non-manifold edges and vertices summed over its outputs beside the outputs'."""
+        per_tool = collections.OrderedDict()
+        for res in sorted(subset, key=lambda x: x["tool"]):
+            c, i = res["check"], input_check[res["mesh"]]
+            if "error" in c or "error" in i:
+                continue
+            t = per_tool.setdefault(res["tool"], collections.Counter())
+            t["outputs"] += 1
+            for k in ("nonmanifold_edges", "nonmanifold_vertices"):
+                t[k + "_in"] += i[k]
+                t[k + "_out"] += c[k]
+                t[k + "_more"] += c[k] > i[k]
+                t[k + "_none"] += c[k] == 0
+        out = ["| tool | outputs | non-manifold edges: inputs -> outputs | outputs with none | outputs with more "
+               "than their input | non-manifold vertices: inputs -> outputs | outputs with none | outputs with more "
+               "than their input |", "|---|---:|---:|---:|---:|---:|---:|---:|"]
+        for tool, t in per_tool.items():
+            out.append("| %s | %d | %d -> %d | %d | %d | %d -> %d | %d | %d |" % (
+                tool, t["outputs"], t["nonmanifold_edges_in"], t["nonmanifold_edges_out"], t["nonmanifold_edges_none"],
+                t["nonmanifold_edges_more"], t["nonmanifold_vertices_in"], t["nonmanifold_vertices_out"],
+                t["nonmanifold_vertices_none"], t["nonmanifold_vertices_more"]))
+        return out
+
+    def previous_note(section):
+        if not previous or section not in previous[1]:
+            return []
+        return ["", "Rows marked (%s) are that run's (`meshsimp` then, and tools not in this run), on its meshes (%s) "
+                "and targets: compare counts per output, not totals." % (previous[0], previous[1][section][0])]
+
+    nonmanifold = sorted(set(input_check) - manifold)
     lines = ["# Output audit", "",
-             "Generated by `scripts/check/audit_outputs.py %s` on %s: `meshsimp check OUTPUT --reference INPUT` on every"
-             % (os.path.relpath(a.results, ROOT), datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d")),
+             "Generated by `scripts/check/audit_outputs.py %s` on %s at commit %s: `meshsimp check OUTPUT --reference "
+             "INPUT` on every" % (command, datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d"), commit),
              "benchmark output (definitions in `audit/mesh_check.h`, [robustness.md](robustness.md#output-audit)).",
              "Each cell: total count over the tool's outputs (number of outputs with at least one in parentheses);",
-             "`clean` = outputs with none of the defects; `flipped` is against the input surface.", "",
+             "`clean` = outputs with none of the defects; `flipped` is against the input surface." +
+             (" " + a.note if a.note else ""), "",
              "### Outputs of manifold inputs (%s)" % ", ".join(sorted(manifold)), ""]
-    lines += table([r for r in results if r["mesh"] in manifold])
-    lines += ["", "### Outputs of non-manifold inputs (%s)" % ", ".join(sorted(set(input_check) - manifold)), "",
-              "These inputs have non-manifold edges and vertices of their own (last table); `meshsimp`'s reader",
-              "cuts non-manifold edges apart by copying corners (positions unchanged), which leaves vertices",
-              "whose triangles form several fans: those are the non-manifold vertices counted for meshsimp here.", ""]
-    lines += table([r for r in results if r["mesh"] not in manifold])
+    lines += table([r for r in results if r["mesh"] in manifold], "manifold")
+    lines += previous_note("manifold")
+    lines += ["", "### Outputs of non-manifold inputs (%s)" % ", ".join(nonmanifold), "",
+              "These inputs have non-manifold edges and vertices of their own (last table). `meshsimp`'s reader welds",
+              "coincident vertices, drops duplicate faces and keeps a non-manifold edge or vertex connected: the",
+              "copies it makes there (a copy per fan) are twins, which the engine collapses as one vertex and the",
+              "writer writes as one, so an output has non-manifold edges where its input had them (until they are",
+              "simplified away), and no cut-apart vertices. Before issue 12's repair (5ab3179) the reader cut them",
+              "apart by copying corners, which left each output with vertices whose triangles form several fans",
+              "(8,154-8,176 non-manifold vertices over 30 outputs per metric in the 2026-12-15 audit).", ""]
+    lines += table([r for r in results if r["mesh"] not in manifold], "non-manifold")
+    lines += previous_note("non-manifold")
+    lines += ["", "What each output keeps of its input's non-manifold elements (`meshsimp check` on the input and "
+              "on the output, summed over the tool's outputs):", ""]
+    lines += kept([r for r in results if r["mesh"] not in manifold])
     lines += ["", "The inputs (`meshsimp check INPUT`):", "",
-              "| mesh | non-manifold edges | non-manifold vertices | inconsistent edges | self-intersecting pairs | degenerate faces |",
-              "|---|---:|---:|---:|---:|---:|"]
+              "| mesh | non-manifold edges | non-manifold vertices | inconsistent edges | self-intersecting pairs | "
+              "degenerate faces | duplicate faces |", "|---|---:|---:|---:|---:|---:|---:|"]
     for mesh in sorted(input_check):
         c = input_check[mesh]
         if "error" in c:
-            lines.append("| %s | %s |||||" % (mesh, c["error"]))
+            lines.append("| %s | %s ||||||" % (mesh, c["error"]))
         else:
-            lines.append("| %s | %d | %d | %d | %d | %d |" % (mesh, c["nonmanifold_edges"], c["nonmanifold_vertices"],
-                                                             c["inconsistent_edges"], c["self_intersecting_pairs"],
-                                                             c["degenerate_faces"]))
+            lines.append("| %s | %d | %d | %d | %d | %d | %d |" % (
+                mesh, c["nonmanifold_edges"], c["nonmanifold_vertices"], c["inconsistent_edges"],
+                c["self_intersecting_pairs"], c["degenerate_faces"], c["duplicate_faces"]))
     os.makedirs(os.path.dirname(a.md), exist_ok=True)
     with open(a.md + ".tmp", "w") as f:
         f.write("\n".join(lines) + "\n")
