@@ -74,8 +74,12 @@ def previous_tables(md):
         key = "non-manifold" if head.startswith("Outputs of non-manifold") else "manifold" if head.startswith("Outputs of manifold") else None
         if key:
             meshes = re.search(r"\((.*)\)", head)
-            rows = [l for l in part.splitlines() if l.startswith("| ") and not l.startswith("| tool ")
-                    and not re.match(r"\| [^|]*\(\d{4}-", l)]  # an earlier file's previous rows are not carried twice
+            lines = part.splitlines()
+            first = next((n for n, l in enumerate(lines) if l.startswith("| tool ")), len(lines))
+            table = [l for l in lines[first + 2:] if l.startswith("|")] and lines[first + 2:]
+            table = table[:next((n for n, l in enumerate(table) if not l.startswith("|")), len(table))]
+            # The section's first table only; an earlier file's previous rows are not carried twice.
+            rows = [l for l in table if not re.match(r"\| [^|]*\(\d{4}-", l)]
             sections[key] = (meshes.group(1) if meshes else "", rows)
     return (date.group(1) if date else os.path.basename(md)), sections
 
@@ -151,9 +155,9 @@ def main(argv=None):
                 t["errors"] += 1
                 continue
             t["clean"] += bool(c.get("clean"))
-            for k in COUNTS:
-                t[k] += c.get(k, 0)
-                t[k + "_outputs"] += c.get(k, 0) > 0
+            for k in COUNTS:  # null: not counted (self-intersections of a single face)
+                t[k] += c.get(k) or 0
+                t[k + "_outputs"] += (c.get(k) or 0) > 0
         out = ["| tool | outputs | clean | non-manifold edges | non-manifold vertices | inconsistent edges | "
                "flipped faces | self-intersecting pairs | degenerate faces | duplicate faces | unreadable |",
                "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
@@ -168,8 +172,8 @@ def main(argv=None):
                     out.append(row.replace("| %s |" % tool, "| %s (%s) |" % (tool, previous[0]), 1))
         return out
 
-    def kept(subset):
-        """Per tool: the inputs' non-manifold edges and vertices summed over its outputs beside the outputs'."""
+    def kept(subset, keys):
+        """Per tool: the inputs' counts summed over its outputs beside the outputs'."""
         per_tool = collections.OrderedDict()
         for res in sorted(subset, key=lambda x: x["tool"]):
             c, i = res["check"], input_check[res["mesh"]]
@@ -177,26 +181,29 @@ def main(argv=None):
                 continue
             t = per_tool.setdefault(res["tool"], collections.Counter())
             t["outputs"] += 1
-            for k in ("nonmanifold_edges", "nonmanifold_vertices"):
-                t[k + "_in"] += i[k]
-                t[k + "_out"] += c[k]
-                t[k + "_more"] += c[k] > i[k]
-                t[k + "_none"] += c[k] == 0
-        out = ["| tool | outputs | non-manifold edges: inputs -> outputs | outputs with none | outputs with more "
-               "than their input | non-manifold vertices: inputs -> outputs | outputs with none | outputs with more "
-               "than their input |", "|---|---:|---:|---:|---:|---:|---:|---:|"]
+            for k in keys:
+                cin, cout = i.get(k) or 0, c.get(k) or 0
+                t[k + "_in"] += cin
+                t[k + "_out"] += cout
+                t[k + "_more"] += cout > cin
+                t[k + "_none"] += cout == 0
+        names = {"nonmanifold_edges": "non-manifold edges", "nonmanifold_vertices": "non-manifold vertices",
+                 "inconsistent_edges": "inconsistent edges", "self_intersecting_pairs": "self-intersecting pairs"}
+        out = ["| tool | outputs | " + " | ".join("%s: inputs -> outputs | with none | with more than the input" % names[k]
+                                                  for k in keys) + " |", "|---|---:|" + "---:|---:|---:|" * len(keys)]
         for tool, t in per_tool.items():
-            out.append("| %s | %d | %d -> %d | %d | %d | %d -> %d | %d | %d |" % (
-                tool, t["outputs"], t["nonmanifold_edges_in"], t["nonmanifold_edges_out"], t["nonmanifold_edges_none"],
-                t["nonmanifold_edges_more"], t["nonmanifold_vertices_in"], t["nonmanifold_vertices_out"],
-                t["nonmanifold_vertices_none"], t["nonmanifold_vertices_more"]))
+            out.append("| %s | %d | " % (tool, t["outputs"]) + " | ".join(
+                "%d -> %d | %d | %d" % (t[k + "_in"], t[k + "_out"], t[k + "_none"], t[k + "_more"]) for k in keys) + " |")
         return out
 
     def previous_note(section):
         if not previous or section not in previous[1]:
             return []
-        return ["", "Rows marked (%s) are that run's (`meshsimp` then, and tools not in this run), on its meshes (%s) "
-                "and targets: compare counts per output, not totals." % (previous[0], previous[1][section][0])]
+        absent = sorted({row.split("|")[1].strip() for row in previous[1][section][1]} - {r["tool"] for r in results})
+        absent = [t for t in absent if not t.startswith("meshsimp")]
+        return ["", "Rows marked (%s) are that run's (`meshsimp` then%s), on its meshes (%s) and targets: compare "
+                "counts per output, not totals." % (previous[0], ", and %s, which this run has no outputs of" %
+                                                    ", ".join(absent) if absent else "", previous[1][section][0])]
 
     nonmanifold = sorted(set(input_check) - manifold)
     lines = ["# Output audit", "",
@@ -209,6 +216,9 @@ def main(argv=None):
              "### Outputs of manifold inputs (%s)" % ", ".join(sorted(manifold)), ""]
     lines += table([r for r in results if r["mesh"] in manifold], "manifold")
     lines += previous_note("manifold")
+    lines += ["", "Self-intersections the outputs have beside their inputs' (summed over the tool's outputs; an output "
+              "with more pairs than its input has made some; pairs are counted, not matched):", ""]
+    lines += kept([r for r in results if r["mesh"] in manifold], ["self_intersecting_pairs"])
     lines += ["", "### Outputs of non-manifold inputs (%s)" % ", ".join(nonmanifold), "",
               "These inputs have non-manifold edges and vertices of their own (last table). `meshsimp`'s reader welds",
               "coincident vertices, drops duplicate faces and keeps a non-manifold edge or vertex connected: the",
@@ -219,9 +229,11 @@ def main(argv=None):
               "(8,154-8,176 non-manifold vertices over 30 outputs per metric in the 2026-12-15 audit).", ""]
     lines += table([r for r in results if r["mesh"] not in manifold], "non-manifold")
     lines += previous_note("non-manifold")
-    lines += ["", "What each output keeps of its input's non-manifold elements (`meshsimp check` on the input and "
-              "on the output, summed over the tool's outputs):", ""]
-    lines += kept([r for r in results if r["mesh"] not in manifold])
+    lines += ["", "What each output keeps of its input's non-manifold and inconsistently oriented edges, non-manifold "
+              "vertices and self-intersections (`meshsimp check` on the input and on the output, summed over the "
+              "tool's outputs; an output with more than its input has made some):", ""]
+    lines += kept([r for r in results if r["mesh"] not in manifold],
+                  ["nonmanifold_edges", "nonmanifold_vertices", "inconsistent_edges", "self_intersecting_pairs"])
     lines += ["", "The inputs (`meshsimp check INPUT`):", "",
               "| mesh | non-manifold edges | non-manifold vertices | inconsistent edges | self-intersecting pairs | "
               "degenerate faces | duplicate faces |", "|---|---:|---:|---:|---:|---:|---:|"]
