@@ -98,6 +98,7 @@ def main(argv=None):
     ap.add_argument("--previous", help="an earlier AUDIT.md whose rows (meshsimp's, and tools not in this run) "
                     "are kept beside the new ones")
     ap.add_argument("--note", help="a sentence for the header (where the outputs came from)")
+    ap.add_argument("--findings", help="a paragraph after the non-manifold inputs' tables (what the counts show)")
     ap.add_argument("--reuse", action="store_true", help="reuse the *.audit.json of an earlier run (only rewrite the table)")
     a = ap.parse_args(argv)
 
@@ -113,6 +114,7 @@ def main(argv=None):
         rows, base, command = data["rows"] if isinstance(data, dict) else data, a.bench, os.path.relpath(a.results, ROOT)
     if a.previous:
         command += " --previous %s" % os.path.relpath(a.previous, ROOT)
+    command += "".join(" --%s ..." % k for k in ("note", "findings") if getattr(a, k))
     rows = [r for r in rows if r.get("status") == "ok" and r.get("output")]
     todo = []
     for r in rows:
@@ -234,6 +236,8 @@ def main(argv=None):
               "tool's outputs; an output with more than its input has made some):", ""]
     lines += kept([r for r in results if r["mesh"] not in manifold],
                   ["nonmanifold_edges", "nonmanifold_vertices", "inconsistent_edges", "self_intersecting_pairs"])
+    if a.findings:
+        lines += ["", a.findings]
     lines += ["", "The inputs (`meshsimp check INPUT`):", "",
               "| mesh | non-manifold edges | non-manifold vertices | inconsistent edges | self-intersecting pairs | "
               "degenerate faces | duplicate faces |", "|---|---:|---:|---:|---:|---:|---:|"]
