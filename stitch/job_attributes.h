@@ -9,7 +9,8 @@
 // at the end, by the in-core rule (distance/transfer_attributes.h): a vertex
 // that never moved keeps its own values, a moved one takes the ORIGINAL
 // surface's values at its closest point there, within its own chart for a
-// cut mesh. The original is read region by region (each original face is
+// cut mesh; then an uncut mesh's colours and scalars are fitted by least
+// squares as in core (local_simplify/fit_attributes.h). The original is read region by region (each original face is
 // the own face of exactly one region), so memory is the output plus one
 // region; regions are visited in index order and a closer point replaces
 // the best only when strictly closer, so the values do not depend on threads
