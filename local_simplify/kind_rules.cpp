@@ -96,6 +96,34 @@ KindRules::KindRules(const TriMesh& mesh, const SimplifyOptions& options)
   active_ = !seam_.empty() || !twin_.empty();
 }
 
+Refusal KindRules::direction(EH e, const std::function<bool(HH)>& group_steps_ok, Direction* d) const {
+  const HH h0 = mesh_.halfedge_handle(e, 0), h1 = mesh_.halfedge_handle(e, 1);
+  const VH a = mesh_.from_vertex_handle(h0), b = mesh_.to_vertex_handle(h0);
+  const bool frozen_a = frozen(a), frozen_b = frozen(b);
+  if (frozen_a && frozen_b) return Refusal::frozen;
+  d->keep_a = frozen_a, d->keep_b = frozen_b;
+  if (active_) {
+    const Refusal why0 = refusal(h0, group_steps_ok);
+    const Refusal why1 = why0 == Refusal::none ? Refusal::none : refusal(h1, group_steps_ok);
+    if (why0 != Refusal::none && why1 != Refusal::none)
+      return why0 == Refusal::vertex_kind || why0 == Refusal::frozen ? why1 : why0;
+    d->halfedge = why0 == Refusal::none ? h0 : h1;
+    const VH kept = mesh_.to_vertex_handle(d->halfedge);
+    d->keep_a = kept == a && keeps_position(kind(a));
+    d->keep_b = kept == b && keeps_position(kind(b));
+    return Refusal::none;
+  }
+  if (frozen_a)
+    d->halfedge = link_condition_ok(mesh_, h1) ? h1 : HH();
+  else if (frozen_b)
+    d->halfedge = link_condition_ok(mesh_, h0) ? h0 : HH();
+  else
+    d->halfedge = link_condition_ok(mesh_, h0) ? h0 : (link_condition_ok(mesh_, h1) ? h1 : HH());
+  if (!d->halfedge.is_valid()) return link_refusal(mesh_, h0);
+  if ((frozen_a || frozen_b) && joins_frozen(d->halfedge)) return Refusal::frozen_border;
+  return Refusal::none;
+}
+
 Refusal KindRules::refusal(HH h, const std::function<bool(HH)>& group_steps_ok) const {
   const VH from = mesh_.from_vertex_handle(h), to = mesh_.to_vertex_handle(h);
   const VertexKind kf = kind(from), kt = kind(to);

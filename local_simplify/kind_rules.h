@@ -45,6 +45,17 @@ class KindRules {
   // v was deleted by a collapse.
   void count_removed(TriMesh::VertexHandle v);
 
+  // Which way edge e may collapse: `halfedge` (its from-vertex is removed),
+  // and which ends must stay where they are (keep_a, keep_b for the ends of
+  // e's halfedge 0). The kind table picks halfedge 0 unless only halfedge 1
+  // may; without kinds, a frozen end is kept and the link condition decides.
+  struct Direction {
+    TriMesh::HalfedgeHandle halfedge;
+    bool keep_a = false, keep_b = false;
+  };
+  // Refusal::none, or why neither direction may.
+  Refusal direction(TriMesh::EdgeHandle e, const std::function<bool(TriMesh::HalfedgeHandle)>& group_steps_ok,
+                    Direction* d) const;
   // Every rule that decides whether h (from -> to) may collapse, the
   // topology's included (link_condition.h); group_steps_ok(h) says whether
   // every other copy of a twin `from` has a step (the engine's geometry).

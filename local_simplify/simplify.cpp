@@ -169,8 +169,6 @@ class Simplifier {
 
   // --- evaluation (thread-safe, reads only) ---
   Candidate evaluate(EH e) const;
-  bool link_condition_ok(HH h) const { return meshsimp::link_condition_ok(mesh_, h); }
-  Refusal link_refusal(HH h) const { return meshsimp::link_refusal(mesh_, h); }
   // --- vertex kinds (kind_rules.h; the group steps' geometry is here) ---
   std::size_t written_vertices() const { return vertices_ - kinds_->extra_copies(); }
   // One more collapse of a twin group: `halfedge` collapses (island: its face,
@@ -182,6 +180,7 @@ class Simplifier {
   // The other copies' steps when h collapses a twin; false when a copy has no
   // partner it may collapse onto.
   bool twin_steps(HH h, std::vector<GroupStep>* steps) const;
+  const std::function<bool(HH)> group_steps_ok_ = [this](HH h) { return twin_steps(h, nullptr); };
   // --- no_self_intersections: the current faces in a uniform grid ---
   bool crosses_after(const std::vector<PostFace>& post, const std::vector<FH>& pre, VH kept, const Vec3& p) const;
   bool crosses_after(HH h, const Vec3& p) const {
@@ -512,7 +511,7 @@ bool Simplifier::twin_steps(HH h, std::vector<GroupStep>* steps) const {
           (right.is_valid() && lone_triangle(right) && !left.is_valid())) {
         step.island = true;
       } else {
-        if (!link_condition_ok(x) || kinds_->joins_twin(x)) continue;
+        if (!link_condition_ok(mesh_, x) || kinds_->joins_twin(x)) continue;
         collapse_kernel(mesh_, x, post, pre);
         if (post_kernel_refusal(post, mesh_.point(n)) != Refusal::none) continue;
         if (opt_.no_self_intersections && crosses_after(post, pre, n, mesh_.point(n))) continue;
@@ -535,35 +534,12 @@ Candidate Simplifier::evaluate(EH e) const {
     c.refusal = why;
     return c;
   };
-  const HH h0 = mesh_.halfedge_handle(e, 0), h1 = mesh_.halfedge_handle(e, 1);
-  const VH a = mesh_.from_vertex_handle(h0), b = mesh_.to_vertex_handle(h0);
-  const bool frozen_a = kinds_->frozen(a), frozen_b = kinds_->frozen(b);
-  if (frozen_a && frozen_b) return refuse(Refusal::frozen);
-  // Direction: the removed vertex is `from`. A frozen endpoint must be kept.
-  HH h;
-  bool keep_a = frozen_a, keep_b = frozen_b;  // the kept endpoint stays where it is
-  if (kinds_->active()) {
-    // The kind table picks the direction: h0 (a removed) unless only h1 may.
-    const auto steps_ok = [this](HH x) { return twin_steps(x, nullptr); };
-    const Refusal why0 = kinds_->refusal(h0, steps_ok);
-    const Refusal why1 = why0 == Refusal::none ? Refusal::none : kinds_->refusal(h1, steps_ok);
-    if (why0 != Refusal::none && why1 != Refusal::none)
-      return refuse(why0 == Refusal::vertex_kind || why0 == Refusal::frozen ? why1 : why0);
-    h = why0 == Refusal::none ? h0 : h1;
-    const VH kept = mesh_.to_vertex_handle(h);
-    keep_a = kept == a && keeps_position(kinds_->kind(a));
-    keep_b = kept == b && keeps_position(kinds_->kind(b));
-  } else {
-    if (frozen_a)
-      h = link_condition_ok(h1) ? h1 : HH();
-    else if (frozen_b)
-      h = link_condition_ok(h0) ? h0 : HH();
-    else
-      h = link_condition_ok(h0) ? h0 : (link_condition_ok(h1) ? h1 : HH());
-    if (!h.is_valid()) return refuse(link_refusal(h0));
-    if ((frozen_a || frozen_b) && kinds_->joins_frozen(h)) return refuse(Refusal::frozen_border);
-  }
-
+  const VH a = mesh_.from_vertex_handle(mesh_.halfedge_handle(e, 0)),
+           b = mesh_.to_vertex_handle(mesh_.halfedge_handle(e, 0));
+  KindRules::Direction d;
+  if (const Refusal why = kinds_->direction(e, group_steps_ok_, &d); why != Refusal::none) return refuse(why);
+  const HH h = d.halfedge;
+  const bool keep_a = d.keep_a, keep_b = d.keep_b;
   Vec3 p = collapse_position(mesh_, quadric_, a, b, keep_a, keep_b);
   thread_local std::vector<PostFace> post;
   thread_local std::vector<FH> pre;
