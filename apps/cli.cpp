@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "apps/cli.h"
 
+#include <malloc.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -190,6 +191,14 @@ nlohmann::json read_report_json(const ReadReport& r) {
           {"unreferenced_vertices_removed", r.unreferenced_vertices_removed},
           {"vertices_welded", r.vertices_welded},
           {"trailing_bytes_ignored", r.trailing_bytes_ignored}};
+}
+
+void keep_freed_memory() {
+  // Blocks up to 32 MiB (glibc's largest mmap threshold) come from the heap,
+  // and the heap is trimmed only above 1 GiB of free memory at its top.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_TOP_PAD, 16 << 20);
 }
 
 int exit_code_of(const std::exception& e) {

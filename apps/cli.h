@@ -28,6 +28,14 @@ enum ExitCode : int {
   kTargetNotReached = 5,  // simplify --strict: no valid collapse was left above the target (output written)
 };
 
+// Process start, before any thread: glibc's allocator keeps freed memory for
+// reuse instead of returning each large block to the system at once. The
+// fitting pass and the collapse loop allocate and free blocks of tens of MB
+// per solve and refresh; returned, every reuse faults its pages in again
+// (horse at 10%, 2 threads: 44,797 -> 20,630 minor faults, 2.68 -> 2.28 s).
+// The peak is unchanged: what is kept is what the run already used.
+void keep_freed_memory();
+
 // A command adds its subcommand to `app` and returns the function that runs it
 // once the command line is parsed.
 using Runner = std::function<int()>;

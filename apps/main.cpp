@@ -10,6 +10,7 @@
 
 int main(int argc, char** argv) {
   using namespace meshsimp;
+  cli::keep_freed_memory();
   route_openmesh_log();  // before any thread: OpenMesh's log never reaches the console
   CLI::App app{"meshsimp " MESHSIMP_VERSION
                ": accurate triangle-mesh simplification and two-sided distance measurement.\n"

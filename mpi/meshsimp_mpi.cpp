@@ -420,6 +420,7 @@ int run_worker(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  meshsimp::cli::keep_freed_memory();
   meshsimp::route_openmesh_log();  // before any thread: OpenMesh's log never reaches the console
   int provided = 0;
   // Only the main thread calls MPI; rank 0's worker thread does not.
