@@ -37,6 +37,9 @@ struct SimplifyArgs {
   double fit_quartic = simplify_preset("accurate").fit_quartic;
   double qem_until = simplify_preset("accurate").qem_until;
   std::string preset = "accurate";
+  // --preset or --qem-until given: out of core (--job) the schedule applies
+  // too; otherwise a job keeps its own default, the metric throughout.
+  bool schedule_given = false;
   bool quiet = false, overwrite = false, measure = false, strict = false;
   bool recompute_normals = false, float_positions = false;
   bool no_self_intersections = false;  // --no-self-intersections
@@ -158,6 +161,7 @@ void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
       ->capture_default_str();
   cmd->parse_complete_callback([cmd, &a] {
     const SimplifyPreset preset = simplify_preset(a.preset);
+    a.schedule_given = cmd->count("--preset") > 0 || cmd->count("--qem-until") > 0;
     if (cmd->count("--qem-until") == 0) a.qem_until = preset.qem_until;
     if (cmd->count("--fit") == 0) a.fit = preset.fit_iterations;
     if (cmd->count("--flip-rounds") == 0) a.flip_rounds = preset.flip_rounds;
@@ -435,6 +439,7 @@ int run_with_job(const SimplifyArgs& a, const std::string& job) {
   o.optimize_placement = a.optimize_placement;
   o.min_subdivision = a.min_subdivision;
   o.max_subdivision = a.max_subdivision;
+  if (a.schedule_given) o.qem_until = a.qem_until;  // the preset's fitting does not run out of core
   std::vector<std::shared_ptr<Progress>> bars;
   auto stage_progress = [&](const std::string& name) -> ProgressFn {
     for (auto& bar : bars) bar->finish();  // the previous stage is over

@@ -255,6 +255,19 @@ TEST(JobIntegrity, PresetAndQemUntilSetTheRegionsSchedule) {
   EXPECT_EQ(options_of("--preset fast"), 1.3);
   EXPECT_EQ(options_of("--preset fast --qem-until 2"), 2.0);
   EXPECT_EQ(options_of("--qem-until 2 --preset fast"), 2.0);
+  // `simplify --job` passes the schedule when --preset or --qem-until is given.
+  const auto job_options_of = [&](const std::string& args) {
+    const std::string dir = scratch("schedule_simplify.job"), out = scratch("schedule_simplify.ply");
+    std::system(("rm -rf '" + dir + "' '" + out + "'").c_str());
+    RunResult r = run("simplify '" + input + "' '" + out + "' " + kOptions + " --job '" + dir + "' " + args + " -q");
+    EXPECT_EQ(r.code, 0) << r.err;
+    r = run("job status '" + dir + "' --json");
+    const nlohmann::json options = nlohmann::json::parse(r.out).at("options");
+    return options.contains("qem_until") ? options.at("qem_until").get<double>() : -1.0;
+  };
+  EXPECT_EQ(job_options_of(""), -1.0);
+  EXPECT_EQ(job_options_of("--preset fast"), 1.3);
+  EXPECT_EQ(job_options_of("--qem-until 1.5"), 1.5);
   const auto output_of = [&](const std::string& args) {
     const std::string dir = scratch("schedule_run.job"), out = scratch("schedule_run.ply");
     std::system(("rm -rf '" + dir + "' '" + out + "'").c_str());
