@@ -420,7 +420,7 @@ std::size_t apply_valid(TriMesh& mesh, const std::vector<Vec3>& x, std::vector<V
       const Vec3 n = normal_of(p);
       const double len = n.norm(), ref = reference[f].norm();
       const double edges2 = (p[1] - p[0]).sqrnorm() + (p[2] - p[1]).sqrnorm() + (p[0] - p[2]).sqrnorm();
-      // Same degeneracy rule as the collapse loop (simplify.cpp).
+      // Same degeneracy rule as the collapse loop (post_kernel_refusal.cpp: kMinAreaToEdges2).
       bad[f] = !(len > 1e-6 * edges2) || !(0.5 * len > min_area) ||
                (ref > 0 && OpenMesh::dot(n, reference[f]) < min_cos * len * ref);
       const bool moved = target[v[0]] != x[v[0]] || target[v[1]] != x[v[1]] || target[v[2]] != x[v[2]];
