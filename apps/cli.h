@@ -32,8 +32,9 @@ enum ExitCode : int {
 // reuse instead of returning each large block to the system at once. The
 // fitting pass and the collapse loop allocate and free blocks of tens of MB
 // per solve and refresh; returned, every reuse faults its pages in again
-// (horse at 10%, 2 threads: 44,797 -> 20,630 minor faults, 2.68 -> 2.28 s).
-// The peak is unchanged: what is kept is what the run already used.
+// (horse at 10%, 2 threads, chrt -f 10: 44,879 -> 20,648 minor faults, 2.51 -> 2.27 s).
+// The peak barely moves (97.4 against 96.5 MB there): what is kept is what
+// the run already used.
 void keep_freed_memory();
 
 // A command adds its subcommand to `app` and returns the function that runs it
