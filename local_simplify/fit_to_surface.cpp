@@ -38,6 +38,26 @@ struct Sample {
   Vec3 normal;  // unit; the residual along it weighs fully, across it by kTangentialWeight
 };
 
+// One refresh's samples, forward then reverse: every sum over them runs in
+// that order. Held apart so a refresh never copies them into one array.
+struct SampleSet {
+  std::vector<Sample> forward, reverse;
+  std::size_t size() const { return forward.size() + reverse.size(); }
+  const Sample& operator[](std::size_t i) const {
+    return i < forward.size() ? forward[i] : reverse[i - forward.size()];
+  }
+  template <class Visit>
+  void for_each(Visit visit) const {
+    for (const Sample& s : forward) visit(s);
+    for (const Sample& s : reverse) visit(s);
+  }
+  template <class Visit>
+  void for_each(Visit visit) {
+    for (Sample& s : forward) visit(s);
+    for (Sample& s : reverse) visit(s);
+  }
+};
+
 std::array<std::uint32_t, 3> face_vertices(const TriMesh& mesh, FH f) {
   std::array<std::uint32_t, 3> v{};
   int k = 0;
@@ -224,31 +244,31 @@ double distance2(const Sample& s, const std::vector<Vec3>& x) {
 }
 
 // The pass's energy without the spring term: sum of w (d^2 + quartic d^4).
-double energy(const std::vector<Sample>& samples, const std::vector<Vec3>& x, double quartic) {
+double energy(const SampleSet& samples, const std::vector<Vec3>& x, double quartic) {
   double e = 0;
-  for (const Sample& s : samples) {
+  samples.for_each([&](const Sample& s) {
     const double d2 = distance2(s, x);
     e += s.weight * (d2 + quartic * d2 * d2);
-  }
+  });
   return e;
 }
 
 // The quartic term's coefficient: options.quartic_weight over the weighted
 // mean squared distance at the pass's start, so the weight is scale-free
 // (a sample at the mean distance gains that fraction of its weight).
-double quartic_coefficient(const std::vector<Sample>& samples, const std::vector<Vec3>& x, double quartic_weight) {
+double quartic_coefficient(const SampleSet& samples, const std::vector<Vec3>& x, double quartic_weight) {
   if (!(quartic_weight > 0)) return 0;
   double w = 0, wd2 = 0;
-  for (const Sample& s : samples) w += s.weight, wd2 += s.weight * distance2(s, x);
+  samples.for_each([&](const Sample& s) { w += s.weight, wd2 += s.weight * distance2(s, x); });
   return wd2 > 0 ? quartic_weight * w / wd2 : 0;
 }
 
 // The solve is quadratic: at the current distances, w (d^2 + q d^4) is
 // replaced by the quadratic with the same gradient, weight w (1 + 2 q d^2)
 // (iteratively reweighted least squares).
-void reweight(std::vector<Sample>& samples, const std::vector<Vec3>& x, double quartic) {
+void reweight(SampleSet& samples, const std::vector<Vec3>& x, double quartic) {
   if (quartic == 0) return;
-  for (Sample& s : samples) s.weight *= 1 + 2 * quartic * distance2(s, x);
+  samples.for_each([&](Sample& s) { s.weight *= 1 + 2 * quartic * distance2(s, x); });
 }
 
 // The factorisation kept across the solves of one pass: the connectivity is
@@ -273,7 +293,7 @@ struct Factorisation {
 // Solves min_V sum_s w_s r_s^T (n n^T + t I) r_s + k sum_edges |v_i - v_j|^2,
 // r_s = sum_i b_i v_i - target_s, over the free vertices (3 unknowns each),
 // the frozen ones held at x. Returns the new positions.
-std::vector<Vec3> solve(const TriMesh& mesh, const std::vector<Sample>& samples, const std::vector<Vec3>& x,
+std::vector<Vec3> solve(const TriMesh& mesh, const SampleSet& samples, const std::vector<Vec3>& x,
                         const std::vector<std::uint8_t>& frozen, double relative_spring, double tangential_weight,
                         Factorisation& factorisation) {
   const std::size_t n = mesh.n_vertices();
@@ -285,7 +305,7 @@ std::vector<Vec3> solve(const TriMesh& mesh, const std::vector<Sample>& samples,
   if (m == 0) return result;
 
   double total_weight = 0;
-  for (const Sample& s : samples) total_weight += s.weight;
+  samples.for_each([&](const Sample& s) { total_weight += s.weight; });
   const double spring = relative_spring * total_weight / static_cast<double>(n);
   const double tw = tangential_weight;
 
@@ -333,7 +353,7 @@ std::vector<Vec3> solve(const TriMesh& mesh, const std::vector<Sample>& samples,
   // parallel: a counting sort by face keeps that order.
   const std::size_t faces = mesh.n_faces();
   std::vector<std::uint32_t> first(faces + 1, 0), order(samples.size());
-  for (const Sample& s : samples) ++first[s.face + 1];
+  samples.for_each([&](const Sample& s) { ++first[s.face + 1]; });
   for (std::size_t f = 0; f < faces; ++f) first[f + 1] += first[f];
   {
     std::vector<std::uint32_t> next(first.begin(), first.end() - 1);
@@ -491,7 +511,10 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
   // creases, fandisk at 10% gained 22% at 1 and lost at 0.03), then at half
   // the length (backtracking), at most kHalvings times; then the pass ends.
   constexpr int kHalvings = 3;
-  std::vector<Sample> forward, reverse, all, from_samples;
+  // Two sample sets in turn: each refresh fills the one the solve does not
+  // read, whose samples (an earlier refresh's) bound its searches.
+  SampleSet sets[2];
+  int fresh = 0;
   std::vector<SurfacePoint> at_edge;  // forward_samples' edge points, kept for its bounds
   Factorisation factorisation;
   std::vector<Vec3> from, solved;  // the step: from -> from + step * (solved - from)
@@ -501,12 +524,12 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
   double quartic = 0;  // fixed at the first refresh, so every round's energy is the same function
   bool quartic_set = false;
   while (true) {
-    forward_samples(mesh, original, lattice, tiny, forward, at_edge);
-    reverse_samples(mesh, reverse_points, reverse_weights, tiny, reverse);
-    all = forward;
-    all.insert(all.end(), reverse.begin(), reverse.end());
+    SampleSet& current = sets[fresh];
+    const SampleSet& from_samples = sets[fresh ^ 1];
+    forward_samples(mesh, original, lattice, tiny, current.forward, at_edge);
+    reverse_samples(mesh, reverse_points, reverse_weights, tiny, current.reverse);
     const std::vector<Vec3> x = positions(mesh);
-    for (std::size_t f = 0; f < near.size(); ++f) near[f] = forward[f * per_face + central].target;
+    for (std::size_t f = 0; f < near.size(); ++f) near[f] = current.forward[f * per_face + central].target;
     if (opposed.empty()) {
       opposed.resize(mesh.n_faces());
       tbb::parallel_for(std::size_t(0), opposed.size(), [&](std::size_t f) {
@@ -515,8 +538,8 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
         opposed[f] = opposes_surface(original, a, b, c, ((a + b + c) / 3 - near[f]).norm());
       });
     }
-    if (solves == 0 && !quartic_set) quartic = quartic_coefficient(all, x, options.quartic_weight), quartic_set = true;
-    const double e = energy(all, x, quartic);
+    if (solves == 0 && !quartic_set) quartic = quartic_coefficient(current, x, options.quartic_weight), quartic_set = true;
+    const double e = energy(current, x, quartic);
     if (solves == 0) result.energy_before = e;
     if (!(e < from_energy)) {  // the last step went up: stiffer, shorter, or stop
       std::vector<Vec3> target(from.size());
@@ -540,10 +563,10 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
     result.iterations = solves;
     if (solves == options.iterations || converged) break;
     from = x;
-    from_samples.swap(all);  // `all` is rebuilt by the next refresh
-    reweight(from_samples, x, quartic);
+    fresh ^= 1;  // `current` is the set the solves read now; the next refresh fills the other
+    reweight(current, x, quartic);
     step = 1;
-    solved = solve(mesh, from_samples, x, options.frozen, options.relative_spring, tangential, factorisation);
+    solved = solve(mesh, current, x, options.frozen, options.relative_spring, tangential, factorisation);
     ++solves;
     std::vector<Vec3> target = solved;
     result.vertices_held += apply_valid(mesh, x, target, reference, min_cos, min_area, original, opposed, near);
