@@ -104,21 +104,22 @@ std::vector<Vec3> positions(const TriMesh& mesh) {
 // once (the same point bit for bit from either face, as the lattice weights
 // are i/n on both sides, so the answer is the same too).
 void forward_samples(const TriMesh& mesh, const SurfaceIndex& original, const FaceLattice& lattice, double tiny,
-                     std::vector<Sample>& out, std::vector<SurfacePoint>& at_edge) {
+                     const std::vector<Sample>& previous, std::vector<Sample>& out, std::vector<SurfacePoint>& at_edge) {
   const std::size_t per_face = lattice.weight.size();
   const int n = 1 << lattice.level;
-  // `out` may hold the previous refresh's samples of this same mesh (the
-  // connectivity is fixed during a pass): each one's closest point, a point
-  // of the original, bounds the distance of the same sample now, which has
-  // moved by one step. The answers do not depend on the bounds.
-  const bool have_previous = out.size() == mesh.n_faces() * per_face;
+  // `previous` may hold an earlier refresh's samples of this same mesh (the
+  // connectivity is fixed during a pass): each one's
+  // closest point, a point of the original, bounds the distance of the same
+  // sample now, which has moved by a step. The answers do not depend on the
+  // bounds.
+  const bool have_previous = previous.size() == mesh.n_faces() * per_face;
   out.resize(mesh.n_faces() * per_face);
   std::vector<double> vertex_hint(mesh.n_vertices(), std::numeric_limits<double>::infinity());
   if (have_previous) {
     for (std::size_t fi = 0; fi < mesh.n_faces(); ++fi)
       for (std::size_t i = 0; i < per_face; ++i)
         if (lattice.corner[i] >= 0) {
-          const Sample& s = out[fi * per_face + i];
+          const Sample& s = previous[fi * per_face + i];
           const std::uint32_t v = s.vertex[lattice.corner[i]];
           vertex_hint[v] = std::min(vertex_hint[v], (mesh.point(VH(static_cast<int>(v))) - s.target).norm());
         }
@@ -191,7 +192,7 @@ void forward_samples(const TriMesh& mesh, const SurfaceIndex& original, const Fa
               // The corners' and the previous sample's closest points bound this one's distance.
               double hint = have_sibling ? (p - sibling).norm() : std::numeric_limits<double>::infinity();
               for (int j = 0; j < 3; ++j) hint = std::min(hint, (p - *x[j]).norm() + std::sqrt(corner[j]->distance2));
-              if (have_previous) hint = std::min(hint, (p - out[fi * per_face + i].target).norm());
+              if (have_previous) hint = std::min(hint, (p - previous[fi * per_face + i].target).norm());
               q = original.closest(p, hint);
             }
             sibling = q.point;
@@ -210,18 +211,18 @@ void forward_samples(const TriMesh& mesh, const SurfaceIndex& original, const Fa
 // Reverse samples: each original point's closest point on the current mesh,
 // as a face and barycentric coordinates; the point itself is the target.
 void reverse_samples(const TriMesh& mesh, const std::vector<Vec3>& points, const std::vector<double>& weights,
-                     double tiny, std::vector<Sample>& out) {
+                     double tiny, const std::vector<Sample>& previous, std::vector<Sample>& out) {
   const SurfaceIndex current(mesh, IndexBuild::rebuilt_often);  // face-index order: triangle t is face t
-  // `out` may hold the previous refresh's samples of this same mesh: a
-  // sample's old face, where it is now, bounds the sample's distance.
-  const bool have_previous = out.size() == points.size();
+  // `previous` may hold an earlier refresh's samples of this same mesh: a
+  // sample's old face, where it is now, bounds its distance.
+  const bool have_previous = previous.size() == points.size();
   out.resize(points.size());
   tbb::parallel_for(
       tbb::blocked_range<std::size_t>(0, points.size(), 256), [&](const tbb::blocked_range<std::size_t>& r) {
         for (std::size_t i = r.begin(); i != r.end(); ++i) {
           double hint = std::numeric_limits<double>::infinity();
           if (have_previous) {
-            const auto& v = out[i].vertex;
+            const auto& v = previous[i].vertex;
             hint = std::sqrt(closest_point_on_triangle(points[i], mesh.point(VH(v[0])), mesh.point(VH(v[1])),
                                                        mesh.point(VH(v[2])))
                                  .distance2);
@@ -511,8 +512,8 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
   // creases, fandisk at 10% gained 22% at 1 and lost at 0.03), then at half
   // the length (backtracking), at most kHalvings times; then the pass ends.
   constexpr int kHalvings = 3;
-  // Two sample sets in turn: each refresh fills the one the solve does not
-  // read, whose samples (an earlier refresh's) bound its searches.
+  // Two sample sets in turn: each refresh fills the one the last solve did
+  // not read, and the one it read bounds the refresh's searches.
   SampleSet sets[2];
   int fresh = 0;
   std::vector<SurfacePoint> at_edge;  // forward_samples' edge points, kept for its bounds
@@ -526,8 +527,9 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
   while (true) {
     SampleSet& current = sets[fresh];
     const SampleSet& from_samples = sets[fresh ^ 1];
-    forward_samples(mesh, original, lattice, tiny, current.forward, at_edge);
-    reverse_samples(mesh, reverse_points, reverse_weights, tiny, current.reverse);
+    // The last solve's samples bound the searches (none at the first refresh).
+    forward_samples(mesh, original, lattice, tiny, from_samples.forward, current.forward, at_edge);
+    reverse_samples(mesh, reverse_points, reverse_weights, tiny, from_samples.reverse, current.reverse);
     const std::vector<Vec3> x = positions(mesh);
     for (std::size_t f = 0; f < near.size(); ++f) near[f] = current.forward[f * per_face + central].target;
     if (opposed.empty()) {
