@@ -6,8 +6,11 @@
 
 namespace meshsimp {
 
-bool opposes_surface(const SurfaceIndex& reference, const Vec3& a, const Vec3& b, const Vec3& c,
-                     double centroid_hint) {
+namespace {
+
+// centroid_hit: the centroid's closest point when the caller has it, else nullptr.
+bool opposes(const SurfaceIndex& reference, const Vec3& a, const Vec3& b, const Vec3& c, double centroid_hint,
+             const SurfacePoint* centroid_hit) {
   const Vec3 n = OpenMesh::cross(b - a, c - a);
   if (OpenMesh::sqrnorm(n) == 0) return false;
   const Vec3 centroid = (a + b + c) / 3;
@@ -23,7 +26,7 @@ bool opposes_surface(const SurfaceIndex& reference, const Vec3& a, const Vec3& b
     const int left = static_cast<int>(points.size() - i);
     if (against > along + left || against + left <= along) break;
     if (have_previous) hint = (points[i] - previous).norm();
-    const SurfacePoint hit = reference.closest(points[i], hint);
+    const SurfacePoint hit = i == 0 && centroid_hit ? *centroid_hit : reference.closest(points[i], hint);
     if (hit.triangle == UINT32_MAX) continue;
     previous = hit.point, have_previous = true;
     const double d = OpenMesh::dot(n, reference.unit_normal(hit.triangle));
@@ -33,6 +36,18 @@ bool opposes_surface(const SurfaceIndex& reference, const Vec3& a, const Vec3& b
       ++along;
   }
   return against > along;
+}
+
+}  // namespace
+
+bool opposes_surface(const SurfaceIndex& reference, const Vec3& a, const Vec3& b, const Vec3& c,
+                     double centroid_hint) {
+  return opposes(reference, a, b, c, centroid_hint, nullptr);
+}
+
+bool opposes_surface(const SurfaceIndex& reference, const Vec3& a, const Vec3& b, const Vec3& c,
+                     const SurfacePoint& centroid_hit) {
+  return opposes(reference, a, b, c, std::numeric_limits<double>::infinity(), &centroid_hit);
 }
 
 }  // namespace meshsimp

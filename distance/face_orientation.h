@@ -20,5 +20,9 @@ namespace meshsimp {
 // costs a full search, never a wrong answer).
 bool opposes_surface(const SurfaceIndex& reference, const Vec3& a, const Vec3& b, const Vec3& c,
                      double centroid_hint = std::numeric_limits<double>::infinity());
+// The same, the centroid's closest point (reference.closest((a + b + c) / 3))
+// already known: the engine's fold check queried it for its own rule.
+bool opposes_surface(const SurfaceIndex& reference, const Vec3& a, const Vec3& b, const Vec3& c,
+                     const SurfacePoint& centroid_hit);
 
 }  // namespace meshsimp

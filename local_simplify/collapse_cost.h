@@ -53,9 +53,12 @@ class CollapseCost {
   virtual Refusal evaluate(TriMesh::VertexHandle a, TriMesh::VertexHandle b, const std::vector<PostFace>& post,
                            const std::vector<TriMesh::FaceHandle>& pre, bool movable, Vec3* p, Candidate* c) const = 0;
 
-  // Whether the collapse folds a face over the original as far as a check
-  // at the top of the queue sees it: a cost that samples faces refuses folds
-  // while evaluating (false here); qem, which samples nothing, checks here.
+  // Whether the collapse folds a face over the original or turns one against
+  // it (original_orientation.h) as far as the checks at the top of the queue
+  // see them: a cost that samples faces refuses folds while evaluating and
+  // checks the turn only; qem checks both, sharing their searches. The turn
+  // in core only: a caller's reference (a region and its halo, the seams'
+  // faces) does not cover every face, and a far closest triangle says nothing.
   virtual bool folds(const std::vector<PostFace>& post, const Vec3& p) const = 0;
 
   // Commit c: before the mesh changes (the kernel is c's), then after it

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "local_simplify/link_condition.h"
 
+#include <algorithm>
+#include <vector>
+
 namespace meshsimp {
 
 using VH = TriMesh::VertexHandle;
@@ -19,15 +22,26 @@ bool link_condition_ok(const TriMesh& mesh, HH h) {
   if (!mesh.is_boundary(h)) vl = mesh.to_vertex_handle(mesh.next_halfedge_handle(h));
   if (!mesh.is_boundary(o)) vr = mesh.to_vertex_handle(mesh.next_halfedge_handle(o));
   if (vl == vr) return false;
-  // The collapse takes one edge from each opposite vertex.
+  // The collapse takes one edge from each opposite vertex. (Counted only as
+  // far as the limit: these checks run at every evaluation.)
+  auto valence_above = [&](VH w, unsigned limit) {
+    unsigned n = 0;
+    for (auto it = mesh.cvoh_iter(w); it.is_valid(); ++it)
+      if (++n > limit) return true;
+    return false;
+  };
   for (VH w : {vl, vr})
-    if (w.is_valid() && mesh.valence(w) <= (mesh.is_boundary(w) ? kMinBoundaryValenceAfter : kMinInteriorValenceAfter))
+    if (w.is_valid() && !valence_above(w, mesh.is_boundary(w) ? kMinBoundaryValenceAfter : kMinInteriorValenceAfter))
       return false;
-  // Common neighbours of v0 and v1 must be exactly the opposite vertices.
+  // Common neighbours of v0 and v1 must be exactly the opposite vertices;
+  // v1's ring is read once into a flat list, not circulated again for every
+  // neighbour of v0.
+  thread_local std::vector<VH> ring1;
+  ring1.clear();
+  for (VH b : mesh.vv_range(v1)) ring1.push_back(b);
   for (VH a : mesh.vv_range(v0)) {
     if (a == v1 || a == vl || a == vr) continue;
-    for (VH b : mesh.vv_range(v1))
-      if (a == b) return false;
+    if (std::find(ring1.begin(), ring1.end(), a) != ring1.end()) return false;
   }
   return true;
 }

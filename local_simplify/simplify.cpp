@@ -225,8 +225,8 @@ class Simplifier {
   std::size_t accurate_from_ = 0;
   void switch_to_accurate();
   // The rules checked when c reaches the top of the queue, once per
-  // collapse: OpenMesh's link condition, the cost's fold check and the turn
-  // against the original (original_orientation.h).
+  // collapse: OpenMesh's link condition, the cost's fold and turn checks
+  // against the original (CollapseCost::folds, original_orientation.h).
   Refusal refusal_at_top(const Candidate& c) const;
   // Then, once max_error allows c, the rules whose inputs may have changed
   // since the evaluation (faces moved close, twin copies' links, the bound).
@@ -293,7 +293,7 @@ Refusal Simplifier::refusal_at_top(const Candidate& c) const {
   thread_local std::vector<PostFace> post;
   thread_local std::vector<FH> pre;
   collapse_kernel(mesh_, c.halfedge, post, pre);
-  if (cost_->folds(post, c.position) || turns_against_original(post, c.position)) return Refusal::folds_original;
+  if (cost_->folds(post, c.position)) return Refusal::folds_original;
   return Refusal::none;
 }
 

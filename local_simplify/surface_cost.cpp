@@ -9,6 +9,7 @@
 
 #include "distance/point_triangle.h"
 #include "distance/surface_index.h"
+#include "local_simplify/original_orientation.h"
 #include "local_simplify/placement.h"
 #include "local_simplify/post_kernel_refusal.h"
 
@@ -198,6 +199,10 @@ Refusal AmqeCost::evaluate(VH a, VH b, const std::vector<PostFace>& post, const 
   c->delta_area = area - pre_area;
   c->cost = c->delta_forward;
   return Refusal::none;
+}
+
+bool AmqeCost::folds(const std::vector<PostFace>& post, const Vec3& p) const {
+  return !in_.options.reference && turns_against_original(in_.mesh, in_.original, post, p, &vertex_d2_);
 }
 
 void AmqeCost::before_collapse(const Candidate&, const std::vector<PostFace>&, const std::vector<FH>& pre) {

@@ -23,7 +23,7 @@ class AmqeCost : public CollapseCost {
   void start(std::size_t faces, bool collapsed) override;
   Refusal evaluate(TriMesh::VertexHandle a, TriMesh::VertexHandle b, const std::vector<PostFace>& post,
                    const std::vector<TriMesh::FaceHandle>& pre, bool movable, Vec3* p, Candidate* c) const override;
-  bool folds(const std::vector<PostFace>&, const Vec3&) const override { return false; }
+  bool folds(const std::vector<PostFace>& post, const Vec3& p) const override;
   void before_collapse(const Candidate& c, const std::vector<PostFace>& post,
                        const std::vector<TriMesh::FaceHandle>& pre) override;
   void after_collapse(TriMesh::VertexHandle kept, const Candidate& c,

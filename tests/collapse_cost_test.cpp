@@ -2,8 +2,8 @@
 // The collapse costs behind one interface (local_simplify/collapse_cost.h):
 // a collapse that keeps a flat grid on its plane costs nothing under qem,
 // amqe and smqe, one that lifts the new vertex off it costs something under
-// each and raises the running estimate; only the distance costs keep
-// per-vertex distances.
+// each and raises the running estimate; every cost keeps per-vertex
+// distances (qem's bound the searches of the checks at the top of the queue).
 #include "local_simplify/collapse_cost.h"
 
 #include <gtest/gtest.h>
@@ -46,7 +46,7 @@ TEST(CollapseCost, FlatCollapseIsFreeAndLiftedCostsUnderEveryMetric) {
     SCOPED_TRACE(metric_name(metric));
     const std::unique_ptr<CollapseCost> cost = make_collapse_cost(metric, in);
     cost->start(mesh.n_faces(), false);
-    EXPECT_EQ(cost->vertex_distance2() != nullptr, metric != Metric::qem);
+    ASSERT_NE(cost->vertex_distance2(), nullptr);
     EXPECT_NEAR(cost->rms(), 0.0, 1e-12);  // the sampled distances: zero up to the index's rounding
     Candidate flat;
     Vec3 p = middle;
@@ -59,6 +59,37 @@ TEST(CollapseCost, FlatCollapseIsFreeAndLiftedCostsUnderEveryMetric) {
     EXPECT_GT(lifted.cost, 1e-6);
     EXPECT_GT(cost->rms_after(lifted), cost->rms_after(flat));
   }
+}
+
+TEST(CollapseCost, QemKeepsTheNewVertexsDistanceToTheOriginal) {
+  TriMesh mesh = test::grid(6);
+  const SurfaceIndex original(mesh);
+  const SimplifyOptions options;
+  const std::vector<Quadric> quadrics = vertex_quadrics(mesh, options.boundary_weight);
+  const std::vector<Vec3> points;
+  const std::vector<double> weights;
+  WorkCounters work;
+  const CostInputs in{mesh, options, original, quadrics, mesh.n_faces(), 1.0, points, weights, work};
+  TriMesh::HalfedgeHandle h;
+  for (TriMesh::HalfedgeHandle x : mesh.halfedges())
+    if (!mesh.is_boundary(mesh.from_vertex_handle(x)) && !mesh.is_boundary(mesh.to_vertex_handle(x))) h = x;
+  ASSERT_TRUE(h.is_valid());
+  const std::unique_ptr<CollapseCost> cost = make_collapse_cost(Metric::qem, in);
+  cost->start(mesh.n_faces(), false);
+  const TriMesh::VertexHandle kept = mesh.to_vertex_handle(h);
+  Candidate c;
+  c.valid = true;
+  c.halfedge = h;
+  c.position = 0.5 * (mesh.point(kept) + mesh.point(mesh.from_vertex_handle(h))) + Vec3(0, 0, 0.05);
+  std::vector<PostFace> post;
+  std::vector<TriMesh::FaceHandle> pre;
+  collapse_kernel(mesh, h, post, pre);
+  cost->before_collapse(c, post, pre);
+  mesh.collapse(h);
+  mesh.set_point(kept, c.position);
+  std::vector<TriMesh::FaceHandle> touched;
+  cost->after_collapse(kept, c, touched);
+  EXPECT_NEAR((*cost->vertex_distance2())[kept.idx()], 0.05 * 0.05, 1e-12);
 }
 
 TEST(CollapseCost, RmsOfAnAreaLessMeshIsZeroOnlyWithNoError) {
