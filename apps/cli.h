@@ -84,6 +84,9 @@ CLI::Validator count_range(std::uint64_t lo, std::uint64_t hi);  // digits only,
 constexpr std::uint64_t kMaxCount = std::uint64_t(1) << 40;
 // --max-error's text: a number >= 0 or N% (apps/cmd_simplify.cpp).
 CLI::Validator max_error_text();
+// --attribute-weight's text: color=W,uv=W,normal=W (local_simplify/attribute_cost.h).
+CLI::Validator attribute_weight_text();
+extern const char* const kAttributeWeightHelp;
 
 // Throws OutputError unless `path` ends in an extension meshsimp writes:
 // checked before the work (out.xyz used to fail after it).

@@ -247,6 +247,9 @@ CLI::App* bind_partition(CLI::App* job, JobArgs& a) {
           "fast: --qem-until 1.3, the schedule of `meshsimp simplify --preset fast` (its fitting does not run "
           "out of core); accurate: 3")
       ->check(CLI::IsMember({"accurate", "fast"}));
+  part->add_option("--attribute-weight", a.options.attribute_weight,
+                   std::string(kAttributeWeightHelp) + "; weighed in the regions (which hold the values)")
+      ->check(attribute_weight_text());
   part->add_option("--optimize-placement", a.options.optimize_placement, "Volume-based placement refinement iterations")
       ->check(CLI::Range(0, 100))
       ->capture_default_str();

@@ -10,6 +10,7 @@
 
 #include "apps/cli.h"
 #include "audit/measure.h"
+#include "local_simplify/attribute_cost.h"
 #include "local_simplify/preset.h"
 #include "local_simplify/simplify_attributes.h"
 #include "local_simplify/simplify.h"
@@ -45,6 +46,7 @@ struct SimplifyArgs {
   bool no_self_intersections = false;  // --no-self-intersections
   std::string max_deviation;           // --max-deviation: E or E%; empty = off
   std::string ply_format = "binary";
+  std::string attribute_weight;  // --attribute-weight color=W,uv=W,normal=W; empty = geometry only
   std::string job;                    // --job DIR: out-of-core pipeline
   std::size_t region_faces = 125000;  // its region size (chosen by bench: docs/RESULTS-pipeline.md)
   // PLY inputs with more faces go through the pipeline without --job (in
@@ -120,6 +122,24 @@ CLI::Validator max_error_text() {
       },
       "VALUE or N%");
 }
+
+CLI::Validator attribute_weight_text() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        try {
+          parse_attribute_weights(text);
+        } catch (const std::exception& e) {
+          return e.what();
+        }
+        return "";
+      },
+      "color=W,uv=W,normal=W");
+}
+
+const char* const kAttributeWeightHelp =
+    "Add the attributes' error to the collapse cost (Garland-Heckbert / Hoppe quadrics): color=W,uv=W,normal=W, "
+    "any of them; W = 1 weighs an attribute difference of 1 (colour channels in [0, 1]) like a distance of one "
+    "bbox diagonal; default 0 (geometry only)";
 
 namespace {
 
@@ -210,6 +230,7 @@ void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
                 "Exit with code 5 when the run stops above its target (the output is still written)");
   cmd->add_flag("--recompute-normals", a.recompute_normals,
                 "Output normals from the output's faces instead of the input's, interpolated (inputs with normals)");
+  cmd->add_option("--attribute-weight", a.attribute_weight, kAttributeWeightHelp)->check(attribute_weight_text());
   cmd->add_option("--ply-format", a.ply_format, "PLY output encoding")
       ->check(CLI::IsMember({"ascii", "binary"}))
       ->capture_default_str();
@@ -294,6 +315,9 @@ int run_in_core(const SimplifyArgs& a) {
       for (int k = 0; k < 3; ++k) extent = std::max(extent, std::abs(mesh.point(v)[k]));
     options.max_deviation = std::max(0.0, options.max_deviation - std::sqrt(3.0) * std::ldexp(extent, -23));
   }
+  const AttributeWeights attribute_weights =
+      a.attribute_weight.empty() ? AttributeWeights() : parse_attribute_weights(a.attribute_weight);
+  weigh_attributes(attributes, attribute_weights, bounding_box(mesh).diagonal(), a.input, &options);
   Progress progress("simplify (" + a.metric + ")", a.quiet);
   options.progress = [&progress](double f) { progress.update(f); };
   TransferOptions transfer;
@@ -333,6 +357,8 @@ int run_in_core(const SimplifyArgs& a) {
       {"flip_rounds", a.flip_rounds},
       {"fit_quartic", a.fit_quartic},
       {"no_self_intersections", a.no_self_intersections},
+      {"attribute_weight",
+       {{"color", attribute_weights.color}, {"uv", attribute_weights.uv}, {"normal", attribute_weights.normal}}},
       {"max_deviation", std::isfinite(options.max_deviation) ? nlohmann::json(options.max_deviation) : nlohmann::json()},
       {"flips", result.flips},
       {"fit_seconds", result.fit_seconds},
@@ -440,6 +466,12 @@ int run_with_job(const SimplifyArgs& a, const std::string& job) {
   o.min_subdivision = a.min_subdivision;
   o.max_subdivision = a.max_subdivision;
   if (a.schedule_given) o.qem_until = a.qem_until;  // the preset's fitting does not run out of core
+  if (!a.attribute_weight.empty() && parse_attribute_weights(a.attribute_weight).any()) {
+    // Refused now, not in every region, when the input lacks what is weighed.
+    SimplifyOptions check;
+    weigh_attributes(attribute_names(a.input), parse_attribute_weights(a.attribute_weight), 1, a.input, &check);
+    o.attribute_weight = a.attribute_weight;
+  }
   std::vector<std::shared_ptr<Progress>> bars;
   auto stage_progress = [&](const std::string& name) -> ProgressFn {
     for (auto& bar : bars) bar->finish();  // the previous stage is over

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "local_simplify/attribute_cost.h"
 #include "local_simplify/qem_cost.h"
 #include "local_simplify/surface_cost.h"
 
@@ -16,7 +17,9 @@ namespace meshsimp {
 // samples face interiors from the start.
 constexpr int kOneSidedMinLevel = 2;
 
-std::unique_ptr<CollapseCost> make_collapse_cost(Metric metric, const CostInputs& inputs) {
+namespace {
+
+std::unique_ptr<CollapseCost> make_geometric_cost(Metric metric, const CostInputs& inputs) {
   const int min_level = inputs.options.min_subdivision;
   switch (metric) {
     case Metric::qem:
@@ -27,6 +30,16 @@ std::unique_ptr<CollapseCost> make_collapse_cost(Metric metric, const CostInputs
       return std::make_unique<SmqeCost>(inputs, min_level);
   }
   return nullptr;
+}
+
+}  // namespace
+
+std::unique_ptr<CollapseCost> make_collapse_cost(Metric metric, const CostInputs& inputs) {
+  std::unique_ptr<CollapseCost> cost = make_geometric_cost(metric, inputs);
+  if (inputs.options.attribute_weights.empty()) return cost;
+  if (!inputs.attribute_quadrics)
+    inputs.attribute_quadrics = std::make_shared<AttributeQuadrics>(inputs.mesh, inputs.options);
+  return with_attribute_cost(std::move(cost), inputs.mesh, *inputs.attribute_quadrics);
 }
 
 double rms_of(double sum, double area) {

@@ -23,6 +23,7 @@
 namespace meshsimp {
 
 class SurfaceIndex;
+class AttributeQuadrics;
 
 // What a cost reads from the engine; all of it outlives the cost.
 struct CostInputs {
@@ -35,6 +36,10 @@ struct CostInputs {
   const std::vector<Vec3>& input_points;  // SMQE's reverse samples (empty otherwise)
   const std::vector<double>& input_weights;
   WorkCounters& work;
+  // With SimplifyOptions::attribute_weights: the attribute quadrics, made by
+  // the first make_collapse_cost and kept for the costs after it (the
+  // schedule's switch), since commits merge them.
+  mutable std::shared_ptr<AttributeQuadrics> attribute_quadrics;
 };
 
 class CollapseCost {

@@ -47,6 +47,7 @@ struct Candidate {
   Vec3 position{0, 0, 0};
   double position_d2 = 0;  // squared distance of `position` to the original (distance costs)
   double cost = 0;
+  double attribute_cost = 0;  // the part of cost from the attributes (attribute_cost.h)
   // The cost's parts, for the running RMS estimate (CollapseCost::rms_after).
   double delta_forward = 0, delta_reverse = 0, delta_area = 0;
 };

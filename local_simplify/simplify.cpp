@@ -784,7 +784,7 @@ SimplifyResult Simplifier::run() {
   }
   build_reference();
   cost_inputs_.reset(new CostInputs{mesh_, opt_, *original_, quadric_, original_faces_, original_area_, input_points_,
-                                    input_weights_, work_});
+                                    input_weights_, work_, {}});
   cost_ = make_collapse_cost(accurate_from_ > 0 ? Metric::qem : opt_.metric, *cost_inputs_);
   cost_->start(faces_, false);
   candidate_.assign(mesh_.n_edges(), Candidate());

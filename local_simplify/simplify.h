@@ -181,6 +181,13 @@ struct SimplifyOptions {
   // two borders pinch together). Off: twins are non-manifold fans.
   bool twins_join_manifold = false;
 
+  // Attribute-aware cost (local_simplify/attribute_cost.h; Garland-Heckbert
+  // 1998, Hoppe 1999): per input vertex attribute_weights.size() values,
+  // row-major; the collapse cost adds each channel's weighed change of its
+  // quadric error. Empty = geometry only (weigh_attributes fills them).
+  std::vector<double> attribute_values;
+  std::vector<double> attribute_weights;
+
   // The surface distances are measured against (AMQE/SMQE costs, the fold
   // check); nullptr = the input mesh itself. The partitioned pipeline passes
   // an index over a region plus its halo, so errors near a region border are

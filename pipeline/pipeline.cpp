@@ -259,6 +259,13 @@ RegionsStage job_simplify_regions(const std::string& dir, const std::vector<std:
   ro.keep_fraction = keep_fraction(m);
   ro.strip_rings = m.options.strip_rings;
   ro.max_error = resolve_max_error(m.options.max_error, m.bbox_diagonal);
+  // The attribute-aware cost weighs in the regions, which hold the values;
+  // seam cells and the seam pass hold geometry only (docs/attributes.md).
+  if (!m.options.attribute_weight.empty()) {
+    ro.attribute_weights = parse_attribute_weights(m.options.attribute_weight);
+    ro.attribute_layout = layout_attributes(m.attributes);
+    ro.diagonal = m.bbox_diagonal;
+  }
   std::mutex mutex;  // guards stage.errors and the callbacks
   std::atomic<std::size_t> finished{0};
   // Largest regions first would balance better, but the order does not

@@ -109,6 +109,17 @@ RegionCurve region_curve(const RegionData& region, const RegionSimplifyOptions& 
   engine.target_vertices = 0;
   engine.max_error = options.max_error;
   engine.frozen = r.frozen;
+  if (options.attribute_weights.any()) {
+    // The region mesh's values, from the region's rows (the soup builder's copies share their source's).
+    MeshAttributes values = options.attribute_layout;
+    const std::size_t k = values.vertex.size();
+    for (std::size_t q = 0; q < k; ++q) {
+      values.vertex[q].values.resize(mesh.n_vertices());
+      for (auto v : mesh.vertices())
+        values.vertex[q].values[v.idx()] = region.attributes[k * mesh.property(r.soup.source, v) + q];
+    }
+    weigh_attributes(values, options.attribute_weights, options.diagonal, "the job's input", &engine);
+  }
   const std::unique_ptr<SurfaceIndex> reference = region_reference(region);
   engine.reference = reference.get();
   RegionCurve curve;

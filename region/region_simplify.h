@@ -38,7 +38,9 @@
 // boundary vertices. Deterministic: a function of the region and options.
 #pragma once
 
+#include "local_simplify/attribute_cost.h"
 #include "local_simplify/simplify.h"
+#include "mesh/attributes.h"
 #include "storage/job_store.h"
 
 #include <vector>
@@ -54,6 +56,13 @@ struct RegionSimplifyOptions {
   // seam, and the seam pass, which measures against the stitched mesh,
   // measures against the true original there.
   int strip_rings = 0;
+  // The attribute-aware cost (--attribute-weight): the weights, the job's
+  // attribute layout (names, types, roles; stitch/job_attributes.h's
+  // layout_attributes) and the input's bounding-box diagonal, so every
+  // region weighs alike. No weight: geometry only.
+  AttributeWeights attribute_weights;
+  MeshAttributes attribute_layout;
+  double diagonal = 0;
 };
 
 // Step 1. `options.keep_fraction` is the global share; the floor is half of it.

@@ -115,6 +115,7 @@ nlohmann::json JobOptions::to_json() const {
                       {"max_subdivision", max_subdivision}};
   j["max_error"] = max_error;
   if (qem_until > 0) j["qem_until"] = qem_until;
+  if (!attribute_weight.empty()) j["attribute_weight"] = attribute_weight;
   return j;
 }
 
@@ -132,6 +133,7 @@ JobOptions JobOptions::from_json(const nlohmann::json& j) {
   o.min_subdivision = j.at("min_subdivision").get<int>();
   o.max_subdivision = j.at("max_subdivision").get<int>();
   o.qem_until = j.value("qem_until", 0.0);
+  o.attribute_weight = j.value("attribute_weight", std::string());
   return o;
 }
 

@@ -65,6 +65,9 @@ struct JobOptions {
   // the target, then by `metric`; 0 = `metric` throughout. In the options
   // (and the job key) only when set, so older jobs keep their key.
   double qem_until = 0;
+  // --attribute-weight's text (local_simplify/attribute_cost.h), "" = geometry
+  // only; the regions weigh the attributes. Kept and keyed only when set.
+  std::string attribute_weight;
 
   nlohmann::json to_json() const;
   static JobOptions from_json(const nlohmann::json& j);

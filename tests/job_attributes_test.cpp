@@ -118,11 +118,11 @@ nlohmann::json measure(const std::string& a, const std::string& b) {
   return nlohmann::json::parse(r.out);
 }
 
-std::string job_output(const std::string& input, const std::string& name, int threads) {
+std::string job_output(const std::string& input, const std::string& name, int threads, const std::string& args = "") {
   const std::string out = scratch(name), dir = scratch(name + ".job");
   std::system(("rm -rf '" + dir + "' '" + out + "'").c_str());
   const test::RunResult r = run_meshsimp("simplify '" + input + "' '" + out + "'" + kRegions + " --job '" + dir +
-                                         "' --threads " + std::to_string(threads) + " -q");
+                                         "' --threads " + std::to_string(threads) + " -q " + args);
   EXPECT_EQ(r.code, 0) << r.err;
   return out;
 }
@@ -166,6 +166,30 @@ TEST(JobAttributes, ColoursOutOfCoreAreWithinTheInCoreBoundsAndTheInCoreFit) {
     exact += same;
   }
   EXPECT_GE(exact, simplified.n_vertices() * 95 / 100);  // the rest: a rounding tie (summation order)
+}
+
+TEST(JobAttributes, AttributeWeightWeighsTheRegions) {
+  // simplify --job --attribute-weight: the job keeps the weight (job status),
+  // the regions weigh the colours (other collapses than unweighed), and the
+  // colour error stays within the in-core weighed run's bounds.
+  const std::string input = coloured_input(), core = scratch("weighed_core.ply");
+  const std::string weight = " --attribute-weight color=0.001";
+  ASSERT_EQ(run_meshsimp("simplify '" + input + "' '" + core + "' --ratio 0.05 -q --overwrite" + weight).code, 0);
+  const std::string plain = job_output(input, "unweighed_job.ply", 2);
+  const std::string weighed = job_output(input, "weighed_job.ply", 2, weight);
+  const test::RunResult status = run_meshsimp("job status '" + weighed + ".job' --json");
+  ASSERT_EQ(status.code, 0) << status.err;
+  EXPECT_EQ(nlohmann::json::parse(status.out).at("options").value("attribute_weight", ""), "color=0.001");
+  EXPECT_NE(slurp(plain), slurp(weighed));
+  const nlohmann::json c = measure(input, core), j = measure(input, weighed);
+  EXPECT_LE(static_cast<double>(j["color"]["rms"]), 1.5 * static_cast<double>(c["color"]["rms"]));
+  // What the input does not carry cannot be weighed: refused before the job starts.
+  const std::string dir = scratch("weigh_normals.job");
+  const test::RunResult r = run_meshsimp("simplify '" + input + "' '" + scratch("weigh_normals.ply") + "'" +
+                                         kRegions + " --job '" + dir + "' --attribute-weight normal=1 -q");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("has no normals"), std::string::npos) << r.err;
+  EXPECT_FALSE(file_exists(dir));
 }
 
 TEST(JobAttributes, TextureSeamsAndMaterialBordersStaySeamsWithinTheInCoreBounds) {
