@@ -9,7 +9,11 @@ into one vertex with one colour, as a scan's vertex colours are (a per-wedge
 bake would leave differently coloured copies at every seam).
 
 usage: bench/bake_colors.py IN.obj OUT.ply [--no-colors]
+       bench/bake_colors.py IN.obj OUT.obj
   --no-colors  the same PLY without the colour properties (the geometry-only run)
+  OUT.obj      IN.obj as it is (texture coordinates, materials, mtllib) with each
+               `v` row's welded position's colour appended (`v x y z r g b`, 0..1):
+               a textured mesh that carries vertex colours too
 Needs numpy and matplotlib (python3-matplotlib) for the PNG textures.
 """
 import os
@@ -111,6 +115,18 @@ def main():
             sums[w] += c
             counts[w] += 1
     rgb = np.clip(np.rint(255 * sums / np.maximum(counts, 1)[:, None]), 0, 255).astype(np.uint8)
+    if dst.endswith(".obj"):
+        row = 0
+        with open(dst, "w") as out:
+            for line in open(src):
+                parts = line.split()
+                if parts and parts[0] == "v":
+                    c = rgb[index[positions[row]]] / 255.0
+                    line = "v %s %s %s %.6g %.6g %.6g\n" % (parts[1], parts[2], parts[3], c[0], c[1], c[2])
+                    row += 1
+                out.write(line)
+        print("%s: %d v rows coloured (%d positions), %d textures" % (dst, row, len(welded), len(textures)))
+        return
     with open(dst, "wb") as out:
         header = ["ply", "format binary_little_endian 1.0", "comment baked by bench/bake_colors.py from " +
                   os.path.basename(src), "element vertex %d" % len(welded),

@@ -5,6 +5,7 @@
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "distance/transfer_attributes.h"
 
@@ -18,9 +19,11 @@ double area(const Vec3& a, const Vec3& b, const Vec3& c) { return 0.5 * OpenMesh
 
 }  // namespace
 
-std::vector<int> fitted_properties(const MeshAttributes& attributes) {
+namespace {
+
+// Colours and scalars (normals are renormalised, texture coordinates keep the closest point's).
+std::vector<int> colours_and_scalars(const MeshAttributes& attributes) {
   std::vector<int> out;
-  if (attributes.cut()) return out;
   for (std::size_t k = 0; k < attributes.vertex.size(); ++k) {
     const AttributeRole r = attributes.vertex[k].role;
     if (r != AttributeRole::normal_x && r != AttributeRole::normal_y && r != AttributeRole::normal_z &&
@@ -28,6 +31,12 @@ std::vector<int> fitted_properties(const MeshAttributes& attributes) {
       out.push_back(static_cast<int>(k));
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<int> fitted_properties(const MeshAttributes& attributes) {
+  return attributes.cut() ? std::vector<int>() : colours_and_scalars(attributes);
 }
 
 std::vector<std::array<std::uint32_t, 3>> live_triangles(const TriMesh& mesh) {
@@ -115,14 +124,45 @@ void AttributeFit::solve(MeshAttributes* carried) const {
 
 void fit_attributes(const TriMesh& original, const MeshAttributes& attributes, const SurfaceIndex& original_index,
                     const TriMesh& simplified, MeshAttributes* carried) {
-  std::vector<int> properties = fitted_properties(attributes);
+  const std::vector<int> properties = colours_and_scalars(attributes);
   if (properties.empty()) return;
-  const std::vector<std::array<std::uint32_t, 3>> triangles = live_triangles(simplified);
+  // The unknowns: one per vertex, or for a cut mesh one per position, since
+  // the writers join a position's copies into one `v` with one colour (and
+  // the copies stand at one point): the colour is fitted on the joined
+  // surface, continuous across seams, as the original's per-position one is.
+  const std::size_t n = simplified.n_vertices();
+  std::vector<std::uint32_t> unknown(n);
+  std::vector<std::uint32_t> first;  // per unknown: its first vertex
+  std::map<std::uint32_t, std::uint32_t> of_position;
+  for (std::uint32_t v = 0; v < n; ++v) {
+    const auto [it, added] = carried->cut()
+                                 ? of_position.try_emplace(carried->position[v], static_cast<std::uint32_t>(first.size()))
+                                 : std::make_pair(of_position.end(), true);
+    unknown[v] = carried->cut() ? it->second : v;
+    if (added) first.push_back(v);
+  }
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+  for (const auto& t : live_triangles(simplified)) {
+    const std::array<std::uint32_t, 3> u{unknown[t[0]], unknown[t[1]], unknown[t[2]]};
+    if (u[0] != u[1] && u[1] != u[2] && u[2] != u[0]) triangles.push_back(u);
+  }
   if (triangles.empty()) return;
   std::vector<Vec3> points;
-  for (const auto v : simplified.vertices()) points.push_back(simplified.point(v));
+  for (const std::uint32_t v : first) points.push_back(simplified.point(TriMesh::VertexHandle(static_cast<int>(v))));
+  // The values solved for, per unknown (the cut mesh's first copy's as the prior).
+  MeshAttributes joined;
+  MeshAttributes* solved = carried;
+  if (carried->cut()) {
+    joined.vertex = carried->vertex;
+    for (const int k : properties) {
+      std::vector<double>& values = joined.vertex[k].values;
+      values.resize(first.size());
+      for (std::size_t u = 0; u < first.size(); ++u) values[u] = carried->vertex[k].values[first[u]];
+    }
+    solved = &joined;
+  }
   const std::size_t m = properties.size();
-  AttributeFit fit(simplified.n_vertices(), triangles, properties);
+  AttributeFit fit(first.size(), triangles, properties);
   const SurfaceIndex out_index(points, triangles);
   std::vector<double> target(m), values;
   // Original -> output.
@@ -155,7 +195,10 @@ void fit_attributes(const TriMesh& original, const MeshAttributes& attributes, c
       fit.add(s, Vec3(r[0], r[1], r[2]), target.data(), weight);
     }
   }
-  fit.solve(carried);
+  fit.solve(solved);
+  if (solved != carried)
+    for (const int k : properties)
+      for (std::size_t v = 0; v < n; ++v) carried->vertex[k].values[v] = joined.vertex[k].values[unknown[v]];
   (void)original;
 }
 

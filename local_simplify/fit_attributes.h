@@ -19,10 +19,11 @@
 // one sample's noise; the fit keeps the mean over the area the vertex stands
 // for, which is what the measured error rewards.
 //
-// Only for meshes not cut at texture wedges (a cut mesh's charts would need
-// the points restricted to their own chart), and only colour and scalar
-// properties (normals are renormalised, texture coordinates stay the closest
-// point's). Deterministic (assembly in face order, a direct solve). Memory:
+// Only colour and scalar properties (normals are renormalised, texture
+// coordinates stay the closest point's). A mesh cut at texture wedges is
+// fitted with one unknown per position, on the joined surface: the writers
+// join a position's copies into one vertex with one colour. Out of core
+// (stitch/job_attributes.h) a cut mesh is not fitted yet. Deterministic (assembly in face order, a direct solve). Memory:
 // the output's edges (the normal equations' pattern), not the original's.
 #pragma once
 
@@ -37,7 +38,7 @@
 
 namespace meshsimp {
 
-// The properties the fit solves for (colours and scalars); empty for a cut mesh.
+// The properties the out-of-core fit solves for (colours and scalars); empty for a cut mesh.
 std::vector<int> fitted_properties(const MeshAttributes& attributes);
 
 // The 3-point rule (barycentric weights of each point, weight area / 3 each).

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 
 #include "distance/surface_index.h"
 #include "distance/transfer_attributes.h"
@@ -100,6 +101,57 @@ TEST(FitAttributes, ASmoothFieldKeepsItsValuesAndTheRangeHolds) {
     EXPECT_GE(x, 0);
     EXPECT_LE(x, 255);
   }
+}
+
+// The grid cut along x = 0.5 into two charts (a texture seam): each column
+// there has a copy in each chart; `position` names the grid point.
+TriMesh cut_grid(int n, MeshAttributes* a) {
+  TriMesh mesh;
+  std::vector<int> index[2];
+  a->position.clear();
+  for (int chart = 0; chart < 2; ++chart) {
+    index[chart].assign((n + 1) * (n + 1), -1);
+    for (int j = 0; j <= n; ++j)
+      for (int i = chart == 0 ? 0 : n / 2; i <= (chart == 0 ? n / 2 : n); ++i) {
+        index[chart][j * (n + 1) + i] = mesh.add_vertex(Vec3(double(i) / n, double(j) / n, 0)).idx();
+        a->position.push_back(static_cast<std::uint32_t>(j * (n + 1) + i));
+      }
+  }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const std::vector<int>& c = index[i < n / 2 ? 0 : 1];
+      const int k = j * (n + 1) + i;
+      const auto v = [&](int x) { return TriMesh::VertexHandle(c[x]); };
+      mesh.add_face(v(k), v(k + 1), v(k + n + 2));
+      mesh.add_face(v(k), v(k + n + 2), v(k + n + 1));
+    }
+  return mesh;
+}
+
+TEST(FitAttributes, ACutMeshIsFittedPerPositionOnTheJoinedSurface) {
+  MeshAttributes a;
+  const TriMesh fine = cut_grid(40, &a);
+  MeshAttributes coarse_cut;
+  const TriMesh coarse = cut_grid(4, &coarse_cut);
+  a.vertex.push_back({"red", "uchar", AttributeRole::red, {}});
+  for (const auto v : fine.vertices()) {
+    const Vec3 p = fine.point(v);
+    a.vertex[0].values.push_back((std::lround(p[0] * 40) + std::lround(p[1] * 40)) % 2 ? 255.0 : 0.0);
+  }
+  const SurfaceIndex index(fine);
+  MeshAttributes closest = closest_values(index, a, coarse);
+  closest.position = coarse_cut.position;
+  MeshAttributes fitted = closest;
+  fit_attributes(fine, a, index, coarse, &fitted);
+  const double e_closest = error(fine, a, coarse, closest), e_fitted = error(fine, a, coarse, fitted);
+  EXPECT_LT(e_fitted, 0.6 * e_closest) << "closest " << e_closest << " fitted " << e_fitted;
+  // The copies of a seam position hold one value (the writers join them).
+  std::map<std::uint32_t, double> value;
+  for (std::size_t v = 0; v < coarse.n_vertices(); ++v) {
+    const auto [it, added] = value.try_emplace(fitted.position[v], fitted.vertex[0].values[v]);
+    if (!added) EXPECT_EQ(it->second, fitted.vertex[0].values[v]) << "position " << fitted.position[v];
+  }
+  EXPECT_LT(value.size(), coarse.n_vertices());  // the seam's copies were there
 }
 
 }  // namespace
