@@ -35,8 +35,44 @@ std::vector<int> colours_and_scalars(const MeshAttributes& attributes) {
 
 }  // namespace
 
-std::vector<int> fitted_properties(const MeshAttributes& attributes) {
-  return attributes.cut() ? std::vector<int>() : colours_and_scalars(attributes);
+std::vector<int> fitted_properties(const MeshAttributes& attributes) { return colours_and_scalars(attributes); }
+
+FitUnknowns fit_unknowns(const TriMesh& mesh, const MeshAttributes& carried) {
+  FitUnknowns u;
+  const std::size_t n = mesh.n_vertices();
+  u.of_vertex.resize(n);
+  std::map<std::uint32_t, std::uint32_t> of_position;
+  for (std::uint32_t v = 0; v < n; ++v) {
+    std::uint32_t x = static_cast<std::uint32_t>(u.first.size());
+    if (carried.cut()) x = of_position.try_emplace(carried.position[v], x).first->second;
+    u.of_vertex[v] = x;
+    if (x == u.first.size()) u.first.push_back(v);
+  }
+  for (const auto& t : live_triangles(mesh)) {
+    const std::array<std::uint32_t, 3> x{u.of_vertex[t[0]], u.of_vertex[t[1]], u.of_vertex[t[2]]};
+    if (x[0] == x[1] || x[1] == x[2] || x[2] == x[0]) continue;
+    u.triangles.push_back(x);
+    u.vertex_triangles.push_back(t);
+  }
+  return u;
+}
+
+void solve_fit(const AttributeFit& fit, const FitUnknowns& u, MeshAttributes* carried) {
+  if (u.first.size() == u.of_vertex.size()) {  // one unknown per vertex (first[v] == v)
+    fit.solve(carried);
+    return;
+  }
+  MeshAttributes joined;
+  joined.vertex = carried->vertex;
+  for (const int k : fit.properties()) {
+    std::vector<double>& values = joined.vertex[k].values;
+    values.resize(u.first.size());
+    for (std::size_t x = 0; x < u.first.size(); ++x) values[x] = carried->vertex[k].values[u.first[x]];
+  }
+  fit.solve(&joined);
+  for (const int k : fit.properties())
+    for (std::size_t v = 0; v < u.of_vertex.size(); ++v)
+      carried->vertex[k].values[v] = joined.vertex[k].values[u.of_vertex[v]];
 }
 
 std::vector<std::array<std::uint32_t, 3>> live_triangles(const TriMesh& mesh) {
@@ -124,45 +160,17 @@ void AttributeFit::solve(MeshAttributes* carried) const {
 
 void fit_attributes(const TriMesh& original, const MeshAttributes& attributes, const SurfaceIndex& original_index,
                     const TriMesh& simplified, MeshAttributes* carried) {
-  const std::vector<int> properties = colours_and_scalars(attributes);
+  const std::vector<int> properties = fitted_properties(attributes);
   if (properties.empty()) return;
-  // The unknowns: one per vertex, or for a cut mesh one per position, since
-  // the writers join a position's copies into one `v` with one colour (and
-  // the copies stand at one point): the colour is fitted on the joined
-  // surface, continuous across seams, as the original's per-position one is.
-  const std::size_t n = simplified.n_vertices();
-  std::vector<std::uint32_t> unknown(n);
-  std::vector<std::uint32_t> first;  // per unknown: its first vertex
-  std::map<std::uint32_t, std::uint32_t> of_position;
-  for (std::uint32_t v = 0; v < n; ++v) {
-    const auto [it, added] = carried->cut()
-                                 ? of_position.try_emplace(carried->position[v], static_cast<std::uint32_t>(first.size()))
-                                 : std::make_pair(of_position.end(), true);
-    unknown[v] = carried->cut() ? it->second : v;
-    if (added) first.push_back(v);
-  }
-  std::vector<std::array<std::uint32_t, 3>> triangles;
-  for (const auto& t : live_triangles(simplified)) {
-    const std::array<std::uint32_t, 3> u{unknown[t[0]], unknown[t[1]], unknown[t[2]]};
-    if (u[0] != u[1] && u[1] != u[2] && u[2] != u[0]) triangles.push_back(u);
-  }
+  // A cut mesh: one unknown per position, the colour fitted on the joined
+  // surface, continuous across seams as the original's per-position one is.
+  const FitUnknowns u = fit_unknowns(simplified, *carried);
+  const std::vector<std::array<std::uint32_t, 3>>& triangles = u.triangles;
   if (triangles.empty()) return;
   std::vector<Vec3> points;
-  for (const std::uint32_t v : first) points.push_back(simplified.point(TriMesh::VertexHandle(static_cast<int>(v))));
-  // The values solved for, per unknown (the cut mesh's first copy's as the prior).
-  MeshAttributes joined;
-  MeshAttributes* solved = carried;
-  if (carried->cut()) {
-    joined.vertex = carried->vertex;
-    for (const int k : properties) {
-      std::vector<double>& values = joined.vertex[k].values;
-      values.resize(first.size());
-      for (std::size_t u = 0; u < first.size(); ++u) values[u] = carried->vertex[k].values[first[u]];
-    }
-    solved = &joined;
-  }
+  for (const std::uint32_t v : u.first) points.push_back(simplified.point(TriMesh::VertexHandle(static_cast<int>(v))));
   const std::size_t m = properties.size();
-  AttributeFit fit(first.size(), triangles, properties);
+  AttributeFit fit(u.first.size(), triangles, properties);
   const SurfaceIndex out_index(points, triangles);
   std::vector<double> target(m), values;
   // Original -> output.
@@ -195,10 +203,7 @@ void fit_attributes(const TriMesh& original, const MeshAttributes& attributes, c
       fit.add(s, Vec3(r[0], r[1], r[2]), target.data(), weight);
     }
   }
-  fit.solve(solved);
-  if (solved != carried)
-    for (const int k : properties)
-      for (std::size_t v = 0; v < n; ++v) carried->vertex[k].values[v] = joined.vertex[k].values[unknown[v]];
+  solve_fit(fit, u, carried);
   (void)original;
 }
 

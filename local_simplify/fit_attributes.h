@@ -22,8 +22,7 @@
 // Only colour and scalar properties (normals are renormalised, texture
 // coordinates stay the closest point's). A mesh cut at texture wedges is
 // fitted with one unknown per position, on the joined surface: the writers
-// join a position's copies into one vertex with one colour. Out of core
-// (stitch/job_attributes.h) a cut mesh is not fitted yet. Deterministic (assembly in face order, a direct solve). Memory:
+// join a position's copies into one vertex with one colour. Deterministic (assembly in face order, a direct solve). Memory:
 // the output's edges (the normal equations' pattern), not the original's.
 #pragma once
 
@@ -38,7 +37,7 @@
 
 namespace meshsimp {
 
-// The properties the out-of-core fit solves for (colours and scalars); empty for a cut mesh.
+// The properties the fit solves for: colours and scalars.
 std::vector<int> fitted_properties(const MeshAttributes& attributes);
 
 // The 3-point rule (barycentric weights of each point, weight area / 3 each).
@@ -65,6 +64,21 @@ class AttributeFit {
   std::vector<double> value_, rhs_, share_;
   std::vector<std::pair<double, double>> range_;  // per property: the targets' smallest and largest value
 };
+
+// The fit's unknowns: one per vertex of the output, or for a cut mesh one
+// per position (the writers join a position's copies into one vertex with
+// one colour; the copies stand at one point).
+struct FitUnknowns {
+  std::vector<std::uint32_t> of_vertex;  // per output vertex
+  std::vector<std::uint32_t> first;      // per unknown: its first vertex
+  // The output's live faces over the unknowns, and the same faces over its
+  // vertices (a face two of whose corners are one position is left out).
+  std::vector<std::array<std::uint32_t, 3>> triangles, vertex_triangles;
+};
+FitUnknowns fit_unknowns(const TriMesh& mesh, const MeshAttributes& carried);
+// fit (over u's unknowns) solved into `carried`, every copy of a position
+// given its position's values; the prior is each unknown's first vertex's.
+void solve_fit(const AttributeFit& fit, const FitUnknowns& u, MeshAttributes* carried);
 
 // In core: both directions against `original` (index SurfaceIndex(original)),
 // `carried` (the closest-point values) refitted in place.

@@ -145,27 +145,32 @@ void fit_job_attributes(std::size_t regions, const std::function<RegionData(std:
                         const std::vector<double>& best2, MeshAttributes* out) {
   const std::vector<int> properties = fitted_properties(*out);
   if (properties.empty()) return;
-  const std::vector<std::array<std::uint32_t, 3>> triangles = live_triangles(mesh);
+  // A cut mesh: one unknown per position, as in core.
+  const FitUnknowns u = fit_unknowns(mesh, *out);
+  const std::vector<std::array<std::uint32_t, 3>>& triangles = u.triangles;
   if (triangles.empty()) return;
   const std::size_t k = out->vertex.size(), m = properties.size();
   std::vector<Vec3> points;
-  for (const auto v : mesh.vertices()) points.push_back(mesh.point(v));
-  AttributeFit fit(mesh.n_vertices(), triangles, properties);
+  for (const std::uint32_t v : u.first) points.push_back(mesh.point(TriMesh::VertexHandle(static_cast<int>(v))));
+  AttributeFit fit(u.first.size(), triangles, properties);
   // The output's points, their bound and (filled by the search) values.
   std::vector<Vec3> queries;
   std::vector<double> bound2;
   std::vector<std::array<std::uint32_t, 3>> of;
   std::vector<Vec3> weights;
   std::vector<double> area;
-  for (const auto& s : triangles) {
+  for (std::size_t f = 0; f < triangles.size(); ++f) {
+    const auto& s = triangles[f];
+    const auto& sv = u.vertex_triangles[f];  // the same face's vertices (their distances)
     const double a = triangle_area(points[s[0]], points[s[1]], points[s[2]]) / 3;
     if (!(a > 0)) continue;
     for (const auto& r : kFitRule) {
       const Vec3 q = r[0] * points[s[0]] + r[1] * points[s[1]] + r[2] * points[s[2]];
       double bound = HUGE_VAL;
       for (int c = 0; c < 3; ++c) {
-        const double d = points[s[c]] == original[s[c]] ? 0 : std::sqrt(best2[s[c]]);
-        bound = std::min(bound, (q - points[s[c]]).norm() + d);
+        const Vec3 p = mesh.point(TriMesh::VertexHandle(static_cast<int>(sv[c])));
+        const double d = p == original[sv[c]] ? 0 : std::sqrt(best2[sv[c]]);
+        bound = std::min(bound, (q - p).norm() + d);
       }
       queries.push_back(q);
       bound2.push_back(bound * bound * (1 + 1e-9) + 1e-300);
@@ -206,7 +211,7 @@ void fit_job_attributes(std::size_t regions, const std::function<RegionData(std:
     for (std::size_t q = 0; q < m; ++q) target[q] = found[i * k + properties[q]];
     fit.add(of[i], weights[i], target.data(), area[i]);
   }
-  fit.solve(out);
+  solve_fit(fit, u, out);
   (void)ids;
 }
 

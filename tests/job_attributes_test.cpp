@@ -70,9 +70,9 @@ const std::string& coloured_input() {
 // The same grid as an OBJ with two texture charts (x < 0.5 at u in [0, 0.45],
 // x > 0.5 at u in [0.55, 1]: a seam along x = 0.5) and two materials (a
 // border along y = 0.5).
-const std::string& textured_input() {
-  static const std::string path = [] {
-    const std::string p = scratch("textured.obj");
+std::string textured_obj(const std::string& name, bool colours) {
+  {
+    const std::string p = scratch(name);
     std::ofstream(scratch("textured.mtl")) << "newmtl top\nKd 1 0 0\nnewmtl bottom\nKd 0 0 1\n";
     std::ofstream out(p);
     out.precision(17);
@@ -81,7 +81,10 @@ const std::string& textured_input() {
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) {
         const double x = static_cast<double>(i) / kGrid, y = static_cast<double>(j) / kGrid;
-        out << "v " << x << ' ' << y << ' ' << wave(x, y) << '\n';
+        out << "v " << x << ' ' << y << ' ' << wave(x, y);
+        // A colour finer than the output (every other vertex), on a smooth ramp.
+        if (colours) out << ' ' << ((i + j) % 2 ? 0.2 : 0.8) << ' ' << x << ' ' << y;
+        out << '\n';
       }
     // vt rows: chart 0 for columns 0..half, chart 1 for columns half..kGrid.
     const auto vt = [&](int chart, int i, int j) {
@@ -106,7 +109,11 @@ const std::string& textured_input() {
         }
     }
     return p;
-  }();
+  }
+}
+
+const std::string& textured_input() {
+  static const std::string path = textured_obj("textured.obj", false);
   return path;
 }
 
@@ -190,6 +197,37 @@ TEST(JobAttributes, AttributeWeightWeighsTheRegions) {
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.err.find("has no normals"), std::string::npos) << r.err;
   EXPECT_FALSE(file_exists(dir));
+}
+
+TEST(JobAttributes, ATexturedMeshsColoursAreTheInCoreFitOnTheJobsGeometry) {
+  // A cut mesh (two charts, two materials) with `v x y z r g b` colours: out
+  // of core its colours are fitted as in core, one value per position.
+  const std::string input = textured_obj("textured_coloured.obj", true);
+  const std::string job = job_output(input, "textured_coloured_job.obj", 2);
+  MeshAttributes in, out;
+  const TriMesh original = read_mesh(input, nullptr, &in);
+  const TriMesh simplified = read_mesh(job, nullptr, &out);
+  ASSERT_TRUE(out.cut());
+  ASSERT_GE(out.find(AttributeRole::red), 0);
+  const SurfaceIndex index(original);
+  MeshAttributes expected = out;
+  for (const auto v : simplified.vertices()) {
+    const SurfacePoint hit = index.closest(simplified.point(v));
+    std::vector<double> values;
+    interpolate_attributes(index, in, hit.triangle, hit.point, &values);
+    for (std::size_t k = 0; k < values.size(); ++k)
+      if (in.vertex[k].role == AttributeRole::red || in.vertex[k].role == AttributeRole::green ||
+          in.vertex[k].role == AttributeRole::blue)
+        expected.vertex[k].values[v.idx()] = clamp_to_type(in.vertex[k].type, values[k]);
+  }
+  fit_attributes(original, in, index, simplified, &expected);
+  const int red = out.find(AttributeRole::red);
+  std::size_t close = 0;
+  for (const auto v : simplified.vertices())
+    close += std::abs(expected.vertex[red].values[v.idx()] - out.vertex[red].values[v.idx()]) <= 0.02;
+  // The closest-point values of a colour alternating from vertex to vertex
+  // are 0.2 or 0.8 almost everywhere; the fit's are near the mean, 0.5.
+  EXPECT_GE(close, simplified.n_vertices() * 95 / 100) << "of " << simplified.n_vertices();
 }
 
 TEST(JobAttributes, TextureSeamsAndMaterialBordersStaySeamsWithinTheInCoreBounds) {
