@@ -127,8 +127,12 @@ using HH = TriMesh::HalfedgeHandle;
 // optimize_placement.
 constexpr int kMaxSubdivision = 6, kMaxPlacementIterations = 100;
 // Edges per task when candidates are evaluated in parallel: one evaluation
-// costs tens to hundreds of closest-point queries, so small tasks balance.
-constexpr std::size_t kEvaluationsPerTask = 4;
+// costs tens to hundreds of closest-point queries, and the batches at the
+// top of the queue hold about ten edges (bunny at 10%), so each edge is its
+// own task. With 4 a batch made two or three uneven tasks: bunny at 10%, 2
+// threads, the collapse phase 2.13 -> 1.99 s, horse 1.14 -> 1.08 s; a qem
+// evaluation is cheap, but plain qem kept its time (1.15 vs 1.13 s).
+constexpr std::size_t kEvaluationsPerTask = 1;
 // Dirty entries met at the top of the queue are re-evaluated together, up to
 // this many: enough to keep both threads busy, few enough to stay near the top.
 constexpr std::size_t kDirtyBatch = 32;
