@@ -133,10 +133,28 @@ Refusal KindRules::refusal(HH h, const std::function<bool(HH)>& group_steps_ok) 
   if (!link_condition_ok(mesh_, h)) return link_refusal(mesh_, h);
   if (kt == VertexKind::locked && joins_frozen(h)) return Refusal::frozen_border;
   if (kt == VertexKind::twin && joins_twin(h)) return Refusal::vertex_kind;
-  if (kf == VertexKind::twin && !group_steps_ok(h)) return Refusal::vertex_kind;
-  if ((kf == VertexKind::twin || kt == VertexKind::twin) && !keeps_edge_ties(h)) return Refusal::last_shared_edge;
+  if (kf == VertexKind::twin && kt == VertexKind::twin && !group_steps_ok(h)) return Refusal::vertex_kind;
+  if (const Refusal why = twin_end_refusal(h); why != Refusal::none) return why;
   if (!merged_link_ok(h)) return Refusal::link_condition;
   return Refusal::none;
+}
+
+// A copy leaving its group (a twin onto a plain neighbour): not a seam's
+// side (the seam would open), and only where its piece of the halfedge mesh
+// keeps another copy, so every piece still meets the vertex (two solids
+// sharing a corner stay joined). Its fan's written edges may lose a page.
+Refusal KindRules::twin_end_refusal(HH h) const {
+  const VH from = mesh_.from_vertex_handle(h), to = mesh_.to_vertex_handle(h);
+  const VertexKind kf = kind(from), kt = kind(to);
+  if (kf != VertexKind::twin && kt != VertexKind::twin) return Refusal::none;
+  if (kf == VertexKind::twin && kt != VertexKind::twin) {
+    if (twins_join_manifold_) return Refusal::vertex_kind;
+    bool piece_keeps_copy = false;
+    for (VH m : members_.at(twin_[from.idx()]))
+      piece_keeps_copy |= m != from && !mesh_.status(m).deleted() && piece_[m.idx()] == piece_[from.idx()];
+    if (!piece_keeps_copy) return Refusal::vertex_kind;
+  }
+  return keeps_edge_ties(h) ? Refusal::none : Refusal::last_shared_edge;
 }
 
 // Whether collapsing h keeps every edge tie of the written (merged) mesh
@@ -149,12 +167,15 @@ Refusal KindRules::refusal(HH h, const std::function<bool(HH)>& group_steps_ok) 
 // `from` and `to`: faces joined across a merged edge through from or to
 // before must still be joined after (across a merged edge through to, or
 // by lying in one piece of the halfedge mesh, which collapses never split).
-// Local, so it may refuse faces that are also joined far away.
+// Local, so it may refuse faces that are also joined far away. Also no new
+// written edge whose two faces run the same way (a moved fan meeting a face
+// of the other orientation: `meshsimp check`'s inconsistent edges).
 bool KindRules::keeps_edge_ties(HH h) const {
   const VH from = mesh_.from_vertex_handle(h), to = mesh_.to_vertex_handle(h);
   // A merged vertex: its twin group, or the vertex itself (not a twin).
   const auto key = [this](VH v) { return merged_key(v); };
   const std::uint64_t kf = key(from), kt = key(to);
+  const bool group_move = kind(from) == VertexKind::twin && kind(to) == VertexKind::twin;
   thread_local std::vector<FH> faces;
   faces.clear();
   for (VH end : {from, to}) {
@@ -174,6 +195,7 @@ bool KindRules::keeps_edge_ties(HH h) const {
   struct Use {
     std::uint64_t lo, hi;
     std::uint32_t face;
+    bool forward;  // the face runs lo -> hi
     bool operator<(const Use& o) const { return std::tie(lo, hi, face) < std::tie(o.lo, o.hi, o.face); }
   };
   thread_local std::vector<Use> before, after;
@@ -184,15 +206,19 @@ bool KindRules::keeps_edge_ties(HH h) const {
     std::array<std::uint64_t, 3> k;
     int j = 0;
     for (VH v : mesh_.fv_range(faces[i])) k[j++] = key(v);
+    // A copy leaving its group moves its own faces only; the group's other
+    // copies stay where they are, the written vertex kf with them.
+    bool moves = group_move;
+    for (VH v : mesh_.fv_range(faces[i])) moves = moves || v == from;
     std::array<std::uint64_t, 3> moved = k;
     for (auto& x : moved)
-      if (x == kf) x = kt;
+      if (moves && x == kf) x = kt;
     if (moved[0] == moved[1] || moved[1] == moved[2] || moved[0] == moved[2]) survives[i] = 0;
     for (int c = 0; c < 3; ++c) {
       const std::uint64_t a = k[c], b = k[(c + 1) % 3];
-      if (a == kf || a == kt || b == kf || b == kt) before.push_back({std::min(a, b), std::max(a, b), i});
+      if (a == kf || a == kt || b == kf || b == kt) before.push_back({std::min(a, b), std::max(a, b), i, a < b});
       const std::uint64_t x = moved[c], y = moved[(c + 1) % 3];
-      if (survives[i] && (x == kt || y == kt)) after.push_back({std::min(x, y), std::max(x, y), i});
+      if (survives[i] && (x == kt || y == kt || x == kf || y == kf)) after.push_back({std::min(x, y), std::max(x, y), i, x < y});
     }
   }
   thread_local std::vector<std::uint32_t> set_before, set_after;
@@ -212,6 +238,17 @@ bool KindRules::keeps_edge_ties(HH h) const {
   };
   join_shared(before, set_before);
   join_shared(after, set_after);
+  // No new edge whose two faces run the same way (meshsimp check's
+  // inconsistent edges): a moved fan may meet a face of the other orientation.
+  const auto inconsistent = [](const std::vector<Use>& uses) {
+    std::size_t n = 0;
+    for (std::size_t i = 0, j; i < uses.size(); i = j) {
+      for (j = i + 1; j < uses.size() && uses[j].lo == uses[i].lo && uses[j].hi == uses[i].hi;) ++j;
+      n += j - i == 2 && uses[i].forward == uses[i + 1].forward;
+    }
+    return n;
+  };
+  if (inconsistent(after) > inconsistent(before)) return false;
   // One piece of the halfedge mesh stays joined whatever happens here.
   for (std::uint32_t i = 0; i < n; ++i)
     for (std::uint32_t j = i + 1; j < n; ++j)

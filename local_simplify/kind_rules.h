@@ -60,12 +60,22 @@ class KindRules {
   // topology's included (link_condition.h); group_steps_ok(h) says whether
   // every other copy of a twin `from` has a step (the engine's geometry).
   Refusal refusal(TriMesh::HalfedgeHandle h, const std::function<bool(TriMesh::HalfedgeHandle)>& group_steps_ok) const;
+  // h moves a whole twin group onto another (commit_group), or takes one
+  // end's copy only (a twin leaving its group onto a plain neighbour).
+  bool group_collapse(TriMesh::HalfedgeHandle h) const {
+    return active_ && kind(mesh_.from_vertex_handle(h)) == VertexKind::twin &&
+           kind(mesh_.to_vertex_handle(h)) == VertexKind::twin;
+  }
   // Collapsing into a frozen `to` would join it by a new edge to another frozen vertex.
   bool joins_frozen(TriMesh::HalfedgeHandle h) const;
   // Collapsing into the twin `to` would make it a neighbour of its own copy.
   bool joins_twin(TriMesh::HalfedgeHandle h) const;
   // Whether the collapse keeps every edge tie of the written mesh around it.
   bool keeps_edge_ties(TriMesh::HalfedgeHandle h) const;
+  // The rules of a collapse with a twin end whose inputs other collapses
+  // change (the group's live copies, their faces): a copy leaving its group,
+  // the edge ties. Refusal::none when neither end is a twin.
+  Refusal twin_end_refusal(TriMesh::HalfedgeHandle h) const;
   // SimplifyOptions::twins_join_manifold: the written mesh's link condition.
   bool merged_link_ok(TriMesh::HalfedgeHandle h) const;
 

@@ -306,11 +306,10 @@ Refusal Simplifier::refusal_before_commit(const Candidate& c) {
   if (opt_.no_self_intersections && crosses_after(c.halfedge, c.position)) return Refusal::self_intersection;
   if (deviation_ && !deviation_allows(c)) return Refusal::deviation;
   const HH h = c.halfedge;
-  if (kinds_->active() && kinds_->kind(mesh_.from_vertex_handle(h)) == VertexKind::twin)
-    return Refusal::none;  // commit_group checks the group again
-  // Onto a twin: its other copies' faces may have changed since the evaluation.
-  if (kinds_->active() && kinds_->kind(mesh_.to_vertex_handle(h)) == VertexKind::twin && !kinds_->keeps_edge_ties(h))
-    return Refusal::last_shared_edge;
+  if (kinds_->group_collapse(h)) return Refusal::none;  // commit_group checks the group again
+  // With a twin end: its other copies may have changed since the evaluation.
+  if (kinds_->active())
+    if (const Refusal why = kinds_->twin_end_refusal(h); why != Refusal::none) return why;
   // A seam's copies may have moved since the evaluation.
   if (!kinds_->merged_link_ok(h)) return Refusal::link_condition;
   return Refusal::none;
@@ -344,7 +343,7 @@ bool Simplifier::deviation_allows(const Candidate& c) {
   const VH from = mesh_.from_vertex_handle(h), to = mesh_.to_vertex_handle(h);
   std::vector<VH> movers{from, to};
   std::vector<FH> deleted;
-  if (kinds_->active() && kinds_->kind(from) == VertexKind::twin) {
+  if (kinds_->group_collapse(h)) {
     std::vector<GroupStep> steps;
     if (!twin_steps(h, &steps)) return true;  // commit_group refuses it
     for (const GroupStep& step : steps) {
@@ -835,7 +834,7 @@ SimplifyResult Simplifier::run() {
       refuse(why);
       continue;
     }
-    if (kinds_->active() && kinds_->kind(mesh_.from_vertex_handle(c.halfedge)) == VertexKind::twin) {
+    if (kinds_->group_collapse(c.halfedge)) {
       if (!commit_group(Candidate(c))) {  // a copy lost its partner since the evaluation
         refuse(Refusal::vertex_kind);
         continue;

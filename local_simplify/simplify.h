@@ -73,8 +73,9 @@
 //
 // Vertex kinds (local_simplify/vertex_kind.h): when the mesh has twins (the
 // reader's copies of a non-manifold vertex) or the caller marks seams, the
-// kind table decides which endpoint may be removed. A twin collapses only
-// with its whole group: the edge that reached the top of the queue carries
+// kind table decides which endpoint may be removed. A twin collapses onto
+// another twin only with its whole group (onto a plain neighbour its copy
+// leaves the group alone, vertex_kind.h): the edge that reached the top of the queue carries
 // the cost, and every other copy collapses onto a copy of the kept vertex it
 // shares an edge with (a copy whose face is a lone triangle, e.g. a fin on a
 // non-manifold edge, loses that face: it became degenerate). Vertex counts

@@ -9,7 +9,7 @@ constexpr bool kCanCollapse[kVertexKinds][kVertexKinds] = {
     {true, true, true, true, true},         // manifold
     {true, true, false, true, true},        // border
     {false, false, true, false, true},      // seam
-    {false, false, false, true, false},     // twin
+    {true, true, false, true, false},       // twin
     {false, false, false, false, false},    // locked
 };
 }  // namespace

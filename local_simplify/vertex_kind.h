@@ -26,9 +26,11 @@
 //                                                    an interior vertex as before kinds
 //                                                    (the two-sided error prices it)
 //   seam           0       0      1     0     1     along the seam only
-//   twin           0       0      0     1*    0     *as a group: every copy of `from`
+//   twin           1+      1+     0     1*    0     *as a group: every copy of `from`
 //                                                    collapses onto a copy of `to` it
 //                                                    shares an edge with, in one step
+//                                                    +this copy only: it leaves its
+//                                                    group (below)
 //   locked         0       0      0     0     0
 //
 // A collapse onto a twin, seam or locked vertex keeps it where it is (no
@@ -37,6 +39,16 @@
 // the pieces a non-manifold vertex joins stay joined. A collapse onto a twin
 // must not make it a neighbour of one of its own copies (the merged output
 // would get a degenerate face).
+//
+// A copy leaving its group onto a plain neighbour takes its own fan there;
+// the other copies stay, so the written vertex stays too (and the count of
+// written vertices). Only where the copy's piece of the halfedge mesh holds
+// another copy of the group (the pieces a vertex joins stay joined), never
+// for a seam's side. Pinned copies stopped non-manifold scans far above
+// their targets (dragon_vrip_res3 at 1%: 292 vertices for 230, 112 of them
+// non-manifold; kind_rules.h). The written edges its fan shares with the
+// other copies lose a page: a non-manifold edge may become manifold, a cut
+// edge of two pages a border (more boundary loops, no new piece).
 //
 // Edge ties: faces on copies of the same two groups share one edge in the
 // written file. A collapse with a twin at either end must keep every such

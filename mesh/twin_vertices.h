@@ -3,8 +3,9 @@
 // halfedge kernel cannot hold a vertex or edge with more than one fan, so the
 // reader cuts it, mesh/soup_mesh.h) stay one vertex of the surface. Every copy
 // carries the same group id in the vertex property named kTwinProperty; a
-// vertex that was not copied has kNoTwin. The engine never moves or removes a
-// twin on its own (local_simplify/vertex_kind.h) and the writer merges each
+// vertex that was not copied has kNoTwin. The engine never moves a twin on
+// its own, and removes one alone only where its piece keeps another copy
+// (local_simplify/vertex_kind.h); the writer merges each
 // group back into one vertex, so the output is connected where the input was.
 #pragma once
 

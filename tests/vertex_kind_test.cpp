@@ -2,7 +2,8 @@
 // The vertex-kind table (local_simplify/vertex_kind.h) on tiny hand-built
 // meshes: a boundary strip collapses along its border, a non-manifold "book"
 // of three pages on one spine and two octahedra sharing a vertex stay
-// connected through the reader's twins, a seam only collapses along itself.
+// connected through the reader's twins, a seam only collapses along itself,
+// a copy of a pinched vertex may leave it within its own piece.
 #include "local_simplify/vertex_kind.h"
 
 #include <gtest/gtest.h>
@@ -16,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "audit/mesh_check.h"
+#include "local_simplify/kind_rules.h"
 #include "local_simplify/simplify.h"
 #include "mesh/io/mesh_io.h"
 #include "mesh/twin_vertices.h"
@@ -121,8 +124,10 @@ TEST(VertexKind, TablePinsWhoMayCollapseOntoWhom) {
   EXPECT_FALSE(can_collapse(K::seam, K::manifold));
   EXPECT_FALSE(can_collapse(K::seam, K::border));
   EXPECT_TRUE(can_collapse(K::twin, K::twin));
-  EXPECT_FALSE(can_collapse(K::twin, K::manifold));
-  EXPECT_FALSE(can_collapse(K::twin, K::border));
+  // A copy may leave its group onto a plain neighbour (kind_rules.h says where).
+  EXPECT_TRUE(can_collapse(K::twin, K::manifold));
+  EXPECT_TRUE(can_collapse(K::twin, K::border));
+  EXPECT_FALSE(can_collapse(K::twin, K::seam));
   EXPECT_FALSE(can_collapse(K::twin, K::locked));
   EXPECT_TRUE(keeps_position(K::twin) && keeps_position(K::seam) && keeps_position(K::locked));
   EXPECT_FALSE(keeps_position(K::manifold) || keeps_position(K::border));
@@ -254,6 +259,72 @@ TEST(VertexKind, BowtieVertexKeepsTheTwoSolidsJoined) {
   bool shared_corner = false;
   for (const Vec3& p : run.written.points) shared_corner |= p == Vec3(1, 0, 0);
   EXPECT_TRUE(shared_corner);
+}
+
+// A ring of 7 cells (3 x 3 without its centre and one corner), each cut
+// into 2 x 2 squares: the cells beside the missing corner touch at one
+// lattice point only, which the reader copies (two fans of one piece). A copy
+// may leave that vertex onto a plain neighbour of its own fan: the piece
+// still meets the vertex through the other copy, and no written edge is
+// shared. (Where the copies lie in pieces of their own, they stay:
+// BowtieVertexKeepsTheTwoSolidsJoined.)
+TEST(VertexKind, APinchedCopyMayLeaveItsVertexWithinItsPiece) {
+  constexpr int k = 2;
+  std::vector<Vec3> points;
+  Triangles triangles;
+  std::map<std::pair<int, int>, int> index;
+  auto at = [&](int x, int y) {
+    const auto [it, added] = index.emplace(std::pair{x, y}, static_cast<int>(points.size()));
+    if (added) points.emplace_back(x, y, 0);
+    return it->second;
+  };
+  for (const auto& [ci, cj] : std::vector<std::pair<int, int>>{{1, 0}, {2, 0}, {2, 1}, {2, 2}, {1, 2}, {0, 2}, {0, 1}})
+    for (int a = 0; a < k; ++a)
+      for (int b = 0; b < k; ++b) {
+        const int x = ci * k + a, y = cj * k + b;
+        triangles.push_back({at(x, y), at(x + 1, y), at(x + 1, y + 1)});
+        triangles.push_back({at(x, y), at(x + 1, y + 1), at(x, y + 1)});
+      }
+  test::ScratchDir dir;
+  write_off(dir.file("pinch.off"), points, triangles);
+  const TriMesh mesh = read_mesh(dir.file("pinch.off"));
+  const SimplifyOptions options;
+  const KindRules rules(mesh, options);
+  const auto no_groups = [](TriMesh::HalfedgeHandle) { return true; };
+  std::vector<VH> copies;
+  for (VH v : mesh.vertices())
+    if (rules.kind(v) == VertexKind::twin) copies.push_back(v);
+  ASSERT_EQ(copies.size(), 2u);
+  EXPECT_EQ(mesh.point(copies[0]), Vec3(k, k, 0));
+  int may_leave = 0;
+  for (VH c : copies)
+    for (TriMesh::HalfedgeHandle h : mesh.voh_range(c))
+      may_leave += rules.kind(mesh.to_vertex_handle(h)) != VertexKind::twin && rules.refusal(h, no_groups) == Refusal::none;
+  EXPECT_GT(may_leave, 0);
+}
+
+// bun_zipper_res4 (70 non-manifold edges in the file): with every copy pinned
+// it stopped at 56 vertices for 45 (no valid collapse left). Copies leaving
+// their vertex let it reach the target, with no more non-manifold edges or
+// edge-connected pieces than the input and no inconsistent edge.
+TEST(VertexKind, NonManifoldScanReachesItsTargetWithoutNewDefects) {
+  const std::string input = std::string(MESHSIMP_TEST_DATA) + "/bun_zipper_res4.ply";
+  test::ScratchDir dir;
+  TriMesh mesh = read_mesh(input);
+  SimplifyOptions options;
+  options.target_vertices = 45;
+  options.metric = Metric::qem;
+  const SimplifyResult r = simplify(mesh, options);
+  EXPECT_EQ(r.stop, StopReason::target_vertices);
+  EXPECT_EQ(r.vertices, 45u);
+  write_mesh(mesh, dir.file("out.ply"));
+  const CheckResult before = check_mesh(read_triangle_soup(input)), after = check_mesh(read_triangle_soup(dir.file("out.ply")));
+  EXPECT_EQ(after.vertices, 45u);
+  EXPECT_GT(before.nonmanifold_edges, 0u);
+  EXPECT_LE(after.nonmanifold_edges, before.nonmanifold_edges);
+  EXPECT_LE(after.components, before.components);
+  EXPECT_EQ(after.inconsistent_edges, 0u);
+  EXPECT_EQ(after.degenerate_faces, 0u);
 }
 
 // A seam across a grid (the caller's vertex_kind): a seam vertex is only
