@@ -4,11 +4,7 @@
 // attributes within the in-core run's error bounds (`measure --attributes`),
 // the colours are what the in-core fit gives on the same geometry, texture seams and material borders stay seams, and
 // the bytes do not depend on threads or on a kill and resume.
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -18,7 +14,6 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
-#include <thread>
 
 #include "distance/surface_index.h"
 #include "distance/transfer_attributes.h"
@@ -277,25 +272,10 @@ TEST(JobAttributes, KilledColouredRunResumesToTheSameBytes) {
   const std::string dir = scratch("coloured_killed.job"), out = scratch("coloured_killed.ply");
   for (int attempt = 0; attempt < 3; ++attempt) {
     std::system(("rm -rf '" + dir + "' '" + out + "'").c_str());
-    const pid_t pid = ::fork();
-    ASSERT_GE(pid, 0);
-    if (pid == 0) {
-      const int null = ::open("/dev/null", O_WRONLY);
-      ::dup2(null, 1);
-      ::dup2(null, 2);
-      const std::string& binary = test::meshsimp_binary();
-      ::execl(binary.c_str(), binary.c_str(), "simplify", input.c_str(), out.c_str(), "--ratio", "0.05",
-              "--region-faces", "800", "--job", dir.c_str(), "--threads", "1", static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-    const auto start = std::chrono::steady_clock::now();
-    while (!file_exists(dir + "/results/result_00002.h5") &&
-           std::chrono::steady_clock::now() - start < std::chrono::seconds(60))
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    ::kill(pid, SIGKILL);
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    if (!WIFSIGNALED(status)) continue;  // finished before the kill: try again
+    if (!test::killed_when_file_appears({"simplify", input, out, "--ratio", "0.05", "--region-faces", "800", "--job", dir,
+                                         "--threads", "1"},
+                                        dir + "/results/result_00002.h5", std::chrono::seconds(60)))
+      continue;  // finished before the kill: try again
     EXPECT_FALSE(file_exists(out));
     const test::RunResult r =
         run_meshsimp("simplify '" + input + "' '" + out + "'" + kRegions + " --job '" + dir + "' --threads 2");

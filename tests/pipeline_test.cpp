@@ -4,9 +4,7 @@
 // a SIGKILLed run resumes to the same bytes, a damaged region result is
 // recomputed, foreign job directories are refused, a full disk is a clear
 // error and resumable (tmpfs, root only).
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <signal.h>
 #include <sys/mount.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -22,7 +20,6 @@
 #include <set>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "mesh/io/mesh_io.h"
@@ -104,25 +101,11 @@ TEST(Pipeline, KilledRunResumesToTheSameBytes) {
   for (int attempt = 0; attempt < 3; ++attempt) {
     clean(dir);
     std::remove(out.c_str());
-    const pid_t pid = ::fork();
-    ASSERT_GE(pid, 0);
-    if (pid == 0) {
-      const int null = ::open("/dev/null", O_WRONLY);
-      ::dup2(null, 1);
-      ::dup2(null, 2);
-      ::execl(kBinary.c_str(), kBinary.c_str(), "simplify", kInput.c_str(), out.c_str(), "--ratio", "0.1",
-              "--region-faces", "1500", "--job", dir.c_str(), "--threads", "1", static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
     // Kill once a few regions are done, mid-way through the region stage.
-    const auto start = std::chrono::steady_clock::now();
-    while (!file_exists(dir + "/results/result_00002.h5") &&
-           std::chrono::steady_clock::now() - start < std::chrono::seconds(60))
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    ::kill(pid, SIGKILL);
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    if (!WIFSIGNALED(status)) continue;  // finished before the kill: try again
+    if (!meshsimp::test::killed_when_file_appears({"simplify", kInput, out, "--ratio", "0.1", "--region-faces", "1500",
+                                                  "--job", dir, "--threads", "1"},
+                                                 dir + "/results/result_00002.h5", std::chrono::seconds(60)))
+      continue;  // finished before the kill: try again
     EXPECT_FALSE(file_exists(out));
     const RunResult s = run("job status '" + dir + "'");
     EXPECT_EQ(s.code, 0) << s.err;
@@ -164,26 +147,11 @@ TEST(Pipeline, KilledSeamRoundResumesToTheSameBytes) {
   for (int attempt = 0; attempt < 3; ++attempt) {
     clean(dir);
     std::remove(out.c_str());
-    const pid_t pid = ::fork();
-    ASSERT_GE(pid, 0);
-    if (pid == 0) {
-      const int null = ::open("/dev/null", O_WRONLY);
-      ::dup2(null, 1);
-      ::dup2(null, 2);
-      ::execl(kBinary.c_str(), kBinary.c_str(), "simplify", input.c_str(), out.c_str(), "--ratio", "0.05",
-              "--region-faces", "600", "--metric", "amqe", "--job", dir.c_str(), "--threads", "1",
-              static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
     // Kill once the first round's cells are cut and a curve is done.
-    const auto start = std::chrono::steady_clock::now();
-    while (!file_exists(dir + "/seam/round_0_curve_00001.h5") &&
-           std::chrono::steady_clock::now() - start < std::chrono::seconds(120))
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    ::kill(pid, SIGKILL);
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    if (!WIFSIGNALED(status)) continue;  // finished before the kill: try again
+    if (!meshsimp::test::killed_when_file_appears({"simplify", input, out, "--ratio", "0.05", "--region-faces", "600",
+                                                  "--metric", "amqe", "--job", dir, "--threads", "1"},
+                                                 dir + "/seam/round_0_curve_00001.h5", std::chrono::seconds(120)))
+      continue;  // finished before the kill: try again
     EXPECT_FALSE(file_exists(out));
     EXPECT_TRUE(file_exists(dir + "/seam/round_0.h5"));
     const RunResult r = run("simplify '" + input + "' '" + out + "' " + options + " --job '" + dir + "' --threads 2");

@@ -2,14 +2,19 @@
 // Runs the meshsimp binary from a test and captures its exit code and output.
 #pragma once
 
+#include <fcntl.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -63,6 +68,35 @@ inline RunResult run_meshsimp(const std::string& args) {
   std::remove(out.c_str());
   std::remove(err.c_str());
   return r;
+}
+
+// Starts the meshsimp binary with `args` (no shell; its output discarded)
+// and SIGKILLs it once `file` exists, or after `timeout`. True when the kill
+// ended it, false when it finished (or failed) first: the caller tries again.
+inline bool killed_when_file_appears(const std::vector<std::string>& args, const std::string& file,
+                                     std::chrono::seconds timeout) {
+  std::vector<char*> argv{const_cast<char*>(meshsimp_binary().c_str())};
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ADD_FAILURE() << "fork failed";
+    return false;
+  }
+  if (pid == 0) {
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 1);
+    ::dup2(null, 2);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  const auto start = std::chrono::steady_clock::now();
+  while (!file_exists(file) && std::chrono::steady_clock::now() - start < timeout)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFSIGNALED(status);
 }
 
 }  // namespace meshsimp::test
