@@ -242,6 +242,11 @@ JobReport run_job(const std::string& input, const std::string& job_dir, const st
   o.optimize_placement = options.optimize_placement;
   o.min_subdivision = options.min_subdivision;
   o.max_subdivision = options.max_subdivision;
+  // The fitting pass runs on every replayed region and in the seam pass, as `simplify --job`.
+  const SimplifyPreset preset = simplify_preset(options.preset);
+  o.fit_iterations = options.fit.value_or(preset.fit_iterations);
+  o.flip_rounds = options.flip_rounds.value_or(preset.flip_rounds);
+  o.fit_quartic = preset.fit_quartic;
   const ProgressFn progress = options.progress;
   const PipelineRun run = run_pipeline(input, job_dir, output, o, [&](const std::string&) { return progress; });
   JobReport report;

@@ -237,15 +237,36 @@ CLI::App* bind_partition(CLI::App* job, JobArgs& a) {
                    "target, then by --metric (0 = --metric throughout)")
       ->check(finite_range(0.0, 1000.0))
       ->capture_default_str();
-  // Out of core only a preset's schedule applies (regions keep their
-  // curves replayable: no fitting, no flips); --qem-until given wins.
+  // The fitting pass runs on every replayed region and in the seam pass
+  // (region/fit_region.h), with the in-core defaults.
+  const SimplifyPreset accurate = simplify_preset("accurate");
+  a.options.fit_iterations = accurate.fit_iterations;
+  a.options.flip_rounds = accurate.flip_rounds;
+  a.options.fit_quartic = accurate.fit_quartic;
+  part->add_option("--fit", a.options.fit_iterations,
+                   "Fitting pass: closest-point refreshes moving each replayed region's vertices (border frozen) and "
+                   "the seam pass's toward the input (0 = none)")
+      ->check(CLI::Range(0, 20))
+      ->capture_default_str();
+  part->add_option("--flip-rounds", a.options.flip_rounds,
+                   "Rounds of edge flips toward the input, each followed by fitting, in the fitting pass")
+      ->check(CLI::Range(0, 20))
+      ->capture_default_str();
+  part->add_option("--fit-quartic", a.options.fit_quartic, "Weight of the fitting pass's quartic term")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
+  // A preset sets the schedule and the fitting pass; options given win.
   part->add_option_function<std::string>(
           "--preset",
           [&a, part](const std::string& name) {
-            if (part->count("--qem-until") == 0) a.options.qem_until = simplify_preset(name).qem_until;
+            const SimplifyPreset preset = simplify_preset(name);
+            if (part->count("--qem-until") == 0) a.options.qem_until = preset.qem_until;
+            if (part->count("--fit") == 0) a.options.fit_iterations = preset.fit_iterations;
+            if (part->count("--flip-rounds") == 0) a.options.flip_rounds = preset.flip_rounds;
+            if (part->count("--fit-quartic") == 0) a.options.fit_quartic = preset.fit_quartic;
           },
-          "fast: --qem-until 1.3, the schedule of `meshsimp simplify --preset fast` (its fitting does not run "
-          "out of core); accurate: 3")
+          "fast: --qem-until 1.3 --fit 3 --flip-rounds 1 --fit-quartic 0, as `meshsimp simplify --preset fast`; "
+          "accurate: --qem-until 3 and the fitting defaults")
       ->check(CLI::IsMember({"accurate", "fast"}));
   part->add_option("--attribute-weight", a.options.attribute_weight,
                    std::string(kAttributeWeightHelp) + "; weighed in the regions (which hold the values)")

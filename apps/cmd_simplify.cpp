@@ -465,7 +465,10 @@ int run_with_job(const SimplifyArgs& a, const std::string& job) {
   o.optimize_placement = a.optimize_placement;
   o.min_subdivision = a.min_subdivision;
   o.max_subdivision = a.max_subdivision;
-  if (a.schedule_given) o.qem_until = a.qem_until;  // the preset's fitting does not run out of core
+  if (a.schedule_given) o.qem_until = a.qem_until;
+  o.fit_iterations = a.fit;  // on every replayed region and in the seam pass
+  o.flip_rounds = a.flip_rounds;
+  o.fit_quartic = a.fit_quartic;
   if (!a.attribute_weight.empty() && parse_attribute_weights(a.attribute_weight).any()) {
     // Refused now, not in every region, when the input lacks what is weighed.
     SimplifyOptions check;

@@ -95,6 +95,9 @@ SimplifyOptions engine_options(const JobOptions& o) {
   return e;
 }
 
+// The fitting pass of a replayed region (region/fit_region.h).
+RegionFitOptions region_fit(const JobOptions& o) { return {o.fit_iterations, o.flip_rounds, o.fit_quartic}; }
+
 // The share of free vertices a region keeps: the global target as a fraction
 // of the input, the smallest when several targets are given (the first
 // reached stops, as in core).
@@ -388,7 +391,8 @@ StitchStage job_stitch(const std::string& dir, const NoteFn& note) {
           const std::size_t r = todo[i];
           const RegionData region = load_region(dir, m, r);
           const RegionCurve curve = read_curve(result_path(dir, r), key, r);
-          const MeshPiece piece = replay_region(region, curve, std::min(k[r], curve.size()));
+          const MeshPiece piece =
+              replay_region(region, curve, std::min(k[r], curve.size()), region_fit(m.options), m.options.strip_rings);
           write_piece(stitched_path(dir, r), piece, key, r);
           count(r, piece);
         },
@@ -422,6 +426,12 @@ SimplifyOptions finish_engine_options(const Manifest& m, const ProgressFn& progr
                               static_cast<std::size_t>(std::llround(o.ratio * static_cast<double>(m.input_vertices))));
   engine.target_faces = o.target_faces;
   engine.max_error = resolve_max_error(o.max_error, m.bbox_diagonal);
+  // The seam pass ends with the fitting pass too: it moves the vertices its
+  // collapses placed (and, less, the regions' fitted ones) toward the
+  // reference, the original along the seams.
+  engine.fit_iterations = o.fit_iterations;
+  engine.flip_rounds = o.flip_rounds;
+  engine.fit_quartic = o.fit_quartic;
   engine.progress = progress;
   return engine;
 }
@@ -569,7 +579,7 @@ void run_seam_rounds(const std::string& dir, const Manifest& m, const SeamRefere
           kept[c] = std::min(k[c], curve.size());
           std::optional<MeshPiece> piece = valid_piece(path("piece", c), key, slot(c));
           if (!piece) {
-            piece = replay_region(region_of(c), curve, kept[c]);
+            piece = replay_region(region_of(c), curve, kept[c], region_fit(m.options));
             write_piece(path("piece", c), *piece, key, slot(c));
           }
           next->put(c, *piece);

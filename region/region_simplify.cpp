@@ -196,10 +196,19 @@ std::vector<std::size_t> split_by_threshold(const std::vector<CurveSamples>& cur
   return k;
 }
 
-MeshPiece replay_region(const RegionData& region, const RegionCurve& curve, std::size_t collapses) {
+MeshPiece replay_region(const RegionData& region, const RegionCurve& curve, std::size_t collapses,
+                        const RegionFitOptions& fit, int strip_rings) {
   if (collapses > curve.size()) throw std::logic_error("replay_region: more collapses than recorded");
-  RegionMesh r = build_region_mesh(region, 0);  // the frozen mask plays no part in a replay
+  const auto start = std::chrono::steady_clock::now();
+  const bool fitting = fit.iterations > 0;
+  // The frozen mask plays no part in the replay itself, only in the fit.
+  RegionMesh r = build_region_mesh(region, fitting ? strip_rings : 0);
   TriMesh& mesh = r.soup.mesh;
+  OpenMesh::VPropHandleT<std::uint8_t> frozen;  // follows the vertices through the garbage collection
+  if (fitting) {
+    mesh.add_property(frozen);
+    for (auto v : mesh.vertices()) mesh.property(frozen, v) = r.frozen[v.idx()];
+  }
   for (std::size_t i = 0; i < collapses; ++i) {
     const TriMesh::VertexHandle from(static_cast<int>(curve.removed[i])), to(static_cast<int>(curve.kept[i]));
     if (from.idx() >= static_cast<int>(mesh.n_vertices()) || to.idx() >= static_cast<int>(mesh.n_vertices()))
@@ -211,11 +220,27 @@ MeshPiece replay_region(const RegionData& region, const RegionCurve& curve, std:
     mesh.set_point(to, Vec3(curve.positions[3 * i], curve.positions[3 * i + 1], curve.positions[3 * i + 2]));
   }
   mesh.garbage_collection();
+  RegionFitResult fitted;
+  if (fitting) {
+    std::vector<std::uint8_t> mask(mesh.n_vertices());
+    for (auto v : mesh.vertices()) mask[v.idx()] = mesh.property(frozen, v);
+    mesh.remove_property(frozen);
+    const std::unique_ptr<SurfaceIndex> reference = region_reference(region);
+    std::vector<std::array<std::uint32_t, 3>> own;
+    own.reserve(region.triangles.size() / 3);
+    for (std::size_t f = 0; f < region.triangles.size(); f += 3)
+      own.push_back({region.triangles[f], region.triangles[f + 1], region.triangles[f + 2]});
+    fitted = fit_region_mesh(mesh, mask, *reference, reference->vertices(), own, fit);
+  }
   MeshPiece piece = extract(region, r.soup);
   piece.stats = curve.stats;
   piece.stats["kept_collapses"] = collapses;
   piece.stats["vertices"] = piece.vertex_count();
   piece.stats["faces"] = piece.face_count();
+  if (fitting) {
+    piece.stats["fit_flips"] = fitted.flips;
+    piece.stats["fit_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
   return piece;
 }
 

@@ -116,6 +116,11 @@ nlohmann::json JobOptions::to_json() const {
   j["max_error"] = max_error;
   if (qem_until > 0) j["qem_until"] = qem_until;
   if (!attribute_weight.empty()) j["attribute_weight"] = attribute_weight;
+  if (fit_iterations > 0) {
+    j["fit_iterations"] = fit_iterations;
+    j["flip_rounds"] = flip_rounds;
+    j["fit_quartic"] = fit_quartic;
+  }
   return j;
 }
 
@@ -134,6 +139,9 @@ JobOptions JobOptions::from_json(const nlohmann::json& j) {
   o.max_subdivision = j.at("max_subdivision").get<int>();
   o.qem_until = j.value("qem_until", 0.0);
   o.attribute_weight = j.value("attribute_weight", std::string());
+  o.fit_iterations = j.value("fit_iterations", 0);
+  o.flip_rounds = j.value("flip_rounds", o.flip_rounds);
+  o.fit_quartic = j.value("fit_quartic", o.fit_quartic);
   return o;
 }
 

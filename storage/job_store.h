@@ -68,6 +68,13 @@ struct JobOptions {
   // --attribute-weight's text (local_simplify/attribute_cost.h), "" = geometry
   // only; the regions weigh the attributes. Kept and keyed only when set.
   std::string attribute_weight;
+  // The engine's fitting pass (SimplifyOptions::fit_iterations, flip_rounds,
+  // fit_quartic), run on every replayed region with its border frozen
+  // (region/fit_region.h) and in the final seam pass; 0 = none. In the
+  // options (and the job key) only when set, so older jobs keep their key.
+  int fit_iterations = 0;
+  int flip_rounds = 3;
+  double fit_quartic = 2;
 
   nlohmann::json to_json() const;
   static JobOptions from_json(const nlohmann::json& j);

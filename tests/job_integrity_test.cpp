@@ -286,4 +286,43 @@ TEST(JobIntegrity, PresetAndQemUntilSetTheRegionsSchedule) {
   EXPECT_TRUE(metric != scheduled) << "--qem-until 1.5 changed nothing";
 }
 
+TEST(JobIntegrity, TheFittingPassIsAJobOption) {
+  // The fitting pass (region/fit_region.h) is in the job's options, with the
+  // in-core defaults, a preset's values, or none with --fit 0.
+  const std::string input = kData + "/bun_zipper_res4.ply";
+  const auto options_of = [&](const std::string& command) {
+    const std::string dir = scratch("fit.job"), out = scratch("fit.ply");
+    std::system(("rm -rf '" + dir + "' '" + out + "'").c_str());
+    RunResult r = run(command == "partition" ? "job partition '" + input + "' '" + dir + "' " + kOptions + " -q"
+                                             : "simplify '" + input + "' '" + out + "' " + kOptions + " --job '" + dir +
+                                                   "' " + command + " -q");
+    EXPECT_EQ(r.code, 0) << r.err;
+    r = run("job status '" + dir + "' --json");
+    EXPECT_EQ(r.code, 0) << r.err;
+    return nlohmann::json::parse(r.out).at("options");
+  };
+  const auto fit_of = [](const nlohmann::json& o) {
+    return o.contains("fit_iterations") ? std::to_string(o.at("fit_iterations").get<int>()) + " " +
+                                              std::to_string(o.at("flip_rounds").get<int>()) + " " +
+                                              std::to_string(o.at("fit_quartic").get<double>())
+                                        : std::string("none");
+  };
+  EXPECT_EQ(fit_of(options_of("partition")), "8 3 2.000000");
+  EXPECT_EQ(fit_of(options_of("")), "8 3 2.000000");
+  EXPECT_EQ(fit_of(options_of("--preset fast")), "3 1 0.000000");
+  EXPECT_EQ(fit_of(options_of("--fit 2 --flip-rounds 0")), "2 0 2.000000");
+  EXPECT_EQ(fit_of(options_of("--fit 0")), "none");
+  const auto partitioned_with = [&](const std::string& args) {
+    const std::string dir = scratch("fit_partition.job");
+    std::system(("rm -rf '" + dir + "'").c_str());
+    RunResult r = run("job partition '" + input + "' '" + dir + "' " + kOptions + " " + args + " -q");
+    EXPECT_EQ(r.code, 0) << r.err;
+    r = run("job status '" + dir + "' --json");
+    return fit_of(nlohmann::json::parse(r.out).at("options"));
+  };
+  EXPECT_EQ(partitioned_with("--preset fast"), "3 1 0.000000");
+  EXPECT_EQ(partitioned_with("--fit 4 --preset fast"), "4 1 0.000000") << "an option given wins over the preset";
+  EXPECT_EQ(partitioned_with("--fit 0"), "none");
+}
+
 }  // namespace

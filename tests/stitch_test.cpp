@@ -228,5 +228,83 @@ TEST(TargetSplit, ReplayEqualsTheEngineStoppedThere) {
   EXPECT_TRUE(replay_faces == engine_faces);
 }
 
+// Squared distances of a piece to the original region (own faces) and back,
+// each side area-weighted: face corners and centroid forward against own +
+// halo, the region's own vertices backward against the piece.
+double two_sided_error(const RegionData& region, const MeshPiece& p) {
+  std::vector<Vec3> points, piece_points;
+  for (std::size_t i = 0; i < region.vertex_count(); ++i)
+    points.emplace_back(region.positions[3 * i], region.positions[3 * i + 1], region.positions[3 * i + 2]);
+  std::vector<std::array<std::uint32_t, 3>> faces, piece_faces;
+  for (const auto* list : {&region.triangles, &region.halo})
+    for (std::size_t f = 0; f < list->size(); f += 3) faces.push_back({(*list)[f], (*list)[f + 1], (*list)[f + 2]});
+  for (std::size_t i = 0; i < p.vertex_count(); ++i)
+    piece_points.emplace_back(p.positions[3 * i], p.positions[3 * i + 1], p.positions[3 * i + 2]);
+  for (std::size_t f = 0; f < p.triangles.size(); f += 3)
+    piece_faces.push_back({p.triangles[f], p.triangles[f + 1], p.triangles[f + 2]});
+  const SurfaceIndex original(points, faces), piece(piece_points, piece_faces);
+  double e = 0;
+  for (const auto& t : piece_faces) {
+    const Vec3 &a = piece_points[t[0]], &b = piece_points[t[1]], &c = piece_points[t[2]];
+    const double area = 0.5 * OpenMesh::cross(b - a, c - a).norm();
+    for (const Vec3& q : {a, b, c, (a + b + c) / 3, (a + b) / 2, (b + c) / 2, (c + a) / 2})
+      e += area / 7 * original.closest(q).distance2;
+  }
+  for (std::size_t f = 0; f < region.triangles.size(); f += 3) {
+    const Vec3 &a = points[region.triangles[f]], &b = points[region.triangles[f + 1]], &c = points[region.triangles[f + 2]];
+    const double area = 0.5 * OpenMesh::cross(b - a, c - a).norm();
+    e += area * piece.closest((a + b + c) / 3).distance2;
+  }
+  return e;
+}
+
+TEST(TargetSplit, ReplayWithTheFitKeepsTheBorderAndLowersTheError) {
+  // The fitting pass after a replay (region/fit_region.h) moves only free
+  // vertices, keeps the face count, brings the pieces closer to the
+  // original, and the fitted pieces still close up.
+  const std::string dir = test::scratch_path("replay_fit");
+  std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "/regions'").c_str());
+  PartitionOptions po;
+  po.region_faces = 1500;
+  const PartitionSummary s = partition_mesh(kData + "/fandisk.off", dir, po);
+  ASSERT_GE(s.regions, 8u);
+  RegionSimplifyOptions ro;
+  ro.engine.metric = Metric::qem;  // the fit matters most after the cheap metric
+  ro.keep_fraction = 0.1;
+  RegionFitOptions fit;
+  fit.iterations = 8;
+  double plain_total = 0, fitted_total = 0;
+  std::size_t lower = 0, moved = 0;
+  std::vector<MeshPiece> pieces;
+  for (std::size_t r = 0; r < s.regions; ++r) {
+    const RegionData region = read_region(region_path(dir, r), 0, r);
+    const RegionCurve curve = region_curve(region, ro);
+    const std::size_t keep = static_cast<std::size_t>(std::llround(0.1 * curve.free_vertices));
+    const std::size_t k = std::min(curve.size(), curve.free_vertices - keep);
+    const MeshPiece plain = replay_region(region, curve, k);
+    MeshPiece fitted = replay_region(region, curve, k, fit);
+    ASSERT_EQ(fitted.ids, plain.ids);
+    EXPECT_EQ(fitted.face_count(), plain.face_count());
+    for (std::size_t i = 0; i < plain.vertex_count(); ++i) {
+      bool same = true;
+      for (int c = 0; c < 3; ++c) same = same && fitted.positions[3 * i + c] == plain.positions[3 * i + c];
+      if (plain.frozen[i])
+        EXPECT_TRUE(same) << "frozen vertex " << plain.ids[i] << " moved in region " << r;
+      else
+        moved += !same;
+    }
+    const double e0 = two_sided_error(region, plain), e1 = two_sided_error(region, fitted);
+    plain_total += e0;
+    fitted_total += e1;
+    lower += e1 < e0;
+    EXPECT_EQ(replay_region(region, curve, k, fit).positions, fitted.positions) << "deterministic";
+    pieces.push_back(std::move(fitted));
+  }
+  EXPECT_GT(moved, 0u);
+  EXPECT_LT(fitted_total, 0.9 * plain_total);
+  EXPECT_GE(lower, s.regions - 1) << "regions whose error the fit lowered";
+  expect_closed(stitch_pieces(pieces.size(), [&](std::size_t i) { return pieces[i]; }));
+}
+
 }  // namespace
 }  // namespace meshsimp
