@@ -242,8 +242,9 @@ JobReport run_job(const std::string& input, const std::string& job_dir, const st
   o.optimize_placement = options.optimize_placement;
   o.min_subdivision = options.min_subdivision;
   o.max_subdivision = options.max_subdivision;
-  // The fitting pass runs on every replayed region and in the seam pass, as `simplify --job`.
+  // The schedule and the fitting pass (on every replayed region and in the seam pass), as `simplify --job`.
   const SimplifyPreset preset = simplify_preset(options.preset);
+  o.qem_until = options.qem_until.value_or(preset.qem_until);
   o.fit_iterations = options.fit.value_or(preset.fit_iterations);
   o.flip_rounds = options.flip_rounds.value_or(preset.flip_rounds);
   o.fit_quartic = preset.fit_quartic;

@@ -232,6 +232,10 @@ CLI::App* bind_partition(CLI::App* job, JobArgs& a) {
   part->add_option("--metric", a.options.metric, "Collapse cost: qem, amqe or smqe")
       ->check(CLI::IsMember({"qem", "amqe", "smqe"}))
       ->capture_default_str();
+  // The in-core default's schedule: on dragon_vrip at 1% with the fitting
+  // pass it gives the RMS of smqe throughout (0.02625% vs 0.02628%) for 41%
+  // of its region-stage CPU (docs/RESULTS-pipeline.md, "Fitting pass").
+  a.options.qem_until = simplify_preset("accurate").qem_until;
   part->add_option("--qem-until", a.options.qem_until,
                    "Order a region's collapses by qem until it is down to this multiple of its share of the "
                    "target, then by --metric (0 = --metric throughout)")

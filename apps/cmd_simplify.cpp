@@ -38,9 +38,6 @@ struct SimplifyArgs {
   double fit_quartic = simplify_preset("accurate").fit_quartic;
   double qem_until = simplify_preset("accurate").qem_until;
   std::string preset = "accurate";
-  // --preset or --qem-until given: out of core (--job) the schedule applies
-  // too; otherwise a job keeps its own default, the metric throughout.
-  bool schedule_given = false;
   bool quiet = false, overwrite = false, measure = false, strict = false;
   bool recompute_normals = false, float_positions = false;
   bool no_self_intersections = false;  // --no-self-intersections
@@ -181,7 +178,6 @@ void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
       ->capture_default_str();
   cmd->parse_complete_callback([cmd, &a] {
     const SimplifyPreset preset = simplify_preset(a.preset);
-    a.schedule_given = cmd->count("--preset") > 0 || cmd->count("--qem-until") > 0;
     if (cmd->count("--qem-until") == 0) a.qem_until = preset.qem_until;
     if (cmd->count("--fit") == 0) a.fit = preset.fit_iterations;
     if (cmd->count("--flip-rounds") == 0) a.flip_rounds = preset.flip_rounds;
@@ -465,7 +461,7 @@ int run_with_job(const SimplifyArgs& a, const std::string& job) {
   o.optimize_placement = a.optimize_placement;
   o.min_subdivision = a.min_subdivision;
   o.max_subdivision = a.max_subdivision;
-  if (a.schedule_given) o.qem_until = a.qem_until;
+  o.qem_until = a.qem_until;  // the preset's (the in-core default's) unless given
   o.fit_iterations = a.fit;  // on every replayed region and in the seam pass
   o.flip_rounds = a.flip_rounds;
   o.fit_quartic = a.fit_quartic;

@@ -579,7 +579,10 @@ void run_seam_rounds(const std::string& dir, const Manifest& m, const SeamRefere
           kept[c] = std::min(k[c], curve.size());
           std::optional<MeshPiece> piece = valid_piece(path("piece", c), key, slot(c));
           if (!piece) {
-            piece = replay_region(region_of(c), curve, kept[c], region_fit(m.options));
+            // No fitting pass here: the in-core pass after the rounds fits
+            // every vertex (dragon_vrip 1%, 20k-face regions, one round:
+            // two-sided RMS 0.02818% without, 0.02822% with a fit per cell).
+            piece = replay_region(region_of(c), curve, kept[c]);
             write_piece(path("piece", c), *piece, key, slot(c));
           }
           next->put(c, *piece);

@@ -251,11 +251,12 @@ TEST(JobIntegrity, PresetAndQemUntilSetTheRegionsSchedule) {
     const nlohmann::json options = nlohmann::json::parse(r.out).at("options");
     return options.contains("qem_until") ? options.at("qem_until").get<double>() : -1.0;
   };
-  EXPECT_EQ(options_of(""), -1.0) << "unset: not in the options";
+  EXPECT_EQ(options_of(""), 3.0) << "the in-core default's schedule";
+  EXPECT_EQ(options_of("--qem-until 0"), -1.0) << "0: not in the options (the key of older jobs)";
   EXPECT_EQ(options_of("--preset fast"), 1.3);
   EXPECT_EQ(options_of("--preset fast --qem-until 2"), 2.0);
   EXPECT_EQ(options_of("--qem-until 2 --preset fast"), 2.0);
-  // `simplify --job` passes the schedule when --preset or --qem-until is given.
+  // `simplify --job` passes the schedule, the in-core default's unless given.
   const auto job_options_of = [&](const std::string& args) {
     const std::string dir = scratch("schedule_simplify.job"), out = scratch("schedule_simplify.ply");
     std::system(("rm -rf '" + dir + "' '" + out + "'").c_str());
@@ -265,7 +266,7 @@ TEST(JobIntegrity, PresetAndQemUntilSetTheRegionsSchedule) {
     const nlohmann::json options = nlohmann::json::parse(r.out).at("options");
     return options.contains("qem_until") ? options.at("qem_until").get<double>() : -1.0;
   };
-  EXPECT_EQ(job_options_of(""), -1.0);
+  EXPECT_EQ(job_options_of(""), 3.0);
   EXPECT_EQ(job_options_of("--preset fast"), 1.3);
   EXPECT_EQ(job_options_of("--qem-until 1.5"), 1.5);
   const auto output_of = [&](const std::string& args) {
@@ -280,7 +281,7 @@ TEST(JobIntegrity, PresetAndQemUntilSetTheRegionsSchedule) {
     return slurp(out);
   };
   // At --ratio 0.3 the qem phase exists up to about 3x 0.3 of a region (above it: none).
-  const std::string metric = output_of(""), scheduled = output_of("--qem-until 1.5");
+  const std::string metric = output_of("--qem-until 0"), scheduled = output_of("--qem-until 1.5");
   EXPECT_FALSE(metric.empty());
   EXPECT_FALSE(scheduled.empty());
   EXPECT_TRUE(metric != scheduled) << "--qem-until 1.5 changed nothing";

@@ -124,9 +124,9 @@ Distance measure(const Mesh& a, const Mesh& b, std::size_t samples = 0, std::uin
 
 // `meshsimp simplify input output --job dir` (docs/pipeline.md): partition,
 // simplify the regions, stitch, seam pass; each stage resumes where a killed
-// run stopped. Options::preset, fit and flip_rounds set the fitting pass,
-// which runs on every replayed region (its border frozen) and in the seam
-// pass; qem_until and measure do not apply out of core.
+// run stopped. Options::preset, qem_until, fit and flip_rounds apply as in
+// core (the fitting pass runs on every replayed region, its border frozen,
+// and in the seam pass); measure does not apply out of core.
 struct JobReport {
   std::size_t input_vertices = 0, input_faces = 0, vertices = 0, faces = 0, regions = 0;
   std::size_t regions_computed = 0, regions_already_done = 0;
