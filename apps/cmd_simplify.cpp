@@ -173,7 +173,7 @@ void bind_simplify_options(CLI::App* cmd, SimplifyArgs& a) {
           "T, T% or none"));
   cmd->add_option("--preset", a.preset,
                   "accurate (the defaults below) or fast (--qem-until 1.3 --fit 3 --flip-rounds 1 --fit-quartic 0, "
-                  "about 2x CGAL Lindstrom-Turk's time, 2/3 of the default's); options given explicitly override the preset's")
+                  "about 1.7x CGAL Lindstrom-Turk's time, 2/3 of the default's); options given explicitly override the preset's")
       ->check(CLI::IsMember({"accurate", "fast"}))
       ->capture_default_str();
   cmd->parse_complete_callback([cmd, &a] {

@@ -15,10 +15,9 @@ SimplifyPreset simplify_preset(const std::string& name) {
   // measuring. The fit's quartic term: SimplifyOptions::fit_quartic.
   if (name == "accurate") return {3, 8, 3, SimplifyOptions{}.fit_quartic};
   // The accurate metric for the last collapses only, one round of flips and
-  // fitting. engine_bench at fd24708 (18 summary cells): two-sided RMS
-  // against CGAL Lindstrom-Turk's median 0.81x, worst 0.90x, in 2.1x its time
-  // (median; 1.5x before the accurate phase measured against the input
-  // itself, 6fa347c). No quartic term: three solves do not converge with it
+  // fitting. engine_bench at e5afd35 (18 summary cells): two-sided RMS
+  // against CGAL Lindstrom-Turk's median 0.81x, worst 0.90x, in 1.7x its time
+  // (median; worst 3.2x). No quartic term: three solves do not converge with it
   // (19 cells: RMS / CGAL LT median 0.80 -> 0.86).
   if (name == "fast") return {1.3, 3, 1, 0};
   throw OptionError("unknown preset '" + name + "' (accurate or fast)");
