@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "audit/measure.h"
+#include "local_simplify/attribute_cost.h"
 #include "local_simplify/preset.h"
 #include "local_simplify/simplify.h"
 #include "local_simplify/simplify_attributes.h"
@@ -117,6 +118,7 @@ void check_options(const Options& o) {
   require(o.max_subdivision >= 0 && o.max_subdivision <= 6, "max_subdivision is not in [0, 6]");
   require(o.threads >= 0 && o.threads <= 1024, "threads is not in [0, 1024]");
   parse_metric(o.metric);  // throws OptionError naming the metric
+  if (!o.attribute_weight.empty()) parse_attribute_weights(o.attribute_weight);  // throws OptionError
 }
 
 std::unique_ptr<tbb::global_control> limit_threads(int threads) {
@@ -124,9 +126,10 @@ std::unique_ptr<tbb::global_control> limit_threads(int threads) {
   return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
 }
 
-// run_in_core of apps/cmd_simplify.cpp without the printing.
-Report simplify_in_place(TriMesh& mesh, const Options& o, const MeshAttributes& attributes = {},
-                         MeshAttributes* carried = nullptr) {
+// run_in_core of apps/cmd_simplify.cpp without the printing; `source` names
+// the input in errors.
+Report simplify_in_place(TriMesh& mesh, const Options& o, const std::string& source,
+                         const MeshAttributes& attributes = {}, MeshAttributes* carried = nullptr) {
   check_options(o);
   const auto threads = limit_threads(o.threads);
   const TriMesh original = o.measure ? mesh : TriMesh();
@@ -146,6 +149,9 @@ Report simplify_in_place(TriMesh& mesh, const Options& o, const MeshAttributes& 
   options.flip_rounds = o.flip_rounds.value_or(preset.flip_rounds);
   options.fit_quartic = preset.fit_quartic;
   options.progress = o.progress;
+  if (!o.attribute_weight.empty())
+    weigh_attributes(attributes, parse_attribute_weights(o.attribute_weight), bounding_box(mesh).diagonal(), source,
+                     &options);
   MeshAttributes none;
   const SimplifyResult r = simplify_with_attributes(mesh, options, attributes, {}, carried ? carried : &none);
   if (o.progress) o.progress(1.0);  // the engine's last call may be short of 1 (a stop before the target)
@@ -196,7 +202,7 @@ Simplified simplify(const Mesh& mesh, const Options& options) {
   ReadReport read_report;
   TriMesh working = to_trimesh(mesh, &read_report);
   Simplified out;
-  out.report = simplify_in_place(working, options);
+  out.report = simplify_in_place(working, options, kArrays);
   out.report.repairs = to_repairs(read_report);
   out.mesh = to_arrays(working);
   return out;
@@ -207,7 +213,7 @@ Report simplify_file(const std::string& input, const std::string& output, const 
   ReadReport read_report;
   MeshAttributes attributes, carried;
   TriMesh mesh = read_mesh(input, &read_report, &attributes);
-  Report report = simplify_in_place(mesh, options, attributes, &carried);
+  Report report = simplify_in_place(mesh, options, input, attributes, &carried);
   report.repairs = to_repairs(read_report);
   WriteOptions write_options;
   write_options.attributes = &carried;
@@ -248,6 +254,9 @@ JobReport run_job(const std::string& input, const std::string& job_dir, const st
   o.fit_iterations = options.fit.value_or(preset.fit_iterations);
   o.flip_rounds = options.flip_rounds.value_or(preset.flip_rounds);
   o.fit_quartic = preset.fit_quartic;
+  // Keyed only when it weighs (as `simplify --job`); job_partition checks it against the input.
+  if (!options.attribute_weight.empty() && parse_attribute_weights(options.attribute_weight).any())
+    o.attribute_weight = options.attribute_weight;
   const ProgressFn progress = options.progress;
   const PipelineRun run = run_pipeline(input, job_dir, output, o, [&](const std::string&) { return progress; });
   JobReport report;

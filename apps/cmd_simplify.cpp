@@ -465,12 +465,9 @@ int run_with_job(const SimplifyArgs& a, const std::string& job) {
   o.fit_iterations = a.fit;  // on every replayed region and in the seam pass
   o.flip_rounds = a.flip_rounds;
   o.fit_quartic = a.fit_quartic;
-  if (!a.attribute_weight.empty() && parse_attribute_weights(a.attribute_weight).any()) {
-    // Refused now, not in every region, when the input lacks what is weighed.
-    SimplifyOptions check;
-    weigh_attributes(attribute_names(a.input), parse_attribute_weights(a.attribute_weight), 1, a.input, &check);
+  // Checked against the input by job_partition, before the job directory is made.
+  if (!a.attribute_weight.empty() && parse_attribute_weights(a.attribute_weight).any())
     o.attribute_weight = a.attribute_weight;
-  }
   std::vector<std::shared_ptr<Progress>> bars;
   auto stage_progress = [&](const std::string& name) -> ProgressFn {
     for (auto& bar : bars) bar->finish();  // the previous stage is over

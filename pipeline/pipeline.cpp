@@ -23,6 +23,7 @@
 #include <sstream>
 
 #include "distance/surface_index.h"
+#include "local_simplify/attribute_cost.h"
 #include "mesh/atomic_file.h"
 #include "mesh/errors.h"
 #include "mesh/io/mesh_io.h"
@@ -160,7 +161,13 @@ PartitionStage job_partition(const std::string& input, const std::string& dir, c
   const auto start = std::chrono::steady_clock::now();
   PartitionStage stage;
   resolve_max_error(options.max_error, 1);  // a bad --max-error is refused before any work (OptionError)
-  make_job_directory(dir);                  // the lock file lives in it
+  if (!options.attribute_weight.empty()) {
+    // What is weighed must be in the input: refused now, not by every region.
+    SimplifyOptions names_only;
+    weigh_attributes(attribute_names(input), parse_attribute_weights(options.attribute_weight), 1, input,
+                     &names_only);
+  }
+  make_job_directory(dir);  // the lock file lives in it
   const JobLock lock(dir, JobLock::Mode::exclusive);
   say(note, "identifying " + input);
   const InputIdentity id = identify_input(input);

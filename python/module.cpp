@@ -115,6 +115,7 @@ meshsimp::Options to_options(const py::dict& kw, const py::object& progress) {
     else if (key == "flip_rounds") o.flip_rounds = value.cast<int>();
     else if (key == "threads") o.threads = value.cast<int>();
     else if (key == "measure") o.measure = value.cast<bool>();
+    else if (key == "attribute_weight") o.attribute_weight = value.cast<std::string>();
     else throw py::type_error("unexpected option '" + key + "'");
   }
   // Called from the engine's loop without the GIL: take it only when the

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <iterator>
 #include <limits>
@@ -128,6 +129,71 @@ TEST(Api, FastPresetGivesTheCommandsBytes) {
   EXPECT_EQ(bytes(dir.file("fast_fit5.off")), cli("cli_fast_fit5.off", "--preset fast --fit 5"));
   EXPECT_NE(bytes(dir.file("fast.off")), bytes(dir.file("accurate.off")));
   EXPECT_NE(bytes(dir.file("fast_fit5.off")), bytes(dir.file("fast.off")));
+}
+
+// A wavy 24 x 24 grid whose colour steps from dark to light across x = 0.5 (uchar RGB).
+std::string coloured_grid(const test::ScratchDir& dir) {
+  const std::string path = dir.file("coloured.ply");
+  std::ofstream out(path);
+  constexpr int kCells = 24, n = kCells + 1;
+  out << "ply\nformat ascii 1.0\nelement vertex " << n * n
+      << "\nproperty double x\nproperty double y\nproperty double z\nproperty uchar red\nproperty uchar green\n"
+         "property uchar blue\nelement face "
+      << 2 * kCells * kCells << "\nproperty list uchar int vertex_indices\nend_header\n";
+  out.precision(17);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const double x = static_cast<double>(i) / kCells, y = static_cast<double>(j) / kCells;
+      const int c = x < 0.5 ? 20 : 235;
+      out << x << ' ' << y << ' ' << 0.05 * std::sin(5 * x) * std::cos(4 * y) << ' ' << c << ' ' << c << ' ' << c
+          << '\n';
+    }
+  for (int j = 0; j < kCells; ++j)
+    for (int i = 0; i < kCells; ++i) {
+      const int a = j * n + i;
+      out << "3 " << a << ' ' << a + 1 << ' ' << a + n + 1 << "\n3 " << a << ' ' << a + n + 1 << ' ' << a + n << '\n';
+    }
+  return path;
+}
+
+// Options::attribute_weight is --attribute-weight: the command's bytes in
+// core and out of core, other bytes than unweighed; what the input lacks
+// (and arrays, which carry no attributes) is refused before any work.
+TEST(Api, AttributeWeightGivesTheCommandsBytes) {
+  test::ScratchDir dir;
+  const std::string input = coloured_grid(dir);
+  auto cli = [&](const std::string& out, const std::string& args) {
+    const test::RunResult r =
+        test::run_meshsimp("simplify '" + input + "' '" + dir.file(out) + "' --vertices 60 -q " + args);
+    EXPECT_EQ(r.code, 0) << r.err;
+    return bytes(dir.file(out));
+  };
+  Options options;
+  options.vertices = 60;
+  simplify_file(input, dir.file("plain.ply"), options);
+  options.attribute_weight = "color=0.01";
+  simplify_file(input, dir.file("weighed.ply"), options);
+  EXPECT_EQ(bytes(dir.file("weighed.ply")), cli("cli_weighed.ply", "--attribute-weight color=0.01"));
+  EXPECT_EQ(bytes(dir.file("plain.ply")), cli("cli_plain.ply", ""));
+  EXPECT_NE(bytes(dir.file("weighed.ply")), bytes(dir.file("plain.ply")));
+  run_job(input, dir.file("job"), dir.file("job.ply"), options, 300);
+  EXPECT_EQ(bytes(dir.file("job.ply")),
+            cli("cli_job.ply", "--attribute-weight color=0.01 --job '" + dir.file("cli_job") + "' --region-faces 300"));
+
+  EXPECT_THROW(simplify(read(input), options), OptionError);  // arrays carry no colours
+  options.attribute_weight = "normal=1";
+  try {
+    simplify_file(input, dir.file("normals.ply"), options);
+    ADD_FAILURE() << "a weight on normals the input lacks was accepted";
+  } catch (const OptionError& e) {
+    EXPECT_NE(std::string(e.what()).find(input + " has no normals"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(run_job(input, dir.file("normals_job"), dir.file("normals_job.ply"), options, 300), OptionError);
+  EXPECT_FALSE(test::file_exists(dir.file("normals_job")));
+  options.attribute_weight = "colour=-1";
+  EXPECT_THROW(simplify_file(input, dir.file("bad.ply"), options), OptionError);
+  options.attribute_weight = "color=0";  // weighs nothing: geometry only, arrays too
+  EXPECT_EQ(simplify(read(input), options).report.vertices, 60u);
 }
 
 TEST(Api, ProgressRisesToOne) {

@@ -194,6 +194,23 @@ TEST(JobAttributes, AttributeWeightWeighsTheRegions) {
   EXPECT_FALSE(file_exists(dir));
 }
 
+TEST(JobAttributes, JobPartitionRefusesAWeightOnWhatTheInputLacks) {
+  // `job partition --attribute-weight` names the file and the attribute
+  // before it makes the job directory (it once failed in every region).
+  const std::string input = coloured_input(), dir = scratch("partition_weigh_uv.job");
+  std::system(("rm -rf '" + dir + "'").c_str());
+  const test::RunResult r =
+      run_meshsimp("job partition '" + input + "' '" + dir + "' --ratio 0.05 --region-faces 800 --attribute-weight uv=1 -q");
+  EXPECT_EQ(r.code, 2) << r.err;  // an option error
+  EXPECT_NE(r.err.find(input + " has no texture coordinates"), std::string::npos) << r.err;
+  EXPECT_FALSE(file_exists(dir));
+  // What it has is weighed: the partition is made and keeps the weight.
+  const test::RunResult ok = run_meshsimp("job partition '" + input + "' '" + dir +
+                                          "' --ratio 0.05 --region-faces 800 --attribute-weight color=0.001 -q");
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  EXPECT_TRUE(file_exists(dir + "/manifest.h5"));
+}
+
 TEST(JobAttributes, ATexturedMeshsColoursAreTheInCoreFitOnTheJobsGeometry) {
   // A cut mesh (two charts, two materials) with `v x y z r g b` colours: out
   // of core its colours are fitted as in core, one value per position.

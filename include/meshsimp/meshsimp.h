@@ -71,6 +71,11 @@ struct Options {
   std::optional<int> fit;           // fitting solves after the last collapse (--fit)
   std::optional<double> qem_until;  // qem down to this multiple of the target, then `metric` (--qem-until)
   std::optional<int> flip_rounds;   // rounds of edge flips toward the input, each then fitting (--flip-rounds)
+  // The attribute-aware cost (--attribute-weight, docs/attributes.md): "color=W,uv=W,normal=W", any
+  // subset, W >= 0; "" = geometry only. It weighs the attributes of the input file (simplify_file,
+  // run_job); arrays carry none, so simplify() refuses a weight > 0 (OptionError), as the command
+  // refuses a weight on an attribute its input lacks.
+  std::string attribute_weight;
   int threads = 0;                  // 0 = all cores; the result does not depend on it
   bool measure = false;  // fill Report::distance (--measure)
   // Called with the fraction done (0..1), from the calling thread; last with 1.

@@ -53,8 +53,13 @@ def simplify(V, F, *, ratio=None, vertices=None, faces=None, max_error=None, max
 def simplify_file(input, output, *, ratio=None, vertices=None, faces=None, max_error=None,
                   max_deviation=None, metric="smqe", preset="accurate", fit=None, qem_until=None,
                   flip_rounds=None, optimize_placement=0, min_subdivision=1, max_subdivision=4,
-                  threads=0, measure=False, progress=None):
-    """``meshsimp simplify input output`` (in core); returns the report."""
+                  threads=0, measure=False, attribute_weight=None, progress=None):
+    """``meshsimp simplify input output`` (in core); returns the report.
+
+    The file's colours, normals, texture coordinates and other vertex values
+    are carried as by the command. attribute_weight="color=W,uv=W,normal=W"
+    (any subset) is ``--attribute-weight``: the attribute-aware cost.
+    """
     return _meshsimp.simplify_file(str(input), str(output), progress, _options(locals()))
 
 
@@ -67,8 +72,9 @@ def measure(V1, F1, V2, F2, *, samples=0, seed=1):
 
 def run_job(input, job_dir, output, *, ratio=None, vertices=None, faces=None, max_error=None,
             metric="smqe", optimize_placement=0, min_subdivision=1, max_subdivision=4,
-            threads=0, region_faces=125000, progress=None):
-    """``meshsimp simplify input output --job job_dir``: out of core, resumable."""
+            threads=0, region_faces=125000, attribute_weight=None, progress=None):
+    """``meshsimp simplify input output --job job_dir``: out of core, resumable.
+    attribute_weight as in simplify_file, weighed in the regions."""
     options = _options(locals())
     del options["region_faces"]
     return _meshsimp.run_job(str(input), str(job_dir), str(output), region_faces, progress, options)

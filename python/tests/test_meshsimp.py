@@ -165,6 +165,49 @@ def test_errors_are_python_exceptions_with_the_cli_messages(tmp_path):
         meshsimp.simplify(OCTA_V, OCTA_F.astype(np.float64), ratio=0.5)
 
 
+def coloured_grid(path, cells=24):
+    """A wavy grid whose colour steps from dark to light across x = 0.5 (ASCII PLY, uchar RGB)."""
+    n = cells + 1
+    lines = ["ply", "format ascii 1.0", "element vertex %d" % (n * n)]
+    lines += ["property double %s" % c for c in "xyz"] + ["property uchar %s" % c for c in ("red", "green", "blue")]
+    lines += ["element face %d" % (2 * cells * cells), "property list uchar int vertex_indices", "end_header"]
+    for j in range(n):
+        for i in range(n):
+            x, y = i / cells, j / cells
+            c = 20 if x < 0.5 else 235
+            lines.append("%r %r %r %d %d %d" % (x, y, 0.05 * np.sin(5 * x) * np.cos(4 * y), c, c, c))
+    for j in range(cells):
+        for i in range(cells):
+            a = j * n + i
+            lines += ["3 %d %d %d" % (a, a + 1, a + n + 1), "3 %d %d %d" % (a, a + n + 1, a + n)]
+    path.write_text("\n".join(lines) + "\n")
+    return str(path)
+
+
+def test_attribute_weight_gives_the_cli_bytes(tmp_path):
+    # attribute_weight is --attribute-weight, in core and out of core; what
+    # the input lacks is refused before any work, with the command's message.
+    grid = coloured_grid(tmp_path / "coloured.ply")
+    cli("simplify", grid, str(tmp_path / "cli.ply"), "--vertices", "60", "--attribute-weight", "color=0.01", "-q")
+    report = meshsimp.simplify_file(grid, tmp_path / "py.ply", vertices=60, attribute_weight="color=0.01")
+    assert (tmp_path / "py.ply").read_bytes() == (tmp_path / "cli.ply").read_bytes()
+    assert report["output"]["vertices"] == 60
+    meshsimp.simplify_file(grid, tmp_path / "plain.ply", vertices=60)
+    assert (tmp_path / "plain.ply").read_bytes() != (tmp_path / "py.ply").read_bytes()
+    cli("simplify", grid, str(tmp_path / "cli_job.ply"), "--vertices", "60", "--attribute-weight", "color=0.01",
+        "--job", str(tmp_path / "cli_job"), "--region-faces", "300", "-q")
+    meshsimp.run_job(grid, tmp_path / "job", tmp_path / "job.ply", vertices=60, region_faces=300,
+                     attribute_weight="color=0.01")
+    assert (tmp_path / "job.ply").read_bytes() == (tmp_path / "cli_job.ply").read_bytes()
+    with pytest.raises(meshsimp.OptionError, match="coloured.ply has no normals"):
+        meshsimp.simplify_file(grid, tmp_path / "n.ply", vertices=60, attribute_weight="normal=1")
+    with pytest.raises(meshsimp.OptionError, match="coloured.ply has no texture coordinates"):
+        meshsimp.run_job(grid, tmp_path / "uv_job", tmp_path / "uv.ply", vertices=60, attribute_weight="uv=1")
+    assert not (tmp_path / "uv_job").exists()
+    with pytest.raises(meshsimp.OptionError, match="needs a finite number"):
+        meshsimp.simplify_file(grid, tmp_path / "bad.ply", vertices=60, attribute_weight="color=x")
+
+
 def test_progress_is_called_and_its_exception_stops_the_run():
     V, F, _ = meshsimp.read(BUNNY_RES4)
     seen = []
