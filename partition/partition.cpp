@@ -286,7 +286,9 @@ ScratchInput write_scratch_input(const std::string& input, const std::string& ve
       faces.put(&r, sizeof r);
       ++nf;
     };
-    if (is_ply_path(input)) {
+    // A PLY with per-corner texture coordinates is cut into wedges as it is
+    // read, which read_mesh does (as for an OBJ).
+    if (is_ply_path(input) && !ply_has_corner_texcoords(input)) {
       summary.streamed = true;
       PlyStream ply(input);
       std::vector<int> carried;

@@ -119,6 +119,55 @@ TEST(Attributes, ObjWedgesAreCutOnReadingAndJoinedOnWriting) {
   EXPECT_NE(ply.find("property list uchar float texcoord\n"), std::string::npos);
 }
 
+// MeshLab's per-corner texture coordinates (the face list `texcoord`, which
+// the writer uses for a cut mesh) are read back as the OBJ's wedges: the
+// same cut, the same values, a PLY's vertex properties copied to each wedge.
+TEST(Attributes, PlyCornerTexcoordsAreCutIntoWedgesAndWrittenBack) {
+  test::ScratchDir dir;
+  spit(dir.file("square.obj"), kSeamObj);
+  MeshAttributes a;
+  const TriMesh mesh = read_mesh(dir.file("square.obj"), nullptr, &a);
+  for (const bool binary : {false, true}) {
+    WriteOptions options;
+    options.attributes = &a;
+    options.binary = binary;
+    write_mesh(mesh, dir.file("square.ply"), options);
+    MeshAttributes back;
+    const TriMesh again = read_mesh(dir.file("square.ply"), nullptr, &back);
+    EXPECT_EQ(again.n_vertices(), 6u);
+    ASSERT_TRUE(back.cut());
+    EXPECT_EQ(back.position, a.position);
+    EXPECT_EQ(property(back, "texture_u").values, property(a, "texture_u").values);
+    EXPECT_EQ(property(back, "texture_v").values, property(a, "texture_v").values);
+    EXPECT_EQ(property(back, "nz").values, property(a, "nz").values);  // per position, copied to each wedge
+    EXPECT_TRUE(back.dropped.empty()) << back.dropped[0];
+    const MeshAttributes names = attribute_names(dir.file("square.ply"));
+    EXPECT_GE(names.find(AttributeRole::tex_u), 0);
+    EXPECT_TRUE(names.dropped.empty());
+    EXPECT_TRUE(ply_has_corner_texcoords(dir.file("square.ply")));
+  }
+  // A face whose list does not hold two values per corner has none; a
+  // file whose vertices have their own keeps those and names the list.
+  spit(dir.file("short.ply"),
+       "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+       "element face 2\nproperty list uchar int vertex_indices\nproperty list uchar float texcoord\nend_header\n"
+       "0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2 6 0 0 0.5 0 0.5 0.5\n3 0 2 3 2 0 0\n");
+  MeshAttributes partial;
+  EXPECT_EQ(read_mesh(dir.file("short.ply"), nullptr, &partial).n_faces(), 2u);
+  EXPECT_EQ(property(partial, "texture_u").values.size(), 6u);  // 3 wedges with, 3 without
+  spit(dir.file("both.ply"),
+       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+       "property float s\nproperty float t\nelement face 1\nproperty list uchar int vertex_indices\n"
+       "property list uchar float texcoord\nend_header\n0 0 0 0 0\n1 0 0 1 0\n0 1 0 0 1\n3 0 1 2 6 0 0 0 0 0 0\n");
+  MeshAttributes both;
+  read_mesh(dir.file("both.ply"), nullptr, &both);
+  EXPECT_FALSE(both.cut());
+  EXPECT_EQ(property(both, "s").values, (std::vector<double>{0, 1, 0}));
+  ASSERT_EQ(both.dropped.size(), 1u);
+  EXPECT_NE(both.dropped[0].find("texcoord"), std::string::npos);
+  EXPECT_FALSE(ply_has_corner_texcoords(dir.file("both.ply")));
+}
+
 TEST(Attributes, ObjVertexColoursBecomeCoffColours) {
   test::ScratchDir dir;
   spit(dir.file("c.obj"), "v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 0.5\nf 1 2 3\n");

@@ -59,6 +59,13 @@ void build_obj_wedges(const Precheck& check, SoupImporter* soup, MeshAttributes*
   for (std::size_t w = 0; w < n; ++w) soup->points[w] = positions[wedge_position[w]];
   soup->corners = std::move(corners);
   soup->starts = check.starts;
+  // Properties already read per file position (a PLY's vertex properties):
+  // each wedge takes its position's.
+  for (VertexProperty& p : out->vertex) {
+    std::vector<double> per_wedge(n);
+    for (std::size_t w = 0; w < n; ++w) per_wedge[w] = p.values[wedge_position[w]];
+    p.values = std::move(per_wedge);
+  }
   if (!obj.colors.empty()) {
     const char* type = obj.colors_255 ? "uchar" : "float";
     const AttributeRole roles[3] = {AttributeRole::red, AttributeRole::green, AttributeRole::blue};

@@ -11,10 +11,12 @@
 
 namespace meshsimp::io {
 
-// An OBJ with attributes (check.obj.any): its soup from our pass, one soup
-// vertex per position, or per (position, vt, usemtl) when it has texture
-// coordinates or materials (the cut: out->position); colours, normals and
-// texture coordinates per soup vertex into `out`.
+// An OBJ with attributes, or a PLY with per-corner texture coordinates
+// (check.obj.any): its soup from our pass, one soup vertex per position, or
+// per (position, vt, usemtl) when it has texture coordinates or materials
+// (the cut: out->position); colours, normals and texture coordinates per
+// soup vertex into `out`, whose properties per position (a PLY's) become
+// per soup vertex.
 void build_obj_wedges(const Precheck& check, SoupImporter* soup, MeshAttributes* out);
 
 // A cut mesh's file positions the weld joins (`welded_to`, per soup vertex:

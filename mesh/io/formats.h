@@ -22,9 +22,15 @@ Precheck check_ply(const std::string& path, bool with_attributes = false);
 // The attributes check_ply(path, true) would carry and drop, without their
 // values: from the header alone.
 MeshAttributes ply_attribute_names(const std::string& path);
+// The face element holds per-corner texture coordinates the reader carries
+// (a `texcoord` list, the vertices without their own).
+bool ply_has_corner_texcoords(const std::string& path);
 // The vertex scalars of `header` check_ply carries (their property index in
-// `carried`) and what it drops, named in a->dropped.
-void describe_attributes(const ply::Header& header, MeshAttributes* a, std::vector<int>* carried);
+// `carried`) and what it drops, named in a->dropped; with `corner_texcoord`,
+// whether the face element's `texcoord` list is carried too (without it,
+// the list is dropped).
+void describe_attributes(const ply::Header& header, MeshAttributes* a, std::vector<int>* carried,
+                         bool* corner_texcoord = nullptr);
 Precheck check_off(const std::string& path, const std::string& bytes, bool with_attributes = false);
 Precheck check_obj(const std::string& path, const std::string& bytes);
 Precheck check_stl(const std::string& path, const std::string& bytes);

@@ -342,6 +342,8 @@ MeshAttributes attribute_names(const std::string& path) {
   return a;
 }
 
+bool ply_has_corner_texcoords(const std::string& path) { return io::ply_has_corner_texcoords(path); }
+
 std::vector<std::string> unwritable_attributes(const MeshAttributes& a, const std::string& path) {
   Format format;
   std::string shown;

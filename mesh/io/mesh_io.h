@@ -88,6 +88,9 @@ std::vector<std::string> attributes_in_file(const std::string& path);
 // names, types and what is dropped (`meshsimp info`): a PLY's from its
 // header alone (no values), other formats' by reading the file.
 MeshAttributes attribute_names(const std::string& path);
+// A PLY whose faces carry texture coordinates per corner (a `texcoord` list):
+// read_mesh cuts it into wedges, so the partition cannot stream it.
+bool ply_has_corner_texcoords(const std::string& path);
 
 // What of `attributes` a file of this name cannot hold (PLY: materials; OBJ:
 // scalars and alpha; OFF: all but colours; STL: everything).

@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -14,9 +16,16 @@
 
 namespace meshsimp::io {
 
-// The vertex element's other scalars are carried; what is not is named.
+// The vertex element's other scalars are carried, and the face element's
+// `texcoord` list (per-corner texture coordinates, *corner_texcoord set)
+// unless the vertices have texture coordinates; what is not is named.
 // `carried`: the vertex property index of each attribute.
-void describe_attributes(const ply::Header& header, MeshAttributes* a, std::vector<int>* carried) {
+void describe_attributes(const ply::Header& header, MeshAttributes* a, std::vector<int>* carried,
+                         bool* corner_texcoord) {
+  bool unused = false;
+  if (!corner_texcoord) corner_texcoord = &unused;
+  const int texcoord = &unused == corner_texcoord ? -1 : ply::face_texcoord_list(header);
+  *corner_texcoord = false;
   for (int e = 0; e < static_cast<int>(header.elements.size()); ++e) {
     const ply::Element& element = header.elements[e];
     for (int k = 0; k < static_cast<int>(element.properties.size()); ++k) {
@@ -31,12 +40,20 @@ void describe_attributes(const ply::Header& header, MeshAttributes* a, std::vect
         a->vertex.push_back({p.name, p.type_name, attribute_role(p.name), {}});
       } else if (e == header.face || e == header.strips) {
         if (k == (e == header.face ? header.face_list : header.strip_list)) continue;
+        if (e == header.face && k == texcoord) {
+          *corner_texcoord = true;
+          continue;
+        }
         a->dropped.push_back(element.name + " property '" + p.name + "'" +
                              (p.name == "texcoord" ? " (per-corner texture coordinates)" : ""));
       }
     }
     if (e != header.vertex && e != header.face && e != header.strips && element.count > 0)
       a->dropped.push_back("element '" + element.name + "' (" + std::to_string(element.count) + ")");
+  }
+  if (*corner_texcoord && a->has_texcoord()) {
+    *corner_texcoord = false;  // one set of texture coordinates: the vertices'
+    a->dropped.push_back("face property 'texcoord' (per-corner texture coordinates; the vertices have their own)");
   }
 }
 
@@ -45,8 +62,23 @@ MeshAttributes ply_attribute_names(const std::string& path) {
   const ply::Header header = ply::read_header(path, input);
   MeshAttributes a;
   std::vector<int> carried;
-  describe_attributes(header, &a, &carried);
+  bool corner_texcoord = false;
+  describe_attributes(header, &a, &carried, &corner_texcoord);
+  if (corner_texcoord) {  // the names the reader gives them (mesh/io/attribute_soup.h)
+    a.vertex.push_back({"texture_u", "float", AttributeRole::tex_u, {}});
+    a.vertex.push_back({"texture_v", "float", AttributeRole::tex_v, {}});
+  }
   return a;
+}
+
+bool ply_has_corner_texcoords(const std::string& path) {
+  ply::Input input(path);
+  const ply::Header header = ply::read_header(path, input);
+  MeshAttributes a;
+  std::vector<int> carried;
+  bool corner_texcoord = false;
+  describe_attributes(header, &a, &carried, &corner_texcoord);
+  return corner_texcoord;
 }
 
 Precheck check_ply(const std::string& path, bool with_attributes) {
@@ -56,12 +88,23 @@ Precheck check_ply(const std::string& path, bool with_attributes) {
   out.have_faces = true;
   out.positions_are_float = header.positions_are_float;
   std::vector<int> carried;  // vertex property index of each attribute
-  if (with_attributes) describe_attributes(header, &out.attributes, &carried);
+  bool corner_texcoord = false;
+  if (with_attributes) describe_attributes(header, &out.attributes, &carried, &corner_texcoord);
   ply::ValuesFn on_values;
   if (!carried.empty())
     on_values = [&](std::uint64_t, const std::vector<double>& values) {
       for (std::size_t i = 0; i < carried.size(); ++i) out.attributes.vertex[i].values.push_back(values[carried[i]]);
     };
+  // Per-corner texture coordinates go the OBJ's way (Precheck::Obj: one
+  // index per distinct (u, v), per corner; the reader cuts the mesh into
+  // wedges there); a face whose list does not hold two per corner has none.
+  ply::FaceValuesFn on_texcoord;
+  std::vector<double> face_texcoord;
+  std::map<std::pair<double, double>, int> uv_index;
+  if (corner_texcoord) {
+    out.obj.any = true;
+    on_texcoord = [&](std::uint64_t, const std::vector<double>& t) { face_texcoord = t; };
+  }
   // Grown as records arrive, not sized from the header: a compressed file's
   // counts are only as good as its records.
   out.trailing_bytes = ply::read_body(
@@ -69,8 +112,23 @@ Precheck check_ply(const std::string& path, bool with_attributes) {
       [&](std::uint64_t, const std::uint32_t* corners, std::size_t n) {
         out.starts.push_back(out.corners.size());
         out.corners.insert(out.corners.end(), corners, corners + n);
+        if (!corner_texcoord) return;
+        const bool whole = face_texcoord.size() == 2 * n;
+        for (std::size_t c = 0; c < n; ++c) {
+          int uv = -1;
+          if (whole) {
+            const auto [it, fresh] = uv_index.try_emplace({face_texcoord[2 * c], face_texcoord[2 * c + 1]},
+                                                          static_cast<int>(out.obj.uvs.size()));
+            if (fresh) out.obj.uvs.push_back({face_texcoord[2 * c], face_texcoord[2 * c + 1]});
+            uv = it->second;
+          }
+          out.obj.corner_uv.push_back(uv);
+          out.obj.corner_normal.push_back(-1);
+        }
+        out.obj.face_material.push_back(-1);
+        face_texcoord.clear();  // a strip's triangles (after the faces) have none
       },
-      on_values).trailing_bytes;
+      on_values, on_texcoord).trailing_bytes;
   return out;
 }
 

@@ -462,8 +462,17 @@ struct BodyReader {
 
 }  // namespace
 
+int face_texcoord_list(const Header& h) {
+  if (h.face < 0) return -1;
+  const std::vector<Property>& properties = h.elements[h.face].properties;
+  for (std::size_t k = 0; k < properties.size(); ++k)
+    if (properties[k].is_list && properties[k].name == "texcoord" && static_cast<int>(k) != h.face_list)
+      return static_cast<int>(k);
+  return -1;
+}
+
 BodyEnd read_body(const std::string& path, const Header& h, Input& input, const VertexFn& on_vertex,
-                  const FaceFn& on_face, const ValuesFn& on_values) {
+                  const FaceFn& on_face, const ValuesFn& on_values, const FaceValuesFn& on_face_texcoord) {
   BodyReader b{path, h, input.state(), needs_swap(h.format)};
   Input::State& in = input.state();
   const bool binary = h.format != Encoding::kAscii;
@@ -471,7 +480,8 @@ BodyEnd read_body(const std::string& path, const Header& h, Input& input, const 
   int last = std::max(h.vertex, std::max(h.face, h.strips));
   std::vector<std::uint32_t> corners, strip, triangle(3);
   std::uint64_t strip_triangles = 0;
-  std::vector<double> values;
+  std::vector<double> values, texcoord;
+  const int texcoord_list = on_face_texcoord ? face_texcoord_list(h) : -1;
   std::vector<std::size_t> offset;  // binary records without lists: each property's byte offset
   for (int ei = 0; ei <= last; ++ei) {
     const Element& e = h.elements[ei];
@@ -540,6 +550,7 @@ BodyEnd read_body(const std::string& path, const Header& h, Input& input, const 
             continue;
           }
           const bool keep = static_cast<int>(k) == list;
+          const bool keep_texcoord = is_face && static_cast<int>(k) == texcoord_list;
           // Each item takes at least one byte (ASCII: and a separator).
           const std::uint64_t item_bytes = binary ? static_cast<std::uint64_t>(prop.size) : 1;
           std::uint64_t count = 0;
@@ -548,7 +559,7 @@ BodyEnd read_body(const std::string& path, const Header& h, Input& input, const 
             if (n < 0) throw b.fail(e.name + " " + std::to_string(r) + ": negative list length");
             if (static_cast<std::uint64_t>(n) * item_bytes > b.bytes_left()) throw b.truncated(e, r);
             count = static_cast<std::uint64_t>(n);
-            if (!keep) {
+            if (!keep && !keep_texcoord) {
               b.skip(count * item_bytes, e, r);
               continue;
             }
@@ -559,6 +570,11 @@ BodyEnd read_body(const std::string& path, const Header& h, Input& input, const 
               throw b.fail(e.name + " " + std::to_string(r) + ": bad list length '" + b.shown(n) + "'");
             if (n * static_cast<double>(item_bytes) > static_cast<double>(b.bytes_left())) throw b.truncated(e, r);
             count = static_cast<std::uint64_t>(n);
+          }
+          if (keep_texcoord) {
+            texcoord.clear();
+            for (std::uint64_t j = 0; j < count; ++j) texcoord.push_back(b.value(prop, false, e, r));
+            continue;
           }
           if (keep) corners.clear();
           for (std::uint64_t j = 0; j < count; ++j) {
@@ -601,6 +617,7 @@ BodyEnd read_body(const std::string& path, const Header& h, Input& input, const 
         if (want_values) on_values(r, values);
         on_vertex(r, p);
       } else if (is_face) {
+        if (texcoord_list >= 0) on_face_texcoord(r, texcoord);
         on_face(r, corners.data(), list >= 0 ? corners.size() : 0);
       } else if (is_strip && list >= 0) {
         // Triangle k of a run (from its third index on) is (s[k-2], s[k-1],

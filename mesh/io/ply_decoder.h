@@ -97,11 +97,18 @@ using FaceFn = std::function<void(std::uint64_t, const std::uint32_t*, std::size
 // (one per property of the vertex element, list properties as 0), before
 // on_vertex.
 using ValuesFn = std::function<void(std::uint64_t, const std::vector<double>&)>;
+// on_face_texcoord, when given, receives every face's `texcoord` list (u, v
+// per corner, as the file holds it: MeshLab's per-corner texture
+// coordinates), before on_face.
+using FaceValuesFn = std::function<void(std::uint64_t, const std::vector<double>&)>;
+// The index of the face element's `texcoord` list property, -1 when none.
+int face_texcoord_list(const Header& header);
 struct BodyEnd {
   std::uint64_t strip_triangles = 0;
   std::uint64_t trailing_bytes = 0;
 };
 BodyEnd read_body(const std::string& path, const Header& header, Input& in, const VertexFn& on_vertex,
-                  const FaceFn& on_face, const ValuesFn& on_values = nullptr);
+                  const FaceFn& on_face, const ValuesFn& on_values = nullptr,
+                  const FaceValuesFn& on_face_texcoord = nullptr);
 
 }  // namespace meshsimp::ply
