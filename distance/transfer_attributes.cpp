@@ -83,8 +83,8 @@ void finish_attributes(const TriMesh& simplified, const TransferOptions& options
         const Vec3 a = simplified.point(h.from()), b = simplified.point(h.to()), c = simplified.point(h.next().to());
         const Vec3 area_normal = OpenMesh::cross(b - a, c - a);
         for (const auto fv : simplified.fv_range(f)) {
-          if (out.cut())
-            by_position[out.position[fv.idx()]] += area_normal;
+          if (out.cut())  // Vec3() is uninitialised: start each sum at zero
+            by_position.try_emplace(out.position[fv.idx()], 0, 0, 0).first->second += area_normal;
           else
             normal[fv.idx()] += area_normal;
         }

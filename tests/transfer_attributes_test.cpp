@@ -202,6 +202,47 @@ TEST(TransferAttributes, AHoleOnASeamStaysOpen) {
   }
 }
 
+// --recompute-normals on a cut mesh: each position's normal is summed over
+// its copies' faces (they once started from uninitialised sums: NaN and
+// 1e228 on a textured bunny). A flat grid's is the plane's, on the seam too.
+TEST(TransferAttributes, RecomputedNormalsOfACutMeshAreItsFacesOnBothSidesOfASeam) {
+  test::ScratchDir dir;
+  std::string obj = seam_grid_obj();
+  for (std::size_t at = obj.find("\nv "); at != std::string::npos; at = obj.find("\nv ", at + 1)) {
+    const std::size_t start = at + 1, end = obj.find('\n', start);
+    const std::string line = obj.substr(start, end - start);
+    obj.replace(start, end - start, line.substr(0, line.rfind(' ')) + " 0");  // z = 0: flat
+  }
+  std::string with_normals = "vn 0.6 0 0.8\n";  // not the faces' normal: recomputing must replace it
+  for (std::size_t b = 0, e; b < obj.size(); b = e + 1) {
+    e = obj.find('\n', b);
+    std::string line = obj.substr(b, e - b);
+    if (line.rfind("f ", 0) == 0) {
+      std::string f = "f";
+      for (std::size_t p = 2, q; p < line.size(); p = q + 1) {
+        q = line.find(' ', p);
+        if (q == std::string::npos) q = line.size();
+        f += " " + line.substr(p, q - p) + "/1";
+      }
+      line = f;
+    }
+    with_normals += line + "\n";
+  }
+  std::ofstream(dir.file("flat.obj")) << with_normals;
+  const auto r = test::run_meshsimp("simplify '" + dir.file("flat.obj") + "' '" + dir.file("out.obj") +
+                                    "' --ratio 0.3 --recompute-normals -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  MeshAttributes a;
+  const TriMesh out = read_mesh(dir.file("out.obj"), nullptr, &a);
+  ASSERT_TRUE(a.cut());
+  const int nx = a.find(AttributeRole::normal_x), nz = a.find(AttributeRole::normal_z);
+  ASSERT_GE(nz, 0);
+  for (const auto v : out.vertices()) {
+    EXPECT_NEAR(a.vertex[nx].values[v.idx()], 0, 1e-6) << v.idx();
+    EXPECT_NEAR(std::abs(a.vertex[nz].values[v.idx()]), 1, 1e-6) << v.idx();
+  }
+}
+
 // In the engine: the copies of a position stay at one position through
 // every collapse, the count is of positions (as the file is written), and
 // the writer's twin groups are the reader's again (none here).
