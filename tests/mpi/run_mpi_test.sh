@@ -4,7 +4,8 @@
 # fandisk (9 regions) writes the same bytes as the single-process
 # `meshsimp simplify --job`; a run whose rank 1 is SIGKILLed mid-way through
 # the region stage, rerun, finishes with the same bytes and keeps the regions
-# finished before the kill; -q on a non-manifold mesh prints nothing; a
+# finished before the kill; bun_zipper_res4's vertex scalars give the same
+# bytes under mpirun too; -q on a non-manifold mesh prints nothing; a
 # directory that is not a job is exit code 3.
 # Usage: run_mpi_test.sh MESHSIMP MESHSIMP_MPI MPIEXEC DATA_DIR. Exit 77 = skipped.
 set -uo pipefail
@@ -73,6 +74,16 @@ r = json.load(open(sys.argv[1]))["regions"]; kept, n = int(sys.argv[2]), int(sys
 print("rerun: already_done", r["already_done"], "computed", r["computed"])
 assert r["already_done"] == kept and r["computed"] == n - kept, r
 PY
+
+echo "== attributes (bun_zipper_res4's confidence and intensity): mpirun -np 3 = one process"
+# Vertex scalars go through the partition, regions, stitch and seam pass and
+# are fitted like colours (stitch/job_attributes.h), on any number of ranks.
+a_in="$data/bun_zipper_res4.ply" a_opts=(--ratio 0.2 --region-faces 150)
+"$meshsimp" simplify "$a_in" "$tmp/attr_ref.ply" "${a_opts[@]}" --job "$tmp/attr_ref_job" --threads 1 -q || fail "attributes reference run"
+"$meshsimp" job partition "$a_in" "$tmp/attr_job" "${a_opts[@]}" -q || fail "attributes partition"
+mpirun3 "$mpi_bin" "$tmp/attr_job" "$tmp/attr_mpi.ply" --threads 1 -q || fail "attributes mpirun exit $?"
+grep -a -q "property float confidence" "$tmp/attr_mpi.ply" || fail "the MPI output lost the scalars"
+cmp "$tmp/attr_ref.ply" "$tmp/attr_mpi.ply" || fail "MPI output with attributes differs from the single-process output"
 
 echo "== --quiet on a non-manifold mesh prints nothing (no OpenMesh, HDF5 or MPI text)"
 python3 - "$tmp/fins.ply" <<'PY' || fail "fins generator"
