@@ -257,13 +257,36 @@ nlohmann::json refusals(const SimplifyArgs& a, const SimplifyResult& result, boo
       text += std::string(text.empty() ? "" : ", ") + refusal_name(static_cast<Refusal>(k)) + " " +
               std::to_string(result.refused[k]);
   }
+  std::string topology;
+  if (result.floor_computed) {
+    topology = "; topology: " + describe(result.floor);
+    if (result.target_vertices > 0)
+      topology += result.floor.vertices > result.target_vertices
+                      ? ", above the target " + std::to_string(result.target_vertices) + ": the topology forbids it"
+                      : ", not above the target " + std::to_string(result.target_vertices) +
+                            ": the rules above stopped it";
+  }
   if (!reached && !a.quiet)
     std::fprintf(stderr,
                  "meshsimp: warning: %s: target not reached, stopped at %zu vertices, %zu faces: %s; the %zu edges "
-                 "left were refused by: %s\n",
+                 "left were refused by: %s%s\n",
                  a.input.c_str(), result.vertices, result.faces, stop_reason_name(result.stop), edges,
-                 text.empty() ? "none" : text.c_str());
+                 text.empty() ? "none" : text.c_str(), topology.c_str());
   return refused;
+}
+
+// The report's "topological_floor" (null when the target was reached).
+nlohmann::json floor_json(const SimplifyResult& result) {
+  if (!result.floor_computed) return nullptr;
+  const TopologicalFloor& f = result.floor;
+  return {{"vertices", f.vertices},
+          {"components", f.components},
+          {"closed_components", f.closed_components},
+          {"boundary_loops", f.boundary_loops},
+          {"genus", f.genus},
+          {"nonmanifold_components", f.nonmanifold_components},
+          {"forbids_target",
+           result.target_vertices > 0 ? nlohmann::json(f.vertices > result.target_vertices) : nlohmann::json()}};
 }
 
 // What is not carried from IN to OUT, named on stderr (unless --quiet);
@@ -364,6 +387,7 @@ int run_in_core(const SimplifyArgs& a) {
       {"stop_reason", stop_reason_name(result.stop)},
       {"target_reached", reached},
       {"refused", refused},
+      {"topological_floor", floor_json(result)},
       {"seconds", result.seconds},
       {"repairs", read_report_json(read_report)},
       {"dropped", dropped}};
@@ -510,6 +534,7 @@ int run_with_job(const SimplifyArgs& a, const std::string& job) {
                 {"stop_reason", stop_reason_name(run.finish.seam.stop)},
                 {"target_reached", reached},
                 {"refused", refused},
+                {"topological_floor", floor_json(run.finish.seam)},
                 {"estimated_rms", run.finish.seam.estimated_rms},
                 {"dropped", dropped}});
   return !reached && a.strict ? kTargetNotReached : kOk;

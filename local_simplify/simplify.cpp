@@ -755,6 +755,7 @@ SimplifyResult Simplifier::run() {
   kinds_ = std::make_unique<KindRules>(mesh_, opt_);
   result.input_vertices -= kinds_->extra_copies();
   const StopCondition stop(opt_, mesh_.n_vertices() - kinds_->extra_copies());
+  result.target_vertices = stop.target_vertices;
   vertices_ = mesh_.n_vertices();
   faces_ = mesh_.n_faces();
   original_faces_ = mesh_.n_faces();  // every metric: the levels of the fit and of AMQE/SMQE
@@ -864,6 +865,18 @@ SimplifyResult Simplifier::run() {
   for (EH e : mesh_.edges())
     if (!candidate_[e.idx()].valid) ++result.refused[static_cast<std::size_t>(candidate_[e.idx()].refusal)];
   result.stop = final_reason(result.stop, result.refused[static_cast<std::size_t>(Refusal::deviation)]);
+  if (!target_reached(result.stop)) {
+    std::vector<std::array<std::uint64_t, 3>> written_faces;
+    written_faces.reserve(faces_);
+    for (FH f : mesh_.faces()) {
+      std::array<std::uint64_t, 3> t{};
+      int k = 0;
+      for (VH v : mesh_.fv_range(f)) t[k++] = kinds_->merged_key(v);
+      written_faces.push_back(t);
+    }
+    result.floor = topological_floor(written_faces);
+    result.floor_computed = true;
+  }
   result.unproved_steps = unproved_steps_;
   OpenMesh::VPropHandleT<std::uint8_t> frozen_prop;
   // The fit moves vertices without the self-intersection test or the deviation proof.

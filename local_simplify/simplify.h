@@ -94,6 +94,7 @@
 #include <string>
 #include <vector>
 
+#include "local_simplify/topological_floor.h"
 #include "mesh/triangle_mesh.h"
 
 namespace meshsimp {
@@ -244,6 +245,12 @@ struct SimplifyResult {
   // refused them (index: Refusal). When the run stopped with no valid
   // collapse left, these say which rules kept it above its target.
   std::array<std::size_t, kRefusalKinds> refused{};
+  // When no target was reached: the fewest vertices the output's topology
+  // allows under collapses that keep it (topological_floor.h), counted as
+  // written; how much of the gap to the target the topology explains.
+  bool floor_computed = false;
+  TopologicalFloor floor;
+  std::size_t target_vertices = 0;  // the vertex target as written (the larger of count and ratio); 0 = none
   double seconds = 0;
   double fit_seconds = 0;  // part of `seconds` spent in the fitting pass
   std::size_t flips = 0;   // edges flipped by the fitting pass

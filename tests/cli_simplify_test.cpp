@@ -87,6 +87,13 @@ TEST(CliSimplify, AMissedTargetIsReportedAndStrictFailsOnIt) {
   EXPECT_EQ(json["target_reached"], false);
   EXPECT_EQ(json["stop_reason"], "no valid collapse left");
   EXPECT_EQ(json["refused"]["link condition"], 6);
+  // The tetrahedron is the floor of a closed component: the topology forbids 2.
+  EXPECT_NE(lax.err.find("topology: 1 component (1 closed), 0 boundary loops, genus 0: at least 4 vertices, above the "
+                         "target 2: the topology forbids it"),
+            std::string::npos)
+      << lax.err;
+  EXPECT_EQ(json["topological_floor"]["vertices"], 4);
+  EXPECT_EQ(json["topological_floor"]["forbids_target"], true);
   const RunResult strict = run_meshsimp("simplify " + q(in) + " " + q(out) + " --vertices 2 -q --overwrite --strict");
   EXPECT_EQ(strict.code, 5) << strict.err;
   EXPECT_TRUE(strict.err.empty()) << "--quiet printed: " << strict.err;
@@ -112,6 +119,7 @@ TEST(CliSimplify, AMissedTargetOutOfCoreIsReportedAndStrictFailsOnIt) {
   const auto json = nlohmann::json::parse(slurp(report));
   EXPECT_EQ(json["target_reached"], false);
   EXPECT_EQ(json["refused"]["link condition"], 6);
+  EXPECT_EQ(json["topological_floor"]["vertices"], 4);
   EXPECT_EQ(read_mesh(out).n_vertices(), 4u);
   std::remove(report.c_str());
   std::remove(out.c_str());
@@ -119,6 +127,7 @@ TEST(CliSimplify, AMissedTargetOutOfCoreIsReportedAndStrictFailsOnIt) {
                                          q(job + "2") + " --report " + q(report));
   EXPECT_EQ(reached.code, 0) << reached.err;
   EXPECT_EQ(nlohmann::json::parse(slurp(report))["target_reached"], true);
+  EXPECT_TRUE(nlohmann::json::parse(slurp(report))["topological_floor"].is_null());
   std::filesystem::remove_all(job);
   std::filesystem::remove_all(job + "2");
   for (const std::string& p : {in, out, report}) std::remove(p.c_str());
