@@ -6,12 +6,16 @@ islands, textured) simplified to 10%, 2% and 1% of its vertices, then
 
   mesh, pct, input vertices, target, reached (written vertices), ok (within
   1% of the target), stop reason, the rules that refused the edges left (when
-  the target was missed), non-manifold edges and vertices input -> output,
-  flipped faces, self-intersecting pairs input -> output.
+  the target was missed), the output's topological floor (the report's
+  "topological_floor": the fewest vertices collapses keeping its topology can
+  leave), non-manifold edges and vertices input -> output, flipped faces,
+  self-intersecting pairs input -> output.
 
 A cell passes when it reaches its target within 1% or says why not (stop
-reason and refusal counts are in the report), with no new non-manifold edge
-and no flipped face.
+reason, refusal counts and the floor are in the report), with no new
+non-manifold edge and no flipped face. ok: yes (reached), topology (missed,
+the floor is above the target), rules (missed, the floor allows the target:
+the refusals say which rules stopped it), NO (a defect, or no reason).
 
   scripts/check/target_matrix.py --meshsimp build/meshsimp [--meshes DIR]
       [--only NAME,...] [--skip NAME,...] [--pcts 10,2,1] [--out DIR]
@@ -72,7 +76,7 @@ def main():
     skip = [s for s in a.skip.split(",") if s]
     pcts = [float(p) for p in a.pcts.split(",")]
 
-    header = ("mesh", "pct", "input_v", "target", "reached", "ok", "stop_reason", "refused",
+    header = ("mesh", "pct", "input_v", "target", "reached", "ok", "stop_reason", "refused", "floor",
               "nm_edges", "nm_vertices", "flipped", "self_int")
     print("\t".join(header), flush=True)
     rows = []
@@ -91,7 +95,7 @@ def main():
                      "--overwrite", "-q"] + a.extra.split())
             if r.returncode != 0:
                 rows.append((name, f"{pct:g}", "", "", "", "FAIL", f"exit {r.returncode}: {r.stderr.strip()[:80]}",
-                             "", "", "", "", ""))
+                             "", "", "", "", "", ""))
                 print("\t".join(rows[-1]), flush=True)
                 failures += 1
                 continue
@@ -113,20 +117,32 @@ def main():
             else:
                 nm_e = nm_v = flipped = si = "?"
                 bad = True
-            explained = within or (not report.get("target_reached", True) and report.get("stop_reason"))
-            ok = "yes" if within and not bad else ("no*" if explained and not bad else "NO")
+            floor = report.get("topological_floor") or {}
+            floor_text = "" if within or not floor else (
+                f"{floor['vertices']} ({floor['boundary_loops']} loops, {floor['components']} comp., "
+                f"genus {floor['genus']}" + (f", {floor['nonmanifold_components']} not manifold" if
+                                             floor["nonmanifold_components"] else "") + ")")
+            explained = within or (not report.get("target_reached", True) and report.get("stop_reason") and floor)
+            if bad or not explained:
+                ok = "NO"
+            elif within:
+                ok = "yes"
+            else:
+                ok = "topology" if floor["vertices"] > target else "rules"
             if ok == "NO":
                 failures += 1
             rows.append((name, f"{pct:g}", str(n_in), str(target), str(reached), ok, report.get("stop_reason", ""),
-                         refused_text, nm_e, nm_v, flipped, si))
+                         refused_text, floor_text, nm_e, nm_v, flipped, si))
             print("\t".join(rows[-1]), flush=True)
     if a.csv:
         with open(a.csv, "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(header)
             w.writerows(rows)
-    print(f"# {len(rows)} cells; ok=yes: within 1% of the target, no new non-manifold edge, no flipped face; "
-          f"no*: missed, stop reason reported; NO: {failures}", flush=True)
+    counts = {k: sum(1 for r in rows if r[5] == k) for k in ("yes", "topology", "rules")}
+    print(f"# {len(rows)} cells; yes (within 1% of the target, no new non-manifold edge, no flipped face): "
+          f"{counts['yes']}; topology (missed, the reported floor is above the target): {counts['topology']}; "
+          f"rules (missed, the floor allows it, refusals reported): {counts['rules']}; NO: {failures}", flush=True)
     return 1 if failures else 0
 
 
