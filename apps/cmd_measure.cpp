@@ -130,7 +130,8 @@ Runner register_measure(CLI::App& app) {
   cmd->add_flag("--attributes", args->attributes,
                 "Also the attribute errors, for what A carries (B must carry it too), both directions: with vertex "
                 "colours, RMS and max of the RGB distance, 0..255 per channel, each sample's colour against the other "
-                "surface's at its closest point; with texture coordinates, the texture deviation: each sample's 3D "
+                "surface's at its closest point; with normals (B's too), the angle between them the same way, in "
+                "degrees; with texture coordinates, the texture deviation: each sample's 3D "
                 "distance to the other surface's point of the same texture coordinate and material (the nearest one "
                 "where charts overlap)");
   cmd->add_flag("--overwrite", args->overwrite, "Replace the report and coloured mesh if they exist");
@@ -162,16 +163,23 @@ Runner register_measure(CLI::App& app) {
     progress.finish();
 
     nlohmann::json result = distance_json(a, d);
-    ColorError color;
+    ColorError color, normal;
     TextureDeviation texture;
-    bool has_color = false, has_texture = false;
+    bool has_color = false, has_texture = false, has_normal = false;
     if (a.attributes) {
       MeshAttributes colors_a, colors_b;
       const TriMesh cut_a = read_mesh(a.a, nullptr, &colors_a), cut_b = read_mesh(a.b, nullptr, &colors_b);
       // What A carries is measured; B must carry it too.
-      has_color = colors_a.has_color(), has_texture = colors_a.has_texcoord();
-      if (!has_color && !has_texture)
-        throw OptionError("--attributes: mesh A has no vertex colours and no texture coordinates");
+      has_color = colors_a.has_color(), has_texture = colors_a.has_texcoord(), has_normal = colors_a.has_normal();
+      if (!has_color && !has_texture && !has_normal)
+        throw OptionError("--attributes: mesh A has no vertex colours, normals or texture coordinates");
+      // Normals only where both have them: an output may leave them to be
+      // recomputed (glTF viewers, peers), which says nothing of its colours.
+      if (has_normal && !colors_b.has_normal()) {
+        if (!has_color && !has_texture) throw OptionError("--attributes: mesh B has no normals");
+        note(a.quiet, "mesh B has no normals: the normal error is not measured");
+        has_normal = false;
+      }
       if (has_color) {
         note(a.quiet, "measuring the colour error");
         color = measure_color(cut_a, colors_a, cut_b, colors_b, a.samples, a.seed);
@@ -181,6 +189,16 @@ Runner register_measure(CLI::App& app) {
             {"a_to_b", {{"rms", color.forward.rms}, {"max", color.forward.max}, {"samples", color.forward.samples}}},
             {"b_to_a", {{"rms", color.backward.rms}, {"max", color.backward.max}, {"samples", color.backward.samples}}},
             {"units", "RGB distance, 0..255 per channel"}};
+      }
+      if (has_normal) {
+        note(a.quiet, "measuring the normal error");
+        normal = measure_normal(cut_a, colors_a, cut_b, colors_b, a.samples, a.seed);
+        result["normal"] = {
+            {"rms", normal.rms},
+            {"max", normal.max},
+            {"a_to_b", {{"rms", normal.forward.rms}, {"max", normal.forward.max}, {"samples", normal.forward.samples}}},
+            {"b_to_a", {{"rms", normal.backward.rms}, {"max", normal.backward.max}, {"samples", normal.backward.samples}}},
+            {"units", "degrees between the interpolated normals"}};
       }
       if (has_texture) {
         note(a.quiet, "measuring the texture deviation");
@@ -208,6 +226,10 @@ Runner register_measure(CLI::App& app) {
           if (has_color)
             std::printf("colour error (RGB distance, 0..255 per channel): rms %.6g  max %.6g  | A->B rms %.6g max %.6g | B->A rms %.6g max %.6g\n",
                         color.rms, color.max, color.forward.rms, color.forward.max, color.backward.rms, color.backward.max);
+          if (has_normal)
+            std::printf("normal error (degrees): rms %.6g  max %.6g  | A->B rms %.6g max %.6g | B->A rms %.6g max %.6g\n",
+                        normal.rms, normal.max, normal.forward.rms, normal.forward.max, normal.backward.rms,
+                        normal.backward.max);
           if (has_texture)
             std::printf(
                 "texture deviation (3D distance to the point of the same texture coordinate and material, %% of "

@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -88,9 +89,11 @@ std::vector<Sample> surface_samples(const SurfaceIndex& from, std::size_t sample
   return points;
 }
 
-OneSidedColorError one_side(const SurfaceIndex& from, const MeshAttributes& ca, const Rgb& rgb_a,
-                            const SurfaceIndex& to, const MeshAttributes& cb, const Rgb& rgb_b, std::size_t samples,
-                            std::uint64_t seed) {
+// error(own value at a sample of `from`, the other's at its closest point on
+// `to`), values from value_from / value_to (triangle corners, barycentric).
+template <class ValueFrom, class ValueTo, class Error>
+OneSidedColorError one_side(const SurfaceIndex& from, const ValueFrom& value_from, const SurfaceIndex& to,
+                            const ValueTo& value_to, const Error& error_of, std::size_t samples, std::uint64_t seed) {
   const std::vector<Sample> points = surface_samples(from, samples, seed);
   const auto& tris = from.triangles();
   const auto& pos = from.vertices();
@@ -99,12 +102,12 @@ OneSidedColorError one_side(const SurfaceIndex& from, const MeshAttributes& ca, 
     const auto& t = tris[points[i].triangle];
     const Vec3& w = points[i].w;
     const Vec3 p = w[0] * pos[t[0]] + w[1] * pos[t[1]] + w[2] * pos[t[2]];
-    const Vec3 own = color_at(ca, rgb_a, t, w);
+    const Vec3 own = value_from(t, w);
     const SurfacePoint hit = to.closest(p);
     const auto& tb = to.triangles()[hit.triangle];
     const auto& pb = to.vertices();
-    const Vec3 other = color_at(cb, rgb_b, tb, barycentric(hit.point, pb[tb[0]], pb[tb[1]], pb[tb[2]]));
-    error[i] = (own - other).norm();
+    const Vec3 other = value_to(tb, barycentric(hit.point, pb[tb[0]], pb[tb[1]], pb[tb[2]]));
+    error[i] = error_of(own, other);
   });
   OneSidedColorError out;
   double sum2 = 0;
@@ -309,9 +312,46 @@ ColorError measure_color(const TriMesh& a, const MeshAttributes& colors_a, const
                          const MeshAttributes& colors_b, std::size_t samples, std::uint64_t seed) {
   const Rgb rgb_a = rgb_of(colors_a, "A"), rgb_b = rgb_of(colors_b, "B");
   const SurfaceIndex index_a(a), index_b(b);
+  const auto at_a = [&](const std::array<std::uint32_t, 3>& t, const Vec3& w) { return color_at(colors_a, rgb_a, t, w); };
+  const auto at_b = [&](const std::array<std::uint32_t, 3>& t, const Vec3& w) { return color_at(colors_b, rgb_b, t, w); };
+  const auto distance = [](const Vec3& x, const Vec3& y) { return (x - y).norm(); };
   ColorError out;
-  out.forward = one_side(index_a, colors_a, rgb_a, index_b, colors_b, rgb_b, samples, seed);
-  out.backward = one_side(index_b, colors_b, rgb_b, index_a, colors_a, rgb_a, samples, seed + 1);
+  out.forward = one_side(index_a, at_a, index_b, at_b, distance, samples, seed);
+  out.backward = one_side(index_b, at_b, index_a, at_a, distance, samples, seed + 1);
+  out.rms = std::sqrt(0.5 * (out.forward.rms * out.forward.rms + out.backward.rms * out.backward.rms));
+  out.max = std::max(out.forward.max, out.backward.max);
+  return out;
+}
+
+ColorError measure_normal(const TriMesh& a, const MeshAttributes& attributes_a, const TriMesh& b,
+                          const MeshAttributes& attributes_b, std::size_t samples, std::uint64_t seed) {
+  const auto channels = [](const MeshAttributes& m, const char* which) {
+    const std::array<int, 3> n{m.find(AttributeRole::normal_x), m.find(AttributeRole::normal_y),
+                               m.find(AttributeRole::normal_z)};
+    if (n[0] < 0 || n[1] < 0 || n[2] < 0) throw OptionError(std::string("--attributes: mesh ") + which + " has no normals");
+    return n;
+  };
+  const std::array<int, 3> na = channels(attributes_a, "A"), nb = channels(attributes_b, "B");
+  const auto normal_at = [](const MeshAttributes& m, const std::array<int, 3>& n) {
+    return [&m, n](const std::array<std::uint32_t, 3>& t, const Vec3& w) {
+      Vec3 out(0, 0, 0);
+      for (int k = 0; k < 3; ++k)
+        for (int j = 0; j < 3; ++j) out[k] += w[j] * m.vertex[n[k]].values[t[j]];
+      return out;
+    };
+  };
+  // The angle between the interpolated normals (each renormalised), degrees;
+  // a zero normal (opposite corners cancelling) counts as 90.
+  const auto angle = [](const Vec3& x, const Vec3& y) {
+    const double lx = x.norm(), ly = y.norm();
+    if (!(lx > 0) || !(ly > 0)) return 90.0;
+    return std::acos(std::clamp(OpenMesh::dot(x, y) / (lx * ly), -1.0, 1.0)) * 180.0 / M_PI;
+  };
+  const SurfaceIndex index_a(a), index_b(b);
+  const auto at_a = normal_at(attributes_a, na), at_b = normal_at(attributes_b, nb);
+  ColorError out;
+  out.forward = one_side(index_a, at_a, index_b, at_b, angle, samples, seed);
+  out.backward = one_side(index_b, at_b, index_a, at_a, angle, samples, seed + 1);
   out.rms = std::sqrt(0.5 * (out.forward.rms * out.forward.rms + out.backward.rms * out.backward.rms));
   out.max = std::max(out.forward.max, out.backward.max);
   return out;

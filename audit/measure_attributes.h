@@ -7,6 +7,8 @@
 // Euclidean RGB distance in 8-bit units (0..255 per channel, so at most
 // 441.7).
 //
+// Normal: the same with the angle between interpolated normals, in degrees.
+//
 // Texture deviation (Cohen, Olano, Manocha 1998, "Appearance-preserving
 // simplification"): at each sample of one surface, the 3D distance to the
 // point of the other surface that has the same texture coordinate in the same
@@ -38,6 +40,13 @@ struct ColorError {
 // attributes must have red, green and blue (throws OptionError otherwise).
 ColorError measure_color(const TriMesh& a, const MeshAttributes& colors_a, const TriMesh& b,
                          const MeshAttributes& colors_b, std::size_t samples = 0, std::uint64_t seed = 1);
+
+// Normals: at each sample the angle (degrees) between its own interpolated
+// normal and the other surface's at the closest point; RMS and max each way
+// and two-sided, as measure_color. Each mesh must have nx, ny, nz (throws
+// OptionError otherwise).
+ColorError measure_normal(const TriMesh& a, const MeshAttributes& attributes_a, const TriMesh& b,
+                          const MeshAttributes& attributes_b, std::size_t samples = 0, std::uint64_t seed = 1);
 
 struct OneSidedTextureDeviation {
   double rms = 0, max = 0;  // model units, over the samples whose texture coordinate the other surface shows

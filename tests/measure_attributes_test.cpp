@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 
 #include "mesh/errors.h"
@@ -65,7 +66,8 @@ TEST(MeasureAttributes, CliPrintsTheColourErrorAndRefusesUncolouredMeshes) {
   EXPECT_NE(bad.err.find("mesh B has no vertex colours"), std::string::npos) << bad.err;
   const auto none = test::run_meshsimp("measure '" + plain + "' '" + a + "' --attributes -q");
   EXPECT_EQ(none.code, 2);
-  EXPECT_NE(none.err.find("mesh A has no vertex colours and no texture coordinates"), std::string::npos) << none.err;
+  EXPECT_NE(none.err.find("mesh A has no vertex colours, normals or texture coordinates"), std::string::npos)
+      << none.err;
   // Texture coordinates: the texture deviation (here B's texture is A's moved by 0.5 along x).
   const std::string ta = dir.file("ta.obj"), tb = dir.file("tb.obj");
   std::ofstream(ta) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n";
@@ -74,6 +76,54 @@ TEST(MeasureAttributes, CliPrintsTheColourErrorAndRefusesUncolouredMeshes) {
   ASSERT_EQ(t.code, 0) << t.err;
   EXPECT_NE(t.out.find("\"texture_deviation\""), std::string::npos) << t.out;
   EXPECT_EQ(t.out.find("\"color\""), std::string::npos) << t.out;
+}
+
+MeshAttributes normals(const std::vector<Vec3>& n) {
+  MeshAttributes a;
+  const AttributeRole roles[3] = {AttributeRole::normal_x, AttributeRole::normal_y, AttributeRole::normal_z};
+  const char* names[3] = {"nx", "ny", "nz"};
+  for (int k = 0; k < 3; ++k) {
+    a.vertex.push_back({names[k], "float", roles[k], {}});
+    for (const Vec3& v : n) a.vertex.back().values.push_back(v[k]);
+  }
+  return a;
+}
+
+TEST(MeasureAttributes, NormalErrorIsTheAngleAtClosestPointsBothWays) {
+  const TriMesh m = square();
+  const Vec3 up(0, 0, 1), tilted(std::sin(0.3), 0, std::cos(0.3));
+  const MeshAttributes flat = normals({up, up, up, up});
+  EXPECT_LT(measure_normal(m, flat, m, flat, 100).max, 1e-6);
+  // Everywhere 0.3 rad apart: the angle each way, whatever the sample.
+  const ColorError apart = measure_normal(m, flat, m, normals({tilted, tilted, tilted, tilted}), 100);
+  EXPECT_NEAR(apart.forward.rms, 0.3 * 180 / M_PI, 1e-6);
+  EXPECT_NEAR(apart.backward.max, 0.3 * 180 / M_PI, 1e-6);
+  EXPECT_NEAR(apart.rms, 0.3 * 180 / M_PI, 1e-6);
+  // Interpolated, then renormalised: halfway between up and a normal 90
+  // degrees off, 45 degrees from up (not the mean of the two angles' cosines).
+  const Vec3 side(1, 0, 0);
+  const MeshAttributes ramp = normals({up, side, side, up});  // x = 0: up, x = 1: side
+  const ColorError r = measure_normal(m, ramp, m, flat, 20000);
+  EXPECT_NEAR(r.forward.max, 90, 1e-6);
+  EXPECT_GT(r.forward.rms, 40);
+  EXPECT_LT(r.forward.rms, 60);
+  EXPECT_THROW(measure_normal(m, flat, m, MeshAttributes(), 10), OptionError);
+  // The command: with normals on both, "normal" in the JSON; B without them
+  // is not measured (noted), colours still are.
+  test::ScratchDir dir;
+  const std::string a = dir.file("a.obj"), b = dir.file("b.obj"), plain = dir.file("p.obj");
+  std::ofstream(a) << "v 0 0 0 1 0 0\nv 1 0 0 1 0 0\nv 0 1 0 1 0 0\nvn 0 0 1\nf 1//1 2//1 3//1\n";
+  std::ofstream(b) << "v 0 0 0 1 0 0\nv 1 0 0 1 0 0\nv 0 1 0 1 0 0\nvn 0 1 1\nf 1//1 2//1 3//1\n";
+  std::ofstream(plain) << "v 0 0 0 1 0 0\nv 1 0 0 1 0 0\nv 0 1 0 1 0 0\nf 1 2 3\n";
+  const auto both = test::run_meshsimp("measure '" + a + "' '" + b + "' --attributes --json -q");
+  ASSERT_EQ(both.code, 0) << both.err;
+  EXPECT_NE(both.out.find("\"normal\": {"), std::string::npos) << both.out;
+  EXPECT_NE(both.out.find("\"max\": 45.0"), std::string::npos) << both.out;
+  const auto one = test::run_meshsimp("measure '" + a + "' '" + plain + "' --attributes --json");
+  ASSERT_EQ(one.code, 0) << one.err;
+  EXPECT_EQ(one.out.find("\"normal\": {"), std::string::npos) << one.out;
+  EXPECT_NE(one.out.find("\"color\""), std::string::npos) << one.out;
+  EXPECT_NE(one.err.find("mesh B has no normals"), std::string::npos) << one.err;
 }
 
 // A 10 x 10 square (two triangles) at x offset `dx`, copies at x offsets
