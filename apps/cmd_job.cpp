@@ -242,7 +242,7 @@ CLI::App* bind_partition(CLI::App* job, JobArgs& a) {
       ->check(finite_range(0.0, 1000.0))
       ->capture_default_str();
   // The fitting pass runs on every replayed region and in the seam pass
-  // (region/fit_region.h), with the in-core defaults.
+  // (local_simplify/fitting_pass.h), with the in-core defaults.
   const SimplifyPreset accurate = simplify_preset("accurate");
   a.options.fit_iterations = accurate.fit_iterations;
   a.options.flip_rounds = accurate.flip_rounds;

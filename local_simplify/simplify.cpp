@@ -31,8 +31,7 @@
 #include "local_simplify/collapse_kernel.h"
 #include "local_simplify/deviation_bound.h"
 #include "local_simplify/face_grid.h"
-#include "local_simplify/fit_to_surface.h"
-#include "local_simplify/flip_to_surface.h"
+#include "local_simplify/fitting_pass.h"
 #include "local_simplify/kind_rules.h"
 #include "local_simplify/link_condition.h"
 #include "local_simplify/original_orientation.h"
@@ -674,75 +673,19 @@ void Simplifier::commit(const Candidate& c) {
   mark_dirty(edges);
 }
 
-// After the collapses: the fitting pass over the garbage-collected mesh. Its
-// lattice is one level finer than AMQE's rule (floor(log4(F_o / F_s)) + 1,
-// clamped to [2, 3]): the fit moves vertices by what the forward samples
-// see, and AMQE's level leaves about one sample per 2-4 original faces.
-// Measured at 10% (level 1 -> 2): two-sided RMS -3% on horse, kitten and
-// beethoven, -2% bunny, +1% fandisk; at 2% (2 -> 3) -1 to -2% on horse,
-// kitten, bunny; at 1% level 4 gained nothing over 3.
+// After the collapses: the fitting pass (local_simplify/fitting_pass.h) over
+// the garbage-collected mesh, against the input.
 double Simplifier::fit(OpenMesh::VPropHandleT<std::uint8_t> frozen_prop) {
   const auto start = std::chrono::steady_clock::now();
-  FitOptions fo;
-  fo.iterations = opt_.fit_iterations;
-  fo.quartic_weight = opt_.fit_quartic;
-  constexpr int kFitMinLevel = 2, kFitMaxLevel = 3;
-  int level = 1;
-  while (level < kFitMaxLevel && mesh_.n_faces() * (std::size_t(1) << (2 * level)) <= original_faces_) ++level;
-  fo.level = std::max(level, kFitMinLevel);
+  std::vector<std::uint8_t> frozen;
   if (frozen_prop.is_valid()) {
-    fo.frozen.resize(mesh_.n_vertices());
-    for (VH v : mesh_.vertices()) fo.frozen[v.idx()] = mesh_.property(frozen_prop, v);
+    frozen.resize(mesh_.n_vertices());
+    for (VH v : mesh_.vertices()) frozen[v.idx()] = mesh_.property(frozen_prop, v);
     mesh_.remove_property(frozen_prop);
   }
-  // The fit's reverse samples: the input's vertices and face centroids, the
-  // quadrature exact for linear functions (A/6 at each corner, A/2 at the
-  // centroid). Vertices alone (A/3 each) leave the inside of large input
-  // faces unsampled: on CAD's big flat triangles the fit then raised the
-  // original-to-simplified RMS (fandisk at 10%, --metric qem: 0.0044 ->
-  // 0.0048% of the diagonal; with centroids 0.0045). Measured on 17 cells
-  // (default): RMS/CGAL LT worst 0.945 -> 0.860, 10% cells -1 to -15%, 2%
-  // and 1% within +-1%. SMQE's reverse term keeps the vertices: centroids
-  // there too cost 1-2% at 1%.
-  //
-  // An input face far smaller than the output's faces needs no centroid:
-  // its vertices (A/3 each) sample it as finely as the fit can see, and on
-  // a dense scan at 1% the centroids tripled the samples (dragon: 1.3M
-  // instead of 437k per refresh). A face keeps its centroid when its longest
-  // edge is above about a quarter of the output's edges (squared: an eighth
-  // of the mean output face area): every face of a scan at 10%, CAD's large
-  // faces and long slivers at any target. By area alone the slivers lost
-  // theirs, whose insides lie far from their corners (featuretype at 10%:
-  // RMS +17%).
-  constexpr double kCentroidEdge2PerOutputArea = 1.0 / 8;
-  double output_area = 0;
-  for (FH f : mesh_.faces()) output_area += mesh_.calc_face_area(f);
-  const double centroid_above =
-      kCentroidEdge2PerOutputArea * output_area / static_cast<double>(std::max<std::size_t>(1, mesh_.n_faces()));
-  std::vector<Vec3> points(input_points_);
-  std::vector<double> weights(input_points_.size(), 0.0);
-  for (const auto& t : input_triangles_) {
-    const Vec3 &a = input_points_[t[0]], &b = input_points_[t[1]], &c = input_points_[t[2]];
-    const double area = 0.5 * OpenMesh::cross(b - a, c - a).norm();
-    if (std::max({(b - a).sqrnorm(), (c - b).sqrnorm(), (a - c).sqrnorm()}) > centroid_above) {
-      for (std::uint32_t v : t) weights[v] += area / 6;
-      points.push_back((a + b + c) / 3);
-      weights.push_back(area / 2);
-    } else {
-      for (std::uint32_t v : t) weights[v] += area / 3;
-    }
-  }
-  // Rounds of flips then fitting: a flip changes which vertices the
-  // samples pull on, the fit then moves them, after which other flips pay.
-  for (int round = 0; round < std::max(1, opt_.flip_rounds); ++round) {
-    if (opt_.flip_rounds > 0) {
-      FlipOptions flip;
-      flip.level = fo.level;
-      flip.frozen = fo.frozen;
-      flips_ += flip_to_surface(mesh_, *original_, points, weights, flip).flips;
-    }
-    fit_to_surface(mesh_, *original_, points, weights, fo);
-  }
+  flips_ += fitting_pass(mesh_, std::move(frozen), *original_, input_points_, input_triangles_,
+                         {opt_.fit_iterations, opt_.flip_rounds, opt_.fit_quartic})
+                .flips;
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 

@@ -96,8 +96,8 @@ SimplifyOptions engine_options(const JobOptions& o) {
   return e;
 }
 
-// The fitting pass of a replayed region (region/fit_region.h).
-RegionFitOptions region_fit(const JobOptions& o) { return {o.fit_iterations, o.flip_rounds, o.fit_quartic}; }
+// The fitting pass of a replayed region (local_simplify/fitting_pass.h).
+FittingPassOptions region_fit(const JobOptions& o) { return {o.fit_iterations, o.flip_rounds, o.fit_quartic}; }
 
 // The share of free vertices a region keeps: the global target as a fraction
 // of the input, the smallest when several targets are given (the first

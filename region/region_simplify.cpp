@@ -197,7 +197,7 @@ std::vector<std::size_t> split_by_threshold(const std::vector<CurveSamples>& cur
 }
 
 MeshPiece replay_region(const RegionData& region, const RegionCurve& curve, std::size_t collapses,
-                        const RegionFitOptions& fit, int strip_rings) {
+                        const FittingPassOptions& fit, int strip_rings) {
   if (collapses > curve.size()) throw std::logic_error("replay_region: more collapses than recorded");
   const auto start = std::chrono::steady_clock::now();
   const bool fitting = fit.iterations > 0;
@@ -220,7 +220,7 @@ MeshPiece replay_region(const RegionData& region, const RegionCurve& curve, std:
     mesh.set_point(to, Vec3(curve.positions[3 * i], curve.positions[3 * i + 1], curve.positions[3 * i + 2]));
   }
   mesh.garbage_collection();
-  RegionFitResult fitted;
+  FittingPassResult fitted;
   if (fitting) {
     std::vector<std::uint8_t> mask(mesh.n_vertices());
     for (auto v : mesh.vertices()) mask[v.idx()] = mesh.property(frozen, v);
@@ -230,7 +230,7 @@ MeshPiece replay_region(const RegionData& region, const RegionCurve& curve, std:
     own.reserve(region.triangles.size() / 3);
     for (std::size_t f = 0; f < region.triangles.size(); f += 3)
       own.push_back({region.triangles[f], region.triangles[f + 1], region.triangles[f + 2]});
-    fitted = fit_region_mesh(mesh, mask, *reference, reference->vertices(), own, fit);
+    fitted = fitting_pass(mesh, std::move(mask), *reference, reference->vertices(), own, fit);
   }
   MeshPiece piece = extract(region, r.soup);
   piece.stats = curve.stats;

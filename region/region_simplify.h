@@ -39,9 +39,9 @@
 #pragma once
 
 #include "local_simplify/attribute_cost.h"
+#include "local_simplify/fitting_pass.h"
 #include "local_simplify/simplify.h"
 #include "mesh/attributes.h"
-#include "region/fit_region.h"
 #include "storage/job_store.h"
 
 #include <vector>
@@ -85,11 +85,11 @@ std::vector<std::size_t> split_by_threshold(const std::vector<CurveSamples>& cur
 
 // Replays the first `collapses` collapses of `curve` on the region, then,
 // when `fit.iterations` > 0, runs the fitting pass on the result
-// (region/fit_region.h): every vertex the region stage froze stays (the
+// (local_simplify/fitting_pass.h): every vertex the region stage froze stays (the
 // border, the copies, the strip of `strip_rings`), the others move toward
 // the region's own faces plus halo. Stats: fit_flips, fit_seconds.
 MeshPiece replay_region(const RegionData& region, const RegionCurve& curve, std::size_t collapses,
-                        const RegionFitOptions& fit = {}, int strip_rings = 0);
+                        const FittingPassOptions& fit = {}, int strip_rings = 0);
 
 // Both steps for a single region at its own share (tests, one-region jobs).
 MeshPiece simplify_region(const RegionData& region, const RegionSimplifyOptions& options);

@@ -70,7 +70,7 @@ struct JobOptions {
   std::string attribute_weight;
   // The engine's fitting pass (SimplifyOptions::fit_iterations, flip_rounds,
   // fit_quartic), run on every replayed region with its border frozen
-  // (region/fit_region.h) and in the final seam pass; 0 = none. In the
+  // (local_simplify/fitting_pass.h) and in the final seam pass; 0 = none. In the
   // options (and the job key) only when set, so older jobs keep their key.
   int fit_iterations = 0;
   int flip_rounds = 3;

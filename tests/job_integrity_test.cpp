@@ -288,7 +288,7 @@ TEST(JobIntegrity, PresetAndQemUntilSetTheRegionsSchedule) {
 }
 
 TEST(JobIntegrity, TheFittingPassIsAJobOption) {
-  // The fitting pass (region/fit_region.h) is in the job's options, with the
+  // The fitting pass (local_simplify/fitting_pass.h) is in the job's options, with the
   // in-core defaults, a preset's values, or none with --fit 0.
   const std::string input = kData + "/bun_zipper_res4.ply";
   const auto options_of = [&](const std::string& command) {

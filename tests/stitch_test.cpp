@@ -259,7 +259,7 @@ double two_sided_error(const RegionData& region, const MeshPiece& p) {
 }
 
 TEST(TargetSplit, ReplayWithTheFitKeepsTheBorderAndLowersTheError) {
-  // The fitting pass after a replay (region/fit_region.h) moves only free
+  // The fitting pass after a replay (local_simplify/fitting_pass.h) moves only free
   // vertices, keeps the face count, brings the pieces closer to the
   // original, and the fitted pieces still close up.
   const std::string dir = test::scratch_path("replay_fit");
@@ -271,7 +271,7 @@ TEST(TargetSplit, ReplayWithTheFitKeepsTheBorderAndLowersTheError) {
   RegionSimplifyOptions ro;
   ro.engine.metric = Metric::qem;  // the fit matters most after the cheap metric
   ro.keep_fraction = 0.1;
-  RegionFitOptions fit;
+  FittingPassOptions fit;
   fit.iterations = 8;
   double plain_total = 0, fitted_total = 0;
   std::size_t lower = 0, moved = 0;
