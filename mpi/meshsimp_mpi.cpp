@@ -10,11 +10,14 @@
 // `meshsimp job simplify DIR --region r`, and written by the rank that
 // computed it (one writer per file; HDF5 stays serial). Stitch and finish are
 // the stage commands' functions too, so the output bytes equal the
-// single-process run's; the seam rounds' cell curves (the expensive part of
-// finish) are handed out to the ranks the same way (CellServer). A rank that dies loses only its region in flight:
-// results appear by rename, and a rerun skips every result that verifies.
+// single-process run's; the stitch's region replays (each with its fitting
+// pass) and the seam rounds' cell curves (the expensive part of finish) are
+// handed out to the ranks the same way (TaskServer). A rank that dies loses
+// only its region in flight: results appear by rename, and a rerun skips
+// every result that verifies.
 //
 // Kept out of the core library: only this file includes mpi.h.
+#include <malloc.h>
 #include <mpi.h>
 #include <tbb/global_control.h>
 #include <unistd.h>
@@ -22,6 +25,7 @@
 #include <chrono>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <mutex>
@@ -40,10 +44,26 @@ namespace {
 using namespace meshsimp;
 using Clock = std::chrono::steady_clock;
 
-constexpr int kTagRequest = 1;  // worker -> 0: JSON {"region", "seconds", "error", "fatal", "code"}
-constexpr int kTagAssign = 2;   // 0 -> worker: int64 region, or -1 = no more work
-constexpr int kTagCellRequest = 3;  // worker -> 0: JSON {"cell", "seconds", "code", "fatal"}
-constexpr int kTagCellAssign = 4;   // 0 -> worker: double {round, cell, keep_fraction}; cell -1 = no more work
+constexpr int kTagRequest = 1;      // worker -> 0: JSON {"region", "seconds", "error", "fatal", "code"}
+constexpr int kTagAssign = 2;       // 0 -> worker: int64 region, or -1 = no more work
+constexpr int kTagTaskRequest = 3;  // worker -> 0: JSON {"done", "seconds", "code", "fatal"}
+constexpr int kTagTaskAssign = 4;   // 0 -> worker: a Task; kind kNoMoreWork = none left
+
+// The work rank 0 hands out after the region stage, as 4 doubles (every
+// count is exact below 2^53).
+enum TaskKind { kNoMoreWork = 0, kStitchRegion = 1, kSeamCellCurve = 2 };
+struct Task {
+  double kind = kNoMoreWork;
+  double a = 0, b = 0, c = 0;  // region, collapses, -; or round, cell, keep_fraction
+};
+static_assert(sizeof(Task) == 4 * sizeof(double), "sent as 4 doubles");
+
+void perform(const std::string& dir, const Task& t) {
+  if (t.kind == kStitchRegion)
+    job_stitch_region(dir, static_cast<std::size_t>(t.a), static_cast<std::size_t>(t.b));
+  else if (t.kind == kSeamCellCurve)
+    job_seam_cell_curve(dir, static_cast<std::size_t>(t.a), static_cast<std::size_t>(t.b), t.c);
+}
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
@@ -57,6 +77,12 @@ void wait_quietly(MPI_Request* request) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
 }
+
+// Rank 0's second thread works in its own malloc arena, which
+// cli::keep_freed_memory never trims; the next stage runs on the main thread,
+// so without this the two peaks added up (dragon_vrip 1%, -np 2: stitch +
+// finish 164 -> 262 MB once the stitch's replays ran in the second thread).
+void give_back_thread_memory() { malloc_trim(0); }
 
 // What one attempt at one region gave, as sent to rank 0.
 struct RegionOutcome {
@@ -153,55 +179,75 @@ nlohmann::json stage_json(const Dispatcher& d, std::size_t already_done, double 
           {"per_rank", ranks}};
 }
 
-// The seam rounds' cell curves over the ranks (job_finish's CellCurves):
-// rank 0 hands out cells one at a time to the ranks that ask, and computes
-// cells itself in a second thread. A worker asks once it finished its region
-// stage and after every cell; its request waits (unanswered) between rounds
-// until stop() tells it there is no more work.
-struct CellServer {
+// The stitch's region replays (job_stitch's RegionReplays) and the seam
+// rounds' cell curves (job_finish's CellCurves) over the ranks: rank 0 hands
+// out tasks one at a time to the ranks that ask, and performs tasks itself
+// in a second thread. A worker asks once it finished its region stage and
+// after every task; its request waits (unanswered) between batches until
+// stop() tells it there is no more work.
+struct TaskServer {
   std::string dir;
   int size = 1;
+  bool quiet = false;
   std::vector<int> idle;  // workers whose request is received and not answered
   bool stopped = false;
-  std::vector<std::size_t> per_rank;  // cells computed by each rank
+  struct PerRank {
+    std::size_t tasks = 0;
+    double busy = 0;  // seconds
+  };
 
-  // Receives one request; records its outcome. Returns the sender.
-  int receive(std::size_t* done, std::string* error, int* code) {
+  // Receives one request: `done` whether it reports a task performed (and in
+  // `seconds`), the first failure in `code` and `error`. Returns the sender.
+  int receive(bool* done, double* seconds, std::string* error, int* code) {
     MPI_Status status;
     for (int flag = 0; !flag;) {
-      MPI_Iprobe(MPI_ANY_SOURCE, kTagCellRequest, MPI_COMM_WORLD, &flag, &status);
+      MPI_Iprobe(MPI_ANY_SOURCE, kTagTaskRequest, MPI_COMM_WORLD, &flag, &status);
       if (!flag) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
     int count = 0;
     MPI_Get_count(&status, MPI_CHAR, &count);
     std::vector<char> buffer(static_cast<std::size_t>(count));
-    MPI_Recv(buffer.data(), count, MPI_CHAR, status.MPI_SOURCE, kTagCellRequest, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    MPI_Recv(buffer.data(), count, MPI_CHAR, status.MPI_SOURCE, kTagTaskRequest, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     const nlohmann::json j = nlohmann::json::parse(buffer.begin(), buffer.end());
-    if (j.at("cell").get<std::int64_t>() >= 0) {
-      ++*done;
-      ++per_rank[static_cast<std::size_t>(status.MPI_SOURCE)];
+    *done = j.at("done").get<bool>();
+    *seconds = j.at("seconds").get<double>();
+    if (*done) {
       if (j.at("code").get<int>() != 0 && *code == 0)
-        *code = j.at("code").get<int>(), *error = "rank " + std::to_string(status.MPI_SOURCE) + ": " +
-                                                  j.at("fatal").get<std::string>();
+        *code = j.at("code").get<int>(),
+        *error = "rank " + std::to_string(status.MPI_SOURCE) + ": " + j.at("fatal").get<std::string>();
     }
     return status.MPI_SOURCE;
   }
 
-  void run(std::size_t round, std::size_t cells, double keep_fraction) {
+  // Performs every task, anywhere; returns what each rank performed. `what`
+  // names a task in the progress notes.
+  std::vector<PerRank> run(const std::vector<Task>& tasks, const std::function<std::string(const Task&)>& what) {
+    std::vector<PerRank> per_rank(static_cast<std::size_t>(size));
+    std::size_t finished = 0;
     std::mutex mutex;
+    // Under `mutex`.
+    const auto record = [&](int rank, const Task& t, double seconds) {
+      ++per_rank[static_cast<std::size_t>(rank)].tasks;
+      per_rank[static_cast<std::size_t>(rank)].busy += seconds;
+      std::ostringstream line;
+      line << ++finished << "/" << tasks.size() << " (" << what(t) << " on rank " << rank << ", " << seconds << " s)";
+      cli::note(quiet, line.str());
+    };
+    std::vector<Task> on_worker(static_cast<std::size_t>(size));  // the task each worker has
     std::size_t next = 0;
     std::string error;
     int code = 0;
     auto take = [&]() -> std::int64_t {
       std::lock_guard<std::mutex> lock(mutex);
-      return code == 0 && next < cells ? static_cast<std::int64_t>(next++) : -1;
+      return code == 0 && next < tasks.size() ? static_cast<std::int64_t>(next++) : -1;
     };
     std::thread local([&] {
-      for (std::int64_t c; (c = take()) >= 0;) {
+      for (std::int64_t i; (i = take()) >= 0;) {
         try {
-          job_seam_cell_curve(dir, round, static_cast<std::size_t>(c), keep_fraction);
+          const auto start = Clock::now();
+          perform(dir, tasks[static_cast<std::size_t>(i)]);
           std::lock_guard<std::mutex> lock(mutex);
-          ++per_rank[0];
+          record(0, tasks[static_cast<std::size_t>(i)], seconds_since(start));
         } catch (const std::exception& e) {
           std::lock_guard<std::mutex> lock(mutex);
           if (code == 0) code = cli::exit_code_of(e), error = std::string("rank 0: ") + e.what();
@@ -211,10 +257,10 @@ struct CellServer {
     std::size_t handed = 0, returned = 0;
     for (;;) {
       if (!idle.empty()) {
-        const std::int64_t c = take();
-        if (c >= 0) {
-          const double task[3] = {static_cast<double>(round), static_cast<double>(c), keep_fraction};
-          MPI_Send(task, 3, MPI_DOUBLE, idle.back(), kTagCellAssign, MPI_COMM_WORLD);
+        const std::int64_t i = take();
+        if (i >= 0) {
+          MPI_Send(&tasks[static_cast<std::size_t>(i)], 4, MPI_DOUBLE, idle.back(), kTagTaskAssign, MPI_COMM_WORLD);
+          on_worker[static_cast<std::size_t>(idle.back())] = tasks[static_cast<std::size_t>(i)];
           idle.pop_back();
           ++handed;
           continue;
@@ -222,56 +268,60 @@ struct CellServer {
       }
       {
         std::lock_guard<std::mutex> lock(mutex);
-        if (returned == handed && (next == cells || code != 0)) break;
+        if (returned == handed && (next == tasks.size() || code != 0)) break;
       }
-      if (static_cast<int>(idle.size()) == size - 1) {  // no rank can send: rank 0's thread has the last cells
+      if (static_cast<int>(idle.size()) == size - 1) {  // no rank can send: rank 0's thread has the last tasks
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
         continue;
       }
-      std::size_t got = 0;
+      bool done = false;
+      double seconds = 0;
       std::string e;
       int k = 0;
-      const int from = receive(&got, &e, &k);
+      const int from = receive(&done, &seconds, &e, &k);
       std::lock_guard<std::mutex> lock(mutex);
-      returned += got;
+      if (done) ++returned, record(from, on_worker[static_cast<std::size_t>(from)], seconds);
       if (k != 0 && code == 0) code = k, error = e;
       idle.push_back(from);
     }
     local.join();
+    give_back_thread_memory();
     if (code == cli::kOutputError) throw OutputError(error);
     if (code != 0) throw InputError(error);
+    return per_rank;
   }
 
   // Every worker has one request outstanding (its first, or after its last
-  // cell): answer each with "no more work".
+  // task): answer each with "no more work".
   void stop() {
     if (stopped) return;
     stopped = true;
-    std::size_t got = 0;
+    bool done = false;
+    double seconds = 0;
     std::string e;
     int k = 0;
-    while (static_cast<int>(idle.size()) < size - 1) idle.push_back(receive(&got, &e, &k));
-    const double task[3] = {0, -1, 0};
-    for (int w : idle) MPI_Send(task, 3, MPI_DOUBLE, w, kTagCellAssign, MPI_COMM_WORLD);
+    while (static_cast<int>(idle.size()) < size - 1) idle.push_back(receive(&done, &seconds, &e, &k));
+    const Task none;
+    for (int w : idle) MPI_Send(&none, 4, MPI_DOUBLE, w, kTagTaskAssign, MPI_COMM_WORLD);
     idle.clear();
   }
 };
 
-int run_worker_cells(const Args& a) {
-  nlohmann::json last = {{"cell", -1}, {"seconds", 0}, {"code", 0}, {"fatal", ""}};
+int run_worker_tasks(const Args& a) {
+  nlohmann::json last = {{"done", false}, {"seconds", 0}, {"code", 0}, {"fatal", ""}};
   int code = cli::kOk;
   for (;;) {
     const std::string message = last.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-    MPI_Send(message.data(), static_cast<int>(message.size()), MPI_CHAR, 0, kTagCellRequest, MPI_COMM_WORLD);
-    double task[3] = {0, -1, 0};
+    MPI_Send(message.data(), static_cast<int>(message.size()), MPI_CHAR, 0, kTagTaskRequest, MPI_COMM_WORLD);
+    Task task;
     MPI_Request request;
-    MPI_Irecv(task, 3, MPI_DOUBLE, 0, kTagCellAssign, MPI_COMM_WORLD, &request);
+    MPI_Irecv(&task, 4, MPI_DOUBLE, 0, kTagTaskAssign, MPI_COMM_WORLD, &request);
     wait_quietly(&request);
-    if (task[1] < 0) break;
+    if (task.kind == kNoMoreWork) break;
     const auto start = Clock::now();
-    last = {{"cell", static_cast<std::int64_t>(task[1])}, {"code", 0}, {"fatal", ""}};
+    last = {{"done", true}, {"code", 0}, {"fatal", ""}};
     try {
-      job_seam_cell_curve(a.dir, static_cast<std::size_t>(task[0]), static_cast<std::size_t>(task[1]), task[2]);
+      perform(a.dir, task);
     } catch (const std::exception& e) {
       last["code"] = cli::exit_code_of(e);
       last["fatal"] = e.what();
@@ -329,6 +379,7 @@ int run_rank0(const Args& a, int size) {
     if (r < 0) --active;
   }
   local.join();
+  give_back_thread_memory();
   const double region_seconds = seconds_since(start);
 
   nlohmann::json report = {{"command", "meshsimp-mpi"},
@@ -347,32 +398,58 @@ int run_rank0(const Args& a, int size) {
               << "`\n";
     code = cli::kInputError;
   }
-  CellServer cells;
-  cells.dir = a.dir;
-  cells.size = size;
-  cells.per_rank.assign(static_cast<std::size_t>(size), 0);
+  TaskServer tasks;
+  tasks.dir = a.dir;
+  tasks.size = size;
+  tasks.quiet = a.quiet;
   if (code == cli::kOk) {
     cli::note(a.quiet, "region stage: " + std::to_string(region_seconds) + " s");
     if (!a.output.empty()) {
       try {
         auto note_fn = [&a](const std::string& s) { cli::note(a.quiet, s); };
-        const StitchStage s = job_stitch(a.dir, note_fn);
+        std::vector<TaskServer::PerRank> replays(static_cast<std::size_t>(size));
+        const StitchStage s = job_stitch(
+            a.dir, note_fn, [&](const std::vector<std::size_t>& regions, const std::vector<std::size_t>& collapses) {
+              std::vector<Task> batch;
+              for (std::size_t i = 0; i < regions.size(); ++i)
+                batch.push_back({kStitchRegion, static_cast<double>(regions[i]), static_cast<double>(collapses[i]), 0});
+              replays = tasks.run(batch, [](const Task& t) {
+                return "stitch: region " + std::to_string(static_cast<std::size_t>(t.a));
+              });
+            });
+        nlohmann::json replays_per_rank = nlohmann::json::array();
+        for (int r = 0; r < size; ++r)
+          replays_per_rank.push_back({{"rank", r}, {"regions", replays[r].tasks}, {"busy_seconds", replays[r].busy}});
         report["stitch"] = {{"reused", s.reused},
                             {"vertices", s.vertices},
                             {"faces", s.faces},
                             {"seam_vertices", s.seam_vertices},
+                            {"per_rank", replays_per_rank},
                             {"seconds", s.seconds}};
         cli::Progress bar("seam pass", a.quiet);
+        std::vector<std::size_t> cells_per_rank(static_cast<std::size_t>(size), 0);
+        std::vector<double> cells_busy(static_cast<std::size_t>(size), 0);
         const FinishStage f = job_finish(
             a.dir, a.output, [&bar](double x) { bar.update(x); }, note_fn, -1, -1,
-            [&cells](std::size_t round, std::size_t n, double keep) { cells.run(round, n, keep); });
+            [&](std::size_t round, std::size_t n, double keep) {
+              std::vector<Task> batch;
+              for (std::size_t c = 0; c < n; ++c)
+                batch.push_back({kSeamCellCurve, static_cast<double>(round), static_cast<double>(c), keep});
+              const std::vector<TaskServer::PerRank> done = tasks.run(batch, [round](const Task& t) {
+                return "seam round " + std::to_string(round + 1) + ": cell " +
+                       std::to_string(static_cast<std::size_t>(t.b));
+              });
+              for (std::size_t r = 0; r < done.size(); ++r)
+                cells_per_rank[r] += done[r].tasks, cells_busy[r] += done[r].busy;
+            });
         bar.finish();
         report["finish"] = {{"vertices", f.vertices},
                             {"faces", f.faces},
                             {"collapses", f.seam.collapses},
                             {"stop_reason", stop_reason_name(f.seam.stop)},
                             {"seam_rounds", f.rounds.size()},
-                            {"seam_cells_per_rank", cells.per_rank},
+                            {"seam_cells_per_rank", cells_per_rank},
+                            {"seam_cells_busy_seconds", cells_busy},
                             {"seconds", f.seconds}};
         cli::note(a.quiet, "wrote " + a.output + ": " + std::to_string(f.vertices) + " vertices, " +
                                std::to_string(f.faces) + " faces");
@@ -382,7 +459,7 @@ int run_rank0(const Args& a, int size) {
       }
     }
   }
-  if (!a.output.empty()) cells.stop();  // the workers wait for cells until told there are none
+  if (!a.output.empty()) tasks.stop();  // the workers wait for tasks until told there are none
   report["seconds"] = seconds_since(start);
   report["exit_code"] = code;
   if (!a.report.empty() && code != cli::kOutputError) {
@@ -411,8 +488,8 @@ int run_worker(const Args& a) {
     if (last.fatal_code != 0) code = last.fatal_code;  // rank 0 stops handing out work
   }
   if (!a.output.empty()) {
-    const int cells = run_worker_cells(a);
-    if (code == cli::kOk) code = cells;
+    const int tasks = run_worker_tasks(a);
+    if (code == cli::kOk) code = tasks;
   }
   return code;
 }

@@ -326,7 +326,32 @@ PieceSource stitched_pieces(const std::string& dir, const Manifest& m) {
           }};
 }
 
-StitchStage job_stitch(const std::string& dir, const NoteFn& note) {
+namespace {
+
+// Region r's stitched piece: its curve replayed to `collapses` (capped at the
+// curve's length), the fitting pass, written to DIR/stitched/piece_r.h5.
+MeshPiece stitch_region(const std::string& dir, const Manifest& m, std::size_t r, std::size_t collapses) {
+  const std::uint64_t key = job_key(m);
+  const RegionData region = load_region(dir, m, r);
+  const RegionCurve curve = read_curve(result_path(dir, r), key, r);
+  MeshPiece piece =
+      replay_region(region, curve, std::min(collapses, curve.size()), region_fit(m.options), m.options.strip_rings);
+  write_piece(stitched_path(dir, r), piece, key, r);
+  return piece;
+}
+
+}  // namespace
+
+void job_stitch_region(const std::string& dir, std::size_t region, std::size_t collapses) {
+  const JobLock lock(dir, JobLock::Mode::shared);
+  const Manifest m = read_partitioned(dir);
+  if (region >= m.region_count)
+    throw OptionError("stitch region " + std::to_string(region) + ": the job has regions 0.." +
+                      std::to_string(m.region_count - 1));
+  stitch_region(dir, m, region, collapses);
+}
+
+StitchStage job_stitch(const std::string& dir, const NoteFn& note, const RegionReplays& region_replays) {
   const auto start = std::chrono::steady_clock::now();
   const JobLock lock(dir, JobLock::Mode::shared);
   const Manifest m = read_partitioned(dir);
@@ -392,18 +417,27 @@ StitchStage job_stitch(const std::string& dir, const NoteFn& note) {
     make_directory(stitched_dir(dir));
     make_directory(seam_dir(dir));
     remove_files_in(seam_dir(dir));  // rounds cut from older pieces
-    tbb::parallel_for(
-        std::size_t(0), todo.size(),
-        [&](std::size_t i) {
-          const std::size_t r = todo[i];
-          const RegionData region = load_region(dir, m, r);
-          const RegionCurve curve = read_curve(result_path(dir, r), key, r);
-          const MeshPiece piece =
-              replay_region(region, curve, std::min(k[r], curve.size()), region_fit(m.options), m.options.strip_rings);
-          write_piece(stitched_path(dir, r), piece, key, r);
-          count(r, piece);
-        },
-        tbb::simple_partitioner());
+    if (region_replays) {
+      std::vector<std::size_t> collapses(todo.size());
+      for (std::size_t i = 0; i < todo.size(); ++i) collapses[i] = k[todo[i]];
+      region_replays(todo, collapses);
+      tbb::parallel_for(
+          std::size_t(0), todo.size(),
+          [&](std::size_t i) {
+            const std::size_t r = todo[i];
+            const std::optional<MeshPiece> p = valid_piece(stitched_path(dir, r), key, r);
+            if (!p)
+              throw InputError(stitched_path(dir, r) +
+                               ": missing or damaged after the replays; run `meshsimp job stitch " + dir + "` again");
+            count(r, *p);
+          },
+          tbb::simple_partitioner());
+    } else {
+      tbb::parallel_for(
+          std::size_t(0), todo.size(),
+          [&](std::size_t i) { count(todo[i], stitch_region(dir, m, todo[i], k[todo[i]])); },
+          tbb::simple_partitioner());
+    }
   }
   std::vector<std::uint64_t> all_seams;
   for (std::size_t r = 0; r < m.region_count; ++r) {

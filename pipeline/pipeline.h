@@ -55,9 +55,20 @@ struct StitchStage {
   std::size_t vertices = 0, faces = 0, seam_vertices = 0;
   double seconds = 0;
 };
-// Merges all region results into DIR/stitched.h5. InputError when regions
-// are missing (says how many and which command computes them).
-StitchStage job_stitch(const std::string& dir, const NoteFn& note = {});
+// Replays every region's curve to one global cost threshold and fits it
+// (region/region_simplify.h), one piece per region in DIR/stitched/,
+// in parallel over regions with TBB. InputError when regions are missing
+// (says how many and which command computes them).
+// `region_replays(regions, collapses)`, when given, computes the pieces of
+// those regions instead of the TBB loop, by calling job_stitch_region for
+// each (meshsimp-mpi spreads them over ranks); it returns once all are
+// written. The bytes do not depend on who computes.
+using RegionReplays =
+    std::function<void(const std::vector<std::size_t>& regions, const std::vector<std::size_t>& collapses)>;
+StitchStage job_stitch(const std::string& dir, const NoteFn& note = {}, const RegionReplays& region_replays = {});
+// Writes region `region`'s stitched piece: its curve replayed to
+// `collapses` (what job_stitch's threshold gave it) and fitted.
+void job_stitch_region(const std::string& dir, std::size_t region, std::size_t collapses);
 
 struct FinishStage {
   SimplifyResult seam;

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // stitch/: merging by global id is watertight (hand-made regions and real
 // region results), seam positions are checked, region simplification keeps
-// frozen vertices exactly, the soup builder keeps every face.
+// frozen vertices exactly, the soup builder keeps every face, the stitch's
+// replays write the same pieces wherever they run.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -9,11 +10,14 @@
 #include <array>
 #include <map>
 #include <set>
+#include <tuple>
 
 #include "distance/surface_index.h"
+#include "mesh/errors.h"
 #include "mesh/io/mesh_io.h"
 #include "mesh/soup_mesh.h"
 #include "partition/partition.h"
+#include "pipeline/pipeline.h"
 #include "region/region_simplify.h"
 #include "stitch/seam_pass.h"
 #include "stitch/stitch.h"
@@ -304,6 +308,57 @@ TEST(TargetSplit, ReplayWithTheFitKeepsTheBorderAndLowersTheError) {
   EXPECT_LT(fitted_total, 0.9 * plain_total);
   EXPECT_GE(lower, s.regions - 1) << "regions whose error the fit lowered";
   expect_closed(stitch_pieces(pieces.size(), [&](std::size_t i) { return pieces[i]; }));
+}
+
+TEST(TargetSplit, StitchReplaysHandedOutWriteTheSamePieces) {
+  // job_stitch's region_replays (what meshsimp-mpi spreads over ranks): the
+  // pieces written by job_stitch_region, here in reverse order, hold the
+  // same vertices and faces as the stitch's own TBB loop's; a replay that was not done is an
+  // error naming the piece, not a stitch of fewer regions.
+  const std::string dir = test::scratch_path("stitch_handed_out");
+  std::system(("rm -rf '" + dir + "'").c_str());
+  JobOptions o;
+  o.ratio = 0.1;
+  o.region_faces = 1500;
+  o.fit_iterations = 8;  // the replay's expensive part, and what it adds to the piece
+  job_partition(kData + "/fandisk.off", dir, o);
+  ASSERT_TRUE(job_simplify_regions(dir).errors.empty());
+  const StitchStage own = job_stitch(dir);
+  const std::size_t regions = read_manifest(dir).region_count;
+  ASSERT_GE(regions, 8u);
+  // The pieces' mesh arrays (their stats hold the fit's seconds).
+  const std::uint64_t key = job_key(read_manifest(dir));
+  const auto arrays = [&](std::size_t r) {
+    const MeshPiece p = read_piece(stitched_path(dir, r), key, r);
+    return std::make_tuple(p.positions, p.ids, p.frozen, p.triangles, p.position, p.wedge);
+  };
+  std::vector<decltype(arrays(0))> own_pieces;
+  for (std::size_t r = 0; r < regions; ++r) own_pieces.push_back(arrays(r));
+  const auto remove_pieces = [&] {
+    for (std::size_t r = 0; r < regions; ++r) std::remove(stitched_path(dir, r).c_str());
+  };
+  remove_pieces();
+  std::vector<std::size_t> handed;
+  const StitchStage elsewhere =
+      job_stitch(dir, {}, [&](const std::vector<std::size_t>& todo, const std::vector<std::size_t>& collapses) {
+        ASSERT_EQ(todo.size(), collapses.size());
+        for (std::size_t i = todo.size(); i-- > 0;)
+          job_stitch_region(dir, todo[i], collapses[i]), handed.push_back(todo[i]);
+      });
+  EXPECT_EQ(handed.size(), regions);
+  for (std::size_t r = 0; r < regions; ++r) EXPECT_TRUE(arrays(r) == own_pieces[r]) << "piece " << r;
+  EXPECT_EQ(elsewhere.vertices, own.vertices);
+  EXPECT_EQ(elsewhere.faces, own.faces);
+  EXPECT_EQ(elsewhere.seam_vertices, own.seam_vertices);
+  remove_pieces();
+  try {
+    job_stitch(dir, {}, [](const std::vector<std::size_t>&, const std::vector<std::size_t>&) {});
+    ADD_FAILURE() << "a stitch whose replays were not done succeeded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(stitched_dir(dir)), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(job_stitch_region(dir, regions, 0), OptionError);
+  std::system(("rm -rf '" + dir + "'").c_str());
 }
 
 }  // namespace

@@ -2,11 +2,12 @@
 # SPDX-License-Identifier: Apache-2.0
 # ctest cluster.mpi_runner: `mpirun --oversubscribe -np 3 meshsimp-mpi` on
 # fandisk (9 regions) writes the same bytes as the single-process
-# `meshsimp simplify --job`; a run whose rank 1 is SIGKILLed mid-way through
-# the region stage, rerun, finishes with the same bytes and keeps the regions
-# finished before the kill; bun_zipper_res4's vertex scalars give the same
-# bytes under mpirun too; -q on a non-manifold mesh prints nothing; a
-# directory that is not a job is exit code 3.
+# `meshsimp simplify --job`, with the region stage, the stitch's replays and
+# the seam round's cells spread over the ranks; a run whose rank 1 is
+# SIGKILLed mid-way through the region stage, rerun, finishes with the same
+# bytes and keeps the regions finished before the kill; bun_zipper_res4's
+# vertex scalars give the same bytes under mpirun too; -q on a non-manifold
+# mesh prints nothing; a directory that is not a job is exit code 3.
 # Usage: run_mpi_test.sh MESHSIMP MESHSIMP_MPI MPIEXEC DATA_DIR. Exit 77 = skipped.
 set -uo pipefail
 meshsimp=$1 mpi_bin=$2 mpiexec=${3:-} data=$4
@@ -36,6 +37,10 @@ print("per rank:", [(x["rank"], x["regions"], round(x["busy_seconds"], 3)) for x
 assert r["ranks"] == 3 and len(ranks) == 3, r
 assert sum(x["regions"] for x in ranks) == n and r["regions"]["computed"] == n, r
 assert sum(1 for x in ranks if x["regions"] > 0) >= 2, "work was not spread over ranks: %s" % ranks
+s = r["stitch"]["per_rank"]
+print("stitch replays per rank:", [(x["rank"], x["regions"], round(x["busy_seconds"], 3)) for x in s])
+assert sum(x["regions"] for x in s) == n, s
+assert sum(1 for x in s if x["regions"] > 0) >= 2, "stitch replays were not spread over ranks: %s" % s
 f = r["finish"]
 print("seam rounds:", f["seam_rounds"], "cells per rank:", f["seam_cells_per_rank"])
 assert f["seam_rounds"] >= 1 and sum(f["seam_cells_per_rank"]) >= 2, f
