@@ -36,6 +36,10 @@ struct Sample {
   Vec3 target;
   double weight;
   Vec3 normal;  // unit; the residual along it weighs fully, across it by kTangentialWeight
+  // The quartic term's model (see reweight): the residual along `normal`
+  // weighs normal_boost times more, and the solve aims at removing the
+  // fraction `pull` of it. Both 1 without the quartic term.
+  double normal_boost = 1, pull = 1;
 };
 
 // One refresh's samples, forward then reverse: every sum over them runs in
@@ -265,11 +269,27 @@ double quartic_coefficient(const SampleSet& samples, const std::vector<Vec3>& x,
 }
 
 // The solve is quadratic: at the current distances, w (d^2 + q d^4) is
-// replaced by the quadratic with the same gradient, weight w (1 + 2 q d^2)
-// (iteratively reweighted least squares).
+// replaced by a quadratic with the same gradient, weight w (1 + 2 q d^2),
+// and along the residual the curvature w (1 + kQuarticCurvature q d^2).
+// d^4's own second derivative there is 12 d^2 (Newton: 6); 2 is plain
+// reweighting (IRLS), which underestimates it and overshoots: bunny at 10%,
+// every other full step raised the energy and was taken back, each costing
+// a refresh. Newton's shorter steps lose where the closest points move with
+// the step (fandisk at 10%, CAD creases: RMS +3.8%). Measured over 21 cells
+// (bunny, horse, fandisk, featuretype, kitten, bones, beethoven at 10, 2
+// and 1%), 4 against 2: 298 refreshes instead of 462, two-sided RMS
+// geomean -1.1% (worst +4.6%, bones at 2%), Hausdorff -1.6% (worst +12%,
+// bones at 2%).
+constexpr double kQuarticCurvature = 4;
 void reweight(SampleSet& samples, const std::vector<Vec3>& x, double quartic) {
   if (quartic == 0) return;
-  samples.for_each([&](Sample& s) { s.weight *= 1 + 2 * quartic * distance2(s, x); });
+  samples.for_each([&](Sample& s) {
+    const double d2 = distance2(s, x), gradient = 1 + 2 * quartic * d2,
+                 curvature = 1 + kQuarticCurvature * quartic * d2;
+    s.weight *= gradient;
+    s.normal_boost = curvature / gradient;
+    s.pull = gradient / curvature;
+  });
 }
 
 // The factorisation kept across the solves of one pass: the connectivity is
@@ -368,8 +388,13 @@ std::vector<Vec3> solve(const TriMesh& mesh, const SampleSet& samples, const std
         const Sample& s = samples[order[k]];
         double M[3][3];
         for (int i = 0; i < 3; ++i)
-          for (int j = 0; j < 3; ++j) M[i][j] = s.normal[i] * s.normal[j] + (i == j ? tw : 0.0);
-        add_sample(face_h[f], face_g[f], s.bary, s.target, s.weight, M);
+          for (int j = 0; j < 3; ++j) M[i][j] = s.normal_boost * s.normal[i] * s.normal[j] + (i == j ? tw : 0.0);
+        if (s.pull == 1) {
+          add_sample(face_h[f], face_g[f], s.bary, s.target, s.weight, M);
+        } else {  // the model's minimum: the fraction `pull` of the way to the target
+          const Vec3 p = s.bary[0] * x[s.vertex[0]] + s.bary[1] * x[s.vertex[1]] + s.bary[2] * x[s.vertex[2]];
+          add_sample(face_h[f], face_g[f], s.bary, p + s.pull * (s.target - p), s.weight, M);
+        }
       }
   });
   triplets.reserve(mesh.n_faces() * 81 + mesh.n_edges() * 12 + 3 * n);
@@ -530,6 +555,7 @@ FitResult fit_to_surface(TriMesh& mesh, const SurfaceIndex& original, const std:
     // The last solve's samples bound the searches (none at the first refresh).
     forward_samples(mesh, original, lattice, tiny, from_samples.forward, current.forward, at_edge);
     reverse_samples(mesh, reverse_points, reverse_weights, tiny, from_samples.reverse, current.reverse);
+    ++result.refreshes;
     const std::vector<Vec3> x = positions(mesh);
     for (std::size_t f = 0; f < near.size(); ++f) near[f] = current.forward[f * per_face + central].target;
     if (opposed.empty()) {

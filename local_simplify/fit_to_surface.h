@@ -53,8 +53,9 @@ struct FitOptions {
   // iterations: energy -25% at 1, -31% at 0.1, -33% at 0.03.
   double tangential_weight = 0.03;
   // Weight of a quartic term: E_dist sums w (d^2 + q d^4) with q = quartic_weight
-  // / (the weighted mean d^2 at the pass's start), solved by reweighting (each
-  // solve's sample weight w (1 + 2 q d^2)). The largest distances then weigh
+  // / (the weighted mean d^2 at the pass's start), each solve minimising a
+  // quadratic model of it (the gradient's weight w (1 + 2 q d^2), a larger
+  // curvature along the residual: fit_to_surface.cpp, reweight). The largest distances then weigh
   // most, so the fit pulls in the Hausdorff distance, which plain least
   // squares leaves to a few samples. 0 = Hoppe's E_dist.
   double quartic_weight = 0;
@@ -67,6 +68,7 @@ struct FitResult {
   std::size_t vertices_moved = 0;
   std::size_t vertices_held = 0;  // solved position refused by the validity rule
   int iterations = 0;             // solves kept (a solve that raised the energy ends the pass)
+  int refreshes = 0;              // closest-point refreshes: the pass's cost (a step taken back costs one too)
 };
 
 // `reverse_points` and `reverse_weights` sample the original surface (e.g. its

@@ -127,6 +127,28 @@ TEST(FitToSurface, ALoneTriangleIsNotShrunkToAPoint) {
   EXPECT_GT(r.vertices_moved, 0u);  // it did move toward the small triangle, within the floor
 }
 
+// With the quartic term (FitOptions::quartic_weight) each solve's model
+// has more curvature along the residual than plain reweighting's
+// w (1 + 2 q d^2), which overshot: on the cube fitted to a sphere every
+// other full step raised the energy and was taken back, each costing a
+// refresh (14 refreshes for 6 solves; now 9). On the sphere none is.
+TEST(FitToSurface, QuarticStepsAreMostlyKept) {
+  for (const auto& [name, fine_mesh, coarse_mesh] :
+       {std::tuple{"sphere", test::icosphere(4), test::icosphere(1)},
+        std::tuple{"cube on sphere", test::icosphere(4), test::cube(2, 1.2)}}) {
+    const Original fine(fine_mesh);
+    TriMesh coarse = coarse_mesh;
+    FitOptions o;
+    o.iterations = 6;
+    o.min_gain = 0;
+    o.quartic_weight = 2;
+    const FitResult r = fit_to_surface(coarse, fine.index, fine.points, fine.weights, o);
+    EXPECT_EQ(r.iterations, o.iterations) << name;
+    EXPECT_LE(r.refreshes, r.iterations + 1 + r.iterations / 3) << name;  // at most one step in three taken back
+    EXPECT_LT(r.energy_after, 0.5 * r.energy_before) << name;
+  }
+}
+
 TEST(FitToSurface, ThreadCountChangesNoBit) {
   const Original fine(test::icosphere(4));
   std::vector<std::vector<Vec3>> results;
