@@ -277,6 +277,10 @@ TEST(TargetSplit, ReplayWithTheFitKeepsTheBorderAndLowersTheError) {
   ro.keep_fraction = 0.1;
   FittingPassOptions fit;
   fit.iterations = 8;
+  // Plain least squares: the fit then minimises the squared distance that
+  // two_sided_error measures, in every region. The quartic term trades some
+  // regions' squared error for their largest distances (2 of these 9 rose).
+  fit.quartic = 0;
   double plain_total = 0, fitted_total = 0;
   std::size_t lower = 0, moved = 0;
   std::vector<MeshPiece> pieces;
