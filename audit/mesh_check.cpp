@@ -13,24 +13,11 @@
 #include "distance/surface_index.h"
 #include "distance/triangle_intersect.h"
 #include "mesh/bounding_box.h"
+#include "mesh/union_find.h"
 
 namespace meshsimp {
 
 namespace {
-
-struct UnionFind {
-  std::vector<std::uint32_t> parent;
-  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  std::uint32_t find(std::uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void join(std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 // The soup's triangles, its points and their count, as every check reads them.
 struct SoupView {
