@@ -57,13 +57,22 @@ void describe_attributes(const ply::Header& header, MeshAttributes* a, std::vect
   }
 }
 
-MeshAttributes ply_attribute_names(const std::string& path) {
+namespace {
+// The attributes a file's header declares, read without its data.
+MeshAttributes header_attributes(const std::string& path, bool* corner_texcoord) {
   ply::Input input(path);
   const ply::Header header = ply::read_header(path, input);
   MeshAttributes a;
   std::vector<int> carried;
+  *corner_texcoord = false;
+  describe_attributes(header, &a, &carried, corner_texcoord);
+  return a;
+}
+}  // namespace
+
+MeshAttributes ply_attribute_names(const std::string& path) {
   bool corner_texcoord = false;
-  describe_attributes(header, &a, &carried, &corner_texcoord);
+  MeshAttributes a = header_attributes(path, &corner_texcoord);
   if (corner_texcoord) {  // the names the reader gives them (mesh/io/attribute_soup.h)
     a.vertex.push_back({"texture_u", "float", AttributeRole::tex_u, {}});
     a.vertex.push_back({"texture_v", "float", AttributeRole::tex_v, {}});
@@ -72,12 +81,8 @@ MeshAttributes ply_attribute_names(const std::string& path) {
 }
 
 bool ply_has_corner_texcoords(const std::string& path) {
-  ply::Input input(path);
-  const ply::Header header = ply::read_header(path, input);
-  MeshAttributes a;
-  std::vector<int> carried;
   bool corner_texcoord = false;
-  describe_attributes(header, &a, &carried, &corner_texcoord);
+  header_attributes(path, &corner_texcoord);
   return corner_texcoord;
 }
 
